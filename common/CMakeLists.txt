@@ -1,0 +1,9 @@
+# Infrastructure shared by every component, one library per folder:
+#   config/     sgad_config     strict layered YAML configs and their command-line options
+#   transport/  sgad_transport  the only code that talks to LCM
+#   robomimic/  sgad_robomimic  robomimic-format HDF5 datasets and logs
+add_subdirectory(config)
+add_subdirectory(transport)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/robomimic/CMakeLists.txt)
+  add_subdirectory(robomimic)
+endif()

@@ -1,0 +1,230 @@
+#include "common/transport/transport.h"
+
+#include <poll.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <map>
+#include <mutex>
+#include <regex>
+
+#include <fmt/format.h>
+#include <lcm/lcm-cpp.hpp>
+
+namespace sgad {
+
+std::string ResolveLcmUrl(const std::string& configured, std::string* source) {
+  auto set_source = [source](const char* s) {
+    if (source) *source = s;
+  };
+  if (!configured.empty()) {
+    set_source("config");
+    return configured;
+  }
+  const char* env = std::getenv("LCM_DEFAULT_URL");
+  if (env && *env) {
+    set_source("LCM_DEFAULT_URL");
+    return env;
+  }
+  set_source("LCM default");
+  return kLcmBuiltinDefaultUrl;
+}
+
+int64_t NowUtime() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+namespace internal {
+
+/// The LCM instance and the subscriptions of one Transport.
+class LcmSession {
+ public:
+  struct Entry {
+    SubscriptionId id = 0;
+    std::string channel;
+    RawHandler handler;
+    lcm::Subscription* subscription = nullptr;  // non-owning; owned by lcm_
+    SubscriptionStats stats;
+    LcmSession* session = nullptr;  // non-owning back pointer
+  };
+
+  LcmSession(std::string url, int queue_capacity)
+      : url_(std::move(url)), queue_capacity_(queue_capacity), lcm_(url_) {
+    if (!lcm_.good()) {
+      throw TransportError(fmt::format(
+          "cannot open LCM at '{}'. For udpm:// a multicast route is needed, e.g. "
+          "'ip route add 224.0.0.0/4 dev lo' on a single host",
+          url_));
+    }
+    fd_ = lcm_.getFileno();
+    if (fd_ < 0) throw TransportError(fmt::format("LCM at '{}' has no file descriptor", url_));
+  }
+
+  ~LcmSession() {
+    for (auto& [id, entry] : entries_) lcm_.unsubscribe(entry->subscription);
+  }
+
+  const std::string& url() const { return url_; }
+
+  bool Publish(const std::string& channel, const void* data, size_t size) {
+    if (lcm_.publish(channel, data, static_cast<unsigned int>(size)) != 0) {
+      ++publish_errors_;
+      return false;
+    }
+    return true;
+  }
+
+  SubscriptionId Subscribe(const std::string& channel, RawHandler handler,
+                           const SubscribeOptions& options) {
+    if (!options.regex) {
+      static const std::regex kPlain("[A-Za-z0-9_/-]+");
+      if (!std::regex_match(channel, kPlain)) {
+        throw std::invalid_argument(fmt::format(
+            "channel '{}' is not a plain name (letters, digits, '_', '/', '-'); LCM reads "
+            "subscription channels as regular expressions",
+            channel));
+      }
+    } else {
+      try {
+        std::regex check(channel);
+      } catch (const std::regex_error& e) {
+        throw std::invalid_argument(
+            fmt::format("channel pattern '{}' is not a regular expression: {}", channel, e.what()));
+      }
+    }
+    auto entry = std::make_unique<Entry>();
+    entry->id = next_id_++;
+    entry->channel = channel;
+    entry->handler = std::move(handler);
+    entry->session = this;
+    entry->subscription = lcm_.subscribeFunction(channel, &LcmSession::Dispatch, entry.get());
+    if (entry->subscription == nullptr) {
+      throw TransportError(fmt::format("LCM refused a subscription to '{}'", channel));
+    }
+    const int capacity = options.queue_capacity > 0 ? options.queue_capacity : queue_capacity_;
+    entry->subscription->setQueueCapacity(capacity);
+    const SubscriptionId id = entry->id;
+    entries_.emplace(id, std::move(entry));
+    return id;
+  }
+
+  void Unsubscribe(SubscriptionId id) {
+    auto it = entries_.find(id);
+    if (it == entries_.end()) return;
+    lcm_.unsubscribe(it->second->subscription);
+    entries_.erase(it);
+  }
+
+  int Handle(std::chrono::milliseconds timeout, int max_messages) {
+    pollfd pfd{fd_, POLLIN, 0};
+    int timeout_ms = static_cast<int>(std::max<int64_t>(0, timeout.count()));
+    int handled = 0;
+    while (handled < max_messages) {
+      const int ready = ::poll(&pfd, 1, handled == 0 ? timeout_ms : 0);
+      if (ready < 0) {
+        if (errno == EINTR) return handled;
+        throw TransportError(fmt::format("poll on LCM fd failed: {}", std::strerror(errno)));
+      }
+      if (ready == 0) break;
+      if (pfd.revents & (POLLERR | POLLNVAL)) {
+        throw TransportError(fmt::format("LCM fd {} reports an error", fd_));
+      }
+      if (lcm_.handle() != 0) throw TransportError("lcm handle() failed on " + url_);
+      ++handled;
+      if (pending_) {
+        std::exception_ptr e = std::move(pending_);
+        pending_ = nullptr;
+        std::rethrow_exception(e);
+      }
+    }
+    return handled;
+  }
+
+  const Entry& Find(SubscriptionId id) const {
+    auto it = entries_.find(id);
+    if (it == entries_.end()) throw std::out_of_range(fmt::format("no subscription {}", id));
+    return *it->second;
+  }
+
+  int64_t publish_errors() const { return publish_errors_.load(); }
+
+ private:
+  // Called by LCM from C frames: nothing may escape.
+  static void Dispatch(const lcm::ReceiveBuffer* rbuf, const std::string& channel,
+                       Entry* entry) {
+    LcmSession* self = entry->session;
+    ++entry->stats.received;
+    try {
+      const MessageInfo info{channel, rbuf->recv_utime, rbuf->data_size};
+      entry->handler(static_cast<const uint8_t*>(rbuf->data), rbuf->data_size, info);
+    } catch (const DecodeError& e) {
+      ++entry->stats.decode_errors;
+      entry->stats.last_error = e.what();
+    } catch (const std::exception& e) {
+      ++entry->stats.handler_errors;
+      entry->stats.last_error = e.what();
+      self->Defer(channel, e.what());
+    } catch (...) {
+      ++entry->stats.handler_errors;
+      entry->stats.last_error = "unknown exception";
+      self->Defer(channel, "unknown exception");
+    }
+  }
+
+  void Defer(const std::string& channel, const std::string& what) noexcept {
+    if (pending_) return;  // keep the first failure of this dispatch
+    try {
+      pending_ = std::make_exception_ptr(
+          HandlerError(fmt::format("handler for channel '{}' threw: {}", channel, what)));
+    } catch (...) {
+      pending_ = std::current_exception();
+    }
+  }
+
+  std::string url_;
+  int queue_capacity_;
+  lcm::LCM lcm_;
+  int fd_ = -1;
+  SubscriptionId next_id_ = 1;
+  std::map<SubscriptionId, std::unique_ptr<Entry>> entries_;
+  std::exception_ptr pending_;
+  std::atomic<int64_t> publish_errors_{0};
+};
+
+}  // namespace internal
+
+Transport::Transport(const LcmConfig& config) {
+  ValidateConfig(config);
+  session_ = std::make_unique<internal::LcmSession>(ResolveLcmUrl(config.url),
+                                                    config.queue_capacity);
+}
+
+Transport::~Transport() = default;
+
+const std::string& Transport::url() const { return session_->url(); }
+
+bool Transport::PublishRaw(const std::string& channel, const void* data, size_t size) {
+  return session_->Publish(channel, data, size);
+}
+
+SubscriptionId Transport::SubscribeRaw(const std::string& channel, RawHandler handler,
+                                       const SubscribeOptions& options) {
+  return session_->Subscribe(channel, std::move(handler), options);
+}
+
+void Transport::Unsubscribe(SubscriptionId id) { session_->Unsubscribe(id); }
+
+int Transport::Handle(std::chrono::milliseconds timeout, int max_messages) {
+  return session_->Handle(timeout, max_messages);
+}
+
+SubscriptionStats Transport::stats(SubscriptionId id) const { return session_->Find(id).stats; }
+
+int64_t Transport::publish_errors() const { return session_->publish_errors(); }
+
+}  // namespace sgad

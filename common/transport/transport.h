@@ -1,0 +1,175 @@
+#pragma once
+
+// The LCM transport: the only code in selfgad that includes LCM's runtime headers.
+// Components talk to it through typed Publish/Subscribe and a poll()-based Handle loop.
+// Message types are the lcm-gen classes of lcmtypes/ (encode/decode only).
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common/config/config.h"
+
+namespace sgad {
+
+/// LCM settings shared by every process.
+struct LcmConfig {
+  /// Provider URL, e.g. "udpm://239.255.76.67:7667?ttl=1" or "memq://". Empty: the
+  /// LCM_DEFAULT_URL environment variable, then LCM's default.
+  std::string url;
+  /// Messages buffered per subscription before LCM drops new ones (LCM's default is 30).
+  int queue_capacity = 256;
+
+  /// Lists the fields for config loading (common/config/config.h).
+  template <typename Archive>
+  void Visit(Archive& a) {
+    a.Field("url", url);
+    a.Field("queue_capacity", queue_capacity, AtLeast(1));
+  }
+};
+
+/// LCM's built-in default provider, used when neither config nor environment name one.
+inline constexpr const char* kLcmBuiltinDefaultUrl = "udpm://239.255.76.67:7667?ttl=0";
+
+/// The URL an LcmConfig resolves to: `configured` if not empty, else $LCM_DEFAULT_URL if
+/// set and not empty, else LCM's default. `source` (optional) receives "config",
+/// "LCM_DEFAULT_URL" or "LCM default". Thread-safe.
+std::string ResolveLcmUrl(const std::string& configured, std::string* source = nullptr);
+
+/// Transport failure: LCM could not be opened, or polling failed.
+class TransportError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A message handler threw. Raised by Transport::Handle after LCM's dispatch returned.
+class HandlerError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Bytes that are not a valid message of the subscribed type. Thrown by decoders inside a
+/// subscription; the transport counts it as a decode error, never propagates it.
+class DecodeError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Metadata of one received message.
+struct MessageInfo {
+  std::string channel;  ///< the channel it arrived on
+  int64_t recv_utime;   ///< receive time, microseconds since the Unix epoch
+  size_t size;          ///< encoded size, bytes
+};
+
+/// Counters of one subscription. Plain values, copied out of the transport.
+struct SubscriptionStats {
+  int64_t received = 0;        ///< messages dispatched to the subscription
+  int64_t decode_errors = 0;   ///< messages that failed to decode (DecodeError)
+  int64_t handler_errors = 0;  ///< handler calls that threw anything else
+  std::string last_error;      ///< reason of the most recent error, empty if none
+};
+
+/// Options of one subscription.
+struct SubscribeOptions {
+  /// Queue capacity in messages; 0 uses LcmConfig::queue_capacity.
+  int queue_capacity = 0;
+  /// Treat the channel as a regular expression (e.g. ".*" for a logger). Otherwise the
+  /// channel must be a plain name of [A-Za-z0-9_/-] characters.
+  bool regex = false;
+};
+
+/// Identifies a subscription of one Transport.
+using SubscriptionId = int;
+
+/// Raw handler: the bytes of one message. May throw DecodeError or anything else; the
+/// transport catches both (see Transport::Handle).
+using RawHandler = std::function<void(const uint8_t* data, size_t size, const MessageInfo& info)>;
+
+namespace internal {
+class LcmSession;
+}  // namespace internal
+
+/// One LCM connection with typed publish/subscribe.
+///
+/// Thread-safety: Publish may be called from any thread, also while another thread is in
+/// Handle. Subscribe, Unsubscribe, Handle and stats are for one thread (the handling
+/// thread); handlers run on it, inside Handle.
+class Transport {
+ public:
+  /// Opens LCM at the URL `config` resolves to. Throws TransportError if LCM is not good
+  /// (for udpm this usually means a missing multicast route).
+  explicit Transport(const LcmConfig& config);
+  ~Transport();
+  Transport(const Transport&) = delete;
+  Transport& operator=(const Transport&) = delete;
+
+  /// The URL in use, after resolution.
+  const std::string& url() const;
+
+  /// Encodes and publishes `msg`. Returns false (and counts a publish error) if LCM
+  /// refused it; delivery is best effort either way.
+  template <typename Msg>
+  bool Publish(const std::string& channel, const Msg& msg) {
+    const int size = msg.getEncodedSize();
+    std::vector<uint8_t> buffer(static_cast<size_t>(size));
+    if (msg.encode(buffer.data(), 0, size) != size) {
+      throw std::logic_error("lcm encode failed for channel " + channel);
+    }
+    return PublishRaw(channel, buffer.data(), buffer.size());
+  }
+
+  /// Subscribes `handler` to messages of type Msg on `channel`. Bytes that do not decode
+  /// as exactly one Msg are counted as decode errors and never reach the handler.
+  template <typename Msg>
+  SubscriptionId Subscribe(const std::string& channel,
+                           std::function<void(const Msg&, const MessageInfo&)> handler,
+                           const SubscribeOptions& options = {}) {
+    return SubscribeRaw(
+        channel,
+        [handler = std::move(handler)](const uint8_t* data, size_t size, const MessageInfo& info) {
+          Msg msg;
+          const int used = msg.decode(data, 0, static_cast<int>(size));
+          if (used < 0) throw DecodeError("cannot decode " + std::string(Msg::getTypeName()));
+          if (static_cast<size_t>(used) != size) {
+            throw DecodeError(std::string(Msg::getTypeName()) + ": " +
+                              std::to_string(size - static_cast<size_t>(used)) +
+                              " trailing bytes");
+          }
+          handler(msg, info);
+        },
+        options);
+  }
+
+  /// Publishes raw bytes. Returns false (and counts a publish error) if LCM refused them.
+  bool PublishRaw(const std::string& channel, const void* data, size_t size);
+  /// Subscribes a raw handler; see Subscribe. Throws std::invalid_argument for a channel
+  /// name with regex metacharacters when options.regex is false.
+  SubscriptionId SubscribeRaw(const std::string& channel, RawHandler handler,
+                              const SubscribeOptions& options = {});
+  /// Removes a subscription; its handler is not called again. Not from inside a handler.
+  void Unsubscribe(SubscriptionId id);
+
+  /// Waits up to `timeout` for messages, then dispatches every message already waiting
+  /// (at most `max_messages`). Returns the number dispatched (0 on timeout). If a handler
+  /// threw, the remaining messages stay queued and HandlerError is thrown with the
+  /// channel and the reason. Interrupted waits (EINTR) return 0.
+  int Handle(std::chrono::milliseconds timeout, int max_messages = 1000);
+
+  /// Counters of one subscription. Throws std::out_of_range for an unknown id.
+  SubscriptionStats stats(SubscriptionId id) const;
+  /// Publishes that LCM refused since start.
+  int64_t publish_errors() const;
+
+ private:
+  std::unique_ptr<internal::LcmSession> session_;
+};
+
+/// The current time, microseconds since the Unix epoch, for `utime` fields. Thread-safe.
+int64_t NowUtime();
+
+}  // namespace sgad

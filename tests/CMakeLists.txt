@@ -1,0 +1,31 @@
+# Engineers: read /work/main/WORKING_RULES.md before changing anything.
+# Test suite. Tests mirror the sources: <dir>/foo.cc is tested by tests/<dir>/foo_test.cc.
+# Unit tests are labelled "unit"; multi-process tests in private network namespaces "netns".
+
+add_library(sgad_catch_main STATIC catch_main.cc)
+target_link_libraries(sgad_catch_main PUBLIC Catch2::Catch2)
+
+# sgad_add_catch_test(<name> SOURCES <files...> LIBS <targets...> [LABELS <labels...>])
+# Builds one Catch2 executable and registers each of its test cases with CTest.
+function(sgad_add_catch_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  target_link_libraries(${name} PRIVATE sgad_catch_main ${ARG_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    SGAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SGAD_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS unit)
+  endif()
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES LABELS "${ARG_LABELS}")
+endfunction()
+
+add_subdirectory(lcmtypes)
+add_subdirectory(common)
+add_subdirectory(support)
+add_subdirectory(integration)
+foreach(_component service simulator)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_component}/CMakeLists.txt AND NOT _component IN_LIST SGAD_SKIP_COMPONENTS)
+    add_subdirectory(${_component})
+  endif()
+endforeach()

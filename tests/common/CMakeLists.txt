@@ -1,0 +1,5 @@
+add_subdirectory(config)
+add_subdirectory(transport)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/robomimic/CMakeLists.txt)
+  add_subdirectory(robomimic)
+endif()

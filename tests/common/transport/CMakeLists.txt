@@ -1,0 +1,2 @@
+sgad_add_catch_test(transport_test SOURCES transport_test.cc LIBS sgad_transport sgad_lcmtypes)
+sgad_add_catch_test(link_probe_test SOURCES link_probe_test.cc LIBS sgad_transport)

@@ -1,0 +1,191 @@
+#include "common/transport/transport.h"
+
+#include <cstdlib>
+#include <thread>
+
+#include <catch2/catch.hpp>
+
+#include "sgad/ping_t.hpp"
+
+namespace sgad {
+namespace {
+
+LcmConfig Memq(int queue_capacity = 256) {
+  LcmConfig config;
+  config.url = "memq://";
+  config.queue_capacity = queue_capacity;
+  return config;
+}
+
+sgad::ping_t MakePing(int64_t seq) {
+  sgad::ping_t p;
+  p.utime = NowUtime();
+  p.seq = seq;
+  p.sender = "test";
+  p.reply_utime = 0;
+  p.payload_size = 3;
+  p.payload = {1, 2, 3};
+  return p;
+}
+
+/// Sets an environment variable for the lifetime of the object.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    const char* old = std::getenv(name);
+    if (old) old_ = old;
+    had_ = old != nullptr;
+    if (value) {
+      setenv(name, value, 1);
+    } else {
+      unsetenv(name);
+    }
+  }
+  ~ScopedEnv() {
+    if (had_) {
+      setenv(name_, old_.c_str(), 1);
+    } else {
+      unsetenv(name_);
+    }
+  }
+
+ private:
+  const char* name_;
+  std::string old_;
+  bool had_ = false;
+};
+
+}  // namespace
+
+TEST_CASE("typed publish and subscribe round-trip over memq", "[transport]") {
+  Transport t(Memq());
+  std::vector<sgad::ping_t> got;
+  const SubscriptionId id = t.Subscribe<sgad::ping_t>(
+      "SGAD_TEST", [&](const sgad::ping_t& m, const MessageInfo& info) {
+        CHECK(info.channel == "SGAD_TEST");
+        CHECK(info.size == static_cast<size_t>(m.getEncodedSize()));
+        got.push_back(m);
+      });
+  for (int i = 0; i < 5; ++i) REQUIRE(t.Publish("SGAD_TEST", MakePing(i)));
+  int handled = 0;
+  while (handled < 5 && t.Handle(std::chrono::milliseconds(100)) > 0) handled = got.size();
+  REQUIRE(got.size() == 5);
+  for (int i = 0; i < 5; ++i) CHECK(got[i].seq == i);
+  CHECK(got[4].payload == std::vector<uint8_t>{1, 2, 3});
+  CHECK(t.stats(id).received == 5);
+  CHECK(t.stats(id).decode_errors == 0);
+}
+
+TEST_CASE("undecodable bytes are counted, never delivered", "[transport]") {
+  Transport t(Memq());
+  int delivered = 0;
+  const SubscriptionId id = t.Subscribe<sgad::ping_t>(
+      "SGAD_TEST", [&](const sgad::ping_t&, const MessageInfo&) { ++delivered; });
+  const uint8_t garbage[] = {0xde, 0xad, 0xbe, 0xef, 0x01};
+  t.PublishRaw("SGAD_TEST", garbage, sizeof(garbage));
+  // A valid message followed by extra bytes is rejected too.
+  const sgad::ping_t p = MakePing(1);
+  std::vector<uint8_t> bytes(p.getEncodedSize() + 4, 0);
+  p.encode(bytes.data(), 0, p.getEncodedSize());
+  t.PublishRaw("SGAD_TEST", bytes.data(), bytes.size());
+  t.Publish("SGAD_TEST", p);
+  while (t.Handle(std::chrono::milliseconds(50)) > 0) {
+  }
+  const SubscriptionStats s = t.stats(id);
+  CHECK(s.received == 3);
+  CHECK(s.decode_errors == 2);
+  CHECK(delivered == 1);
+  CHECK_THAT(s.last_error, Catch::Contains("trailing bytes"));
+}
+
+TEST_CASE("a throwing handler surfaces after dispatch, and handling resumes", "[transport]") {
+  Transport t(Memq());
+  int calls = 0;
+  const SubscriptionId id = t.Subscribe<sgad::ping_t>(
+      "SGAD_TEST", [&](const sgad::ping_t& m, const MessageInfo&) {
+        ++calls;
+        if (m.seq == 0) throw std::runtime_error("boom");
+      });
+  t.Publish("SGAD_TEST", MakePing(0));
+  t.Publish("SGAD_TEST", MakePing(1));
+  CHECK_THROWS_WITH(t.Handle(std::chrono::milliseconds(100)),
+                    Catch::Contains("SGAD_TEST") && Catch::Contains("boom"));
+  CHECK(calls == 1);
+  CHECK(t.Handle(std::chrono::milliseconds(100)) == 1);
+  CHECK(calls == 2);
+  CHECK(t.stats(id).handler_errors == 1);
+}
+
+TEST_CASE("Handle times out with nothing to do", "[transport]") {
+  Transport t(Memq());
+  t.Subscribe<sgad::ping_t>("SGAD_TEST", [](const sgad::ping_t&, const MessageInfo&) {});
+  const auto start = std::chrono::steady_clock::now();
+  CHECK(t.Handle(std::chrono::milliseconds(30)) == 0);
+  CHECK(std::chrono::steady_clock::now() - start >= std::chrono::milliseconds(25));
+}
+
+TEST_CASE("unsubscribed handlers are not called", "[transport]") {
+  Transport t(Memq());
+  int calls = 0;
+  const SubscriptionId id = t.Subscribe<sgad::ping_t>(
+      "SGAD_TEST", [&](const sgad::ping_t&, const MessageInfo&) { ++calls; });
+  t.Unsubscribe(id);
+  t.Publish("SGAD_TEST", MakePing(0));
+  t.Handle(std::chrono::milliseconds(20));
+  CHECK(calls == 0);
+  CHECK_THROWS_AS(t.stats(id), std::out_of_range);
+}
+
+TEST_CASE("channel names with regex metacharacters need regex mode", "[transport]") {
+  Transport t(Memq());
+  auto noop = [](const uint8_t*, size_t, const MessageInfo&) {};
+  CHECK_THROWS_AS(t.SubscribeRaw("SGAD.*", noop), std::invalid_argument);
+  CHECK_THROWS_AS(t.SubscribeRaw("A(B", noop, SubscribeOptions{0, true}), std::invalid_argument);
+  CHECK_NOTHROW(t.SubscribeRaw("SGAD_.*", noop, SubscribeOptions{0, true}));
+  CHECK_NOTHROW(t.SubscribeRaw("SGAD_OBS_sim-0", noop));
+}
+
+TEST_CASE("publishing from another thread while handling", "[transport]") {
+  Transport t(Memq());
+  int got = 0;
+  t.Subscribe<sgad::ping_t>("SGAD_TEST", [&](const sgad::ping_t&, const MessageInfo&) { ++got; });
+  std::thread publisher([&] {
+    for (int i = 0; i < 200; ++i) t.Publish("SGAD_TEST", MakePing(i));
+  });
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (got < 200 && std::chrono::steady_clock::now() < deadline) {
+    t.Handle(std::chrono::milliseconds(10));
+  }
+  publisher.join();
+  CHECK(got == 200);
+}
+
+TEST_CASE("the URL comes from config, then LCM_DEFAULT_URL, then LCM's default",
+          "[transport]") {
+  std::string source;
+  {
+    ScopedEnv env("LCM_DEFAULT_URL", "memq://");
+    CHECK(ResolveLcmUrl("udpm://239.255.76.67:7667?ttl=1", &source) ==
+          "udpm://239.255.76.67:7667?ttl=1");
+    CHECK(source == "config");
+    CHECK(ResolveLcmUrl("", &source) == "memq://");
+    CHECK(source == "LCM_DEFAULT_URL");
+    Transport t(LcmConfig{});
+    CHECK(t.url() == "memq://");
+  }
+  {
+    ScopedEnv env("LCM_DEFAULT_URL", nullptr);
+    CHECK(ResolveLcmUrl("", &source) == kLcmBuiltinDefaultUrl);
+    CHECK(source == "LCM default");
+  }
+}
+
+TEST_CASE("a bad URL or config is an error with context", "[transport]") {
+  LcmConfig bad;
+  bad.url = "nosuchprovider://";
+  CHECK_THROWS_WITH(Transport(bad), Catch::Contains("nosuchprovider://"));
+  LcmConfig zero = Memq(0);
+  CHECK_THROWS_WITH(Transport(zero), Catch::Contains("queue_capacity"));
+}
+
+}  // namespace sgad

@@ -1,0 +1,2 @@
+sgad_add_catch_test(lcmtypes_test SOURCES lcmtypes_test.cc LIBS sgad_lcmtypes)
+target_compile_definitions(lcmtypes_test PRIVATE SGAD_LCM_STRUCT_COUNT=${SGAD_LCM_STRUCT_COUNT})

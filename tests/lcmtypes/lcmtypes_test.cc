@@ -1,0 +1,266 @@
+// Round trips of every sgad LCM message type: encode, decode, equal fields, fingerprint,
+// and rejection of garbage, truncated and foreign bytes.
+
+#include <cstring>
+#include <random>
+#include <tuple>
+
+#include <catch2/catch.hpp>
+
+#include "sgad/action_chunk_t.hpp"
+#include "sgad/episode_event_t.hpp"
+#include "sgad/observation_t.hpp"
+#include "sgad/ping_t.hpp"
+#include "sgad/policy_status_t.hpp"
+#include "sgad/process_config_t.hpp"
+#include "sgad/sampler_settings_t.hpp"
+#include "sgad/sim_command_t.hpp"
+
+namespace sgad {
+namespace {
+
+using AllTypes = std::tuple<observation_t, action_chunk_t, sampler_settings_t, episode_event_t,
+                            sim_command_t, policy_status_t, process_config_t, ping_t>;
+
+// ---- Filled examples: every field away from its zero value -------------------------
+
+void Fill(sampler_settings_t& m) {
+  m.name = "selfgad";
+  m.scheduler = "ddpm";
+  m.inference_steps = 100;
+  m.num_samples = 4;
+  m.beta = 40.5;
+  m.ema_lambda = 0.5;
+  m.decay = 0.5;
+  m.action_horizon = 8;
+}
+
+void Fill(observation_t& m) {
+  m.utime = 1700000000123456;
+  m.seq = 42;
+  m.client_id = "sim0";
+  m.task = "pusht";
+  m.episode_id = 3;
+  m.step = 17;
+  m.sim_utime = 1700000;
+  m.obs_dim = 20;
+  m.obs.resize(20);
+  for (int i = 0; i < 20; ++i) m.obs[i] = 10.5 * i - 3;
+  m.reward = 0.25;
+  m.success = true;
+  m.done = true;
+  m.drift_dim = 2;
+  m.drift_offset = {1.5, -2.0};
+  m.drift_velocity = {1.0, 1.0};
+}
+
+void Fill(action_chunk_t& m) {
+  m.utime = 1700000000999999;
+  m.seq = 7;
+  m.client_id = "sim1";
+  m.episode_id = 2;
+  m.obs_seq = 41;
+  m.obs_step = 16;
+  m.horizon = 16;
+  m.action_dim = 2;
+  m.start_index = 1;
+  m.actions.assign(16, std::vector<double>(2));
+  for (int k = 0; k < 16; ++k) m.actions[k] = {100.0 + k, 200.0 - k};
+  Fill(m.sampler);
+  m.num_candidates = 3;
+  m.candidate_distance = {0.5, 0.25, 0.75};
+  m.chosen_index = 1;
+  m.latency_us = 12345;
+}
+
+void Fill(episode_event_t& m) {
+  m.utime = 1;
+  m.seq = 2;
+  m.client_id = "sim2";
+  m.task = "lift";
+  m.episode_id = 9;
+  m.event = episode_event_t::END;
+  m.seed = -77;
+  m.num_steps = 300;
+  m.score = 0.875;
+  m.success = true;
+  m.late_chunks = 4;
+  m.held_steps = 2;
+}
+
+void Fill(sim_command_t& m) {
+  m.utime = 3;
+  m.seq = 4;
+  m.client_id = "*";
+  m.command = sim_command_t::SHUTDOWN;
+  m.seed = 123456789012345;
+  m.num_overrides = 2;
+  m.overrides = {"task.drift.speed=1.5", "clock.mode=lockstep"};
+}
+
+void Fill(policy_status_t& m) {
+  m.utime = 5;
+  m.seq = 6;
+  m.service_id = "policy0";
+  m.uptime_us = 60000000;
+  m.num_clients = 2;
+  m.clients = {"sim0", "sim1"};
+  m.chunks_served = 1000;
+  m.latency_p50_us = 800;
+  m.latency_p99_us = 2500;
+  m.queue_depth = 3;
+  m.malformed = 11;
+  m.stale = 12;
+  m.out_of_order = 13;
+  m.unknown_client = 14;
+  m.errors = 15;
+}
+
+void Fill(process_config_t& m) {
+  m.utime = 7;
+  m.seq = 8;
+  m.process = "sgad-policy";
+  m.instance_id = "policy0";
+  m.yaml = "lcm:\n  url: memq://\n";
+}
+
+void Fill(ping_t& m) {
+  m.utime = 9;
+  m.seq = 10;
+  m.sender = "a";
+  m.reply_utime = 11;
+  m.responder = "b";
+  m.payload_size = 4;
+  m.payload = {0, 255, 7, 128};
+}
+
+// ---- Field-by-field equality --------------------------------------------------------
+
+bool Equal(const sampler_settings_t& a, const sampler_settings_t& b) {
+  return a.name == b.name && a.scheduler == b.scheduler &&
+         a.inference_steps == b.inference_steps && a.num_samples == b.num_samples &&
+         a.beta == b.beta && a.ema_lambda == b.ema_lambda && a.decay == b.decay &&
+         a.action_horizon == b.action_horizon;
+}
+
+bool Equal(const observation_t& a, const observation_t& b) {
+  return a.utime == b.utime && a.seq == b.seq && a.client_id == b.client_id &&
+         a.task == b.task && a.episode_id == b.episode_id && a.step == b.step &&
+         a.sim_utime == b.sim_utime && a.obs_dim == b.obs_dim && a.obs == b.obs &&
+         a.reward == b.reward && a.success == b.success && a.done == b.done &&
+         a.drift_dim == b.drift_dim && a.drift_offset == b.drift_offset &&
+         a.drift_velocity == b.drift_velocity;
+}
+
+bool Equal(const action_chunk_t& a, const action_chunk_t& b) {
+  return a.utime == b.utime && a.seq == b.seq && a.client_id == b.client_id &&
+         a.episode_id == b.episode_id && a.obs_seq == b.obs_seq && a.obs_step == b.obs_step &&
+         a.horizon == b.horizon && a.action_dim == b.action_dim &&
+         a.start_index == b.start_index && a.actions == b.actions && Equal(a.sampler, b.sampler) &&
+         a.num_candidates == b.num_candidates && a.candidate_distance == b.candidate_distance &&
+         a.chosen_index == b.chosen_index && a.latency_us == b.latency_us;
+}
+
+bool Equal(const episode_event_t& a, const episode_event_t& b) {
+  return a.utime == b.utime && a.seq == b.seq && a.client_id == b.client_id &&
+         a.task == b.task && a.episode_id == b.episode_id && a.event == b.event &&
+         a.seed == b.seed && a.num_steps == b.num_steps && a.score == b.score &&
+         a.success == b.success && a.late_chunks == b.late_chunks && a.held_steps == b.held_steps;
+}
+
+bool Equal(const sim_command_t& a, const sim_command_t& b) {
+  return a.utime == b.utime && a.seq == b.seq && a.client_id == b.client_id &&
+         a.command == b.command && a.seed == b.seed && a.num_overrides == b.num_overrides &&
+         a.overrides == b.overrides;
+}
+
+bool Equal(const policy_status_t& a, const policy_status_t& b) {
+  return a.utime == b.utime && a.seq == b.seq && a.service_id == b.service_id &&
+         a.uptime_us == b.uptime_us && a.num_clients == b.num_clients && a.clients == b.clients &&
+         a.chunks_served == b.chunks_served && a.latency_p50_us == b.latency_p50_us &&
+         a.latency_p99_us == b.latency_p99_us && a.queue_depth == b.queue_depth &&
+         a.malformed == b.malformed && a.stale == b.stale && a.out_of_order == b.out_of_order &&
+         a.unknown_client == b.unknown_client && a.errors == b.errors;
+}
+
+bool Equal(const process_config_t& a, const process_config_t& b) {
+  return a.utime == b.utime && a.seq == b.seq && a.process == b.process &&
+         a.instance_id == b.instance_id && a.yaml == b.yaml;
+}
+
+bool Equal(const ping_t& a, const ping_t& b) {
+  return a.utime == b.utime && a.seq == b.seq && a.sender == b.sender &&
+         a.reply_utime == b.reply_utime && a.responder == b.responder &&
+         a.payload_size == b.payload_size && a.payload == b.payload;
+}
+
+template <typename Msg>
+std::vector<uint8_t> Encode(const Msg& m) {
+  std::vector<uint8_t> bytes(m.getEncodedSize());
+  REQUIRE(m.encode(bytes.data(), 0, static_cast<int>(bytes.size())) ==
+          static_cast<int>(bytes.size()));
+  return bytes;
+}
+
+uint64_t ReadFingerprint(const std::vector<uint8_t>& bytes) {
+  uint64_t h = 0;
+  for (int i = 0; i < 8; ++i) h = (h << 8) | bytes[i];
+  return h;
+}
+
+}  // namespace
+
+TEMPLATE_LIST_TEST_CASE("every message type round-trips", "[lcmtypes]", AllTypes) {
+  TestType original;
+  Fill(original);
+  const std::vector<uint8_t> bytes = Encode(original);
+
+  TestType decoded;
+  REQUIRE(decoded.decode(bytes.data(), 0, static_cast<int>(bytes.size())) ==
+          static_cast<int>(bytes.size()));
+  CHECK(Equal(original, decoded));
+  CHECK(Encode(decoded) == bytes);
+
+  // The encoding starts with the type's fingerprint, which covers nested types.
+  CHECK(ReadFingerprint(bytes) == static_cast<uint64_t>(TestType::getHash()));
+  CHECK(std::string(TestType::getTypeName()).size() > 2);
+}
+
+TEMPLATE_LIST_TEST_CASE("garbage and truncated bytes are rejected", "[lcmtypes]", AllTypes) {
+  TestType original;
+  Fill(original);
+  std::vector<uint8_t> bytes = Encode(original);
+
+  TestType decoded;
+  // Truncated anywhere after the fingerprint.
+  for (size_t n : {size_t{0}, size_t{4}, size_t{8}, bytes.size() / 2, bytes.size() - 1}) {
+    CHECK(decoded.decode(bytes.data(), 0, static_cast<int>(n)) < 0);
+  }
+  // A corrupted fingerprint.
+  std::vector<uint8_t> bad = bytes;
+  bad[3] ^= 0x5a;
+  CHECK(decoded.decode(bad.data(), 0, static_cast<int>(bad.size())) < 0);
+  // Random bytes.
+  std::mt19937_64 rng(1234);
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<uint8_t> noise(bytes.size());
+    for (auto& b : noise) b = static_cast<uint8_t>(rng());
+    CHECK(decoded.decode(noise.data(), 0, static_cast<int>(noise.size())) < 0);
+  }
+}
+
+TEST_CASE("messages of one type do not decode as another", "[lcmtypes]") {
+  observation_t obs;
+  Fill(obs);
+  const std::vector<uint8_t> bytes = Encode(obs);
+  action_chunk_t chunk;
+  CHECK(chunk.decode(bytes.data(), 0, static_cast<int>(bytes.size())) < 0);
+  ping_t ping;
+  CHECK(ping.decode(bytes.data(), 0, static_cast<int>(bytes.size())) < 0);
+}
+
+TEST_CASE("every .lcm struct is covered by these tests", "[lcmtypes]") {
+  CHECK(std::tuple_size<AllTypes>::value == SGAD_LCM_STRUCT_COUNT);
+}
+
+}  // namespace sgad
