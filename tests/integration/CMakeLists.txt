@@ -1,1 +1,4 @@
-
+# Multi-process tests over udpm, each inside private network namespaces it creates.
+sgad_add_catch_test(udpm_netns_test SOURCES udpm_netns_test.cc
+                    LIBS sgad_test_support LABELS "netns;integration")
+add_dependencies(udpm_netns_test sgad-ping transport_test)

@@ -124,6 +124,33 @@ TEST_CASE("Handle times out with nothing to do", "[transport]") {
   CHECK(std::chrono::steady_clock::now() - start >= std::chrono::milliseconds(25));
 }
 
+// memq delivers straight to handlers, so queue capacities only act on real sockets. This
+// test is hidden; the netns integration test runs it inside a private network namespace
+// with LCM_DEFAULT_URL set to a udpm URL.
+TEST_CASE("the queue capacity bounds what a slow subscriber keeps", "[.udpm]") {
+  const char* url = std::getenv("LCM_DEFAULT_URL");
+  REQUIRE(url != nullptr);
+  REQUIRE(std::string(url).rfind("udpm://", 0) == 0);
+  Transport t(LcmConfig{});
+  int small = 0;
+  int large = 0;
+  SubscribeOptions options;
+  options.queue_capacity = 10;
+  t.Subscribe<sgad::ping_t>(
+      "SGAD_TEST", [&](const sgad::ping_t&, const MessageInfo&) { ++small; }, options);
+  t.Subscribe<sgad::ping_t>("SGAD_TEST",
+                            [&](const sgad::ping_t&, const MessageInfo&) { ++large; });
+  for (int i = 0; i < 100; ++i) t.Publish("SGAD_TEST", MakePing(i));
+  // Let LCM's receive thread queue everything before the first Handle().
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  while (t.Handle(std::chrono::milliseconds(200)) > 0) {
+  }
+  // udpm keeps up to the capacity queued, plus the one message its receive thread holds.
+  CHECK(small >= 10);
+  CHECK(small <= 11);
+  CHECK(large == 100);
+}
+
 TEST_CASE("unsubscribed handlers are not called", "[transport]") {
   Transport t(Memq());
   int calls = 0;

@@ -1,0 +1,31 @@
+# Command-line behaviour shared by every executable.
+set(SGAD_EXECUTABLES sgad-ping)
+if(TARGET sgad_spy_check_jar)
+  list(APPEND SGAD_EXECUTABLES sgad-spy)
+endif()
+foreach(_exe ${SGAD_EXECUTABLES})
+  add_test(NAME "help: ${_exe}" COMMAND ${PROJECT_BINARY_DIR}/bin/${_exe} --help)
+  set_tests_properties("help: ${_exe}" PROPERTIES LABELS unit PASS_REGULAR_EXPRESSION "Usage")
+endforeach()
+
+set(_expect ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.sh)
+add_test(NAME "config: unknown key in a file names its path"
+         COMMAND ${_expect} "key 'lcm.urll': unknown key"
+                 ${PROJECT_BINARY_DIR}/bin/sgad-ping --config ${CMAKE_CURRENT_SOURCE_DIR}/unknown_key.yaml --print-config)
+add_test(NAME "config: unknown key in --set names its path"
+         COMMAND ${_expect} "--set lcm.bogus=1: key 'lcm.bogus': unknown key"
+                 ${PROJECT_BINARY_DIR}/bin/sgad-ping --set lcm.bogus=1 --print-config)
+add_test(NAME "config: print-config shows the effective config"
+         COMMAND ${PROJECT_BINARY_DIR}/bin/sgad-ping --config ${PROJECT_SOURCE_DIR}/configs/lcm/lan.yaml
+                 --set lcm.queue_capacity=64 --print-config)
+set_tests_properties("config: print-config shows the effective config" PROPERTIES
+                     PASS_REGULAR_EXPRESSION "ttl=1.*queue_capacity: 64")
+set_tests_properties("config: unknown key in a file names its path"
+                     "config: unknown key in --set names its path"
+                     "config: print-config shows the effective config" PROPERTIES LABELS unit)
+
+if(TARGET sgad_spy_check_jar)
+  add_test(NAME "spy: lcm-spy discovers every sgad type" COMMAND ${PROJECT_BINARY_DIR}/bin/sgad-spy --check)
+  set_tests_properties("spy: lcm-spy discovers every sgad type" PROPERTIES LABELS unit
+    PASS_REGULAR_EXPRESSION "discovers ${SGAD_LCM_STRUCT_COUNT} sgad types \\(lcmtypes/ defines ${SGAD_LCM_STRUCT_COUNT}\\)")
+endif()

@@ -1,0 +1,2 @@
+lcm:
+  urll: "memq://"
