@@ -21,3 +21,4 @@ add_custom_target(sgad_spy_check_jar ALL DEPENDS ${SGAD_SPY_CHECK_JAR})
 configure_file(sgad-spy.in ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/sgad-spy @ONLY
                FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ
                                 GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+sgad_register_executable(sgad-spy)

@@ -1,15 +1,17 @@
 #include "common/transport/transport.h"
 
 #include <poll.h>
+#include <regex.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <map>
 #include <mutex>
-#include <regex>
 
 #include <fmt/format.h>
 #include <lcm/lcm-cpp.hpp>
@@ -82,20 +84,23 @@ class LcmSession {
   SubscriptionId Subscribe(const std::string& channel, RawHandler handler,
                            const SubscribeOptions& options) {
     if (!options.regex) {
-      static const std::regex kPlain("[A-Za-z0-9_/-]+");
-      if (!std::regex_match(channel, kPlain)) {
+      const bool plain = !channel.empty() && std::all_of(channel.begin(), channel.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/' || c == '-';
+      });
+      if (!plain) {
         throw std::invalid_argument(fmt::format(
             "channel '{}' is not a plain name (letters, digits, '_', '/', '-'); LCM reads "
             "subscription channels as regular expressions",
             channel));
       }
     } else {
-      try {
-        std::regex check(channel);
-      } catch (const std::regex_error& e) {
+      // LCM anchors the pattern and matches it as an extended regular expression.
+      regex_t check;
+      if (regcomp(&check, ("^" + channel + "$").c_str(), REG_EXTENDED | REG_NOSUB) != 0) {
         throw std::invalid_argument(
-            fmt::format("channel pattern '{}' is not a regular expression: {}", channel, e.what()));
+            fmt::format("channel pattern '{}' is not a regular expression", channel));
       }
+      regfree(&check);
     }
     auto entry = std::make_unique<Entry>();
     entry->id = next_id_++;

@@ -1,9 +1,6 @@
 # Command-line behaviour shared by every executable.
-set(SGAD_EXECUTABLES sgad-ping)
-if(TARGET sgad_spy_check_jar)
-  list(APPEND SGAD_EXECUTABLES sgad-spy)
-endif()
-foreach(_exe ${SGAD_EXECUTABLES})
+get_property(_executables GLOBAL PROPERTY SGAD_EXECUTABLES)
+foreach(_exe ${_executables})
   add_test(NAME "help: ${_exe}" COMMAND ${PROJECT_BINARY_DIR}/bin/${_exe} --help)
   set_tests_properties("help: ${_exe}" PROPERTIES LABELS unit PASS_REGULAR_EXPRESSION "Usage")
 endforeach()

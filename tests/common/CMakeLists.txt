@@ -1,5 +1,5 @@
 add_subdirectory(config)
 add_subdirectory(transport)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/robomimic/CMakeLists.txt)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/robomimic/CMakeLists.txt AND NOT robomimic IN_LIST SGAD_SKIP_COMPONENTS)
   add_subdirectory(robomimic)
 endif()
