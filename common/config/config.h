@@ -325,6 +325,22 @@ std::string ConfigToYaml(const T& config) {
   return internal::EmitYaml(archive.node());
 }
 
+/// `config` with "a.b=value" overrides applied, read back strictly (as LoadConfig does;
+/// errors name the override). Thread-safe.
+template <typename T>
+T WithOverrides(const T& config, const std::vector<std::string>& overrides) {
+  internal::ConfigSources sources("<current config>");
+  internal::YamlWriteArchive writer;
+  const_cast<T&>(config).Visit(writer);
+  YAML::Node root = YAML::Clone(writer.node());
+  for (const std::string& o : overrides) internal::ApplyOverride(root, o, sources);
+  T out;
+  internal::YamlReadArchive archive(root, "", &sources);
+  out.Visit(archive);
+  archive.Finish();
+  return out;
+}
+
 /// Checks the bounds and choices of a config built in code; throws ConfigError.
 template <typename T>
 void ValidateConfig(const T& config) {

@@ -49,6 +49,12 @@ void Fill(observation_t& m) {
   m.reward = 0.25;
   m.success = true;
   m.done = true;
+  m.wants_chunk = true;
+  m.action_dim = 2;
+  m.action = {250.0, 260.5};
+  m.held = true;
+  m.state_dim = 3;
+  m.state = {0.1, 0.2, 0.3};
   m.drift_dim = 2;
   m.drift_offset = {1.5, -2.0};
   m.drift_velocity = {1.0, 1.0};
@@ -148,6 +154,8 @@ bool Equal(const observation_t& a, const observation_t& b) {
          a.task == b.task && a.episode_id == b.episode_id && a.step == b.step &&
          a.sim_utime == b.sim_utime && a.obs_dim == b.obs_dim && a.obs == b.obs &&
          a.reward == b.reward && a.success == b.success && a.done == b.done &&
+         a.wants_chunk == b.wants_chunk && a.action_dim == b.action_dim && a.action == b.action &&
+         a.held == b.held && a.state_dim == b.state_dim && a.state == b.state &&
          a.drift_dim == b.drift_dim && a.drift_offset == b.drift_offset &&
          a.drift_velocity == b.drift_velocity;
 }

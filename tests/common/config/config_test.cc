@@ -175,6 +175,18 @@ TEST_CASE("the written YAML reads back to the same config", "[config]") {
   CHECK(ConfigToYaml(d) == yaml);
 }
 
+TEST_CASE("overrides apply on top of a config in memory", "[config]") {
+  OuterConfig c;
+  c.policy.beta = 2.0;
+  const OuterConfig d = WithOverrides(c, {"policy.steps=7", "name=x"});
+  CHECK(d.policy.beta == 2.0);
+  CHECK(d.policy.steps == 7);
+  CHECK(d.name == "x");
+  CHECK(c.policy.steps == 100);
+  CHECK_THROWS_WITH(WithOverrides(c, {"policy.steps=0"}),
+                    Catch::Contains("--set policy.steps=0") && Catch::Contains("[1, 1000]"));
+}
+
 TEST_CASE("ValidateConfig checks configs built in code", "[config]") {
   OuterConfig c;
   CHECK_NOTHROW(ValidateConfig(c));
