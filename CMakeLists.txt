@@ -18,8 +18,12 @@ include(SgadExecutable)
 
 option(SGAD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SGAD_BUILD_TESTS "Build the test suite" ON)
+option(SGAD_NATIVE "Optimize for this machine's CPU (-march=native): faster, not portable" OFF)
 
 add_compile_options(-Wall -Wextra)
+if(SGAD_NATIVE)
+  add_compile_options(-march=native)
+endif()
 if(SGAD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
@@ -30,6 +34,18 @@ endif()
 find_package(LCM 1.3 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(mujoco 2.2 REQUIRED)
+# Debian's libmujoco-dev 2.2.2 lists /usr/include/libqhull_r/ (not shipped) among the
+# imported target's include directories, which CMake rejects; keep only existing ones.
+get_target_property(_mujoco_includes mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
+set(_mujoco_existing_includes)
+foreach(_dir IN LISTS _mujoco_includes)
+  if(EXISTS ${_dir})
+    list(APPEND _mujoco_existing_includes ${_dir})
+  endif()
+endforeach()
+set_target_properties(mujoco::mujoco PROPERTIES
+                      INTERFACE_INCLUDE_DIRECTORIES "${_mujoco_existing_includes}")
+
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -41,12 +57,8 @@ find_package(Java COMPONENTS Development)
 # ---- Components --------------------------------------------------------------------
 add_subdirectory(lcmtypes)
 add_subdirectory(common)
-# Components under construction join the build once their folder has a CMakeLists.txt.
-foreach(_component service simulator)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/${_component}/CMakeLists.txt AND NOT _component IN_LIST SGAD_SKIP_COMPONENTS)
-    add_subdirectory(${_component})
-  endif()
-endforeach()
+add_subdirectory(service)
+add_subdirectory(simulator)
 add_subdirectory(clients)
 
 if(SGAD_BUILD_TESTS)

@@ -4,6 +4,4 @@
 #   robomimic/  sgad_robomimic  robomimic-format HDF5 datasets and logs
 add_subdirectory(config)
 add_subdirectory(transport)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/robomimic/CMakeLists.txt AND NOT robomimic IN_LIST SGAD_SKIP_COMPONENTS)
-  add_subdirectory(robomimic)
-endif()
+add_subdirectory(robomimic)

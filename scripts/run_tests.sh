@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The README's test command: installs what is missing, builds, and runs the whole suite,
-# then the suite again under AddressSanitizer + UndefinedBehaviorSanitizer.
+# then the suite again under AddressSanitizer + UndefinedBehaviorSanitizer, without the
+# tests labelled slow (they train models first; under the sanitizers they take minutes).
 # Network-namespace tests (label netns) need root. SGAD_SANITIZE_TESTS=0 skips the
-# sanitizer pass.
+# sanitizer pass; SGAD_SANITIZE_SLOW=1 includes the slow tests in it.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/install_deps.sh"
@@ -15,7 +16,9 @@ ctest --test-dir "$root/build" -j"$jobs" --timeout 900 --output-on-failure
 if [ "${SGAD_SANITIZE_TESTS:-1}" != 0 ]; then
   cmake -S "$root" -B "$root/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSGAD_SANITIZE=ON
   cmake --build "$root/build-asan" -j"$jobs"
+  exclude=(-LE slow)
+  if [ "${SGAD_SANITIZE_SLOW:-0}" = 1 ]; then exclude=(); fi
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --test-dir "$root/build-asan" -j"$jobs" --timeout 1800 --output-on-failure
+    ctest --test-dir "$root/build-asan" -j"$jobs" --timeout 1800 --output-on-failure "${exclude[@]}"
 fi
 echo "run_tests: all tests passed"

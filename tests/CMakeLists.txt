@@ -1,11 +1,11 @@
-# Engineers: read /work/main/WORKING_RULES.md before changing anything.
 # Test suite. Tests mirror the sources: <dir>/foo.cc is tested by tests/<dir>/foo_test.cc.
-# Unit tests are labelled "unit"; multi-process tests in private network namespaces "netns".
+# One label per test: "unit" (in-process), "slow" (in-process, trains a model first: tens
+# of seconds), "netns" (several processes over udpm in private network namespaces).
 
 add_library(sgad_catch_main STATIC catch_main.cc)
 target_link_libraries(sgad_catch_main PUBLIC Catch2::Catch2)
 
-# sgad_add_catch_test(<name> SOURCES <files...> LIBS <targets...> [LABELS <labels...>])
+# sgad_add_catch_test(<name> SOURCES <files...> LIBS <targets...> [LABELS <label>])
 # Builds one Catch2 executable and registers each of its test cases with CTest.
 function(sgad_add_catch_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
@@ -17,7 +17,12 @@ function(sgad_add_catch_test name)
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
   endif()
-  catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES LABELS "${ARG_LABELS}")
+  # One label: catch_discover_tests' script cannot pass a list through.
+  list(LENGTH ARG_LABELS _n)
+  if(NOT _n EQUAL 1)
+    message(FATAL_ERROR "sgad_add_catch_test(${name}): give exactly one label")
+  endif()
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES LABELS ${ARG_LABELS})
 endfunction()
 
 add_subdirectory(lcmtypes)
@@ -25,8 +30,5 @@ add_subdirectory(common)
 add_subdirectory(support)
 add_subdirectory(integration)
 add_subdirectory(clients)
-foreach(_component service simulator)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_component}/CMakeLists.txt AND NOT _component IN_LIST SGAD_SKIP_COMPONENTS)
-    add_subdirectory(${_component})
-  endif()
-endforeach()
+add_subdirectory(service)
+add_subdirectory(simulator)

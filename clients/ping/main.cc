@@ -37,6 +37,7 @@ std::string DefaultId(const char* role) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  sgad::LogToStderr();
   CLI::App app("sgad-ping: checks that LCM messages flow between processes or hosts");
   sgad::ConfigOptions config_options;
   sgad::AddConfigOptions(app, &config_options);

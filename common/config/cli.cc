@@ -1,6 +1,11 @@
 #include "common/config/cli.h"
 
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
 namespace sgad {
+
+void LogToStderr() { spdlog::set_default_logger(spdlog::stderr_color_mt("sgad")); }
 
 void AddConfigOptions(CLI::App& app, ConfigOptions* options, const std::string& default_file) {
   options->file = default_file;

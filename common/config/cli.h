@@ -25,6 +25,10 @@ struct ConfigOptions {
 void AddConfigOptions(CLI::App& app, ConfigOptions* options,
                       const std::string& default_file = {});
 
+/// Sends spdlog's default logger to stderr, so stdout stays for results (JSON lines,
+/// tables). Call first in main(). Not thread-safe.
+void LogToStderr();
+
 /// Loads the config named by the options (see LoadConfig). Throws ConfigError.
 template <typename T>
 T LoadConfig(const ConfigOptions& options) {

@@ -1,4 +1,6 @@
 # Command-line behaviour shared by every executable.
+add_subdirectory(train)
+
 get_property(_executables GLOBAL PROPERTY SGAD_EXECUTABLES)
 foreach(_exe ${_executables})
   add_test(NAME "help: ${_exe}" COMMAND ${PROJECT_BINARY_DIR}/bin/${_exe} --help)

@@ -1,5 +1,7 @@
 #include "common/config/config.h"
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -45,7 +47,8 @@ struct OuterConfig {
 class TempYaml {
  public:
   explicit TempYaml(const std::string& text) {
-    path_ = std::string("/tmp/sgad_config_test_") + std::to_string(counter_++) + ".yaml";
+    path_ = "/tmp/sgad_config_test_" + std::to_string(getpid()) + "_" + std::to_string(counter_++) +
+            ".yaml";
     std::ofstream(path_) << text;
   }
   ~TempYaml() { std::remove(path_.c_str()); }
@@ -173,6 +176,13 @@ TEST_CASE("the written YAML reads back to the same config", "[config]") {
   CHECK(d.extra[1].scheduler == "edm");
   CHECK(yaml.find("beta: 0.1\n") != std::string::npos);
   CHECK(ConfigToYaml(d) == yaml);
+}
+
+TEST_CASE("a choice of exactly two strings is two choices", "[config]") {
+  // {"a", "b"} must not become std::string's iterator-pair constructor.
+  const OneOf two({"lockstep", "realtime"});
+  REQUIRE(two.choices.size() == 2);
+  CHECK(two.choices[1] == "realtime");
 }
 
 TEST_CASE("overrides apply on top of a config in memory", "[config]") {

@@ -1,0 +1,103 @@
+// sgad-bench: benchmarks, measured side by side in one run.
+//   sgad-bench sampler [--json] [--checkpoint M.h5] [--weak W.h5] [--scheduler S] [--reps N]
+//   sgad-bench policy  [--json] [--reps N]     sampling latency per scheduler, training speed
+//   sgad-bench sim     [--json] [--steps N]    simulation throughput of every task
+
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include <fmt/format.h>
+
+#include "clients/bench/sampler_bench.h"
+#include "common/config/cli.h"
+#include "service/learner.h"
+#include "service/policy_bench.h"
+#include "simulator/benchmark.h"
+#include "simulator/registry.h"
+
+int main(int argc, char** argv) {
+  sgad::LogToStderr();
+  CLI::App app("sgad-bench: benchmarks of selfgad, measured side by side in one run");
+  app.require_subcommand(1);
+
+  sgad::SamplerBenchOptions sampler_options;
+  bool json = false;
+  CLI::App* sampler = app.add_subcommand(
+      "sampler", "in-process cost of one decision of each sampler (random, selfgad, coherence, bid)");
+  sampler->add_flag("--json", json, "one JSON line per configuration");
+  sampler->add_option("--checkpoint", sampler_options.checkpoint,
+                      "strong policy checkpoint (default: an untrained PushT-sized policy)")
+      ->check(CLI::ExistingFile);
+  sampler->add_option("--weak", sampler_options.weak_checkpoint, "weak policy checkpoint for bid")
+      ->check(CLI::ExistingFile);
+  sampler->add_option("--scheduler", sampler_options.scheduler,
+                      "sample with this scheduler instead of the policy's (ddpm, ddim, ...)")
+      ->check(CLI::IsMember({"ddpm", "ddim", "edm", "flow"}));
+  sampler->add_option("--reps", sampler_options.repetitions, "timed decisions per configuration")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sampler->add_option("--seed", sampler_options.seed, "seed of the decisions")->capture_default_str();
+
+  int policy_reps = 20;
+  CLI::App* policy = app.add_subcommand(
+      "policy", "sampling latency of each scheduler at batch 1 and 16, and training throughput");
+  policy->add_flag("--json", json, "one JSON line per measurement");
+  policy->add_option("--reps", policy_reps, "timed calls per measurement")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+
+  int64_t sim_steps = 3000;
+  CLI::App* sim = app.add_subcommand("sim", "control steps per second of every simulated task");
+  sim->add_flag("--json", json, "one JSON line per task");
+  sim->add_option("--steps", sim_steps, "control steps per task")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (sampler->parsed()) {
+      sgad::PrintSamplerBench(sgad::RunSamplerBench(sampler_options), json, std::cout);
+    }
+    if (policy->parsed()) {
+      // The PushT-sized model of configs/policy/pusht_*.yaml (O=20, A=2, H=16, To=2).
+      for (const std::string scheduler : {"ddpm", "ddim", "edm", "flow"}) {
+        sgad::PolicyConfig c;
+        c.obs_dim = 20;
+        c.action_dim = 2;
+        c.scheduler.type = scheduler;
+        const sgad::Policy p(c, sgad::Normalizer(Eigen::VectorXd::Zero(20), Eigen::VectorXd::Constant(20, 512)),
+                             sgad::Normalizer(Eigen::VectorXd::Zero(2), Eigen::VectorXd::Constant(2, 512)),
+                             sgad::MakeDenoiser<float>(c.network, sgad::ShapeOf(c), 1));
+        for (int batch : {1, 16}) {
+          const sgad::SamplingBench b = sgad::BenchmarkSampling(p, batch, policy_reps, 1);
+          std::cout << (json ? b.ToJson()
+                             : fmt::format("{:<5} steps {:>3} batch {:>3}: median {:>10.1f} us, p99 {:>10.1f} us, {:.1f} GFLOP/s",
+                                           b.scheduler, b.steps, b.batch, b.median_us, b.p99_us, b.gflops))
+                    << "\n";
+        }
+      }
+      sgad::PolicyConfig c;
+      c.obs_dim = 20;
+      c.action_dim = 2;
+      const sgad::TrainingBench t = sgad::BenchmarkTraining(c, sgad::TrainConfig{}, policy_reps);
+      std::cout << (json ? t.ToJson()
+                         : fmt::format("training batch {}: {:.1f} steps/s, {:.0f} samples/s, {:.1f} GFLOP/s",
+                                       t.batch, t.steps_per_s, t.train_samples_per_s, t.gflops))
+                << "\n";
+    }
+    if (sim->parsed()) {
+      for (const std::string& task : sgad::TaskNames()) {
+        const sgad::SimBenchmarkResult r = sgad::BenchmarkTask(task, sim_steps, 1);
+        std::cout << (json ? r.Json()
+                           : fmt::format("{:<12} {:>10.0f} control steps/s, {:>8.1f}x realtime", r.task,
+                                         r.steps_per_s, r.realtime_factor))
+                  << "\n";
+      }
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "sgad-bench: " << e.what() << "\n";
+    return 2;
+  }
+}

@@ -1,0 +1,145 @@
+#include "clients/bench/sampler_bench.h"
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <ostream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "service/learner.h"
+#include "service/policy.h"
+#include "service/samplers/sampler.h"
+
+namespace sgad {
+namespace {
+
+/// A policy of PushT's shapes (O=20, A=2, To=2, H=16) with the default network, untrained:
+/// the cost of a decision does not depend on the weights.
+Policy UntrainedPushTPolicy(uint64_t seed) {
+  PolicyConfig c;
+  c.obs_dim = 20;
+  c.action_dim = 2;
+  Eigen::VectorXd lo = Eigen::VectorXd::Zero(20), hi = Eigen::VectorXd::Constant(20, 512);
+  Normalizer obs(lo, hi);
+  Normalizer act(Eigen::Vector2d(0, 0), Eigen::Vector2d(512, 512));
+  return Policy(c, obs, act, MakeDenoiser<float>(c.network, ShapeOf(c), seed));
+}
+
+Policy LoadOrMake(const std::string& path, uint64_t seed, const std::string& scheduler) {
+  Policy p = path.empty() ? UntrainedPushTPolicy(seed) : Policy::Load(path);
+  if (!scheduler.empty() && scheduler != p.config().scheduler.type) {
+    SchedulerConfig s = p.config().scheduler;
+    s.type = scheduler;
+    p.SetScheduler(s);
+  }
+  return p;
+}
+
+double Quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const size_t k = static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  return v[std::min(k, v.size() - 1)];
+}
+
+}  // namespace
+
+std::string SamplerBenchRow::ToJson() const {
+  return fmt::format(
+      "{{\"bench\":\"sampler\",\"method\":\"{}\",\"samples\":{},\"scheduler\":\"{}\","
+      "\"steps\":{},\"median_us\":{:.1f},\"p99_us\":{:.1f}}}",
+      method, samples, scheduler, steps, median_us, p99_us);
+}
+
+std::vector<SamplerBenchRow> RunSamplerBench(const SamplerBenchOptions& options) {
+  if (options.repetitions < 1) throw std::invalid_argument("repetitions must be >= 1");
+  const Policy strong = LoadOrMake(options.checkpoint, options.seed, options.scheduler);
+  const Policy weak = LoadOrMake(options.weak_checkpoint, options.seed + 1, options.scheduler);
+  const PolicyConfig& pc = strong.config();
+
+  struct Case {
+    std::string name;
+    int samples;
+  };
+  const std::vector<Case> cases = {{"random", 1},     {"selfgad", 1},     {"selfgad", 4},
+                                   {"coherence", 4},  {"coherence", 8},   {"coherence", 12},
+                                   {"coherence", 16}, {"bid", 15}};
+  std::vector<std::unique_ptr<Sampler>> samplers;
+  for (const Case& c : cases) {
+    SamplerConfig sc;
+    sc.name = c.name;
+    sc.num_samples = c.samples;
+    samplers.push_back(std::make_unique<Sampler>(sc, strong, &weak));
+  }
+
+  // A client mid-episode: its prior is a chunk the policy itself produced.
+  Eigen::MatrixXd obs = Eigen::MatrixXd::Constant(pc.obs_dim, pc.obs_horizon, 0.0);
+  for (Eigen::Index i = 0; i < obs.size(); ++i) obs.data()[i] = 200.0 + 3.0 * static_cast<double>(i);
+  ClientState state;
+  const Sampler first(SamplerConfig{}, strong);
+  state.Accept(first.Decide({SamplerRequest{obs, nullptr, options.seed}}).at(0).chunk,
+               pc.action_horizon);
+
+  std::vector<std::vector<double>> times(cases.size());
+  const int rounds = options.warmup + options.repetitions;
+  for (int round = 0; round < rounds; ++round) {
+    for (size_t i = 0; i < cases.size(); ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      samplers[i]->Decide({SamplerRequest{obs, &state, options.seed + static_cast<uint64_t>(round)}});
+      const double us =
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+      if (round >= options.warmup) times[i].push_back(us);
+    }
+  }
+
+  std::vector<SamplerBenchRow> rows;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    SamplerBenchRow r;
+    r.method = cases[i].name;
+    r.samples = cases[i].samples;
+    r.scheduler = strong.scheduler().name();
+    r.steps = strong.scheduler().num_steps();
+    r.median_us = Quantile(times[i], 0.5);
+    r.p99_us = Quantile(times[i], 0.99);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+void PrintSamplerBench(const std::vector<SamplerBenchRow>& rows, bool json, std::ostream& out) {
+  auto find = [&](const std::string& method, int samples) -> const SamplerBenchRow* {
+    for (const SamplerBenchRow& r : rows) {
+      if (r.method == method && r.samples == samples) return &r;
+    }
+    return nullptr;
+  };
+  if (!json) {
+    out << fmt::format("{:<10} {:>7} {:>9} {:>6} {:>12} {:>12}\n", "method", "samples",
+                       "scheduler", "steps", "median_us", "p99_us");
+  }
+  for (const SamplerBenchRow& r : rows) {
+    out << (json ? r.ToJson()
+                 : fmt::format("{:<10} {:>7} {:>9} {:>6} {:>12.1f} {:>12.1f}", r.method, r.samples,
+                               r.scheduler, r.steps, r.median_us, r.p99_us))
+        << "\n";
+  }
+  const SamplerBenchRow* random = find("random", 1);
+  const SamplerBenchRow* selfgad = find("selfgad", 1);
+  const SamplerBenchRow* c16 = find("coherence", 16);
+  if (random && selfgad && c16) {
+    const double guided = selfgad->median_us / random->median_us;
+    const double batched = c16->median_us / (16.0 * random->median_us);
+    if (json) {
+      out << fmt::format(
+          "{{\"bench\":\"sampler_ratios\",\"selfgad1_over_random1\":{:.3f},"
+          "\"coherence16_over_16x_random1\":{:.3f}}}\n",
+          guided, batched);
+    } else {
+      out << fmt::format("selfgad(1) / random(1) = {:.3f}; coherence(16) / (16 x random(1)) = {:.3f}\n",
+                         guided, batched);
+    }
+  }
+}
+
+}  // namespace sgad

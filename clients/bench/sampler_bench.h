@@ -1,0 +1,45 @@
+#pragma once
+
+// The sampler benchmark of sgad-bench: the in-process cost of one decision of each
+// inference-time sampler, measured side by side in one run.
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace sgad {
+
+/// What to measure.
+struct SamplerBenchOptions {
+  std::string checkpoint;       ///< strong policy checkpoint; empty: an untrained PushT-sized policy
+  std::string weak_checkpoint;  ///< weak policy for bid; empty: another untrained policy
+  std::string scheduler;        ///< override the policy's scheduler type; empty: keep it
+  int repetitions = 30;         ///< timed decisions per configuration
+  int warmup = 3;               ///< untimed decisions per configuration first
+  uint64_t seed = 1;            ///< seeds the decisions (and the untrained networks)
+};
+
+/// One measured configuration.
+struct SamplerBenchRow {
+  std::string method;   ///< sampler name
+  int samples = 1;      ///< candidates per decision
+  std::string scheduler;
+  int steps = 0;        ///< denoising steps per sample
+  double median_us = 0; ///< median wall time of one decision, microseconds
+  double p99_us = 0;    ///< 99th percentile, microseconds
+
+  /// One line of JSON: bench, method, samples, scheduler, steps, median_us, p99_us.
+  std::string ToJson() const;
+};
+
+/// Runs the configurations of issue 4 (random 1, selfgad 1 and 4, coherence 4/8/12/16,
+/// bid 15), interleaved round by round so machine load affects all alike. Throws
+/// std::runtime_error (e.g. CheckpointError) on bad input. Not thread-safe.
+std::vector<SamplerBenchRow> RunSamplerBench(const SamplerBenchOptions& options);
+
+/// Prints rows as JSON lines (json) or as a table, then the ratios the targets are
+/// stated in: selfgad/random at one sample, and coherence-16 against 16 x random.
+void PrintSamplerBench(const std::vector<SamplerBenchRow>& rows, bool json, std::ostream& out);
+
+}  // namespace sgad

@@ -1,0 +1,55 @@
+// sgad-policy: the policy service. Loads a checkpoint and serves action chunks to every
+// simulator client on LCM until SIGINT or SIGTERM.
+
+#include <csignal>
+#include <iostream>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "common/config/cli.h"
+#include "service/lcm/policy_node.h"
+
+namespace {
+sgad::PolicyNode* g_node = nullptr;  // non-owning, for the signal handler
+void OnSignal(int) {
+  if (g_node) g_node->Stop();
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  sgad::LogToStderr();
+  CLI::App app("sgad-policy: serves diffusion-policy action chunks over LCM");
+  sgad::ConfigOptions options;
+  sgad::AddConfigOptions(app, &options);
+  std::string checkpoint;
+  app.add_option("--checkpoint", checkpoint, "policy checkpoint (overrides config 'checkpoint')")
+      ->check(CLI::ExistingFile);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (!checkpoint.empty()) options.overrides.push_back("checkpoint=" + checkpoint);
+    sgad::PolicyNodeConfig config;
+    if (sgad::LoadConfigOrPrint(options, &config)) return 0;
+    if (config.checkpoint.empty()) throw sgad::ConfigError("checkpoint: no policy checkpoint given (--checkpoint or config 'checkpoint')");
+    const sgad::Policy strong = sgad::Policy::Load(config.checkpoint);
+    std::unique_ptr<sgad::Policy> weak;
+    if (!config.weak_checkpoint.empty()) {
+      weak = std::make_unique<sgad::Policy>(sgad::Policy::Load(config.weak_checkpoint));
+    }
+    sgad::Transport transport(config.lcm);
+    sgad::PolicyNode node(config, transport, strong, weak.get(), sgad::ConfigToYaml(config));
+    g_node = &node;
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
+    spdlog::info("sgad-policy: serving '{}' with sampler '{}' at {}", config.checkpoint,
+                 config.server.sampler.name, transport.url());
+    node.Run();
+    g_node = nullptr;
+    spdlog::info("sgad-policy: stopped after {} chunks", node.stats().chunks_served);
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "sgad-policy: " << e.what() << "\n";
+    return 2;
+  }
+}

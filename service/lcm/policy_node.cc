@@ -1,0 +1,161 @@
+#include "service/lcm/policy_node.h"
+
+#include <algorithm>
+
+#include <spdlog/spdlog.h>
+
+#include "common/transport/process_config.h"
+
+#include "sgad/action_chunk_t.hpp"
+#include "sgad/observation_t.hpp"
+#include "sgad/policy_status_t.hpp"
+
+namespace sgad {
+
+PolicyNode::PolicyNode(const PolicyNodeConfig& config, Transport& transport,
+                       const Policy& strong, const Policy* weak, std::string config_yaml)
+    : config_(config),
+      transport_(transport),
+      strong_(strong),
+      server_(config.server, strong, weak),
+      config_yaml_(std::move(config_yaml)) {
+  const std::string prefix = config_.channels.observation_prefix;
+  SubscribeOptions options;
+  options.regex = true;  // one subscription for every client
+  subscription_ = transport_.Subscribe<observation_t>(
+      prefix + ".*",
+      [this, prefix](const observation_t& m, const MessageInfo& info) {
+        ObservationInput in;
+        in.client_id = m.client_id;
+        in.episode_id = m.episode_id;
+        in.step = m.step;
+        in.seq = m.seq;
+        in.utime = m.utime;
+        in.obs = m.obs;
+        in.wants_chunk = m.wants_chunk;
+        Accept(in, info.channel.substr(std::min(prefix.size(), info.channel.size())));
+      },
+      options);
+  start_utime_ = NowUtime();
+  next_status_utime_ = start_utime_;
+}
+
+void PolicyNode::PublishConfig() {
+  PublishProcessConfig(transport_, config_.channels.config, "sgad-policy",
+                       config_.server.service_id, config_yaml_, config_seq_++);
+}
+
+PolicyNode::~PolicyNode() { transport_.Unsubscribe(subscription_); }
+
+void PolicyNode::LogOnce(const std::string& client, const std::string& reason) {
+  if (logged_.emplace(client, reason).second) {
+    spdlog::warn("sgad-policy: ignoring observations from '{}': {} (counted; logged once)",
+                 client, reason);
+  }
+}
+
+void PolicyNode::Accept(const ObservationInput& in, const std::string& channel_client) {
+  if (in.client_id != channel_client) {
+    ++channel_mismatch_;
+    LogOnce(channel_client, "client_id '" + in.client_id + "' does not match the channel");
+    return;
+  }
+  const Rejection r = server_.Submit(in, NowUtime());
+  if (r == Rejection::kDuplicate) {
+    // A retransmission (the sim did not get our answer): answer it again, unchanged.
+    if (const ChunkOutput* answer = server_.LastAnswer(in.client_id, in.seq)) Publish(*answer);
+  } else if (r != Rejection::kNone) {
+    LogOnce(in.client_id, RejectionName(r));
+  }
+}
+
+bool PolicyNode::Publish(const ChunkOutput& o) {
+  action_chunk_t m;
+  m.utime = NowUtime();
+  m.seq = chunk_seq_++;
+  m.client_id = o.client_id;
+  m.episode_id = o.episode_id;
+  m.obs_seq = o.obs_seq;
+  m.obs_step = o.obs_step;
+  m.action_dim = static_cast<int32_t>(o.result.chunk.rows());
+  m.horizon = static_cast<int32_t>(o.result.chunk.cols());
+  m.start_index = o.start_index;
+  m.actions.assign(static_cast<size_t>(m.horizon), std::vector<double>(static_cast<size_t>(m.action_dim)));
+  for (int k = 0; k < m.horizon; ++k) {
+    for (int a = 0; a < m.action_dim; ++a) {
+      m.actions[static_cast<size_t>(k)][static_cast<size_t>(a)] = o.result.chunk(a, k);
+    }
+  }
+  const SamplerConfig& sc = server_.config().sampler;
+  m.sampler.name = sc.name;
+  m.sampler.scheduler = strong_.scheduler().name();
+  m.sampler.inference_steps = strong_.scheduler().num_steps();
+  m.sampler.num_samples = sc.num_samples;
+  m.sampler.beta = sc.name == "selfgad" ? sc.beta : 0.0;
+  m.sampler.ema_lambda = sc.name == "ema" ? sc.ema_lambda : 0.0;
+  m.sampler.decay = sc.coherence_decay;
+  m.sampler.action_horizon = strong_.config().action_horizon;
+  m.num_candidates = static_cast<int32_t>(o.result.prior_distances.size());
+  m.candidate_distance = o.result.prior_distances;
+  m.chosen_index = o.result.prior_distances.empty() ? -1 : o.result.chosen;
+  m.latency_us = o.latency_us;
+  if (transport_.Publish(config_.channels.action_prefix + o.client_id, m)) return true;
+  server_.CountError();
+  return false;
+}
+
+int PolicyNode::SpinOnce(std::chrono::milliseconds timeout) {
+  const int64_t now = NowUtime();
+  const auto until_status = std::chrono::milliseconds(std::max<int64_t>(0, (next_status_utime_ - now) / 1000));
+  transport_.Handle(std::min(timeout, until_status));
+  const SubscriptionStats sub = transport_.stats(subscription_);
+  if (sub.decode_errors > decode_errors_seen_) {
+    decode_errors_seen_ = sub.decode_errors;
+    LogOnce("?", "undecodable bytes: " + sub.last_error);
+  }
+
+  int published = 0;
+  while (server_.pending() > 0) {
+    for (const ChunkOutput& o : server_.Serve(NowUtime())) {
+      if (Publish(o)) ++published;
+    }
+  }
+  if (NowUtime() >= next_status_utime_) PublishStatus();
+  return published;
+}
+
+void PolicyNode::Run() {
+  while (!stop_.load()) SpinOnce(std::chrono::milliseconds(100));
+}
+
+ServerStats PolicyNode::stats() const {
+  ServerStats s = server_.stats();
+  s.malformed += transport_.stats(subscription_).decode_errors + channel_mismatch_;
+  s.errors += transport_.stats(subscription_).handler_errors;
+  return s;
+}
+
+void PolicyNode::PublishStatus() {
+  const ServerStats s = stats();
+  policy_status_t m;
+  m.utime = NowUtime();
+  m.seq = status_seq_++;
+  m.service_id = config_.server.service_id;
+  m.uptime_us = m.utime - start_utime_;
+  m.num_clients = static_cast<int32_t>(s.clients.size());
+  m.clients = s.clients;
+  m.chunks_served = s.chunks_served;
+  m.latency_p50_us = s.latency_p50_us;
+  m.latency_p99_us = s.latency_p99_us;
+  m.queue_depth = s.queue_depth;
+  m.malformed = s.malformed;
+  m.stale = s.stale;
+  m.out_of_order = s.out_of_order;
+  m.unknown_client = s.unknown_client;
+  m.errors = s.errors;
+  transport_.Publish(config_.channels.status, m);
+  if (m.seq % 10 == 0) PublishConfig();
+  next_status_utime_ = m.utime + static_cast<int64_t>(config_.status_period_s * 1e6);
+}
+
+}  // namespace sgad

@@ -1,0 +1,93 @@
+#pragma once
+
+// The policy service on LCM: observations in on SGAD_OBS_<client>, action chunks out on
+// SGAD_ACT_<client>, a 1 Hz status heartbeat on SGAD_POLICY_STATUS and the effective
+// config on SGAD_CONFIG. Only translation lives here; the decisions are PolicyServer's.
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <set>
+#include <string>
+#include <utility>
+
+#include "common/config/config.h"
+#include "common/transport/channels.h"
+#include "common/transport/transport.h"
+#include "service/server/policy_server.h"
+
+namespace sgad {
+
+/// The configuration of sgad-policy.
+struct PolicyNodeConfig {
+  LcmConfig lcm;                ///< the LCM connection
+  Channels channels;            ///< channel names
+  std::string checkpoint;       ///< strong policy checkpoint (HDF5)
+  std::string weak_checkpoint;  ///< weak policy checkpoint, for contrast and bid
+  ServerConfig server;          ///< clients, staleness, batching, seed, sampler
+  double status_period_s = 1.0; ///< heartbeat period, s
+
+  /// Lists the fields for config loading.
+  template <typename Archive>
+  void Visit(Archive& a) {
+    a.Field("lcm", lcm);
+    a.Field("channels", channels);
+    a.Field("checkpoint", checkpoint);
+    a.Field("weak_checkpoint", weak_checkpoint);
+    a.Field("server", server);
+    a.Field("status_period_s", status_period_s, AtLeast(0.01));
+  }
+};
+
+/// Serves a PolicyServer over a Transport. Not thread-safe except Stop(); run it on
+/// one thread. Handlers never throw into LCM: bad input is counted, logged once per
+/// client and reason, and survived.
+class PolicyNode {
+ public:
+  /// Subscribes on `transport`; `strong` and `weak` (may be null) must outlive the node.
+  /// `config_yaml` is the effective config, published on the config channel.
+  PolicyNode(const PolicyNodeConfig& config, Transport& transport, const Policy& strong,
+             const Policy* weak, std::string config_yaml);
+  ~PolicyNode();
+  PolicyNode(const PolicyNode&) = delete;
+  PolicyNode& operator=(const PolicyNode&) = delete;
+
+  /// Waits up to `timeout` for observations, serves every decision they queued, and
+  /// publishes the heartbeat when due. Returns the number of chunks published.
+  int SpinOnce(std::chrono::milliseconds timeout);
+  /// Spins until Stop() is called (e.g. from a signal handler).
+  void Run();
+  /// Asks Run() to return. Async-signal-safe.
+  void Stop() { stop_.store(true); }
+
+  /// The status heartbeat fields as they would be published now.
+  ServerStats stats() const;
+  /// Publishes the heartbeat now (and the effective config every tenth heartbeat, so a
+  /// logger started later still records it).
+  void PublishStatus();
+
+ private:
+  /// Submits an observation that arrived for `channel_client` (its channel's suffix).
+  void Accept(const ObservationInput& obs, const std::string& channel_client);
+  void LogOnce(const std::string& client, const std::string& reason);
+
+  void PublishConfig();
+  /// Publishes one chunk; counts an error if LCM refuses it.
+  bool Publish(const ChunkOutput& o);
+
+  PolicyNodeConfig config_;
+  Transport& transport_;
+  const Policy& strong_;  // non-owning
+  PolicyServer server_;
+  std::string config_yaml_;
+  SubscriptionId subscription_;
+  int64_t start_utime_;
+  int64_t next_status_utime_;
+  int64_t chunk_seq_ = 0, status_seq_ = 0, config_seq_ = 0;
+  int64_t channel_mismatch_ = 0;
+  int64_t decode_errors_seen_ = 0;
+  std::set<std::pair<std::string, std::string>> logged_;
+  std::atomic<bool> stop_{false};
+};
+
+}  // namespace sgad

@@ -1,0 +1,202 @@
+#include "service/samplers/sampler.h"
+
+#include <chrono>
+#include <stdexcept>
+#include <string>
+
+#include "service/rng.h"
+#include "service/samplers/guidance.h"
+#include "service/samplers/overlap.h"
+#include "service/samplers/selection.h"
+
+namespace sgad {
+namespace {
+
+bool NeedsWeak(const std::string& name) { return name == "contrast" || name == "bid"; }
+bool SingleSample(const std::string& name) {
+  return name == "random" || name == "ema" || name == "warmstart";
+}
+
+constexpr uint64_t kStrongStream = 0;
+constexpr uint64_t kWeakStream = 1;
+
+std::string Shape(const Eigen::MatrixXd& m) {
+  return std::to_string(m.rows()) + "x" + std::to_string(m.cols());
+}
+
+}  // namespace
+
+void ClientState::Reset() {
+  has_prior = false;
+  prior.resize(0, 0);
+  executed = 0;
+}
+
+void ClientState::Accept(const Eigen::MatrixXd& chunk, int executed_steps) {
+  if (executed_steps < 0) throw std::invalid_argument("ClientState: negative executed steps");
+  prior = chunk;
+  executed = executed_steps;
+  has_prior = true;
+}
+
+uint64_t CandidateSeed(uint64_t seed, uint64_t stream, int index) {
+  return Rng::Mix(Rng::Mix(seed, stream), static_cast<uint64_t>(index));
+}
+
+Sampler::Sampler(SamplerConfig config, const Policy& strong, const Policy* weak)
+    : config_(std::move(config)), strong_(strong), weak_(weak) {
+  ValidateConfig(config_);
+  if (SingleSample(config_.name) && config_.num_samples != 1) {
+    throw std::invalid_argument("sampler '" + config_.name +
+                                "' draws one sample per decision; num_samples must be 1, not " +
+                                std::to_string(config_.num_samples));
+  }
+  if (NeedsWeak(config_.name)) {
+    if (!weak_) throw std::invalid_argument("sampler '" + config_.name + "' needs a weak policy");
+    const PolicyConfig& s = strong_.config();
+    const PolicyConfig& w = weak_->config();
+    if (s.action_dim != w.action_dim || s.horizon != w.horizon || s.obs_dim != w.obs_dim ||
+        s.obs_horizon != w.obs_horizon) {
+      throw std::invalid_argument("the weak policy's shapes differ from the strong policy's");
+    }
+  }
+  if (config_.guidance_end < config_.guidance_start) {
+    throw std::invalid_argument("guidance_end must be >= guidance_start");
+  }
+}
+
+void Sampler::Validate(const SamplerRequest& r) const {
+  const PolicyConfig& c = strong_.config();
+  if (r.obs.rows() != c.obs_dim || r.obs.cols() != c.obs_horizon) {
+    throw std::invalid_argument("observation history is " + Shape(r.obs) + ", expected " +
+                                std::to_string(c.obs_dim) + "x" + std::to_string(c.obs_horizon));
+  }
+  if (r.state && r.state->has_prior &&
+      (r.state->prior.rows() != c.action_dim || r.state->prior.cols() != c.horizon)) {
+    throw std::invalid_argument("prior is " + Shape(r.state->prior) + ", expected " +
+                                std::to_string(c.action_dim) + "x" + std::to_string(c.horizon));
+  }
+}
+
+std::vector<std::vector<Eigen::MatrixXd>> Sampler::Draw(const Policy& policy,
+                                                        const std::vector<SamplerRequest>& requests,
+                                                        uint64_t stream, bool guided) const {
+  const PolicyConfig& c = policy.config();
+  const int n = config_.num_samples;
+  const bool warm = config_.name == "warmstart";
+
+  // Columns of the batched call: request-major, candidate-minor. Warm start runs the
+  // requests with a prior apart, since they start from their priors, not from noise.
+  std::vector<std::vector<Eigen::MatrixXd>> out(requests.size());
+  std::vector<size_t> cold, hot;
+  for (size_t b = 0; b < requests.size(); ++b) {
+    const ClientState* s = requests[b].state;
+    (warm && s && s->has_prior ? hot : cold).push_back(b);
+  }
+  auto run = [&](const std::vector<size_t>& group, bool from_prior) {
+    if (group.empty()) return;
+    std::vector<Eigen::MatrixXd> obs;
+    std::vector<uint64_t> seeds;
+    std::vector<GuidanceTarget> targets;
+    std::vector<Eigen::MatrixXd> initial;
+    for (size_t b : group) {
+      const SamplerRequest& r = requests[b];
+      const bool has_prior = r.state && r.state->has_prior;
+      GuidanceTarget target;
+      if (guided && has_prior) {
+        target.active = true;
+        target.overlap = ChunkOverlap::Of(c.horizon, c.obs_horizon, r.state->executed);
+        target.prior = policy.NormalizeChunks({r.state->prior}).col(0);
+      }
+      for (int i = 0; i < n; ++i) {
+        obs.push_back(r.obs);
+        seeds.push_back(CandidateSeed(r.seed, stream, i));
+        if (guided) targets.push_back(target);
+        if (from_prior) initial.push_back(ShiftPrior(r.state->prior, r.state->executed));
+      }
+    }
+    SampleOptions options;
+    Matrix initial_normalized;
+    if (from_prior) {
+      initial_normalized = policy.NormalizeChunks(initial);
+      const int steps = policy.scheduler().num_steps();
+      options.initial = &initial_normalized;
+      options.noise_initial = true;
+      options.first_step = std::min(
+          steps - 1, static_cast<int>(std::lround((1.0 - config_.warmstart_strength) * steps)));
+    }
+    std::vector<Eigen::MatrixXd> chunks;
+    if (guided) {
+      SelfGuidance hook(config_, c.action_dim, std::move(targets));
+      chunks = policy.Sample(obs, seeds, options, &hook);
+    } else {
+      chunks = policy.Sample(obs, seeds, options, nullptr);
+    }
+    size_t col = 0;
+    for (size_t b : group) {
+      for (int i = 0; i < n; ++i) out[b].push_back(std::move(chunks[col++]));
+    }
+  };
+  run(cold, false);
+  run(hot, true);
+  return out;
+}
+
+std::vector<SamplerResult> Sampler::Decide(const std::vector<SamplerRequest>& requests) const {
+  const auto start = std::chrono::steady_clock::now();
+  for (const SamplerRequest& r : requests) Validate(r);
+  std::vector<SamplerResult> results(requests.size());
+  if (requests.empty()) return results;
+
+  const std::string& name = config_.name;
+  const PolicyConfig& c = strong_.config();
+  const std::vector<std::vector<Eigen::MatrixXd>> strong =
+      Draw(strong_, requests, kStrongStream, name == "selfgad");
+  std::vector<std::vector<Eigen::MatrixXd>> weak;
+  if (NeedsWeak(name)) weak = Draw(*weak_, requests, kWeakStream, false);
+
+  for (size_t b = 0; b < requests.size(); ++b) {
+    const ClientState* state = requests[b].state;
+    const bool has_prior = state && state->has_prior;
+    const std::vector<Eigen::MatrixXd>& candidates = strong[b];
+    SamplerResult& result = results[b];
+    result.num_candidates = static_cast<int>(candidates.size());
+    ChunkOverlap overlap;
+    if (has_prior) {
+      overlap = ChunkOverlap::Of(c.horizon, c.obs_horizon, state->executed);
+      result.prior_distances =
+          PriorDistances(candidates, state->prior, overlap, config_.coherence_decay);
+    }
+
+    if (name == "coherence" || (name == "selfgad" && config_.num_samples > 1)) {
+      result.chosen = has_prior ? ArgMin(result.prior_distances) : 0;
+    } else if (name == "contrast") {
+      const int k = std::max(1, config_.num_samples / config_.num_modes);
+      result.chosen = ArgMin(ContrastScores(candidates, weak[b], k, k));
+    } else if (name == "bid") {
+      result.chosen = SelectBid(candidates, weak[b], has_prior ? &state->prior : nullptr, overlap,
+                                config_.coherence_decay, config_.num_modes)
+                          .index;
+    } else {
+      result.chosen = 0;
+    }
+    result.chunk = candidates[static_cast<size_t>(result.chosen)];
+
+    if (name == "ema" && has_prior) {
+      // pred[0 : H-h] = lambda * prior[h : H] + (1 - lambda) * pred[0 : H-h]
+      const int overlap_len = c.horizon - state->executed;
+      if (overlap_len > 0) {
+        const double lam = config_.ema_lambda;
+        result.chunk.leftCols(overlap_len) =
+            lam * state->prior.middleCols(state->executed, overlap_len) +
+            (1.0 - lam) * result.chunk.leftCols(overlap_len);
+      }
+    }
+  }
+  const double us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+  for (SamplerResult& r : results) r.time_us = us;
+  return results;
+}
+
+}  // namespace sgad

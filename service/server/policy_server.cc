@@ -1,0 +1,198 @@
+#include "service/server/policy_server.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "service/rng.h"
+
+namespace sgad {
+namespace {
+
+constexpr size_t kLatencyWindow = 1000;
+
+/// FNV-1a: a hash of a client id that is the same on every platform and run.
+uint64_t StableHash(const std::string& s) {
+  uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+int64_t Quantile(std::vector<int64_t> v, double q) {
+  if (v.empty()) return 0;
+  const size_t k = static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+  return v[k];
+}
+
+}  // namespace
+
+const char* RejectionName(Rejection r) {
+  switch (r) {
+    case Rejection::kNone:
+      return "accepted";
+    case Rejection::kMalformed:
+      return "malformed";
+    case Rejection::kOutOfOrder:
+      return "out of order";
+    case Rejection::kStale:
+      return "stale";
+    case Rejection::kUnknownClient:
+      return "unknown client";
+    case Rejection::kDuplicate:
+      return "duplicate";
+  }
+  return "unknown";
+}
+
+uint64_t PolicyServer::DecisionSeed(uint64_t base, const std::string& client_id,
+                                    int64_t episode_id, int step) {
+  return Rng::Mix(Rng::Mix(Rng::Mix(base, StableHash(client_id)), static_cast<uint64_t>(episode_id)),
+                  static_cast<uint64_t>(step));
+}
+
+PolicyServer::PolicyServer(ServerConfig config, const Policy& strong, const Policy* weak)
+    : config_(std::move(config)), strong_(strong), sampler_(config_.sampler, strong, weak) {
+  ValidateConfig(config_);
+}
+
+Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
+  if (!config_.clients.empty() &&
+      std::find(config_.clients.begin(), config_.clients.end(), in.client_id) ==
+          config_.clients.end()) {
+    ++unknown_client_;
+    return Rejection::kUnknownClient;
+  }
+  const PolicyConfig& pc = strong_.config();
+  const bool finite = std::all_of(in.obs.begin(), in.obs.end(), [](double v) { return std::isfinite(v); });
+  if (static_cast<int>(in.obs.size()) != pc.obs_dim || !finite || in.step < 0) {
+    ++malformed_;
+    return Rejection::kMalformed;
+  }
+  if (config_.max_obs_age_s > 0 &&
+      static_cast<double>(now_utime - in.utime) > config_.max_obs_age_s * 1e6) {
+    ++stale_;
+    return Rejection::kStale;
+  }
+  Client& c = clients_[in.client_id];
+  if (in.seq <= c.last_seq && in.step == 0 && in.seq < c.last_seq) {
+    // The simulator restarted (its sequence starts over with a new first step): a new
+    // session of this client, not an old message.
+    c = Client();
+  }
+  const bool new_episode = in.episode_id != c.episode_id;
+  if (in.seq == c.last_seq && in.step == c.last_step && !new_episode) return Rejection::kDuplicate;
+  if (in.seq <= c.last_seq || (!new_episode && in.step <= c.last_step) ||
+      (new_episode && in.episode_id < c.episode_id)) {
+    ++out_of_order_;
+    return Rejection::kOutOfOrder;
+  }
+  c.last_seq = in.seq;
+  if (new_episode) {
+    c.episode_id = in.episode_id;
+    c.history.clear();
+    c.state.Reset();
+    c.last_decision_step = -1;
+    // Drop decisions of the finished episode that were not served yet.
+    queue_.erase(std::remove_if(queue_.begin(), queue_.end(),
+                                [&](const Pending& p) { return p.client_id == in.client_id; }),
+                 queue_.end());
+  }
+  c.last_step = in.step;
+  c.history.push_back(Eigen::Map<const Eigen::VectorXd>(in.obs.data(), pc.obs_dim));
+  while (static_cast<int>(c.history.size()) > pc.obs_horizon) c.history.pop_front();
+
+  if (in.wants_chunk) {
+    Pending p;
+    p.client_id = in.client_id;
+    p.episode_id = in.episode_id;
+    p.seq = in.seq;
+    p.step = in.step;
+    p.arrival_utime = now_utime;
+    // Pad the start of an episode with its first observation, as Diffusion Policy does.
+    p.history.resize(pc.obs_dim, pc.obs_horizon);
+    const int have = static_cast<int>(c.history.size());
+    for (int k = 0; k < pc.obs_horizon; ++k) {
+      const int i = std::max(0, have - pc.obs_horizon + k);
+      p.history.col(k) = c.history[static_cast<size_t>(i)];
+    }
+    // A newer request of the same client replaces an unserved older one.
+    queue_.erase(std::remove_if(queue_.begin(), queue_.end(),
+                                [&](const Pending& q) { return q.client_id == in.client_id; }),
+                 queue_.end());
+    queue_.push_back(std::move(p));
+  }
+  return Rejection::kNone;
+}
+
+std::vector<ChunkOutput> PolicyServer::Serve(int64_t now_utime) {
+  std::vector<ChunkOutput> out;
+  if (queue_.empty()) return out;
+  const size_t n = std::min(queue_.size(), static_cast<size_t>(config_.max_batch));
+  std::vector<Pending> batch(std::make_move_iterator(queue_.begin()),
+                             std::make_move_iterator(queue_.begin() + static_cast<long>(n)));
+  queue_.erase(queue_.begin(), queue_.begin() + static_cast<long>(n));
+
+  std::vector<SamplerRequest> requests;
+  requests.reserve(n);
+  for (const Pending& p : batch) {
+    Client& c = clients_.at(p.client_id);
+    // The prior was predicted at the last decision; the steps since are what was executed.
+    if (c.state.has_prior) c.state.executed = p.step - c.last_decision_step;
+    requests.push_back(SamplerRequest{
+        p.history, &c.state,
+        DecisionSeed(static_cast<uint64_t>(config_.seed), p.client_id, p.episode_id, p.step)});
+  }
+  std::vector<SamplerResult> results = sampler_.Decide(requests);
+  const int64_t done = now_utime + static_cast<int64_t>(results.empty() ? 0 : results[0].time_us);
+  for (size_t i = 0; i < n; ++i) {
+    const Pending& p = batch[i];
+    Client& c = clients_.at(p.client_id);
+    c.state.Accept(results[i].chunk, 0);
+    c.last_decision_step = p.step;
+    c.last_answer.reset();
+    ChunkOutput o;
+    o.client_id = p.client_id;
+    o.episode_id = p.episode_id;
+    o.obs_seq = p.seq;
+    o.obs_step = p.step;
+    o.start_index = strong_.config().obs_horizon - 1;
+    o.result = std::move(results[i]);
+    o.latency_us = done - p.arrival_utime;
+    latencies_.push_back(o.latency_us);
+    if (latencies_.size() > kLatencyWindow) latencies_.pop_front();
+    ++chunks_served_;
+    c.last_answer = o;
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+const ChunkOutput* PolicyServer::LastAnswer(const std::string& client_id, int64_t seq) const {
+  const auto it = clients_.find(client_id);
+  if (it == clients_.end() || !it->second.last_answer || it->second.last_answer->obs_seq != seq) {
+    return nullptr;
+  }
+  return &*it->second.last_answer;
+}
+
+ServerStats PolicyServer::stats() const {
+  ServerStats s;
+  for (const auto& [id, c] : clients_) s.clients.push_back(id);
+  s.chunks_served = chunks_served_;
+  s.malformed = malformed_;
+  s.stale = stale_;
+  s.out_of_order = out_of_order_;
+  s.unknown_client = unknown_client_;
+  s.errors = errors_;
+  const std::vector<int64_t> window(latencies_.begin(), latencies_.end());
+  s.latency_p50_us = Quantile(window, 0.5);
+  s.latency_p99_us = Quantile(window, 0.99);
+  s.queue_depth = pending();
+  return s;
+}
+
+}  // namespace sgad

@@ -1,0 +1,155 @@
+#pragma once
+
+// The policy service's core, without LCM: per-client observation histories and priors,
+// validation of incoming observations, batching of pending decisions, and the service's
+// counters. The LCM node (service/lcm/) only translates messages to these calls and back.
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/config/config.h"
+#include "service/policy.h"
+#include "service/samplers/sampler.h"
+
+namespace sgad {
+
+/// Settings of one policy service.
+struct ServerConfig {
+  std::string service_id = "policy0";  ///< name in status messages
+  std::vector<std::string> clients;    ///< client ids served; empty: every client
+  double max_obs_age_s = 1.0;          ///< observations older than this are stale (0: no check), s
+  int max_batch = 64;                  ///< decisions evaluated in one batch, at most
+  int64_t seed = 0;                    ///< base of every decision's seed
+  SamplerConfig sampler;               ///< the sampler that chooses chunks
+
+  /// Lists the fields for config loading.
+  template <typename Archive>
+  void Visit(Archive& a) {
+    a.Field("service_id", service_id);
+    a.Field("clients", clients);
+    a.Field("max_obs_age_s", max_obs_age_s, AtLeast(0.0));
+    a.Field("max_batch", max_batch, InRange(1, 4096));
+    a.Field("seed", seed);
+    a.Field("sampler", sampler);
+  }
+};
+
+/// One observation as the core sees it (the node copies it out of observation_t).
+struct ObservationInput {
+  std::string client_id;    ///< simulator client
+  int64_t episode_id = 0;   ///< per-client episode counter
+  int step = 0;             ///< control step within the episode
+  int64_t seq = 0;          ///< publisher sequence number
+  int64_t utime = 0;        ///< publication time, microseconds since the Unix epoch
+  std::vector<double> obs;  ///< observation vector, task units
+  bool wants_chunk = true;  ///< a chunk answering it will be executed
+};
+
+/// Why an observation was refused.
+enum class Rejection {
+  kNone,           ///< accepted
+  kMalformed,      ///< wrong dimension or non-finite values
+  kOutOfOrder,     ///< seq did not increase (or the step went back within an episode)
+  kStale,          ///< older than max_obs_age_s
+  kUnknownClient,  ///< not in ServerConfig::clients
+  kDuplicate,      ///< a retransmission of the client's last observation (not an error)
+};
+
+/// A short name of a rejection, e.g. "stale".
+const char* RejectionName(Rejection r);
+
+/// A chunk ready to publish.
+struct ChunkOutput {
+  std::string client_id;
+  int64_t episode_id = 0;
+  int64_t obs_seq = 0;     ///< seq of the observation it answers
+  int obs_step = 0;        ///< step of the observation it answers
+  int start_index = 0;     ///< index of the first action to execute (To-1)
+  SamplerResult result;    ///< the chunk (A x H, task units) and its diagnostics
+  int64_t latency_us = 0;  ///< from the observation's arrival to the chunk, microseconds
+};
+
+/// Counters and latency figures of a server.
+struct ServerStats {
+  std::vector<std::string> clients;  ///< clients seen, sorted
+  int64_t chunks_served = 0;
+  int64_t malformed = 0, stale = 0, out_of_order = 0, unknown_client = 0, errors = 0;
+  int64_t latency_p50_us = 0;  ///< over the last 1000 chunks, microseconds
+  int64_t latency_p99_us = 0;  ///< over the last 1000 chunks, microseconds
+  int queue_depth = 0;         ///< decisions waiting
+};
+
+/// The policy service core. Not thread-safe: one thread submits and serves.
+class PolicyServer {
+ public:
+  /// `strong` (and `weak`, for contrast and bid) must outlive the server. Throws
+  /// ConfigError or std::invalid_argument for bad settings.
+  PolicyServer(ServerConfig config, const Policy& strong, const Policy* weak = nullptr);
+
+  /// Validates and records one observation received at `now_utime` (microseconds since the
+  /// Unix epoch); queues a decision if it wants a chunk. A new episode id resets the
+  /// client's history and prior; a step-0 observation whose seq went back starts a new
+  /// session of the client (a restarted simulator). Staleness compares the sender's utime
+  /// with `now_utime`, so hosts need synchronized clocks (or max_obs_age_s = 0, e.g. for
+  /// replayed logs). Returns why it was refused, or kNone.
+  Rejection Submit(const ObservationInput& obs, int64_t now_utime);
+
+  /// Decides up to max_batch queued decisions in one batched evaluation, in arrival order,
+  /// and updates each client's prior. `now_utime` times the latency.
+  std::vector<ChunkOutput> Serve(int64_t now_utime);
+
+  /// The chunk that answered observation `seq` of `client_id`, if it was the client's
+  /// last answer (for retransmitted observations); null otherwise.
+  const ChunkOutput* LastAnswer(const std::string& client_id, int64_t seq) const;
+
+  /// Decisions waiting.
+  int pending() const { return static_cast<int>(queue_.size()); }
+  /// A snapshot of the counters.
+  ServerStats stats() const;
+  /// Counts an internal error reported by the node (e.g. a failed publish).
+  void CountError() { ++errors_; }
+  /// The settings.
+  const ServerConfig& config() const { return config_; }
+
+  /// The seed of the decision for (client, episode, step): replaying the same stream
+  /// gives the same chunks.
+  static uint64_t DecisionSeed(uint64_t base, const std::string& client_id, int64_t episode_id,
+                               int step);
+
+ private:
+  struct Client {
+    int64_t episode_id = -1;
+    int64_t last_seq = -1;
+    int last_step = -1;
+    int last_decision_step = -1;
+    std::deque<Eigen::VectorXd> history;  // newest at the back, at most To entries
+    ClientState state;
+    std::optional<ChunkOutput> last_answer;
+  };
+  struct Pending {
+    std::string client_id;
+    int64_t episode_id = 0;
+    int64_t seq = 0;
+    int step = 0;
+    int64_t arrival_utime = 0;
+    Eigen::MatrixXd history;  // O x To, oldest first
+  };
+
+  ServerConfig config_;
+  const Policy& strong_;  // non-owning
+  Sampler sampler_;
+  std::map<std::string, Client> clients_;
+  std::deque<Pending> queue_;
+  int64_t chunks_served_ = 0;
+  int64_t malformed_ = 0, stale_ = 0, out_of_order_ = 0, unknown_client_ = 0, errors_ = 0;
+  std::deque<int64_t> latencies_;
+};
+
+}  // namespace sgad

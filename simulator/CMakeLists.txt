@@ -1,0 +1,54 @@
+# sgad_simulator: MuJoCo tasks (one folder per task under tasks/), their scripted experts,
+# perturbations and the task registry. No LCM here: the LCM process wraps this library.
+
+# Embeds a text file as `extern const char <symbol>[]` in namespace sgad::internal.
+function(sgad_embed_text symbol input output)
+  file(READ ${input} _text)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${input})
+  file(CONFIGURE OUTPUT ${output} CONTENT
+"// Generated from ${input}; do not edit.
+namespace sgad::internal {
+extern const char ${symbol}[];
+const char ${symbol}[] = R\"sgad_embed(${_text})sgad_embed\";
+}  // namespace sgad::internal
+" @ONLY)
+endfunction()
+
+# MJCF models embedded in the library (symbol, file under this folder).
+set(_embedded_models
+  kBlockPushModelXml tasks/block_push/block_push.xml
+  kFloatingGripperActuatorsXml models/floating_gripper_actuators.xml
+  kFloatingGripperBodyXml models/floating_gripper_body.xml
+  kLiftModelXml tasks/lift/lift.xml
+  kPushTModelXml tasks/push_t/push_t.xml)
+set(_embedded_sources)
+while(_embedded_models)
+  list(POP_FRONT _embedded_models _symbol _file)
+  get_filename_component(_stem ${_file} NAME_WE)
+  sgad_embed_text(${_symbol} ${CMAKE_CURRENT_SOURCE_DIR}/${_file}
+                  ${CMAKE_CURRENT_BINARY_DIR}/embedded/${_stem}_xml.cc)
+  list(APPEND _embedded_sources ${CMAKE_CURRENT_BINARY_DIR}/embedded/${_stem}_xml.cc)
+endwhile()
+
+add_library(sgad_simulator
+  benchmark.cc
+  demos.cc
+  floating_gripper.cc
+  mujoco_model.cc
+  perturbation.cc
+  polygon.cc
+  registry.cc
+  task.cc
+  tasks/block_push/block_push.cc
+  tasks/block_push/block_push_expert.cc
+  tasks/lift/lift.cc
+  tasks/lift/lift_expert.cc
+  tasks/push_t/push_t.cc
+  tasks/push_t/push_t_expert.cc
+  ${_embedded_sources})
+target_include_directories(sgad_simulator PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sgad_simulator PUBLIC mujoco::mujoco Eigen3::Eigen sgad_config sgad_robomimic
+                      PRIVATE fmt::fmt)
+
+# The LCM process around the library.
+add_subdirectory(lcm)

@@ -1,0 +1,139 @@
+#include "simulator/demos.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <random>
+
+#include <fmt/format.h>
+
+#include "common/robomimic/robomimic.h"
+#include "simulator/registry.h"
+
+namespace sgad {
+namespace {
+
+uint64_t SplitMix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+/// Appends `v` as row `row` of `m` (which has enough rows and v.size() columns).
+void SetRow(RowMatrix& m, Eigen::Index row, const Eigen::VectorXd& v) { m.row(row) = v.transpose(); }
+
+/// Records one expert episode into `episode`; returns whether it succeeded.
+bool RollOut(Task& task, Expert& expert, uint64_t task_seed, uint64_t expert_seed,
+             RobomimicEpisode& episode) {
+  task.Reset(task_seed);
+  expert.Reset(expert_seed);
+  const int horizon = task.Horizon();
+  const std::vector<ObsKey> keys = task.ObservationKeys();
+  RowMatrix actions(horizon, task.ActionSize());
+  RowMatrix states(horizon, task.State().size());
+  RowMatrix obs(horizon, task.ObservationSize()), next_obs(horizon, task.ObservationSize());
+  Eigen::VectorXd rewards(horizon);
+  bool success = false;
+  int n = 0;
+  while (!task.Done()) {
+    const Eigen::VectorXd action = expert.Act();
+    SetRow(obs, n, task.Observation());
+    SetRow(states, n, task.State());
+    const StepResult r = task.Step(action);
+    SetRow(actions, n, action.cwiseMax(task.ActionLow()).cwiseMin(task.ActionHigh()));
+    SetRow(next_obs, n, task.Observation());
+    rewards[n] = r.reward;
+    success = success || r.success;
+    ++n;
+  }
+  episode = RobomimicEpisode();
+  episode.actions = actions.topRows(n);
+  episode.states = states.topRows(n);
+  episode.rewards = rewards.head(n);
+  episode.dones.assign(n, 0);
+  episode.dones.back() = 1;
+  Eigen::Index offset = 0;
+  for (const ObsKey& k : keys) {
+    episode.obs[k.name] = obs.block(0, offset, n, k.size);
+    episode.next_obs[k.name] = next_obs.block(0, offset, n, k.size);
+    offset += k.size;
+  }
+  episode.attributes["mode"] = expert.Mode();
+  episode.attributes["seed"] = std::to_string(task_seed);
+  return success;
+}
+
+}  // namespace
+
+uint64_t DeriveSeed(uint64_t base, uint64_t index, uint64_t stream) {
+  return SplitMix64(SplitMix64(SplitMix64(base) ^ index) ^ (stream * 0xd1b54a32d192ed03ULL));
+}
+
+std::string DemosSummary::Json() const {
+  // Wilson score interval at 95%.
+  const double z = 1.959963984540054;
+  double lo = 0.0, hi = 0.0;
+  if (attempted > 0) {
+    const double n = attempted, p = SuccessRate();
+    const double center = (p + z * z / (2 * n)) / (1 + z * z / n);
+    const double half = z * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n);
+    lo = std::max(0.0, center - half);
+    hi = std::min(1.0, center + half);
+  }
+  std::string modes_json;
+  int min_count = succeeded > 0 ? std::numeric_limits<int>::max() : 0;
+  for (const auto& [mode, count] : modes) {
+    modes_json += fmt::format("{}{}: {}", modes_json.empty() ? "" : ", ", JsonQuote(mode), count);
+    min_count = std::min(min_count, count);
+  }
+  const double min_share = (succeeded > 0 && modes.size() >= 2) ? double(min_count) / succeeded : 0.0;
+  return fmt::format(
+      "{{\"task\": {}, \"attempted\": {}, \"succeeded\": {}, \"success_rate\": {:.4f}, "
+      "\"success_ci95\": [{:.4f}, {:.4f}], \"mean_score\": {:.4f}, \"mean_length\": {:.1f}, "
+      "\"modes\": {{{}}}, \"min_mode_share\": {:.4f}}}",
+      JsonQuote(task), attempted, succeeded, SuccessRate(), lo, hi, mean_score, mean_length,
+      modes_json, min_share);
+}
+
+DemosSummary GenerateDemos(const DemosConfig& config, const DemosProgress& progress) {
+  ValidateConfig(config);
+  std::unique_ptr<Task> task = MakeTask(config.task, config.task_config);
+  std::unique_ptr<Expert> expert = MakeExpert(*task, config.expert);
+  std::unique_ptr<RobomimicWriter> writer;
+  if (!config.out.empty()) {
+    writer = std::make_unique<RobomimicWriter>(config.out, task->EnvArgsJson());
+    writer->SetDataAttribute("generator", "sgad-demos");
+    writer->SetDataAttribute("expert_variance", config.expert.variance);
+  }
+  DemosSummary summary;
+  summary.task = config.task;
+  double score_sum = 0.0, length_sum = 0.0;
+  const uint64_t base = static_cast<uint64_t>(config.seed);
+  for (int i = 0; i < config.episodes; ++i) {
+    RobomimicEpisode episode;
+    const bool ok = RollOut(*task, *expert, DeriveSeed(base, i, 0), DeriveSeed(base, i, 1), episode);
+    ++summary.attempted;
+    score_sum += task->Score();
+    if (ok) {
+      ++summary.succeeded;
+      ++summary.modes[expert->Mode()];
+      length_sum += static_cast<double>(episode.NumSamples());
+      if (writer) writer->Append(episode);
+    }
+    if (progress) progress(i + 1, summary.succeeded, config.episodes);
+  }
+  summary.mean_score = score_sum / summary.attempted;
+  summary.mean_length = summary.succeeded > 0 ? length_sum / summary.succeeded : 0.0;
+  if (writer) {
+    std::mt19937_64 split_rng(DeriveSeed(base, 0, 2));
+    for (const auto& [name, demos] : TrainValidSplit(writer->DemoNames(), config.valid_fraction, split_rng)) {
+      writer->WriteMask(name, demos);
+    }
+    writer->Close();
+  }
+  return summary;
+}
+
+}  // namespace sgad

@@ -1,0 +1,114 @@
+#include "simulator/floating_gripper.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace sgad {
+namespace internal {
+extern const char kFloatingGripperBodyXml[];       // models/floating_gripper_body.xml
+extern const char kFloatingGripperActuatorsXml[];  // models/floating_gripper_actuators.xml
+}  // namespace internal
+
+std::map<std::string, std::string> FloatingGripperModelFiles() {
+  return {{"floating_gripper_body.xml", internal::kFloatingGripperBodyXml},
+          {"floating_gripper_actuators.xml", internal::kFloatingGripperActuatorsXml}};
+}
+
+namespace {
+int Id(const mjModel& m, mjtObj type, const char* name) {
+  const int id = mj_name2id(&m, type, name);
+  if (id < 0) throw std::logic_error(std::string("floating gripper: model lacks ") + name);
+  return id;
+}
+}  // namespace
+
+FloatingGripper::FloatingGripper(const mjModel& model) {
+  const int base = Id(model, mjOBJ_JOINT, "gripper");
+  if (model.jnt_type[base] != mjJNT_FREE) throw std::logic_error("floating gripper: base is not free");
+  qpos_ = model.jnt_qposadr[base];
+  dof_ = model.jnt_dofadr[base];
+  const char* fingers[2] = {"finger_left", "finger_right"};
+  for (int i = 0; i < 2; ++i) {
+    finger_qpos_[i] = model.jnt_qposadr[Id(model, mjOBJ_JOINT, fingers[i])];
+    finger_ctrl_[i] = Id(model, mjOBJ_ACTUATOR, fingers[i]);
+  }
+}
+
+Eigen::Vector3d FloatingGripper::Position(const mjData& data) const {
+  return Eigen::Map<const Eigen::Vector3d>(data.qpos + qpos_);
+}
+
+Eigen::Quaterniond FloatingGripper::Orientation(const mjData& data) const {
+  const double* q = data.qpos + qpos_ + 3;
+  return Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+}
+
+Eigen::Vector2d FloatingGripper::Fingers(const mjData& data) const {
+  return {data.qpos[finger_qpos_[0]], data.qpos[finger_qpos_[1]]};
+}
+
+double FloatingGripper::Command(const mjData& data) const {
+  return 1.0 - 2.0 * data.ctrl[finger_ctrl_[0]] / kGripperFingerOpen;
+}
+
+double FloatingGripper::Yaw(const mjData& data) const {
+  const Eigen::Vector3d x = Orientation(data) * Eigen::Vector3d::UnitX();
+  return std::atan2(x.y(), x.x());
+}
+
+void FloatingGripper::SetPose(mjData& data, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) const {
+  double* pos = data.qpos + qpos_;
+  const Eigen::Quaterniond n = q.normalized();
+  for (int i = 0; i < 3; ++i) pos[i] = p[i];
+  pos[3] = n.w();
+  pos[4] = n.x();
+  pos[5] = n.y();
+  pos[6] = n.z();
+}
+
+void FloatingGripper::Open(mjData& data) const {
+  for (int i = 0; i < 2; ++i) {
+    data.qpos[finger_qpos_[i]] = kGripperFingerOpen;
+    data.ctrl[finger_ctrl_[i]] = kGripperFingerOpen;
+  }
+}
+
+void FloatingGripper::ControlStep(const mjModel& model, mjData& data, const Eigen::VectorXd& action,
+                                  const Eigen::Vector3d& low, const Eigen::Vector3d& high,
+                                  int substeps, const std::function<void()>& physics_step) const {
+  if (action.size() != 7) throw std::invalid_argument("floating gripper: action must have 7 entries");
+  const Eigen::Vector3d p0 = Position(data);
+  const Eigen::Quaterniond q0 = Orientation(data);
+  const Eigen::Vector3d p1 =
+      (p0 + kGripperMaxDeltaPos * action.head<3>()).cwiseMax(low).cwiseMin(high);
+  const Eigen::Vector3d rot = kGripperMaxDeltaRot * action.segment<3>(3);
+  const double angle = rot.norm();
+  const Eigen::Quaterniond q1 =
+      angle > 0.0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, rot / angle)) * q0 : q0;
+  const double finger = 0.5 * kGripperFingerOpen * (1.0 - action[6]);
+  for (int i = 0; i < 2; ++i) data.ctrl[finger_ctrl_[i]] = finger;
+  const double dt = model.opt.timestep;
+  double* v = data.qvel + dof_;
+  for (int s = 1; s <= substeps; ++s) {
+    const double alpha = static_cast<double>(s) / substeps;
+    const Eigen::Vector3d p = p0 + alpha * (p1 - p0);
+    const Eigen::Quaterniond q = q0.slerp(alpha, q1);
+    // Free-joint velocity: linear in the world frame, angular in the body frame.
+    const Eigen::Vector3d linear = (p - Position(data)) / dt;
+    const Eigen::AngleAxisd turn(Orientation(data).conjugate() * q);
+    const Eigen::Vector3d angular = turn.axis() * (std::remainder(turn.angle(), 2.0 * M_PI) / dt);
+    for (int i = 0; i < 3; ++i) {
+      v[i] = linear[i];
+      v[3 + i] = angular[i];
+    }
+    physics_step();
+    SetPose(data, p, q);
+    for (int i = 0; i < 3; ++i) {
+      v[i] = linear[i];
+      v[3 + i] = angular[i];
+    }
+  }
+  for (int i = 0; i < 6; ++i) v[i] = 0.0;
+}
+
+}  // namespace sgad

@@ -1,0 +1,305 @@
+#include "simulator/lcm/sim_node.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <spdlog/spdlog.h>
+
+#include "common/transport/process_config.h"
+
+#include "sgad/action_chunk_t.hpp"
+#include "sgad/episode_event_t.hpp"
+#include "sgad/observation_t.hpp"
+#include "sgad/sim_command_t.hpp"
+#include "simulator/registry.h"
+
+namespace sgad {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Seeds the action-noise stream of an episode apart from the task's own stream.
+constexpr uint64_t kNoiseStream = 0x5eed0f0a0c7104e5ULL;
+
+std::chrono::milliseconds Until(Clock::time_point t) {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+      std::max(Clock::duration::zero(), t - Clock::now()));
+}
+
+}  // namespace
+
+SimNode::SimNode(SimNodeConfig config, Transport& transport, std::string config_yaml)
+    : config_(std::move(config)), config_yaml_(std::move(config_yaml)), transport_(transport) {
+  ValidateConfig(config_);
+  task_ = MakeTask(config_.task, config_.task_config);
+  noise_ = std::make_unique<ActionNoise>(config_.action_noise, task_->ActionLow(),
+                                         task_->ActionHigh());
+  chunk_sub_ = transport_.Subscribe<action_chunk_t>(
+      config_.channels.action_prefix + config_.client_id,
+      [this](const action_chunk_t& m, const MessageInfo& info) {
+        Chunk c;
+        c.obs_seq = m.obs_seq;
+        c.obs_step = m.obs_step;
+        c.start_index = m.start_index;
+        c.arrival_utime = info.recv_utime;
+        const int a = task_->ActionSize();
+        if (m.action_dim != a || m.horizon < 1 || m.start_index < 0 ||
+            m.start_index >= m.horizon) {
+          ++bad_chunks_;
+          return;
+        }
+        c.actions.resize(a, m.horizon);
+        for (int k = 0; k < m.horizon; ++k) {
+          for (int d = 0; d < a; ++d) c.actions(d, k) = m.actions[k][d];
+        }
+        AcceptChunk(std::move(c), m.client_id, m.episode_id);
+      });
+  command_sub_ = transport_.Subscribe<sim_command_t>(
+      config_.channels.sim_command, [this](const sim_command_t& m, const MessageInfo&) {
+        if (m.client_id != config_.client_id && m.client_id != "*") return;
+        // Running a fixed number of episodes, only SHUTDOWN matters, and it acts at once;
+        // in command mode commands are taken in order, and any new one ends the episode.
+        if (config_.episodes > 0) {
+          if (m.command == sim_command_t::SHUTDOWN) stop_.store(true);
+          return;
+        }
+        commands_.push_back(Command{m.command, m.seed, m.overrides});
+      });
+  PublishConfig();
+}
+
+SimNode::~SimNode() {
+  transport_.Unsubscribe(chunk_sub_);
+  transport_.Unsubscribe(command_sub_);
+}
+
+void SimNode::AcceptChunk(Chunk chunk, const std::string& client_id, int64_t episode_id) {
+  if (client_id != config_.client_id || episode_id != episode_id_ ||
+      chunk.obs_seq > last_obs_seq_ || !chunk.actions.allFinite()) {
+    ++bad_chunks_;
+    return;
+  }
+  if (latest_ && chunk.obs_seq <= latest_->obs_seq) return;  // an older answer
+  if (config_.clock == "realtime" && chunk.obs_step < task_->StepCount()) ++late_chunks_;
+  latest_ = std::move(chunk);
+}
+
+bool SimNode::Interrupted() const {
+  return stop_.load() || (config_.episodes == 0 && !commands_.empty());
+}
+
+Eigen::VectorXd SimNode::Perturb(const Eigen::VectorXd& action) {
+  return noise_->Apply(action, noise_rng_);
+}
+
+void SimNode::PublishObservation(int step, const StepResult& last, const Eigen::VectorXd* action,
+                                 bool held, bool wants_chunk) {
+  observation_t m;
+  m.utime = NowUtime();
+  m.seq = obs_seq_++;
+  m.client_id = config_.client_id;
+  m.task = task_->Name();
+  m.episode_id = episode_id_;
+  m.step = step;
+  m.sim_utime = static_cast<int64_t>(std::llround(step / task_->ControlHz() * 1e6));
+  const Eigen::VectorXd obs = task_->Observation();
+  m.obs_dim = static_cast<int32_t>(obs.size());
+  m.obs.assign(obs.data(), obs.data() + obs.size());
+  m.reward = last.reward;
+  m.success = last.success;
+  m.done = task_->Done();
+  m.wants_chunk = wants_chunk;
+  m.action_dim = action ? static_cast<int32_t>(action->size()) : 0;
+  if (action) m.action.assign(action->data(), action->data() + action->size());
+  m.held = held;
+  const Eigen::VectorXd state = task_->State();
+  m.state_dim = static_cast<int32_t>(state.size());
+  m.state.assign(state.data(), state.data() + state.size());
+  const DriftConfig& drift = config_.task_config.drift;
+  if (drift.target != "none") {
+    const Eigen::Vector2d offset = task_->DriftTargetPosition(drift.target) - drift_origin_;
+    m.drift_dim = 2;
+    m.drift_offset = {offset.x(), offset.y()};
+    m.drift_velocity = {drift.velocity_x, drift.velocity_y};
+  } else {
+    m.drift_dim = 0;
+  }
+  if (wants_chunk) last_obs_seq_ = m.seq;
+  transport_.Publish(config_.channels.observation_prefix + config_.client_id, m);
+  last_obs_ = std::make_unique<observation_t>(std::move(m));
+}
+
+void SimNode::ResendObservation() {
+  if (!last_obs_) return;
+  last_obs_->utime = NowUtime();
+  transport_.Publish(config_.channels.observation_prefix + config_.client_id, *last_obs_);
+}
+
+void SimNode::PublishEvent(int8_t event, const EpisodeOutcome& o) {
+  episode_event_t m;
+  m.utime = NowUtime();
+  m.seq = event_seq_++;
+  m.client_id = config_.client_id;
+  m.task = task_->Name();
+  m.episode_id = o.episode_id;
+  m.event = event;
+  m.seed = o.seed;
+  m.num_steps = o.steps;
+  m.score = o.score;
+  m.success = o.success;
+  m.late_chunks = o.late_chunks;
+  m.held_steps = o.held_steps;
+  transport_.Publish(config_.channels.episode, m);
+}
+
+void SimNode::PublishConfig() {
+  PublishProcessConfig(transport_, config_.channels.config, "sgad-sim", config_.client_id,
+                       config_yaml_, config_seq_++);
+}
+
+EpisodeOutcome SimNode::RunEpisode(int64_t seed) {
+  ++episode_id_;
+  latest_.reset();
+  late_chunks_ = 0;
+  bad_chunks_ = 0;
+  noise_->Reset();
+  noise_rng_.seed(static_cast<uint64_t>(seed) ^ kNoiseStream);
+  task_->Reset(static_cast<uint64_t>(seed));
+  const DriftConfig& drift = config_.task_config.drift;
+  if (drift.target != "none") drift_origin_ = task_->DriftTargetPosition(drift.target);
+
+  EpisodeOutcome o;
+  o.episode_id = episode_id_;
+  o.seed = seed;
+  PublishConfig();
+  PublishEvent(episode_event_t::RESET, o);
+  PublishEvent(episode_event_t::START, o);
+  if (config_.clock == "lockstep") {
+    RunLockstep(&o);
+  } else {
+    RunRealtime(&o);
+  }
+  o.steps = task_->StepCount();
+  o.score = task_->Score();
+  o.late_chunks = late_chunks_;
+  o.bad_chunks = bad_chunks_;
+  PublishEvent(episode_event_t::END, o);
+  return o;
+}
+
+void SimNode::RunLockstep(EpisodeOutcome* o) {
+  std::deque<Eigen::VectorXd> queue;
+  StepResult last;
+  PublishObservation(0, last, nullptr, false, true);
+  while (!task_->Done() && !Interrupted()) {
+    if (queue.empty()) {
+      const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                               std::chrono::duration<double>(config_.chunk_timeout_s));
+      const auto resend = std::chrono::duration_cast<Clock::duration>(
+          std::chrono::duration<double>(config_.resend_period_s));
+      auto next_resend = Clock::now() + resend;
+      auto answered = [&] { return latest_ && latest_->obs_seq == last_obs_seq_; };
+      while (!answered() && Clock::now() < deadline && !Interrupted()) {
+        transport_.Handle(std::min(Until(std::min(deadline, next_resend)), std::chrono::milliseconds(50)));
+        if (!answered() && Clock::now() >= next_resend) {
+          ResendObservation();
+          next_resend += resend;
+        }
+      }
+      if (answered()) {
+        const Chunk& c = *latest_;
+        for (int i = 0; i < config_.action_horizon && c.start_index + i < c.actions.cols(); ++i) {
+          queue.push_back(c.actions.col(c.start_index + i));
+        }
+      }
+    }
+    const bool held = queue.empty();
+    Eigen::VectorXd action = held ? task_->HoldAction() : Perturb(queue.front());
+    if (!held) queue.pop_front();
+    if (held) ++o->held_steps;
+    last = task_->Step(action);
+    o->success = o->success || last.success;
+    PublishObservation(task_->StepCount(), last, &action, held, queue.empty() && !task_->Done());
+  }
+}
+
+void SimNode::RunRealtime(EpisodeOutcome* o) {
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(1.0 / (task_->ControlHz() * config_.realtime_factor)));
+  StepResult last;
+  PublishObservation(0, last, nullptr, false, true);
+  int last_request = 0;
+  auto next = Clock::now();
+  while (!task_->Done() && !Interrupted()) {
+    next += period;
+    do {
+      transport_.Handle(Until(next));
+    } while (Clock::now() < next && !Interrupted());
+    const int t = task_->StepCount();
+    bool held = true;
+    Eigen::VectorXd action;
+    if (latest_) {
+      const int index = latest_->start_index + (t - latest_->obs_step);
+      if (index >= 0 && index < latest_->actions.cols()) {
+        action = Perturb(latest_->actions.col(index));
+        held = false;
+      }
+    }
+    if (held) {
+      action = task_->HoldAction();
+      ++o->held_steps;
+    }
+    last = task_->Step(action);
+    o->success = o->success || last.success;
+    const int now_step = task_->StepCount();
+    const bool wants = !task_->Done() && now_step - last_request >= config_.action_horizon;
+    if (wants) last_request = now_step;
+    PublishObservation(now_step, last, &action, held, wants);
+  }
+}
+
+bool SimNode::Reconfigure(const std::vector<std::string>& overrides) {
+  if (overrides.empty()) return true;
+  try {
+    SimNodeConfig next = WithOverrides(config_, overrides);
+    if (next.client_id != config_.client_id || next.lcm.url != config_.lcm.url ||
+        next.channels.action_prefix != config_.channels.action_prefix ||
+        next.channels.sim_command != config_.channels.sim_command) {
+      throw ConfigError("client_id, lcm and channels cannot change while running");
+    }
+    std::unique_ptr<Task> task = MakeTask(next.task, next.task_config);
+    noise_ = std::make_unique<ActionNoise>(next.action_noise, task->ActionLow(), task->ActionHigh());
+    task_ = std::move(task);
+    config_ = std::move(next);
+    config_yaml_ = ConfigToYaml(config_);
+    return true;
+  } catch (const std::exception& e) {
+    spdlog::error("sgad-sim {}: reset command refused: {}", config_.client_id, e.what());
+    return false;
+  }
+}
+
+std::vector<EpisodeOutcome> SimNode::Run() {
+  std::vector<EpisodeOutcome> outcomes;
+  if (config_.episodes > 0) {
+    for (int i = 0; i < config_.episodes && !stop_.load(); ++i) {
+      outcomes.push_back(RunEpisode(config_.seed + i));
+    }
+    return outcomes;
+  }
+  while (!stop_.load()) {
+    if (commands_.empty()) {
+      transport_.Handle(std::chrono::milliseconds(100));
+      continue;
+    }
+    const Command c = commands_.front();
+    commands_.pop_front();
+    if (c.command == sim_command_t::SHUTDOWN) break;
+    if (c.command == sim_command_t::RESET && Reconfigure(c.overrides)) {
+      outcomes.push_back(RunEpisode(c.seed));
+    }
+  }
+  return outcomes;
+}
+
+}  // namespace sgad

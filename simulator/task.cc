@@ -1,0 +1,162 @@
+#include "simulator/task.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace sgad {
+
+Task::Task(MjModelPtr model, TaskConfig config)
+    : model_(std::move(model)), config_(std::move(config)) {
+  if (!model_) throw std::invalid_argument("Task: null model");
+  ValidateConfig(config_);
+  data_ = MakeData(*model_);
+}
+
+void Task::CheckConfig() const {
+  const std::vector<std::string> targets = DriftTargets();
+  const std::string& t = config_.drift.target;
+  if (t != "none" && std::find(targets.begin(), targets.end(), t) == targets.end()) {
+    std::string valid = "none";
+    for (const std::string& name : targets) valid += ", " + name;
+    throw std::invalid_argument("task '" + Name() + "': unknown drift target '" + t +
+                                "'; valid targets: " + valid);
+  }
+  const double ratio = PhysicsHz() / ControlHz();
+  if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0) {
+    throw std::logic_error("task '" + Name() + "': physics rate " + std::to_string(PhysicsHz()) +
+                           " Hz is not a multiple of the control rate");
+  }
+}
+
+int Task::Substeps() const { return static_cast<int>(std::lround(PhysicsHz() / ControlHz())); }
+
+int Task::ObservationSize() const {
+  int n = 0;
+  for (const ObsKey& k : ObservationKeys()) n += k.size;
+  return n;
+}
+
+std::map<std::string, Eigen::VectorXd> Task::ObservationByKey() const {
+  const Eigen::VectorXd obs = Observation();
+  std::map<std::string, Eigen::VectorXd> out;
+  Eigen::Index offset = 0;
+  for (const ObsKey& k : ObservationKeys()) {
+    out[k.name] = obs.segment(offset, k.size);
+    offset += k.size;
+  }
+  if (offset != obs.size()) {
+    throw std::logic_error("task '" + Name() + "': observation keys cover " +
+                           std::to_string(offset) + " entries, observation has " +
+                           std::to_string(obs.size()));
+  }
+  return out;
+}
+
+void Task::Reset(uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  mj_resetData(model_.get(), data_.get());
+  DoReset(rng);
+  mj_forward(model_.get(), data_.get());
+  ThrowOnWarnings(*data_, "task '" + Name() + "' reset");
+  step_ = 0;
+  reset_ = true;
+  done_ = false;
+  max_reward_ = Reward();
+}
+
+StepResult Task::Step(const Eigen::VectorXd& action) {
+  if (!reset_) throw std::logic_error("task '" + Name() + "': Step() before Reset()");
+  if (done_) throw std::logic_error("task '" + Name() + "': Step() after the episode ended");
+  const Eigen::VectorXd low = ActionLow();
+  const Eigen::VectorXd high = ActionHigh();
+  if (action.size() != low.size()) {
+    throw std::invalid_argument(fmt::format("task '{}': action has {} dims, expected {}", Name(),
+                                            action.size(), low.size()));
+  }
+  if (!action.allFinite()) {
+    throw std::invalid_argument("task '" + Name() + "': action has a non-finite entry");
+  }
+  DoControlStep(action.cwiseMax(low).cwiseMin(high));
+  if (config_.drift.Active()) {
+    ApplyDrift(config_.drift.target, config_.drift.velocity_x, config_.drift.velocity_y);
+    mj_forward(model_.get(), data_.get());
+  }
+  ++step_;
+  StepResult result;
+  result.reward = Reward();
+  result.success = Success();
+  result.done = (result.success && EndsOnSuccess()) || step_ >= Horizon();
+  max_reward_ = std::max(max_reward_, result.reward);
+  done_ = result.done;
+  return result;
+}
+
+void Task::PhysicsStep() {
+  mj_step(model_.get(), data_.get());
+  ThrowOnWarnings(*data_, "task '" + Name() + "' step " + std::to_string(step_));
+}
+
+Eigen::VectorXd Task::State() const {
+  const Eigen::VectorXd extra = ExtraState();
+  const int nq = model_->nq, nv = model_->nv, na = model_->na;
+  Eigen::VectorXd s(1 + nq + nv + na + extra.size());
+  s[0] = data_->time;
+  s.segment(1, nq) = Eigen::Map<const Eigen::VectorXd>(data_->qpos, nq);
+  s.segment(1 + nq, nv) = Eigen::Map<const Eigen::VectorXd>(data_->qvel, nv);
+  if (na > 0) s.segment(1 + nq + nv, na) = Eigen::Map<const Eigen::VectorXd>(data_->act, na);
+  s.tail(extra.size()) = extra;
+  return s;
+}
+
+void Task::SetState(const Eigen::VectorXd& state) {
+  const Eigen::Index extra = ExtraState().size();
+  const int nq = model_->nq, nv = model_->nv, na = model_->na;
+  const Eigen::Index expected = 1 + nq + nv + na + extra;
+  if (state.size() != expected) {
+    throw std::invalid_argument(fmt::format("task '{}': state has {} entries, expected {}",
+                                            Name(), state.size(), expected));
+  }
+  data_->time = state[0];
+  Eigen::Map<Eigen::VectorXd>(data_->qpos, nq) = state.segment(1, nq);
+  Eigen::Map<Eigen::VectorXd>(data_->qvel, nv) = state.segment(1 + nq, nv);
+  if (na > 0) Eigen::Map<Eigen::VectorXd>(data_->act, na) = state.segment(1 + nq + nv, na);
+  SetExtraState(state.tail(extra));
+  mj_forward(model_.get(), data_.get());
+}
+
+std::string Task::EnvArgsJson() const {
+  std::string kwargs = fmt::format(
+      "\"control_hz\": {}, \"physics_hz\": {}, \"horizon\": {}, \"drift\": {{\"target\": {}, "
+      "\"velocity_x\": {}, \"velocity_y\": {}}}",
+      ControlHz(), PhysicsHz(), Horizon(), JsonQuote(config_.drift.target),
+      config_.drift.velocity_x, config_.drift.velocity_y);
+  const std::string extra = EnvKwargsJson();
+  if (!extra.empty()) kwargs += ", " + extra;
+  // robomimic EnvType 2 (GYM_TYPE): the environment is not a robosuite one.
+  return fmt::format("{{\"env_name\": {}, \"type\": 2, \"env_kwargs\": {{{}}}}}", JsonQuote(Name()),
+                     kwargs);
+}
+
+std::string JsonQuote(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          out += fmt::format("\\u{:04x}", static_cast<int>(c));
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+}  // namespace sgad

@@ -1,0 +1,170 @@
+#pragma once
+
+// The task interface every simulated environment implements (PushT, ...), in the shape
+// the robomimic datasets and the LCM simulator process need: seeded resets, named
+// observation keys, bounded actions, reward/score/success, horizon and control rate,
+// drift targets, and the flattened MuJoCo state.
+
+#include <cstdint>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/config/config.h"
+#include "simulator/mujoco_model.h"
+#include "simulator/perturbation.h"
+
+namespace sgad {
+
+/// One named slice of the observation vector.
+struct ObsKey {
+  std::string name;  ///< robomimic obs key, e.g. "agent_pos"
+  int size = 0;      ///< number of consecutive entries of the observation vector
+};
+
+/// Settings common to every task. Plain data.
+struct TaskConfig {
+  DriftConfig drift;  ///< constant-velocity drift of a named target
+  int horizon = 0;    ///< control steps per episode; 0 uses the task's default
+
+  template <typename Archive>
+  void Visit(Archive& a) {
+    a.Field("drift", drift);
+    a.Field("horizon", horizon, AtLeast(0));
+  }
+};
+
+/// What one control step produced.
+struct StepResult {
+  double reward = 0.0;   ///< the task's reward after the step
+  bool success = false;  ///< the task's success test after the step
+  bool done = false;     ///< episode over: success where the task ends on it, or horizon reached
+};
+
+/// A simulated task over one MuJoCo model. Lifecycle: construct, Reset(seed), then
+/// Step() until StepResult::done. Instances are independent; one instance is not
+/// thread-safe (use one per thread).
+class Task {
+ public:
+  virtual ~Task() = default;
+  Task(const Task&) = delete;
+  Task& operator=(const Task&) = delete;
+
+  /// Registry name of the task, e.g. "push_t".
+  virtual std::string Name() const = 0;
+  /// Control steps per second (Hz).
+  virtual double ControlHz() const = 0;
+  /// Physics steps per second (Hz), from the model's timestep.
+  double PhysicsHz() const { return 1.0 / model_->opt.timestep; }
+  /// Physics steps per control step.
+  int Substeps() const;
+  /// Control steps per episode (the configured horizon, or DefaultHorizon()).
+  int Horizon() const { return config_.horizon > 0 ? config_.horizon : DefaultHorizon(); }
+
+  /// Named slices of Observation(), in order.
+  virtual std::vector<ObsKey> ObservationKeys() const = 0;
+  /// Total observation size (sum of the key sizes).
+  int ObservationSize() const;
+  /// The current observation vector, in the task's units.
+  virtual Eigen::VectorXd Observation() const = 0;
+  /// The current observation split by key.
+  std::map<std::string, Eigen::VectorXd> ObservationByKey() const;
+
+  /// Lower action bounds; actions are clipped into [ActionLow, ActionHigh].
+  virtual Eigen::VectorXd ActionLow() const = 0;
+  /// Upper action bounds.
+  virtual Eigen::VectorXd ActionHigh() const = 0;
+  /// Action dimension.
+  int ActionSize() const { return static_cast<int>(ActionLow().size()); }
+  /// An action that keeps the robot where it is (safe to send when no policy answer
+  /// is available).
+  virtual Eigen::VectorXd HoldAction() const = 0;
+
+  /// Starts an episode from `seed`: all randomness of the initial state comes from a
+  /// std::mt19937_64 seeded with it, so equal seeds give equal episodes.
+  void Reset(uint64_t seed);
+  /// Applies one action (clipped to the bounds) for one control step, then the drift.
+  /// Throws std::invalid_argument on a wrong size or a non-finite entry, and
+  /// std::logic_error if called before Reset() or after the episode ended.
+  StepResult Step(const Eigen::VectorXd& action);
+
+  /// The reward of the current state.
+  virtual double Reward() const = 0;
+  /// The episode score so far, as the references report it (default: the max reward).
+  virtual double Score() const { return max_reward_; }
+  /// Whether the current state passes the task's success test.
+  virtual bool Success() const = 0;
+  /// Whether the episode ends as soon as Success() holds (PushT does).
+  virtual bool EndsOnSuccess() const { return true; }
+  /// Control steps taken since Reset().
+  int StepCount() const { return step_; }
+  /// True once the episode is over.
+  bool Done() const { return done_; }
+
+  /// Names accepted as TaskConfig::drift.target (besides "none"); the first is the
+  /// task's default drift target.
+  virtual std::vector<std::string> DriftTargets() const = 0;
+  /// Current (x, y) of a drift target, in the task's length units.
+  virtual Eigen::Vector2d DriftTargetPosition(const std::string& target) const = 0;
+  /// The configuration this task was built with.
+  const TaskConfig& config() const { return config_; }
+
+  /// Flattened simulator state: [time, qpos, qvel, act, task extras] (robomimic `states`).
+  Eigen::VectorXd State() const;
+  /// Restores a State() vector (same task and config); recomputes derived quantities.
+  /// Throws std::invalid_argument on a wrong size.
+  void SetState(const Eigen::VectorXd& state);
+
+  /// robomimic `env_args` JSON: {"env_name", "type", "env_kwargs": {...}}.
+  virtual std::string EnvArgsJson() const;
+
+  /// The model (read-only view, owned by this task).
+  const mjModel& model() const { return *model_; }
+  /// The simulation data (read-only view, owned by this task).
+  const mjData& data() const { return *data_; }
+
+ protected:
+  /// Takes ownership of the compiled model; validates the drift target against
+  /// DriftTargets() only in CheckConfig(), which subclasses call at the end of their
+  /// constructor (virtual calls are not available here).
+  Task(MjModelPtr model, TaskConfig config);
+  /// Validates the config against this task; throws std::invalid_argument listing the
+  /// valid drift targets. Call from the most-derived constructor.
+  void CheckConfig() const;
+
+  /// Default horizon in control steps (may depend on whether drift is active).
+  virtual int DefaultHorizon() const = 0;
+  /// Samples the initial state from `rng` into data_ (after mj_resetData).
+  virtual void DoReset(std::mt19937_64& rng) = 0;
+  /// Runs one control step of physics for an action already clipped to the bounds.
+  virtual void DoControlStep(const Eigen::VectorXd& action) = 0;
+  /// Moves drift target `target` by (dx, dy).
+  virtual void ApplyDrift(const std::string& target, double dx, double dy) = 0;
+  /// Task state outside mjData (e.g. the goal pose), appended to State().
+  virtual Eigen::VectorXd ExtraState() const { return Eigen::VectorXd(); }
+  /// Restores ExtraState(); `extra` has the size ExtraState() returns.
+  virtual void SetExtraState(const Eigen::VectorXd& extra) { (void)extra; }
+  /// Extra key/values (JSON fragments without braces) for env_kwargs.
+  virtual std::string EnvKwargsJson() const { return ""; }
+
+  /// One mj_step; throws std::runtime_error on any MuJoCo warning.
+  void PhysicsStep();
+
+  MjModelPtr model_;
+  MjDataPtr data_;
+  TaskConfig config_;
+
+ private:
+  int step_ = 0;
+  bool reset_ = false;
+  bool done_ = false;
+  double max_reward_ = 0.0;
+};
+
+/// Quotes and escapes `s` as a JSON string literal. Thread-safe.
+std::string JsonQuote(const std::string& s);
+
+}  // namespace sgad

@@ -1,0 +1,49 @@
+#pragma once
+
+// The BlockPush scripted expert: push one block, then the other, into the targets.
+
+#include <cstdint>
+#include <random>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "simulator/expert.h"
+#include "simulator/tasks/block_push/block_push.h"
+
+namespace sgad {
+
+/// Pushes each block through its centre towards its target from privileged poses:
+/// approach a point behind the block (going around it when the way is blocked), push
+/// along the line to the target while re-aiming every step, back off, next block.
+/// Seeded multimodality: which block goes first (Mode(): "block_first" or
+/// "block2_first"; ExpertConfig::mode_balance is the probability of the first), and
+/// which target each block goes to (straight or crossed, 50/50). Not thread-safe.
+class BlockPushExpert : public Expert {
+ public:
+  /// Binds to `task` (must outlive the expert).
+  BlockPushExpert(const BlockPush& task, const ExpertConfig& config);
+
+  void Reset(uint64_t seed) override;
+  Eigen::VectorXd Act() override;
+  std::string Mode() const override { return mode_; }
+
+ private:
+  enum class Phase { kApproach, kPush, kBackOff };
+
+  /// A step of at most kMaxStep from the effector target towards `goal`, around block
+  /// `block` on a circle when the straight way would hit it.
+  Eigen::Vector2d StepTowards(const Eigen::Vector2d& goal, bool avoid) const;
+
+  const BlockPush& task_;
+  ExpertConfig config_;
+  std::mt19937_64 rng_;
+  int order_[2] = {0, 1};   // blocks in pushing order
+  int target_of_[2] = {0, 1};
+  int current_ = 0;         // index into order_
+  Phase phase_ = Phase::kApproach;
+  int back_off_steps_ = 0;
+  std::string mode_;
+};
+
+}  // namespace sgad

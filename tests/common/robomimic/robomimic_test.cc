@@ -1,0 +1,185 @@
+#include "common/robomimic/robomimic.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+#include <catch2/catch.hpp>
+
+namespace sgad {
+namespace {
+
+std::string TempPath(const std::string& name) { return std::string(SGAD_BINARY_DIR) + "/" + name; }
+
+RobomimicEpisode MakeEpisode(int n, double offset) {
+  RobomimicEpisode e;
+  e.actions = RowMatrix::Constant(n, 2, offset);
+  e.rewards = Eigen::VectorXd::LinSpaced(n, 0.0, 1.0);
+  e.dones.assign(n, 0);
+  e.dones.back() = 1;
+  e.states = RowMatrix::Random(n, 4);
+  RowMatrix pos(n + 1, 3);
+  for (int i = 0; i <= n; ++i) pos.row(i) << i + offset, 2.0 * i, -i;
+  e.obs["pos"] = pos.topRows(n);
+  e.next_obs["pos"] = pos.bottomRows(n);
+  e.obs["flag"] = RowMatrix::Ones(n, 1);
+  e.next_obs["flag"] = RowMatrix::Ones(n, 1);
+  e.extras["chunks"]["actions"] = RowMatrix::Random(3, 32);
+  e.extras["latency"]["ms"] = RowMatrix::Constant(n, 1, 4.5);
+  e.attributes["mode"] = "left";
+  return e;
+}
+
+TEST_CASE("robomimic files round-trip episodes, extras, masks and attributes", "[robomimic]") {
+  const std::string path = TempPath("robomimic_roundtrip.h5");
+  const RobomimicEpisode a = MakeEpisode(5, 0.0), b = MakeEpisode(7, 10.0);
+  {
+    RobomimicWriter writer(path, "{\"env_name\": \"test\", \"type\": 2, \"env_kwargs\": {}}");
+    CHECK(writer.Append(a) == "demo_0");
+    CHECK(writer.Append(b) == "demo_1");
+    CHECK(writer.TotalSamples() == 12);
+    writer.WriteMask("train", {"demo_0"});
+    writer.WriteMask("valid", {"demo_1"});
+    writer.WriteMask("valid", {"demo_1", "demo_0"});  // replaces
+    writer.SetDataAttribute("generator", "unit test");
+    CHECK_THROWS_AS(writer.WriteMask("bad", {"demo_9"}), std::invalid_argument);
+    CHECK_THROWS_AS(writer.SetDataAttribute("total", "3"), std::invalid_argument);
+    writer.Close();
+    CHECK_THROWS_AS(writer.Append(a), std::logic_error);
+  }
+  RobomimicReader reader(path);
+  CHECK(reader.EnvArgs() == "{\"env_name\": \"test\", \"type\": 2, \"env_kwargs\": {}}");
+  CHECK(reader.Total() == 12);
+  CHECK(reader.DemoNames() == std::vector<std::string>{"demo_0", "demo_1"});
+  CHECK(reader.MaskNames() == std::vector<std::string>{"train", "valid"});
+  CHECK(reader.Mask("train") == std::vector<std::string>{"demo_0"});
+  CHECK(reader.Mask("valid") == std::vector<std::string>{"demo_1", "demo_0"});
+  CHECK_THROWS_WITH(reader.Mask("test"), Catch::Contains("no mask 'test'"));
+  const RobomimicEpisode r = reader.ReadEpisode("demo_1");
+  CHECK(r.NumSamples() == 7);
+  CHECK(r.actions == b.actions);
+  CHECK(r.rewards == b.rewards);
+  CHECK(r.dones == b.dones);
+  CHECK(r.states == b.states);
+  CHECK(r.obs.at("pos") == b.obs.at("pos"));
+  CHECK(r.next_obs.at("pos") == b.next_obs.at("pos"));
+  CHECK(r.obs.at("flag") == b.obs.at("flag"));
+  CHECK(r.extras.at("chunks").at("actions") == b.extras.at("chunks").at("actions"));
+  CHECK(r.extras.at("latency").at("ms") == b.extras.at("latency").at("ms"));
+  CHECK(r.attributes == b.attributes);
+  CHECK_THROWS_WITH(reader.ReadEpisode("demo_7"), Catch::Contains("demo_7"));
+  std::remove(path.c_str());
+}
+
+TEST_CASE("robomimic datasets have h5py-compatible types", "[robomimic]") {
+  const std::string path = TempPath("robomimic_layout.h5");
+  {
+    RobomimicWriter writer(path, "{}");
+    writer.Append(MakeEpisode(3, 0.0));
+    writer.WriteMask("train", {"demo_0"});
+  }
+  // h5dump is the reference reader here: check dtypes and shapes as robomimic expects.
+  const std::string cmd = "h5dump -H " + path + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  std::string out;
+  char buf[4096];
+  while (fgets(buf, sizeof(buf), pipe) != nullptr) out += buf;
+  const int status = pclose(pipe);
+  if (status != 0 && out.find("not found") != std::string::npos) {
+    WARN("h5dump unavailable; layout check skipped");
+    return;
+  }
+  REQUIRE(status == 0);
+  CHECK_THAT(out, Catch::Contains("DATASET \"actions\"") && Catch::Contains("( 3, 2 )"));
+  CHECK_THAT(out, Catch::Contains("H5T_IEEE_F64LE"));
+  CHECK_THAT(out, Catch::Contains("DATASET \"dones\"") && Catch::Contains("H5T_STD_I64LE"));
+  CHECK_THAT(out, Catch::Contains("ATTRIBUTE \"num_samples\""));
+  CHECK_THAT(out, Catch::Contains("ATTRIBUTE \"total\""));
+  CHECK_THAT(out, Catch::Contains("ATTRIBUTE \"env_args\""));
+  CHECK_THAT(out, Catch::Contains("STRPAD H5T_STR_NULLPAD"));
+  std::remove(path.c_str());
+}
+
+TEST_CASE("robomimic episodes are validated", "[robomimic]") {
+  RobomimicWriter writer(TempPath("robomimic_invalid.h5"), "{}");
+  RobomimicEpisode e = MakeEpisode(4, 0.0);
+  SECTION("reward count") {
+    e.rewards.resize(3);
+    CHECK_THROWS_WITH(writer.Append(e), Catch::Contains("rewards"));
+  }
+  SECTION("next_obs keys") {
+    e.next_obs.erase("pos");
+    CHECK_THROWS_WITH(writer.Append(e), Catch::Contains("next_obs"));
+  }
+  SECTION("reserved extra group") {
+    e.extras["obs"]["x"] = RowMatrix::Ones(1, 1);
+    CHECK_THROWS_WITH(writer.Append(e), Catch::Contains("reserved"));
+  }
+  SECTION("empty") {
+    CHECK_THROWS_AS(writer.Append(RobomimicEpisode{}), std::invalid_argument);
+  }
+  CHECK(writer.DemoNames().empty());
+  writer.Close();
+  std::remove(TempPath("robomimic_invalid.h5").c_str());
+}
+
+TEST_CASE("Demo names sort numerically", "[robomimic]") {
+  const std::string path = TempPath("robomimic_order.h5");
+  {
+    RobomimicWriter writer(path, "{}");
+    for (int i = 0; i < 12; ++i) writer.Append(MakeEpisode(2, i));
+  }
+  RobomimicReader reader(path);
+  const std::vector<std::string> names = reader.DemoNames();
+  REQUIRE(names.size() == 12);
+  CHECK(names[2] == "demo_2");
+  CHECK(names[10] == "demo_10");
+  CHECK(reader.ReadEpisode("demo_11").actions(0, 0) == 11.0);
+  std::remove(path.c_str());
+}
+
+TEST_CASE("A crash loses at most the episode in progress", "[robomimic]") {
+  const std::string path = TempPath("robomimic_crash.h5");
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    // Child: append two episodes, then die without closing the file or unwinding.
+    RobomimicWriter* writer = new RobomimicWriter(path, "{}");
+    writer->Append(MakeEpisode(3, 0.0));
+    writer->Append(MakeEpisode(4, 1.0));
+    _exit(0);
+  }
+  int status = 0;
+  REQUIRE(waitpid(pid, &status, 0) == pid);
+  REQUIRE(WIFEXITED(status));
+  RobomimicReader reader(path);
+  CHECK(reader.DemoNames() == std::vector<std::string>{"demo_0", "demo_1"});
+  CHECK(reader.Total() == 7);
+  CHECK(reader.ReadEpisode("demo_1").NumSamples() == 4);
+  std::remove(path.c_str());
+}
+
+TEST_CASE("TrainValidSplit partitions deterministically", "[robomimic]") {
+  std::vector<std::string> demos;
+  for (int i = 0; i < 20; ++i) demos.push_back("demo_" + std::to_string(i));
+  std::mt19937_64 r1(4), r2(4);
+  const auto a = TrainValidSplit(demos, 0.1, r1);
+  const auto b = TrainValidSplit(demos, 0.1, r2);
+  CHECK(a == b);
+  CHECK(a.at("valid").size() == 2);
+  CHECK(a.at("train").size() == 18);
+  std::set<std::string> all(a.at("train").begin(), a.at("train").end());
+  all.insert(a.at("valid").begin(), a.at("valid").end());
+  CHECK(all.size() == 20);
+  std::mt19937_64 r3(4);
+  CHECK(TrainValidSplit({"demo_0", "demo_1"}, 0.1, r3).at("valid").size() == 1);
+  CHECK_THROWS_AS(TrainValidSplit(demos, 1.0, r3), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace sgad

@@ -1,0 +1,142 @@
+// The policy node over memq://: observations in, chunks out, bad input counted.
+
+#include "service/lcm/policy_node.h"
+
+#include <limits>
+
+#include <catch2/catch.hpp>
+
+#include "service/learner.h"
+#include "sgad/action_chunk_t.hpp"
+#include "sgad/observation_t.hpp"
+#include "sgad/policy_status_t.hpp"
+#include "sgad/process_config_t.hpp"
+
+namespace sgad {
+namespace {
+
+constexpr int kA = 2, kH = 8, kTo = 2, kO = 3;
+
+Policy MakePolicy() {
+  PolicyConfig c;
+  c.horizon = kH;
+  c.obs_horizon = kTo;
+  c.action_horizon = 4;
+  c.obs_dim = kO;
+  c.action_dim = kA;
+  c.network.hidden_dim = 16;
+  c.network.num_blocks = 1;
+  c.network.time_embed_dim = 8;
+  c.scheduler.type = "ddim";
+  Normalizer obs(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1));
+  Normalizer act(Eigen::Vector2d(0, 0), Eigen::Vector2d(512, 512));
+  return Policy(c, obs, act, MakeDenoiser<float>(c.network, ShapeOf(c), 5));
+}
+
+observation_t Obs(const std::string& client, int step, int64_t seq) {
+  observation_t m;
+  m.utime = NowUtime();
+  m.seq = seq;
+  m.client_id = client;
+  m.task = "toy";
+  m.episode_id = 0;
+  m.step = step;
+  m.sim_utime = 0;
+  m.obs_dim = kO;
+  m.obs = {0.1, 0.2, 0.3};
+  m.reward = 0;
+  m.success = false;
+  m.done = false;
+  m.wants_chunk = true;
+  m.action_dim = 0;
+  m.held = false;
+  m.state_dim = 0;
+  m.drift_dim = 0;
+  return m;
+}
+
+struct Fixture {
+  Fixture() : transport(Memq()), policy(MakePolicy()) {
+    config.lcm.url = "memq://";
+    node = std::make_unique<PolicyNode>(config, transport, policy, nullptr, "yaml: here\n");
+    transport.Subscribe<action_chunk_t>(
+        "SGAD_ACT_sim0", [this](const action_chunk_t& m, const MessageInfo&) { chunks.push_back(m); });
+    transport.Subscribe<policy_status_t>(
+        "SGAD_POLICY_STATUS", [this](const policy_status_t& m, const MessageInfo&) { status.push_back(m); });
+  }
+  static LcmConfig Memq() {
+    LcmConfig c;
+    c.url = "memq://";
+    return c;
+  }
+  void Spin(int times = 5) {
+    for (int i = 0; i < times; ++i) node->SpinOnce(std::chrono::milliseconds(5));
+  }
+
+  Transport transport;
+  Policy policy;
+  PolicyNodeConfig config;
+  std::unique_ptr<PolicyNode> node;
+  std::vector<action_chunk_t> chunks;
+  std::vector<policy_status_t> status;
+};
+
+}  // namespace
+
+TEST_CASE("an observation on SGAD_OBS_<client> is answered on SGAD_ACT_<client>", "[policy_node]") {
+  Fixture f;
+  f.transport.Publish("SGAD_OBS_sim0", Obs("sim0", 0, 0));
+  f.Spin();
+  REQUIRE(f.chunks.size() == 1);
+  const action_chunk_t& c = f.chunks[0];
+  CHECK(c.client_id == "sim0");
+  CHECK(c.obs_seq == 0);
+  CHECK(c.horizon == kH);
+  CHECK(c.action_dim == kA);
+  CHECK(c.start_index == kTo - 1);
+  CHECK(c.actions.size() == static_cast<size_t>(kH));
+  CHECK(c.sampler.name == "random");
+  CHECK(c.sampler.scheduler == "ddim");
+  CHECK(c.latency_us >= 0);
+  CHECK(c.chosen_index == -1);  // no prior on the first decision
+}
+
+TEST_CASE("garbage, wrong sizes, NaN and impostors are counted and survived", "[policy_node]") {
+  Fixture f;
+  const uint8_t garbage[] = {1, 2, 3, 4, 5, 6, 7, 8, 9};
+  f.transport.PublishRaw("SGAD_OBS_sim0", garbage, sizeof(garbage));
+  observation_t wrong = Obs("sim0", 0, 0);
+  wrong.obs_dim = 2;
+  wrong.obs = {1, 2};
+  f.transport.Publish("SGAD_OBS_sim0", wrong);
+  observation_t nan = Obs("sim0", 0, 1);
+  nan.obs[0] = std::numeric_limits<double>::quiet_NaN();
+  f.transport.Publish("SGAD_OBS_sim0", nan);
+  f.transport.Publish("SGAD_OBS_sim0", Obs("sim9", 0, 2));  // client id differs from channel
+  f.transport.Publish("SGAD_OBS_sim0", Obs("sim0", 0, 3));  // a good one
+  f.Spin();
+  CHECK(f.chunks.size() == 1);
+  const ServerStats s = f.node->stats();
+  CHECK(s.malformed == 4);
+  CHECK(s.chunks_served == 1);
+  f.node->PublishStatus();
+  f.Spin(2);
+  REQUIRE_FALSE(f.status.empty());
+  CHECK(f.status.back().malformed == 4);
+  CHECK(f.status.back().chunks_served == 1);
+  CHECK(f.status.back().num_clients == 1);
+}
+
+TEST_CASE("the effective config is published with the heartbeat", "[policy_node]") {
+  Fixture f;
+  std::vector<process_config_t> configs;
+  f.transport.Subscribe<process_config_t>(
+      "SGAD_CONFIG", [&](const process_config_t& m, const MessageInfo&) { configs.push_back(m); });
+  f.node->PublishStatus();
+  f.Spin(2);
+  REQUIRE_FALSE(configs.empty());
+  CHECK(configs[0].process == "sgad-policy");
+  CHECK(configs[0].yaml == "yaml: here\n");
+}
+
+}  // namespace sgad

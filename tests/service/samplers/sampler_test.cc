@@ -1,0 +1,245 @@
+#include "service/samplers/sampler.h"
+
+#include <catch2/catch.hpp>
+
+#include "service/learner.h"
+#include "service/samplers/guidance.h"
+#include "service/samplers/selection.h"
+
+namespace sgad {
+namespace {
+
+constexpr int kA = 2, kH = 16, kTo = 2, kO = 3;
+
+/// A small untrained policy: its samples are arbitrary but deterministic, which is all
+/// the alignment and determinism properties need.
+Policy MakePolicy(const std::string& scheduler, uint64_t seed = 3) {
+  PolicyConfig c;
+  c.horizon = kH;
+  c.obs_horizon = kTo;
+  c.action_horizon = 8;
+  c.obs_dim = kO;
+  c.action_dim = kA;
+  c.network.hidden_dim = 32;
+  c.network.num_blocks = 1;
+  c.network.time_embed_dim = 8;
+  c.scheduler.type = scheduler;
+  c.scheduler.diffusion.ddim_steps = 10;
+  c.scheduler.edm.num_steps = 10;
+  c.scheduler.flow.num_steps = 10;
+  Normalizer obs(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1));
+  Normalizer act(Eigen::Vector2d(0, 0), Eigen::Vector2d(512, 512));
+  return Policy(c, obs, act, MakeDenoiser<float>(c.network, ShapeOf(c), seed));
+}
+
+Eigen::MatrixXd Obs(double v) {
+  Eigen::MatrixXd o(kO, kTo);
+  o << v, 0.5 * v, -0.2, 0.1, v, 0.3;
+  return o;
+}
+
+/// A smooth prior inside the action range (task units).
+Eigen::MatrixXd Prior() {
+  Eigen::MatrixXd p(kA, kH);
+  for (int k = 0; k < kH; ++k) {
+    p(0, k) = 100 + 10 * k;
+    p(1, k) = 400 - 5 * k;
+  }
+  return p;
+}
+
+SamplerConfig Config(const std::string& name, int n = 1, double beta = 40.0) {
+  SamplerConfig c;
+  c.name = name;
+  c.num_samples = n;
+  c.beta = beta;
+  return c;
+}
+
+SamplerResult DecideOne(const Sampler& s, const ClientState* state, uint64_t seed, double obs = 0.3) {
+  return s.Decide({SamplerRequest{Obs(obs), state, seed}}).at(0);
+}
+
+/// Self-GAD's loss (squared norm, decay 0.5) of a chunk against a prior, normalized units.
+double NormalizedLoss(const Policy& p, const Eigen::MatrixXd& chunk, const ClientState& state) {
+  SamplerConfig c = Config("selfgad");
+  GuidanceTarget t;
+  t.active = true;
+  t.overlap = ChunkOverlap::Of(kH, kTo, state.executed);
+  t.prior = p.NormalizeChunks({state.prior}).col(0);
+  SelfGuidance g(c, kA, {t});
+  return g.Loss(p.NormalizeChunks({chunk}).col(0), 0);
+}
+
+}  // namespace
+
+TEST_CASE("a very large beta makes the overlap equal the prior shifted by h", "[samplers]") {
+  for (const std::string scheduler : {"ddpm", "ddim", "edm", "flow"}) {
+    const Policy p = MakePolicy(scheduler);
+    for (int h : {1, 8}) {
+      ClientState state;
+      state.Accept(Prior(), h);
+      const Sampler guided(Config("selfgad", 1, 1e7), p);
+      const SamplerResult r = DecideOne(guided, &state, 17);
+      INFO(scheduler << " h=" << h);
+      for (int k = kTo - 1; k <= kH - 1 - h; ++k) {
+        CHECK((r.chunk.col(k) - state.prior.col(k + h)).cwiseAbs().maxCoeff() < 0.5);  // mm
+      }
+      // Outside the overlap the chunk is the policy's own (not forced to the prior).
+      const SamplerResult free = DecideOne(Sampler(Config("random"), p), &state, 17);
+      CHECK((free.chunk.col(kTo) - state.prior.col(kTo + h)).norm() > 1.0);
+    }
+  }
+}
+
+TEST_CASE("with beta = 0, selfgad equals random for the same seed", "[samplers]") {
+  for (const std::string scheduler : {"ddpm", "ddim", "edm", "flow"}) {
+    const Policy p = MakePolicy(scheduler);
+    ClientState state;
+    state.Accept(Prior(), 4);
+    const SamplerResult g = DecideOne(Sampler(Config("selfgad", 1, 0.0), p), &state, 5);
+    const SamplerResult r = DecideOne(Sampler(Config("random"), p), &state, 5);
+    INFO(scheduler);
+    CHECK(g.chunk == r.chunk);
+  }
+}
+
+TEST_CASE("when nothing overlaps (h = H-To+1) guidance is a no-op", "[samplers]") {
+  for (const std::string scheduler : {"ddpm", "flow"}) {
+    const Policy p = MakePolicy(scheduler);
+    ClientState state;
+    state.Accept(Prior(), kH - kTo + 1);
+    const SamplerResult g = DecideOne(Sampler(Config("selfgad", 1, 1e6), p), &state, 9);
+    const SamplerResult r = DecideOne(Sampler(Config("random"), p), &state, 9);
+    CHECK(g.chunk == r.chunk);
+  }
+}
+
+TEST_CASE("no prior means no guidance on the first decision", "[samplers]") {
+  const Policy p = MakePolicy("ddim");
+  ClientState fresh;
+  const SamplerResult g = DecideOne(Sampler(Config("selfgad", 1, 1e6), p), &fresh, 9);
+  const SamplerResult r = DecideOne(Sampler(Config("random"), p), nullptr, 9);
+  CHECK(g.chunk == r.chunk);
+  CHECK(g.prior_distances.empty());
+}
+
+TEST_CASE("the overlap loss decreases monotonically as beta grows", "[samplers]") {
+  for (const std::string scheduler : {"ddpm", "ddim", "edm", "flow"}) {
+    const Policy p = MakePolicy(scheduler);
+    ClientState state;
+    state.Accept(Prior(), 4);
+    double previous = std::numeric_limits<double>::infinity();
+    for (double beta : {0.0, 0.1, 1.0, 10.0, 100.0, 1000.0}) {
+      const Sampler s(Config("selfgad", 1, beta), p);
+      double mean = 0;
+      for (uint64_t seed = 0; seed < 8; ++seed) {
+        mean += NormalizedLoss(p, DecideOne(s, &state, seed).chunk, state) / 8;
+      }
+      INFO(scheduler << " beta=" << beta << " loss=" << mean);
+      CHECK(mean < previous);
+      previous = mean;
+    }
+  }
+}
+
+TEST_CASE("the same seeds give bit-identical chunks, single and batched", "[samplers]") {
+  const Policy p = MakePolicy("ddpm");
+  ClientState a, b;
+  a.Accept(Prior(), 2);
+  b.Accept(Prior() * 0.5, 6);
+  for (const SamplerConfig& config :
+       {Config("random"), Config("selfgad"), Config("selfgad", 4), Config("coherence", 4)}) {
+    const Sampler s(config, p);
+    INFO(config.name << " N=" << config.num_samples);
+    CHECK(DecideOne(s, &a, 11).chunk == DecideOne(s, &a, 11).chunk);
+    const std::vector<SamplerRequest> batch = {{Obs(0.1), &a, 11}, {Obs(-0.4), &b, 12}, {Obs(0.9), nullptr, 13}};
+    const std::vector<SamplerResult> x = s.Decide(batch), y = s.Decide(batch);
+    REQUIRE(x.size() == 3);
+    for (size_t i = 0; i < 3; ++i) CHECK(x[i].chunk == y[i].chunk);
+    // Batched equals alone, up to float rounding of the batched matrix kernels.
+    const SamplerResult alone = DecideOne(s, &b, 12, -0.4);
+    CHECK((x[1].chunk - alone.chunk).cwiseAbs().maxCoeff() < 1e-2);
+    CHECK(x[1].chosen == alone.chosen);
+  }
+}
+
+TEST_CASE("coherence returns the candidate closest to the prior", "[samplers]") {
+  const Policy p = MakePolicy("ddim");
+  ClientState state;
+  state.Accept(Prior(), 3);
+  const Sampler s(Config("coherence", 8), p);
+  const SamplerResult r = DecideOne(s, &state, 21);
+  REQUIRE(r.prior_distances.size() == 8);
+  CHECK(r.num_candidates == 8);
+  CHECK(r.chosen == ArgMin(r.prior_distances));
+  // Its chunk is the one whose distance was reported.
+  CHECK(PriorDistances({r.chunk}, state.prior, ChunkOverlap::Of(kH, kTo, 3), 0.5)[0] ==
+        Approx(r.prior_distances[static_cast<size_t>(r.chosen)]));
+  // Candidates differ, so the choice matters.
+  CHECK(*std::max_element(r.prior_distances.begin(), r.prior_distances.end()) >
+        r.prior_distances[static_cast<size_t>(r.chosen)] + 1.0);
+}
+
+TEST_CASE("temporal ensembling blends the aligned prior into the overlap", "[samplers]") {
+  const Policy p = MakePolicy("ddim");
+  ClientState state;
+  const int h = 5;
+  state.Accept(Prior(), h);
+  const SamplerResult raw = DecideOne(Sampler(Config("random"), p), &state, 4);
+  SamplerConfig c = Config("ema");
+  c.ema_lambda = 0.25;
+  const SamplerResult e = DecideOne(Sampler(c, p), &state, 4);
+  for (int k = 0; k < kH - h; ++k) {
+    const Eigen::Vector2d expected = 0.25 * state.prior.col(k + h) + 0.75 * raw.chunk.col(k);
+    CHECK((e.chunk.col(k) - expected).norm() < 1e-9);
+  }
+  for (int k = kH - h; k < kH; ++k) CHECK(e.chunk.col(k) == raw.chunk.col(k));
+}
+
+TEST_CASE("warm start begins from the shifted prior", "[samplers]") {
+  const Policy p = MakePolicy("ddim");
+  ClientState state;
+  state.Accept(Prior(), 4);
+  SamplerConfig c = Config("warmstart");
+  c.warmstart_strength = 0.1;
+  double warm = 0, cold = 0;
+  for (uint64_t seed = 0; seed < 4; ++seed) {
+    warm += NormalizedLoss(p, DecideOne(Sampler(c, p), &state, seed).chunk, state);
+    cold += NormalizedLoss(p, DecideOne(Sampler(Config("random"), p), &state, seed).chunk, state);
+  }
+  CHECK(warm < 0.5 * cold);
+  // Without a prior it is a plain sample.
+  CHECK(DecideOne(Sampler(c, p), nullptr, 2).chunk == DecideOne(Sampler(Config("random"), p), nullptr, 2).chunk);
+}
+
+TEST_CASE("contrast and bid need a weak policy and choose among strong candidates", "[samplers]") {
+  const Policy strong = MakePolicy("ddim", 3);
+  const Policy weak = MakePolicy("ddim", 4);
+  CHECK_THROWS_WITH(Sampler(Config("bid", 15), strong), Catch::Contains("weak policy"));
+  CHECK_THROWS_WITH(Sampler(Config("random", 4), strong), Catch::Contains("num_samples must be 1"));
+  ClientState state;
+  state.Accept(Prior(), 2);
+  const SamplerResult bid = DecideOne(Sampler(Config("bid", 15), strong, &weak), &state, 8);
+  CHECK(bid.num_candidates == 15);
+  CHECK(bid.chosen >= 0);
+  CHECK(bid.chosen < 15);
+  // BID only picks among the backward-kept (most coherent) third of the candidates.
+  std::vector<double> sorted = bid.prior_distances;
+  std::sort(sorted.begin(), sorted.end());
+  CHECK(bid.prior_distances[static_cast<size_t>(bid.chosen)] <= sorted[4]);
+  const SamplerResult contrast = DecideOne(Sampler(Config("contrast", 6), strong, &weak), nullptr, 8);
+  CHECK(contrast.num_candidates == 6);
+}
+
+TEST_CASE("bad requests are rejected with the shapes", "[samplers]") {
+  const Policy p = MakePolicy("ddim");
+  const Sampler s(Config("random"), p);
+  CHECK_THROWS_WITH(s.Decide({SamplerRequest{Eigen::MatrixXd::Zero(2, 2), nullptr, 0}}),
+                    Catch::Contains("2x2") && Catch::Contains("3x2"));
+  ClientState bad;
+  bad.Accept(Eigen::MatrixXd::Zero(2, 3), 1);
+  CHECK_THROWS_WITH(s.Decide({SamplerRequest{Obs(0), &bad, 0}}), Catch::Contains("prior"));
+}
+
+}  // namespace sgad

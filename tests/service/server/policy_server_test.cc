@@ -1,0 +1,203 @@
+#include "service/server/policy_server.h"
+
+#include <limits>
+
+#include <catch2/catch.hpp>
+
+#include "service/learner.h"
+
+namespace sgad {
+namespace {
+
+constexpr int kA = 2, kH = 8, kTo = 2, kO = 3;
+constexpr int64_t kNow = 1'700'000'000'000'000;
+
+Policy MakePolicy() {
+  PolicyConfig c;
+  c.horizon = kH;
+  c.obs_horizon = kTo;
+  c.action_horizon = 4;
+  c.obs_dim = kO;
+  c.action_dim = kA;
+  c.network.hidden_dim = 16;
+  c.network.num_blocks = 1;
+  c.network.time_embed_dim = 8;
+  c.scheduler.type = "ddim";
+  Normalizer obs(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1));
+  Normalizer act(Eigen::Vector2d(0, 0), Eigen::Vector2d(512, 512));
+  return Policy(c, obs, act, MakeDenoiser<float>(c.network, ShapeOf(c), 5));
+}
+
+ObservationInput Obs(const std::string& client, int64_t episode, int step, int64_t seq,
+                     bool wants = true, double value = 0.1) {
+  ObservationInput o;
+  o.client_id = client;
+  o.episode_id = episode;
+  o.step = step;
+  o.seq = seq;
+  o.utime = kNow;
+  o.obs = {value, 0.2 * step, -0.3};
+  o.wants_chunk = wants;
+  return o;
+}
+
+ServerConfig Config(const std::string& sampler = "random") {
+  ServerConfig c;
+  c.sampler.name = sampler;
+  c.seed = 42;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("an observation that wants a chunk is answered by one", "[server]") {
+  const Policy p = MakePolicy();
+  PolicyServer s(Config(), p);
+  CHECK(s.Submit(Obs("sim0", 0, 0, 0), kNow) == Rejection::kNone);
+  CHECK(s.pending() == 1);
+  const std::vector<ChunkOutput> out = s.Serve(kNow + 10);
+  REQUIRE(out.size() == 1);
+  CHECK(out[0].client_id == "sim0");
+  CHECK(out[0].obs_seq == 0);
+  CHECK(out[0].obs_step == 0);
+  CHECK(out[0].start_index == kTo - 1);
+  CHECK(out[0].result.chunk.rows() == kA);
+  CHECK(out[0].result.chunk.cols() == kH);
+  CHECK(out[0].latency_us >= 10);
+  CHECK(s.pending() == 0);
+  CHECK(s.stats().chunks_served == 1);
+  // Observations that want no chunk only extend the history.
+  CHECK(s.Submit(Obs("sim0", 0, 1, 1, false), kNow) == Rejection::kNone);
+  CHECK(s.pending() == 0);
+}
+
+TEST_CASE("the first decision of an episode pads the history with its first observation",
+          "[server]") {
+  const Policy p = MakePolicy();
+  PolicyServer s(Config(), p);
+  const ObservationInput o = Obs("sim0", 3, 0, 0);
+  s.Submit(o, kNow);
+  const ChunkOutput out = s.Serve(kNow).at(0);
+  Eigen::MatrixXd history(kO, kTo);
+  history.col(0) = Eigen::Map<const Eigen::VectorXd>(o.obs.data(), kO);
+  history.col(1) = history.col(0);
+  const Sampler direct(Config().sampler, p);
+  const SamplerResult expected =
+      direct.Decide({SamplerRequest{history, nullptr, PolicyServer::DecisionSeed(42, "sim0", 3, 0)}})
+          .at(0);
+  CHECK(out.result.chunk == expected.chunk);
+}
+
+TEST_CASE("bad observations are refused and counted by reason", "[server]") {
+  const Policy p = MakePolicy();
+  ServerConfig config = Config();
+  config.clients = {"sim0", "sim1"};
+  config.max_obs_age_s = 0.5;
+  PolicyServer s(config, p);
+  ObservationInput short_obs = Obs("sim0", 0, 0, 0);
+  short_obs.obs.pop_back();
+  CHECK(s.Submit(short_obs, kNow) == Rejection::kMalformed);
+  ObservationInput nan = Obs("sim0", 0, 0, 1);
+  nan.obs[1] = std::numeric_limits<double>::quiet_NaN();
+  CHECK(s.Submit(nan, kNow) == Rejection::kMalformed);
+  ObservationInput inf = Obs("sim0", 0, 0, 2);
+  inf.obs[0] = std::numeric_limits<double>::infinity();
+  CHECK(s.Submit(inf, kNow) == Rejection::kMalformed);
+  CHECK(s.Submit(Obs("stranger", 0, 0, 0), kNow) == Rejection::kUnknownClient);
+  ObservationInput old = Obs("sim0", 0, 0, 3);
+  old.utime = kNow - 600'000;
+  CHECK(s.Submit(old, kNow) == Rejection::kStale);
+  CHECK(s.Submit(Obs("sim0", 0, 0, 10), kNow) == Rejection::kNone);
+  CHECK(s.Submit(Obs("sim0", 0, 1, 9), kNow) == Rejection::kOutOfOrder);   // seq went back
+  CHECK(s.Submit(Obs("sim0", 0, 0, 11), kNow) == Rejection::kOutOfOrder);  // step went back
+  CHECK(s.Submit(Obs("sim0", 0, 1, 12), kNow) == Rejection::kNone);
+  const ServerStats st = s.stats();
+  CHECK(st.malformed == 3);
+  CHECK(st.unknown_client == 1);
+  CHECK(st.stale == 1);
+  CHECK(st.out_of_order == 2);
+  CHECK(st.clients == std::vector<std::string>{"sim0"});
+}
+
+TEST_CASE("requests that arrive together are served as one batch", "[server]") {
+  const Policy p = MakePolicy();
+  ServerConfig config = Config("coherence");
+  config.sampler.num_samples = 4;
+  config.max_batch = 2;
+  PolicyServer s(config, p);
+  s.Submit(Obs("a", 0, 0, 0), kNow);
+  s.Submit(Obs("b", 0, 0, 0), kNow);
+  s.Submit(Obs("c", 0, 0, 0), kNow);
+  const std::vector<ChunkOutput> first = s.Serve(kNow);
+  REQUIRE(first.size() == 2);
+  CHECK(first[0].client_id == "a");
+  CHECK(first[1].client_id == "b");
+  CHECK(first[0].result.num_candidates == 4);
+  CHECK(s.Serve(kNow).size() == 1);
+  CHECK(s.stats().clients.size() == 3);
+}
+
+TEST_CASE("priors follow each client, and a new episode forgets them", "[server]") {
+  const Policy p = MakePolicy();
+  PolicyServer s(Config("coherence"), p);
+  s.Submit(Obs("sim0", 0, 0, 0), kNow);
+  CHECK(s.Serve(kNow).at(0).result.prior_distances.empty());
+  for (int step = 1; step < 4; ++step) s.Submit(Obs("sim0", 0, step, step, false), kNow);
+  s.Submit(Obs("sim0", 0, 4, 4), kNow);
+  CHECK_FALSE(s.Serve(kNow).at(0).result.prior_distances.empty());
+  s.Submit(Obs("sim1", 0, 0, 0), kNow);  // another client has no prior yet
+  CHECK(s.Serve(kNow).at(0).result.prior_distances.empty());
+  s.Submit(Obs("sim0", 1, 0, 5), kNow);  // episode 1 of sim0
+  CHECK(s.Serve(kNow).at(0).result.prior_distances.empty());
+}
+
+TEST_CASE("a restarted simulator starts a new session", "[server]") {
+  const Policy p = MakePolicy();
+  PolicyServer s(Config(), p);
+  for (int i = 0; i < 5; ++i) CHECK(s.Submit(Obs("sim0", 2, i, i), kNow) == Rejection::kNone);
+  CHECK(s.Submit(Obs("sim0", 0, 0, 0), kNow) == Rejection::kNone);
+  CHECK(s.stats().out_of_order == 0);
+}
+
+TEST_CASE("replaying an observation stream gives the same chunks", "[server]") {
+  const Policy p = MakePolicy();
+  auto run = [&] {
+    PolicyServer s(Config("selfgad"), p);
+    std::vector<Eigen::MatrixXd> chunks;
+    for (int step = 0; step < 12; ++step) {
+      for (const std::string client : {"a", "b"}) {
+        s.Submit(Obs(client, 0, step, step, step % 4 == 0, client == "a" ? 0.1 : -0.4), kNow);
+      }
+      for (const ChunkOutput& o : s.Serve(kNow)) chunks.push_back(o.result.chunk);
+    }
+    return chunks;
+  };
+  const std::vector<Eigen::MatrixXd> x = run(), y = run();
+  REQUIRE(x.size() == 6);
+  for (size_t i = 0; i < x.size(); ++i) CHECK(x[i] == y[i]);
+  CHECK(PolicyServer::DecisionSeed(1, "a", 0, 0) != PolicyServer::DecisionSeed(1, "b", 0, 0));
+  CHECK(PolicyServer::DecisionSeed(1, "a", 0, 0) != PolicyServer::DecisionSeed(1, "a", 1, 0));
+  CHECK(PolicyServer::DecisionSeed(1, "a", 0, 0) != PolicyServer::DecisionSeed(1, "a", 0, 4));
+}
+
+}  // namespace sgad
+
+namespace sgad {
+
+TEST_CASE("a retransmitted observation is a duplicate, answered from the last chunk",
+          "[server]") {
+  const Policy p = MakePolicy();
+  PolicyServer s(Config(), p);
+  s.Submit(Obs("sim0", 0, 0, 0), kNow);
+  CHECK(s.LastAnswer("sim0", 0) == nullptr);
+  const ChunkOutput first = s.Serve(kNow).at(0);
+  CHECK(s.Submit(Obs("sim0", 0, 0, 0), kNow) == Rejection::kDuplicate);
+  CHECK(s.pending() == 0);
+  const ChunkOutput* again = s.LastAnswer("sim0", 0);
+  REQUIRE(again != nullptr);
+  CHECK(again->result.chunk == first.result.chunk);
+  CHECK(s.stats().out_of_order == 0);
+  CHECK(s.LastAnswer("sim0", 1) == nullptr);
+}
+
+}  // namespace sgad

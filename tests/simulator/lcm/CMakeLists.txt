@@ -1,0 +1,1 @@
+sgad_add_catch_test(sim_node_test SOURCES sim_node_test.cc LIBS sgad_sim_lcm sgad_lcmtypes)

@@ -1,0 +1,201 @@
+// The simulator node over memq://, answered by a scripted responder in the same process.
+
+#include "simulator/lcm/sim_node.h"
+
+#include <catch2/catch.hpp>
+
+#include "sgad/action_chunk_t.hpp"
+#include "sgad/episode_event_t.hpp"
+#include "sgad/observation_t.hpp"
+#include "sgad/sim_command_t.hpp"
+
+namespace sgad {
+namespace {
+
+constexpr int kH = 16;
+
+/// A chunk answering observation `m` whose every action is `action`.
+action_chunk_t ChunkFor(const observation_t& m, const std::vector<double>& action, int64_t seq) {
+  action_chunk_t c;
+  c.utime = NowUtime();
+  c.seq = seq;
+  c.client_id = m.client_id;
+  c.episode_id = m.episode_id;
+  c.obs_seq = m.seq;
+  c.obs_step = m.step;
+  c.horizon = kH;
+  c.action_dim = static_cast<int32_t>(action.size());
+  c.start_index = 1;
+  c.actions.assign(kH, action);
+  c.num_candidates = 0;
+  c.chosen_index = -1;
+  c.latency_us = 0;
+  return c;
+}
+
+/// Answers observations that want a chunk with a chunk of constant actions (the
+/// observation's agent position for PushT: stay put), except those it is told to skip.
+struct Responder {
+  Responder(Transport& t, int skip_every = 0) : transport(t), skip(skip_every) {
+    transport.Subscribe<observation_t>("SGAD_OBS_sim0", [this](const observation_t& m, const MessageInfo&) {
+      observations.push_back(m);
+      if (!m.wants_chunk) return;
+      ++requests;
+      if (skip > 0 && requests % skip == 0) return;
+      transport.Publish("SGAD_ACT_" + m.client_id,
+                        ChunkFor(m, {m.obs[18] + 1.0 * m.step, m.obs[19]}, seq++));
+    });
+    transport.Subscribe<episode_event_t>("SGAD_EPISODE", [this](const episode_event_t& e, const MessageInfo&) {
+      events.push_back(e);
+    });
+  }
+  Transport& transport;
+  int skip;
+  int requests = 0;
+  int64_t seq = 0;
+  std::vector<observation_t> observations;
+  std::vector<episode_event_t> events;
+};
+
+SimNodeConfig Config(int horizon) {
+  SimNodeConfig c;
+  c.lcm.url = "memq://";
+  c.task = "push_t";
+  c.task_config.horizon = horizon;
+  c.action_horizon = 4;
+  c.chunk_timeout_s = 0.05;
+  c.seed = 7;
+  c.episodes = 2;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("lockstep episodes execute h actions of each answered chunk", "[sim_node]") {
+  const SimNodeConfig config = Config(12);
+  Transport transport(config.lcm);
+  Responder responder(transport);
+  SimNode node(config, transport, "yaml\n");
+  const std::vector<EpisodeOutcome> out = node.Run();
+  REQUIRE(out.size() == 2);
+  CHECK(out[0].seed == 7);
+  CHECK(out[1].seed == 8);
+  CHECK(out[0].episode_id == 0);
+  CHECK(out[1].episode_id == 1);
+  CHECK(out[0].held_steps == 0);
+  CHECK(out[0].bad_chunks == 0);
+  // One request per h = 4 steps: steps 0, 4, 8.
+  CHECK(responder.requests == 6);
+  // Each episode: 13 observations (steps 0..12), the last one done.
+  transport.Handle(std::chrono::milliseconds(10));
+  int episode0 = 0;
+  for (const observation_t& o : responder.observations) {
+    if (o.episode_id != 0) continue;
+    CHECK(o.step == episode0);
+    CHECK(o.wants_chunk == (o.step % 4 == 0 && o.step < 12));
+    CHECK(o.state_dim > 0);
+    if (o.step > 0) {
+      REQUIRE(o.action_dim == 2);
+      // The action executed at step s-1 came from the chunk answering step 4*floor((s-1)/4).
+      const int answered = 4 * ((o.step - 1) / 4);
+      CHECK(o.action[1] == Approx(responder.observations[static_cast<size_t>(answered)].obs[19]));
+      CHECK_FALSE(o.held);
+    }
+    ++episode0;
+  }
+  CHECK(episode0 == 13);
+  CHECK(responder.observations[12].done);
+  // Lifecycle: RESET, START, END per episode, with the seed and score.
+  REQUIRE(responder.events.size() == 6);
+  CHECK(responder.events[0].event == episode_event_t::RESET);
+  CHECK(responder.events[1].event == episode_event_t::START);
+  CHECK(responder.events[2].event == episode_event_t::END);
+  CHECK(responder.events[2].num_steps == 12);
+  CHECK(responder.events[2].seed == 7);
+}
+
+TEST_CASE("a missing chunk holds the safe action and the episode goes on", "[sim_node]") {
+  SimNodeConfig config = Config(12);
+  config.episodes = 1;
+  Transport transport(config.lcm);
+  Responder responder(transport, 2);  // every second request goes unanswered
+  SimNode node(config, transport, "yaml\n");
+  const EpisodeOutcome o = node.Run().at(0);
+  CHECK(o.steps == 12);
+  CHECK(o.held_steps > 0);
+  transport.Handle(std::chrono::milliseconds(10));
+  bool saw_held = false;
+  for (const observation_t& m : responder.observations) saw_held = saw_held || m.held;
+  CHECK(saw_held);
+}
+
+TEST_CASE("the same seed gives the same lockstep episode", "[sim_node]") {
+  auto run = [] {
+    SimNodeConfig config = Config(10);
+    config.episodes = 1;
+    Transport transport(config.lcm);
+    Responder responder(transport);
+    SimNode node(config, transport, "yaml\n");
+    node.Run();
+    transport.Handle(std::chrono::milliseconds(10));
+    std::vector<std::vector<double>> obs;
+    for (const observation_t& m : responder.observations) obs.push_back(m.obs);
+    return obs;
+  };
+  CHECK(run() == run());
+}
+
+TEST_CASE("commands reset with a seed and overrides, and shut down", "[sim_node]") {
+  SimNodeConfig config = Config(6);
+  config.episodes = 0;
+  Transport transport(config.lcm);
+  Responder responder(transport);
+  auto command = [&](int8_t what, int64_t seed, std::vector<std::string> overrides) {
+    sim_command_t c;
+    c.utime = NowUtime();
+    c.seq = 0;
+    c.client_id = "*";
+    c.command = what;
+    c.seed = seed;
+    c.num_overrides = static_cast<int32_t>(overrides.size());
+    c.overrides = std::move(overrides);
+    transport.Publish("SGAD_SIM_CMD", c);
+  };
+  // A scripted runner: the next command goes out when an episode ends.
+  transport.Subscribe<episode_event_t>("SGAD_EPISODE", [&](const episode_event_t& e, const MessageInfo&) {
+    if (e.event != episode_event_t::END) return;
+    if (e.seed == 99) {
+      command(sim_command_t::RESET, 5, {"task_config.bogus=1"});  // refused, logged
+      command(sim_command_t::RESET, 6, {});
+    } else {
+      command(sim_command_t::SHUTDOWN, 0, {});
+    }
+  });
+  SimNode node(config, transport, "yaml\n");
+  command(sim_command_t::RESET, 99, {"task_config.horizon=4"});
+  const std::vector<EpisodeOutcome> out = node.Run();
+  REQUIRE(out.size() == 2);
+  CHECK(out[0].seed == 99);
+  CHECK(out[0].steps == 4);
+  CHECK(out[1].seed == 6);
+  CHECK(out[1].steps == 4);  // the override stays in effect
+}
+
+TEST_CASE("chunks for other clients, old episodes or wrong shapes are refused", "[sim_node]") {
+  SimNodeConfig config = Config(8);
+  config.episodes = 1;
+  Transport transport(config.lcm);
+  // A responder that answers with a wrong action size.
+  int requests = 0;
+  transport.Subscribe<observation_t>("SGAD_OBS_sim0", [&](const observation_t& m, const MessageInfo&) {
+    if (!m.wants_chunk) return;
+    ++requests;
+    transport.Publish("SGAD_ACT_sim0", ChunkFor(m, {1.0, 2.0, 3.0}, 0));
+  });
+  SimNode node(config, transport, "yaml\n");
+  const EpisodeOutcome o = node.Run().at(0);
+  CHECK(o.held_steps == 8);
+  CHECK(o.bad_chunks == requests);
+}
+
+}  // namespace sgad

@@ -1,0 +1,80 @@
+#include "simulator/registry.h"
+
+#include <algorithm>
+#include <random>
+#include <stdexcept>
+
+#include <catch2/catch.hpp>
+
+#include "tests/simulator/mujoco_test_support.h"
+
+namespace sgad {
+namespace {
+
+TEST_CASE("The registry lists its tasks and rejects unknown names", "[registry]") {
+  const std::vector<std::string> names = TaskNames();
+  REQUIRE_FALSE(names.empty());
+  CHECK(std::is_sorted(names.begin(), names.end()));
+  CHECK(std::find(names.begin(), names.end(), "push_t") != names.end());
+  try {
+    MakeTask("no_such_task");
+    FAIL("expected std::invalid_argument");
+  } catch (const std::invalid_argument& e) {
+    CHECK_THAT(e.what(), Catch::Contains("no_such_task"));
+    for (const std::string& n : names) CHECK_THAT(e.what(), Catch::Contains(n));
+  }
+}
+
+TEST_CASE("Every task rejects an unknown drift target, listing the valid ones", "[registry]") {
+  for (const std::string& name : TaskNames()) {
+    TaskConfig config;
+    config.drift.target = "moon";
+    try {
+      MakeTask(name, config);
+      FAIL("expected std::invalid_argument for " << name);
+    } catch (const std::invalid_argument& e) {
+      for (const std::string& t : MakeTask(name)->DriftTargets()) CHECK_THAT(e.what(), Catch::Contains(t));
+    }
+  }
+}
+
+// The smoke test: every registered task, without and with each drift target, stepped with
+// uniformly random in-bounds actions, keeps finite observations and no MuJoCo warnings.
+TEST_CASE_METHOD(MujocoWarningFixture, "Smoke: every task steps with random actions", "[registry][smoke]") {
+  for (const std::string& name : TaskNames()) {
+    std::vector<TaskConfig> configs(1);
+    for (const std::string& target : MakeTask(name)->DriftTargets()) {
+      TaskConfig c;
+      c.drift = DriftConfig{target, 1.5, -1.0};
+      configs.push_back(c);
+    }
+    for (const TaskConfig& config : configs) {
+      INFO("task " << name << ", drift target " << config.drift.target);
+      std::unique_ptr<Task> task = MakeTask(name, config);
+      CHECK(task->Name() == name);
+      CHECK(task->ControlHz() > 0.0);
+      CHECK(task->Horizon() > 0);
+      const Eigen::VectorXd low = task->ActionLow(), high = task->ActionHigh();
+      std::mt19937_64 rng(42);
+      for (uint64_t seed = 0; seed < 3; ++seed) {
+        task->Reset(seed);
+        REQUIRE(task->Observation().size() == task->ObservationSize());
+        REQUIRE(task->ActionSize() == task->HoldAction().size());
+        for (int t = 0; t < 60 && !task->Done(); ++t) {
+          Eigen::VectorXd action(task->ActionSize());
+          for (Eigen::Index i = 0; i < action.size(); ++i) {
+            action[i] = std::uniform_real_distribution<double>(low[i], high[i])(rng);
+          }
+          const StepResult r = task->Step(t % 10 == 9 ? task->HoldAction() : action);
+          REQUIRE(task->Observation().allFinite());
+          REQUIRE(task->State().allFinite());
+          REQUIRE(std::isfinite(r.reward));
+        }
+        CheckData(task->data());
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace sgad

@@ -1,0 +1,88 @@
+#include "simulator/tasks/block_push/block_push.h"
+
+#include <catch2/catch.hpp>
+
+#include "tests/simulator/mujoco_test_support.h"
+
+namespace sgad {
+namespace {
+
+const Eigen::Vector2d kTarget(0.5, -0.15), kTarget2(0.5, 0.15);
+const Eigen::Vector2d kEffector(0.1, 0.0);
+
+TEST_CASE_METHOD(MujocoWarningFixture, "BlockPush interface", "[block_push]") {
+  BlockPush task;
+  CHECK(task.Name() == "block_push");
+  CHECK(task.ControlHz() == 10.0);
+  CHECK(task.Substeps() == 10);
+  CHECK(task.Horizon() == 350);
+  CHECK(task.ObservationSize() == 16);
+  CHECK(task.ActionSize() == 2);
+  CHECK(task.DriftTargets().empty());
+  task.Reset(4);
+  const auto obs = task.ObservationByKey();
+  CHECK(obs.at("block_translation") == task.BlockPose(0).head<2>());
+  CHECK(obs.at("block2_orientation")[0] == task.BlockPose(1)[2]);
+  CHECK(obs.at("effector_translation") == task.EffectorPosition());
+  CHECK(obs.at("target2_translation") == task.TargetPosition(1));
+  CHECK(task.BlocksInTargets() == 0);
+  CHECK_THROWS_AS(task.BlockPose(2), std::out_of_range);
+}
+
+TEST_CASE_METHOD(MujocoWarningFixture, "BlockPush success test on hand-placed states", "[block_push]") {
+  BlockPush task;
+  task.Reset(0);
+  auto place = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    task.Place(Eigen::Vector3d(a.x(), a.y(), 0.3), Eigen::Vector3d(b.x(), b.y(), -0.2), kEffector,
+               kTarget, kTarget2);
+  };
+  SECTION("both blocks in distinct targets, either assignment: p2") {
+    place(kTarget + Eigen::Vector2d(0.03, 0.03), kTarget2);
+    CHECK(task.BlocksInTargets() == 2);
+    CHECK(task.Success());
+    CHECK(task.Reward() == 1.0);
+    place(kTarget2, kTarget);
+    CHECK(task.Success());
+  }
+  SECTION("one block in a target: p1 only") {
+    place(kTarget, Eigen::Vector2d(0.3, 0.0));
+    CHECK(task.BlocksInTargets() == 1);
+    CHECK_FALSE(task.Success());
+    CHECK(task.Reward() == 0.5);
+  }
+  SECTION("both blocks near the same target count once") {
+    place(kTarget + Eigen::Vector2d(0.0, 0.025), kTarget - Eigen::Vector2d(0.0, 0.025));
+    CHECK(task.BlocksInTargets() == 1);
+    CHECK_FALSE(task.Success());
+  }
+  SECTION("just outside the tolerance") {
+    place(kTarget + Eigen::Vector2d(0.051, 0.0), kTarget2 + Eigen::Vector2d(0.0, 0.049));
+    CHECK(task.BlocksInTargets() == 1);
+  }
+}
+
+TEST_CASE_METHOD(MujocoWarningFixture, "BlockPush pusher is kinematic and pushes blocks", "[block_push]") {
+  BlockPush task;
+  task.Reset(0);
+  task.Place(Eigen::Vector3d(0.3, -0.1, 0.0), Eigen::Vector3d(0.3, 0.2, 0.0), Eigen::Vector2d(0.2, -0.1),
+             kTarget, kTarget2);
+  task.Step(Eigen::Vector2d(0.02, 0.0));
+  CHECK((task.EffectorPosition() - Eigen::Vector2d(0.22, -0.1)).norm() < 1e-12);
+  task.Step(Eigen::Vector2d(0.5, -0.5));  // clipped to +-0.03
+  CHECK((task.EffectorPosition() - Eigen::Vector2d(0.25, -0.13)).norm() < 1e-12);
+  // Push the block straight along +x through its centre: it moves along x only.
+  task.Place(Eigen::Vector3d(0.3, -0.1, 0.0), Eigen::Vector3d(0.3, 0.2, 0.0), Eigen::Vector2d(0.26, -0.1),
+             kTarget, kTarget2);
+  for (int i = 0; i < 5; ++i) task.Step(Eigen::Vector2d(0.02, 0.0));
+  const Eigen::Vector3d block = task.BlockPose(0);
+  CHECK(block.x() > 0.35);
+  CHECK(block.y() == Approx(-0.1).margin(1e-6));
+  CHECK(block.z() == Approx(0.0).margin(1e-6));
+  CHECK(task.BlockPose(1) == Eigen::Vector3d(0.3, 0.2, 0.0));  // untouched
+  // Pusher and block stay in contact, not interpenetrating much.
+  CHECK(block.x() - task.EffectorPosition().x() ==
+        Approx(kBlockPushBlockHalfSize + kBlockPushPusherRadius).margin(0.003));
+}
+
+}  // namespace
+}  // namespace sgad

@@ -1,0 +1,120 @@
+#include "simulator/tasks/lift/lift.h"
+
+#include <cmath>
+
+#include <catch2/catch.hpp>
+
+#include "tests/simulator/mujoco_test_support.h"
+
+namespace sgad {
+namespace {
+
+TEST_CASE_METHOD(MujocoWarningFixture, "Lift interface", "[lift]") {
+  Lift task;
+  CHECK(task.Name() == "lift");
+  CHECK(task.ControlHz() == 20.0);
+  CHECK(task.PhysicsHz() == Approx(500.0));
+  CHECK(task.Substeps() == 25);
+  CHECK(task.Horizon() == 400);
+  CHECK(task.ActionSize() == 7);
+  CHECK(task.ObservationSize() == 19);
+  CHECK(task.DriftTargets().empty());
+  TaskConfig bad;
+  bad.drift.target = "cube";
+  CHECK_THROWS_WITH(Lift(bad), Catch::Contains("valid targets: none"));
+  task.Reset(2);
+  const auto obs = task.ObservationByKey();
+  CHECK(obs.at("robot0_eef_pos").isApprox(task.GripPosition()));
+  CHECK(obs.at("object").head<3>().isApprox(task.CubePosition()));
+  CHECK(obs.at("object").tail<3>().isApprox(task.CubePosition() - task.GripPosition()));
+  CHECK(obs.at("robot0_eef_quat").norm() == Approx(1.0));
+  CHECK(task.HoldAction() == (Eigen::VectorXd(7) << 0, 0, 0, 0, 0, 0, -1).finished());
+}
+
+TEST_CASE_METHOD(MujocoWarningFixture, "Lift resets inside robosuite's ranges", "[lift]") {
+  Lift task;
+  for (uint64_t seed = 0; seed < 30; ++seed) {
+    task.Reset(seed);
+    const double h = task.CubeHalfSize();
+    CHECK(h >= 0.020);
+    CHECK(h <= 0.022);
+    const Eigen::Vector3d c = task.CubePosition();
+    CHECK(std::abs(c.x()) <= 0.03);
+    CHECK(std::abs(c.y()) <= 0.03);
+    CHECK(c.z() == Approx(kLiftTableTop + h));
+    CHECK_FALSE(task.Success());
+  }
+}
+
+TEST_CASE_METHOD(MujocoWarningFixture, "Lift success test on hand-placed states", "[lift]") {
+  Lift task;
+  task.Reset(0);
+  const Eigen::Vector3d away(0.2, 0.2, 1.1);
+  task.Place(Eigen::Vector3d(0, 0, kLiftTableTop + task.CubeHalfSize()), 0.3, away);
+  CHECK_FALSE(task.Success());
+  CHECK(task.Reward() == 0.0);
+  task.Place(Eigen::Vector3d(0, 0, kLiftTableTop + 0.039), 0.3, away);
+  CHECK_FALSE(task.Success());
+  task.Place(Eigen::Vector3d(0, 0, kLiftTableTop + 0.041), 0.3, away);
+  CHECK(task.Success());
+  CHECK(task.Reward() == 1.0);
+  // Success ends the episode, as robomimic's demos do (the cube falls ~1.2 cm in a step).
+  task.Place(Eigen::Vector3d(0, 0, kLiftTableTop + 0.06), 0.3, away);
+  const StepResult r = task.Step(task.HoldAction());
+  CHECK(r.success);
+  CHECK(r.done);
+}
+
+TEST_CASE_METHOD(MujocoWarningFixture, "Lift actions move the kinematic gripper exactly", "[lift]") {
+  Lift task;
+  task.Reset(1);
+  const Eigen::Vector3d p0 = task.GripPosition();
+  Eigen::VectorXd a = Eigen::VectorXd::Zero(7);
+  a << 0.5, -1.0, 0.2, 0.0, 0.0, 1.0, -1.0;
+  task.Step(a);
+  CHECK((task.GripPosition() - (p0 + 0.05 * Eigen::Vector3d(0.5, -1.0, 0.2))).norm() < 1e-9);
+  const Eigen::Vector3d x = task.GripOrientation() * Eigen::Vector3d::UnitX();
+  CHECK(std::atan2(x.y(), x.x()) == Approx(0.5));
+  // Actions beyond [-1, 1] are clipped.
+  a << 4.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0;
+  const Eigen::Vector3d p1 = task.GripPosition();
+  task.Step(a);
+  CHECK(task.GripPosition().x() == Approx(p1.x() + 0.05));
+  // The gripper command closes and opens the fingers.
+  a.setZero();
+  a[6] = 1.0;
+  for (int i = 0; i < 5; ++i) task.Step(a);
+  CHECK(task.FingerOpenings().maxCoeff() < 0.002);
+  a[6] = -1.0;
+  for (int i = 0; i < 5; ++i) task.Step(a);
+  CHECK(task.FingerOpenings().minCoeff() > kGripperFingerOpen - 0.002);
+  // The grip point never goes below the table clearance.
+  a.setZero();
+  a[2] = -1.0;
+  for (int i = 0; i < 10; ++i) task.Step(a);
+  CHECK(task.GripPosition().z() == Approx(kLiftMinGripHeight));
+}
+
+TEST_CASE_METHOD(MujocoWarningFixture, "Lift is deterministic per seed and restores states", "[lift]") {
+  Lift a, b;
+  a.Reset(5);
+  b.Reset(5);
+  CHECK(a.State() == b.State());
+  Eigen::VectorXd act = Eigen::VectorXd::Zero(7);
+  act << 0.3, 0.1, -0.4, 0.1, 0.0, 0.2, 1.0;
+  for (int i = 0; i < 5; ++i) {
+    a.Step(act);
+    b.Step(act);
+  }
+  CHECK(a.State() == b.State());
+  Lift c;
+  c.Reset(9);
+  c.SetState(a.State());
+  CHECK(c.CubeHalfSize() == a.CubeHalfSize());
+  a.Step(act);
+  c.Step(act);
+  CHECK(a.Observation().isApprox(c.Observation(), 1e-12));
+}
+
+}  // namespace
+}  // namespace sgad
