@@ -18,12 +18,8 @@ include(SgadExecutable)
 
 option(SGAD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SGAD_BUILD_TESTS "Build the test suite" ON)
-option(SGAD_NATIVE "Optimize for this machine's CPU (-march=native): faster, not portable" OFF)
 
 add_compile_options(-Wall -Wextra)
-if(SGAD_NATIVE)
-  add_compile_options(-march=native)
-endif()
 if(SGAD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)

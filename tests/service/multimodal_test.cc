@@ -3,9 +3,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "service/adamw.h"
-#include "service/learner.h"
-#include "service/policy.h"
+#include "tests/service/test_policies.h"
 
 namespace sgad {
 namespace {
@@ -46,19 +44,9 @@ ToyResult TrainAndSample(const std::string& scheduler) {
   tc.optimizer.lr = 2e-3;
   tc.warmup_steps = 100;
   tc.num_steps = 2500;
-  const int batch = 256;
-  Learner learner(pc, tc);
-  Rng data_rng(2), noise_rng(3);
-  const Matrix obs = Matrix::Zero(1, batch);
-  for (int64_t s = 0; s < tc.num_steps; ++s) {
-    learner.Step(DrawMixture(batch, data_rng), obs,
-                 CosineWarmupLr(tc.optimizer.lr, s, tc.warmup_steps, tc.num_steps), noise_rng);
-  }
-  auto net = MakeDenoiser<float>(pc.network, ShapeOf(pc), 0);
-  net->mutable_params() = learner.ema().values();
   const Normalizer identity_obs(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1));
   const Normalizer identity_act(Eigen::VectorXd::Constant(2, -1), Eigen::VectorXd::Constant(2, 1));
-  const Policy policy(pc, identity_obs, identity_act, std::move(net));
+  const Policy policy = testing::TrainOnDraws(pc, tc, 256, DrawMixture, identity_obs, identity_act);
 
   const int n = 2000;
   std::vector<uint64_t> seeds(n);

@@ -6,7 +6,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "service/learner.h"
+#include "tests/service/test_policies.h"
 #include "sgad/action_chunk_t.hpp"
 #include "sgad/observation_t.hpp"
 #include "sgad/policy_status_t.hpp"
@@ -18,19 +18,12 @@ namespace {
 constexpr int kA = 2, kH = 8, kTo = 2, kO = 3;
 
 Policy MakePolicy() {
-  PolicyConfig c;
-  c.horizon = kH;
-  c.obs_horizon = kTo;
-  c.action_horizon = 4;
-  c.obs_dim = kO;
-  c.action_dim = kA;
-  c.network.hidden_dim = 16;
-  c.network.num_blocks = 1;
-  c.network.time_embed_dim = 8;
-  c.scheduler.type = "ddim";
-  Normalizer obs(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1));
-  Normalizer act(Eigen::Vector2d(0, 0), Eigen::Vector2d(512, 512));
-  return Policy(c, obs, act, MakeDenoiser<float>(c.network, ShapeOf(c), 5));
+  testing::SmallPolicySpec spec;
+  spec.horizon = kH;
+  spec.action_horizon = 4;
+  spec.hidden_dim = 16;
+  spec.seed = 5;
+  return testing::SmallUntrainedPolicy(spec);
 }
 
 observation_t Obs(const std::string& client, int step, int64_t seq) {

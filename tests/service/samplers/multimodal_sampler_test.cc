@@ -4,9 +4,8 @@
 
 #include <catch2/catch.hpp>
 
-#include "service/adamw.h"
-#include "service/learner.h"
 #include "service/samplers/sampler.h"
+#include "tests/service/test_policies.h"
 
 namespace sgad {
 namespace {
@@ -41,19 +40,9 @@ Policy TrainToy(const std::string& scheduler) {
   tc.optimizer.lr = 2e-3;
   tc.warmup_steps = 100;
   tc.num_steps = 3000;
-  const int batch = 128;
-  Learner learner(pc, tc);
-  Rng data_rng(2), noise_rng(3);
-  const Matrix obs = Matrix::Zero(kTo, batch);
-  for (int64_t s = 0; s < tc.num_steps; ++s) {
-    learner.Step(DrawChunks(batch, data_rng), obs,
-                 CosineWarmupLr(tc.optimizer.lr, s, tc.warmup_steps, tc.num_steps), noise_rng);
-  }
-  auto net = MakeDenoiser<float>(pc.network, ShapeOf(pc), 0);
-  net->mutable_params() = learner.ema().values();
   const Normalizer obs_norm(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1));
   const Normalizer act_norm(Eigen::VectorXd::Constant(1, -1), Eigen::VectorXd::Constant(1, 1));
-  return Policy(pc, obs_norm, act_norm, std::move(net));
+  return testing::TrainOnDraws(pc, tc, 128, DrawChunks, obs_norm, act_norm);
 }
 
 /// Runs `decisions` consecutive decisions of one client; returns the share of decisions

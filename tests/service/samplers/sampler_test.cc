@@ -2,7 +2,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "service/learner.h"
+#include "tests/service/test_policies.h"
 #include "service/samplers/guidance.h"
 #include "service/samplers/selection.h"
 
@@ -11,25 +11,11 @@ namespace {
 
 constexpr int kA = 2, kH = 16, kTo = 2, kO = 3;
 
-/// A small untrained policy: its samples are arbitrary but deterministic, which is all
-/// the alignment and determinism properties need.
 Policy MakePolicy(const std::string& scheduler, uint64_t seed = 3) {
-  PolicyConfig c;
-  c.horizon = kH;
-  c.obs_horizon = kTo;
-  c.action_horizon = 8;
-  c.obs_dim = kO;
-  c.action_dim = kA;
-  c.network.hidden_dim = 32;
-  c.network.num_blocks = 1;
-  c.network.time_embed_dim = 8;
-  c.scheduler.type = scheduler;
-  c.scheduler.diffusion.ddim_steps = 10;
-  c.scheduler.edm.num_steps = 10;
-  c.scheduler.flow.num_steps = 10;
-  Normalizer obs(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1));
-  Normalizer act(Eigen::Vector2d(0, 0), Eigen::Vector2d(512, 512));
-  return Policy(c, obs, act, MakeDenoiser<float>(c.network, ShapeOf(c), seed));
+  testing::SmallPolicySpec spec;
+  spec.scheduler = scheduler;
+  spec.seed = seed;
+  return testing::SmallUntrainedPolicy(spec);
 }
 
 Eigen::MatrixXd Obs(double v) {

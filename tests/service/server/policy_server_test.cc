@@ -4,7 +4,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "service/learner.h"
+#include "tests/service/test_policies.h"
 
 namespace sgad {
 namespace {
@@ -13,19 +13,12 @@ constexpr int kA = 2, kH = 8, kTo = 2, kO = 3;
 constexpr int64_t kNow = 1'700'000'000'000'000;
 
 Policy MakePolicy() {
-  PolicyConfig c;
-  c.horizon = kH;
-  c.obs_horizon = kTo;
-  c.action_horizon = 4;
-  c.obs_dim = kO;
-  c.action_dim = kA;
-  c.network.hidden_dim = 16;
-  c.network.num_blocks = 1;
-  c.network.time_embed_dim = 8;
-  c.scheduler.type = "ddim";
-  Normalizer obs(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1));
-  Normalizer act(Eigen::Vector2d(0, 0), Eigen::Vector2d(512, 512));
-  return Policy(c, obs, act, MakeDenoiser<float>(c.network, ShapeOf(c), 5));
+  testing::SmallPolicySpec spec;
+  spec.horizon = kH;
+  spec.action_horizon = 4;
+  spec.hidden_dim = 16;
+  spec.seed = 5;
+  return testing::SmallUntrainedPolicy(spec);
 }
 
 ObservationInput Obs(const std::string& client, int64_t episode, int step, int64_t seq,
