@@ -55,6 +55,7 @@ add_subdirectory(lcmtypes)
 add_subdirectory(common)
 add_subdirectory(service)
 add_subdirectory(simulator)
+add_subdirectory(logger)
 add_subdirectory(clients)
 
 if(SGAD_BUILD_TESTS)

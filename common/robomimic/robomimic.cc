@@ -276,6 +276,21 @@ void RobomimicWriter::SetDataAttribute(const std::string& name, const std::strin
   });
 }
 
+void RobomimicWriter::WriteTable(const std::string& group, const std::string& name,
+                                 const RowMatrix& rows) {
+  if (!file_) throw std::logic_error("RobomimicWriter(" + path_ + "): write after Close");
+  if (group.empty() || group == "data" || group == "mask" || name.empty() ||
+      group.find('/') != std::string::npos || name.find('/') != std::string::npos) {
+    throw std::invalid_argument("RobomimicWriter: invalid table '" + group + "/" + name + "'");
+  }
+  Guard("RobomimicWriter(" + path_ + ") " + group + "/" + name, [&] {
+    H5::Group g = file_->nameExists(group) ? file_->openGroup(group) : file_->createGroup(group);
+    if (g.nameExists(name)) g.unlink(name);
+    WriteMatrix(g, name, rows);
+    file_->flush(H5F_SCOPE_GLOBAL);
+  });
+}
+
 void RobomimicWriter::Close() {
   if (!file_) return;
   Guard("RobomimicWriter(" + path_ + ") close", [&] {
@@ -296,6 +311,30 @@ RobomimicReader::RobomimicReader(const std::string& path) : path_(path) {
 }
 
 RobomimicReader::~RobomimicReader() = default;
+
+std::string RobomimicReader::DataAttribute(const std::string& name) const {
+  return Guard("RobomimicReader(" + path_ + ") data attr " + name, [&] {
+    return ReadStringAttribute(file_->openGroup("data"), name);
+  });
+}
+
+std::vector<std::string> RobomimicReader::DataAttributeNames() const {
+  return Guard("RobomimicReader(" + path_ + ") data attrs", [&] {
+    const H5::Group data = file_->openGroup("data");
+    std::vector<std::string> names;
+    for (int i = 0; i < data.getNumAttrs(); ++i) {
+      const H5::Attribute a = data.openAttribute(static_cast<unsigned int>(i));
+      if (a.getTypeClass() == H5T_STRING) names.push_back(a.getName());
+    }
+    return names;
+  });
+}
+
+RowMatrix RobomimicReader::ReadTable(const std::string& group, const std::string& name) const {
+  return Guard("RobomimicReader(" + path_ + ") " + group + "/" + name, [&] {
+    return ReadMatrix(file_->openGroup(group), name);
+  });
+}
 
 std::string RobomimicReader::EnvArgs() const {
   return Guard(path_ + " env_args", [&] {

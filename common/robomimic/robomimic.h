@@ -72,6 +72,9 @@ class RobomimicWriter {
   void WriteMask(const std::string& name, const std::vector<std::string>& demos);
   /// Sets a string attribute on the `data` group (besides total and env_args). Flushes.
   void SetDataAttribute(const std::string& name, const std::string& value);
+  /// Writes (or replaces) the top-level dataset `<group>/<name>` beside `data`, e.g. a
+  /// log's service status over time. `group` must not be "data" or "mask". Flushes.
+  void WriteTable(const std::string& group, const std::string& name, const RowMatrix& rows);
   /// Names of the demos appended so far, in order.
   const std::vector<std::string>& DemoNames() const { return demos_; }
   /// Sum of num_samples over the demos appended so far.
@@ -107,6 +110,13 @@ class RobomimicReader {
   RobomimicEpisode ReadEpisode(const std::string& demo) const;
   /// num_samples attribute of a demo.
   int64_t NumSamples(const std::string& demo) const;
+  /// A string attribute of the `data` group; throws std::runtime_error if it is absent.
+  std::string DataAttribute(const std::string& name) const;
+  /// Names of the string attributes of the `data` group.
+  std::vector<std::string> DataAttributeNames() const;
+  /// The top-level dataset `<group>/<name>` written by RobomimicWriter::WriteTable.
+  /// Throws std::runtime_error if it does not exist.
+  RowMatrix ReadTable(const std::string& group, const std::string& name) const;
   /// Names of the masks under mask/ (empty if there is none).
   std::vector<std::string> MaskNames() const;
   /// The demo names of mask/<name>. Throws std::runtime_error if it does not exist.

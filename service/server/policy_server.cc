@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 #include <stdexcept>
 
 #include "service/rng.h"
@@ -119,10 +120,8 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
       const int i = std::max(0, have - pc.obs_horizon + k);
       p.history.col(k) = c.history[static_cast<size_t>(i)];
     }
-    // A newer request of the same client replaces an unserved older one.
-    queue_.erase(std::remove_if(queue_.begin(), queue_.end(),
-                                [&](const Pending& q) { return q.client_id == in.client_id; }),
-                 queue_.end());
+    // Every request is answered, in order: a client's next decision needs the chunk of
+    // its previous one as its prior (a replayed stream then gets the same chunks).
     queue_.push_back(std::move(p));
   }
   return Rejection::kNone;
@@ -131,10 +130,19 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
 std::vector<ChunkOutput> PolicyServer::Serve(int64_t now_utime) {
   std::vector<ChunkOutput> out;
   if (queue_.empty()) return out;
-  const size_t n = std::min(queue_.size(), static_cast<size_t>(config_.max_batch));
-  std::vector<Pending> batch(std::make_move_iterator(queue_.begin()),
-                             std::make_move_iterator(queue_.begin() + static_cast<long>(n)));
-  queue_.erase(queue_.begin(), queue_.begin() + static_cast<long>(n));
+  // The oldest request of each client, up to max_batch of them: a client's later request
+  // waits for the next batch, since its prior is this one's chunk.
+  std::vector<Pending> batch;
+  std::set<std::string> in_batch;
+  for (auto it = queue_.begin(); it != queue_.end() && batch.size() < static_cast<size_t>(config_.max_batch);) {
+    if (in_batch.insert(it->client_id).second) {
+      batch.push_back(std::move(*it));
+      it = queue_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  const size_t n = batch.size();
 
   std::vector<SamplerRequest> requests;
   requests.reserve(n);

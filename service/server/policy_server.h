@@ -101,8 +101,9 @@ class PolicyServer {
   /// replayed logs). Returns why it was refused, or kNone.
   Rejection Submit(const ObservationInput& obs, int64_t now_utime);
 
-  /// Decides up to max_batch queued decisions in one batched evaluation, in arrival order,
-  /// and updates each client's prior. `now_utime` times the latency.
+  /// Decides the oldest queued decision of each client (up to max_batch clients) in one
+  /// batched evaluation, and updates each client's prior. Call again while pending() > 0.
+  /// `now_utime` times the latency.
   std::vector<ChunkOutput> Serve(int64_t now_utime);
 
   /// The chunk that answered observation `seq` of `client_id`, if it was the client's

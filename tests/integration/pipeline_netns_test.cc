@@ -4,13 +4,17 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <thread>
 
 #include <catch2/catch.hpp>
+#include <lcm/lcm-cpp.hpp>
 
+#include "common/robomimic/robomimic.h"
 #include "service/checkpoint.h"
 #include "service/learner.h"
+#include "sgad/action_chunk_t.hpp"
 #include "tests/support/netns_lab.h"
 
 namespace sgad {
@@ -40,6 +44,21 @@ std::string WriteCheckpoint() {
   const std::string path = "/tmp/sgad_pipeline_" + std::to_string(getpid()) + ".h5";
   SaveCheckpoint(path, ck);
   return path;
+}
+
+/// The chunks of an LCM log file: obs_seq -> actions, for client `client`.
+std::map<int64_t, std::vector<std::vector<double>>> ChunksOf(const std::string& path,
+                                                             const std::string& client) {
+  std::map<int64_t, std::vector<std::vector<double>>> out;
+  lcm::LogFile log(path, "r");
+  REQUIRE(log.good());
+  for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) {
+    if (e->channel != "SGAD_ACT_" + client) continue;
+    action_chunk_t m;
+    REQUIRE(m.decode(e->data, 0, e->datalen) == e->datalen);
+    out[m.obs_seq] = m.actions;
+  }
+  return out;
 }
 
 int CountLines(const std::string& text, const std::string& needle) {
@@ -96,6 +115,123 @@ TEST_CASE("a killed and restarted policy: the sim holds, then recovers", "[netns
   const int held_steps = std::atoi(out.c_str() + held + 13);
   CHECK(held_steps > 3);
   CHECK(held_steps < 45);
+}
+
+TEST_CASE("the logger records exactly the episodes of a session, and an LCM log", "[netns]") {
+  const std::string ckpt = WriteCheckpoint();
+  const std::string h5 = "/tmp/sgad_pipeline_log_" + std::to_string(getpid()) + ".hdf5";
+  const std::string lcmlog = "/tmp/sgad_pipeline_log_" + std::to_string(getpid()) + ".lcmlog";
+  NetLab lab;
+  lab.AddHost("host");
+  LabProcess& logger = lab.Spawn("host", {kBin + "sgad-logger", "--set", kUrl, "--out", h5, "--lcm-log", lcmlog});
+  lab.Spawn("host", {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl});
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::string out;
+  const int rc = lab.Run("host", {kBin + "sgad-sim", "--set", kUrl, "--set", "episodes=3",
+                                  "--set", "task_config.horizon=25", "--set", "seed=5"},
+                         &out);
+  CHECK(rc == 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  logger.Signal(SIGTERM);
+  CHECK(logger.Wait(std::chrono::seconds(10)) == 0);
+  INFO(out << logger.Output());
+  {
+    const RobomimicReader reader(h5);
+    REQUIRE(reader.DemoNames().size() == 3);
+    CHECK(reader.Total() == 75);
+    for (const std::string& demo : reader.DemoNames()) {
+      const RobomimicEpisode e = reader.ReadEpisode(demo);
+      CHECK(e.NumSamples() == 25);
+      CHECK(e.obs.at("keypoint").rows() == 25);
+      CHECK(e.states.rows() == 25);
+      CHECK(e.extras.at("chunks").at("actions").rows() == 4);  // steps 0, 8, 16, 24
+      CHECK(e.attributes.at("sampler") == "random");
+    }
+    CHECK(reader.ReadEpisode("demo_2").attributes.at("seed") == "7");
+    CHECK(reader.DataAttribute("config:sgad-sim:sim0").find("push_t") != std::string::npos);
+  }
+  std::ifstream log(lcmlog, std::ios::binary | std::ios::ate);
+  CHECK(log.tellg() > 10000);
+  std::remove(ckpt.c_str());
+  std::remove(h5.c_str());
+  std::remove(lcmlog.c_str());
+}
+
+TEST_CASE("a logger killed with SIGKILL keeps every episode it finished", "[netns]") {
+  const std::string ckpt = WriteCheckpoint();
+  const std::string h5 = "/tmp/sgad_pipeline_crash_" + std::to_string(getpid()) + ".hdf5";
+  NetLab lab;
+  lab.AddHost("host");
+  LabProcess& logger = lab.Spawn("host", {kBin + "sgad-logger", "--set", kUrl, "--out", h5});
+  lab.Spawn("host", {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl});
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // Realtime at 4x: 20 steps of 25 ms, half a second per episode.
+  LabProcess& sim = lab.Spawn("host", {kBin + "sgad-sim", "--set", kUrl, "--set", "episodes=8",
+                                       "--set", "clock=realtime", "--set", "realtime_factor=4",
+                                       "--set", "task_config.horizon=20"});
+  std::this_thread::sleep_for(std::chrono::milliseconds(2300));
+  logger.Signal(SIGKILL);
+  CHECK(logger.Wait(std::chrono::seconds(5)) == 128 + SIGKILL);
+  CHECK(sim.Wait(std::chrono::seconds(30)) == 0);
+  INFO(logger.Output());
+  const RobomimicReader reader(h5);
+  const std::vector<std::string> demos = reader.DemoNames();
+  CHECK(demos.size() >= 2);
+  CHECK(demos.size() < 8);
+  for (const std::string& demo : demos) {
+    const RobomimicEpisode e = reader.ReadEpisode(demo);
+    CHECK(e.NumSamples() == 20);
+    CHECK(e.actions.allFinite());
+  }
+  std::remove(ckpt.c_str());
+  std::remove(h5.c_str());
+}
+
+TEST_CASE("observations replayed with lcm-logplayer into a fresh service give the same chunks",
+          "[netns]") {
+  const std::string ckpt = WriteCheckpoint();
+  const std::string session = "/tmp/sgad_replay_session_" + std::to_string(getpid()) + ".lcmlog";
+  const std::string replay = "/tmp/sgad_replay_chunks_" + std::to_string(getpid()) + ".lcmlog";
+  // lcm-logger 1.3.1 rejects its documented short option -l: use --lcm-url.
+  const std::string url = "udpm://239.255.76.67:7667?ttl=0";
+  const std::vector<std::string> policy = {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl,
+                                           "--set", "server.sampler.name=selfgad",
+                                           "--set", "server.max_obs_age_s=0"};
+  {
+    NetLab lab;
+    lab.AddHost("host");
+    LabProcess& recorder = lab.Spawn("host", {"lcm-logger", "-f", "--lcm-url=" + url, session});
+    lab.Spawn("host", policy);
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));
+    CHECK(lab.Run("host", {kBin + "sgad-sim", "--set", kUrl, "--set", "episodes=2",
+                           "--set", "task_config.horizon=30"}) == 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    recorder.Signal(SIGINT);
+    recorder.Wait(std::chrono::seconds(5));
+  }
+  {
+    NetLab lab;
+    lab.AddHost("host");
+    LabProcess& recorder = lab.Spawn("host", {"lcm-logger", "-f", "--lcm-url=" + url, "--channel=SGAD_ACT_.*", replay});
+    lab.Spawn("host", policy);
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));
+    CHECK(lab.Run("host", {"lcm-logplayer", "--regexp=SGAD_OBS_.*", "--lcm-url=" + url, session}) == 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    recorder.Signal(SIGINT);
+    recorder.Wait(std::chrono::seconds(5));
+  }
+  const auto original = ChunksOf(session, "sim0");
+  const auto replayed = ChunksOf(replay, "sim0");
+  CHECK(original.size() == 8);  // 2 episodes x steps 0, 8, 16, 24
+  std::string seqs;
+  for (const auto& [seq, a] : original) seqs += " o" + std::to_string(seq);
+  for (const auto& [seq, a] : replayed) seqs += " r" + std::to_string(seq);
+  INFO("obs_seq of the chunks:" << seqs);
+  CHECK(replayed.size() == original.size());
+  CHECK(replayed == original);
+  std::remove(ckpt.c_str());
+  std::remove(session.c_str());
+  std::remove(replay.c_str());
 }
 
 }  // namespace sgad

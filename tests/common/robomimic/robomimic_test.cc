@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <set>
 #include <stdexcept>
@@ -182,4 +183,29 @@ TEST_CASE("TrainValidSplit partitions deterministically", "[robomimic]") {
 }
 
 }  // namespace
+TEST_CASE("tables and data attributes sit beside the demos", "[robomimic]") {
+  const std::string path = TempPath("robomimic_tables_" + std::to_string(getpid()) + ".h5");
+  {
+    RobomimicWriter writer(path, "{}");
+    writer.Append(MakeEpisode(3, 0.0));
+    RowMatrix status(2, 3);
+    status << 1, 2, 3, 4, 5, 6;
+    writer.WriteTable("status", "heartbeats", status.topRows(1));
+    writer.WriteTable("status", "heartbeats", status);  // replaced, not appended
+    writer.SetDataAttribute("config:sgad-sim:sim0", "lcm: {}\n");
+    CHECK_THROWS_AS(writer.WriteTable("data", "x", status), std::invalid_argument);
+    CHECK_THROWS_AS(writer.WriteTable("mask", "x", status), std::invalid_argument);
+  }
+  const RobomimicReader reader(path);
+  const RowMatrix status = reader.ReadTable("status", "heartbeats");
+  REQUIRE(status.rows() == 2);
+  CHECK(status(1, 2) == 6.0);
+  CHECK(reader.DataAttribute("config:sgad-sim:sim0") == "lcm: {}\n");
+  const std::vector<std::string> names = reader.DataAttributeNames();
+  CHECK(std::find(names.begin(), names.end(), "env_args") != names.end());
+  CHECK_THROWS_AS(reader.ReadTable("status", "missing"), std::runtime_error);
+  CHECK(reader.DemoNames().size() == 1);
+  std::remove(path.c_str());
+}
+
 }  // namespace sgad

@@ -144,6 +144,23 @@ TEST_CASE("priors follow each client, and a new episode forgets them", "[server]
   CHECK(s.Serve(kNow).at(0).result.prior_distances.empty());
 }
 
+TEST_CASE("a client's queued requests are answered one per batch, in order", "[server]") {
+  const Policy p = MakePolicy();
+  PolicyServer s(Config("coherence"), p);
+  s.Submit(Obs("a", 0, 0, 0), kNow);
+  s.Submit(Obs("a", 0, 4, 1), kNow);  // before the first was served
+  s.Submit(Obs("b", 0, 0, 0), kNow);
+  const std::vector<ChunkOutput> first = s.Serve(kNow);
+  REQUIRE(first.size() == 2);
+  CHECK(first[0].client_id == "a");
+  CHECK(first[0].obs_step == 0);
+  CHECK(first[1].client_id == "b");
+  const std::vector<ChunkOutput> second = s.Serve(kNow);
+  REQUIRE(second.size() == 1);
+  CHECK(second[0].obs_step == 4);
+  CHECK_FALSE(second[0].result.prior_distances.empty());  // the first answer is its prior
+}
+
 TEST_CASE("a restarted simulator starts a new session", "[server]") {
   const Policy p = MakePolicy();
   PolicyServer s(Config(), p);

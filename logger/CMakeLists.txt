@@ -1,0 +1,5 @@
+# sgad_logger: records every sgad channel into robomimic-style HDF5 (and an LCM event log).
+add_library(sgad_logger episode_log.cc logger_node.cc)
+target_include_directories(sgad_logger PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sgad_logger PUBLIC sgad_robomimic sgad_transport sgad_config
+                      PRIVATE sgad_sim_lcm sgad_simulator sgad_lcmtypes fmt::fmt spdlog::spdlog)

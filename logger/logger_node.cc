@@ -1,0 +1,213 @@
+#include "logger/logger_node.h"
+
+#include <spdlog/spdlog.h>
+
+#include "sgad/action_chunk_t.hpp"
+#include "sgad/episode_event_t.hpp"
+#include "sgad/observation_t.hpp"
+#include "sgad/policy_status_t.hpp"
+#include "sgad/process_config_t.hpp"
+#include "simulator/lcm/sim_node.h"
+#include "simulator/registry.h"
+
+namespace sgad {
+namespace {
+
+/// Columns of the status table, in order.
+constexpr const char* kStatusColumns =
+    "utime,seq,uptime_us,num_clients,chunks_served,latency_p50_us,latency_p99_us,queue_depth,"
+    "malformed,stale,out_of_order,unknown_client,errors";
+
+}  // namespace
+
+LoggerNode::LoggerNode(const LoggerConfig& config, Transport& transport, std::string config_yaml)
+    : config_(config), transport_(transport) {
+  ValidateConfig(config_);
+  configs_["sgad-logger:" + config_.out] = std::move(config_yaml);
+  if (!config_.lcm_log.empty()) event_log_ = std::make_unique<EventLogWriter>(config_.lcm_log);
+  const Channels& ch = config_.channels;
+  SubscribeOptions regex;
+  regex.regex = true;
+
+  subscriptions_.push_back(transport_.Subscribe<observation_t>(
+      ch.observation_prefix + ".*",
+      [this](const observation_t& m, const MessageInfo&) {
+        ObservationRecord o;
+        o.step = m.step;
+        o.seq = m.seq;
+        o.utime = m.utime;
+        o.obs = m.obs;
+        o.action = m.action;
+        o.held = m.held;
+        o.reward = m.reward;
+        o.success = m.success;
+        o.done = m.done;
+        o.state = m.state;
+        o.drift_offset = m.drift_offset;
+        o.drift_velocity = m.drift_velocity;
+        Episode(m.client_id, m.episode_id, m.task).AddObservation(std::move(o));
+      },
+      regex));
+  subscriptions_.push_back(transport_.Subscribe<action_chunk_t>(
+      ch.action_prefix + ".*",
+      [this](const action_chunk_t& m, const MessageInfo&) {
+        ChunkRecord c;
+        c.utime = m.utime;
+        c.obs_seq = m.obs_seq;
+        c.obs_step = m.obs_step;
+        c.start_index = m.start_index;
+        c.horizon = m.horizon;
+        c.action_dim = m.action_dim;
+        for (const std::vector<double>& row : m.actions) c.actions.insert(c.actions.end(), row.begin(), row.end());
+        c.latency_us = m.latency_us;
+        c.chosen_index = m.chosen_index;
+        c.num_candidates = m.num_candidates;
+        c.sampler = m.sampler.name;
+        c.beta = m.sampler.beta;
+        c.num_samples = m.sampler.num_samples;
+        Episode(m.client_id, m.episode_id, "").AddChunk(std::move(c));
+      },
+      regex));
+  subscriptions_.push_back(transport_.Subscribe<episode_event_t>(
+      ch.episode, [this](const episode_event_t& m, const MessageInfo& info) {
+        if (m.event != episode_event_t::END) return;
+        EpisodeOutcomeRecord r;
+        r.seed = m.seed;
+        r.num_steps = m.num_steps;
+        r.score = m.score;
+        r.success = m.success;
+        r.late_chunks = m.late_chunks;
+        r.held_steps = m.held_steps;
+        Episode(m.client_id, m.episode_id, m.task).SetOutcome(r);
+        ended_at_[{m.client_id, m.episode_id}] = info.recv_utime;
+      }));
+  subscriptions_.push_back(transport_.Subscribe<policy_status_t>(
+      ch.status, [this](const policy_status_t& m, const MessageInfo&) {
+        status_rows_.push_back({static_cast<double>(m.utime), static_cast<double>(m.seq),
+                                static_cast<double>(m.uptime_us), static_cast<double>(m.num_clients),
+                                static_cast<double>(m.chunks_served),
+                                static_cast<double>(m.latency_p50_us),
+                                static_cast<double>(m.latency_p99_us),
+                                static_cast<double>(m.queue_depth), static_cast<double>(m.malformed),
+                                static_cast<double>(m.stale), static_cast<double>(m.out_of_order),
+                                static_cast<double>(m.unknown_client), static_cast<double>(m.errors)});
+      }));
+  subscriptions_.push_back(transport_.Subscribe<process_config_t>(
+      ch.config, [this](const process_config_t& m, const MessageInfo&) {
+        const std::string key = m.process + ":" + m.instance_id;
+        if (m.process == "sgad-sim") sim_configs_[m.instance_id] = m.yaml;
+        if (configs_[key] == m.yaml) return;
+        configs_[key] = m.yaml;
+        if (writer_) writer_->SetDataAttribute("config:" + key, m.yaml);
+      }));
+  if (event_log_) {
+    subscriptions_.push_back(transport_.SubscribeRaw(
+        ".*",
+        [this](const uint8_t* data, size_t size, const MessageInfo& info) {
+          event_log_->Write(info.channel, data, size, info.recv_utime);
+        },
+        regex));
+  }
+}
+
+LoggerNode::~LoggerNode() {
+  for (SubscriptionId id : subscriptions_) transport_.Unsubscribe(id);
+}
+
+EpisodeLog& LoggerNode::Episode(const std::string& client, int64_t episode,
+                                const std::string& task) {
+  std::unique_ptr<EpisodeLog>& e = open_[{client, episode}];
+  if (!e) e = std::make_unique<EpisodeLog>(client, episode, task);
+  e->NameTask(task);
+  return *e;
+}
+
+RobomimicWriter& LoggerNode::Writer(const std::string& task) {
+  if (!writer_) {
+    std::string env_args = "{}";
+    try {
+      env_args = MakeTask(task)->EnvArgsJson();
+    } catch (const std::exception& e) {
+      spdlog::warn("sgad-logger: no env_args for task '{}': {}", task, e.what());
+    }
+    writer_ = std::make_unique<RobomimicWriter>(config_.out, env_args);
+    writer_->SetDataAttribute("status_columns", kStatusColumns);
+    for (const auto& [key, yaml] : configs_) writer_->SetDataAttribute("config:" + key, yaml);
+  }
+  return *writer_;
+}
+
+std::vector<std::pair<std::string, int>> LoggerNode::ObservationKeys(const std::string& client,
+                                                                     const std::string& task) {
+  std::vector<std::pair<std::string, int>> keys;
+  try {
+    TaskConfig task_config;
+    const auto it = sim_configs_.find(client);
+    if (it != sim_configs_.end()) task_config = ParseConfig<SimNodeConfig>(it->second).task_config;
+    for (const ObsKey& k : MakeTask(task, task_config)->ObservationKeys()) keys.emplace_back(k.name, k.size);
+  } catch (const std::exception& e) {
+    spdlog::warn("sgad-logger: observation keys of '{}' unknown ({}); storing obs/obs", task, e.what());
+  }
+  return keys;
+}
+
+void LoggerNode::WriteFinished(bool shutting_down) {
+  const int64_t now = NowUtime();
+  for (auto it = open_.begin(); it != open_.end();) {
+    EpisodeLog& e = *it->second;
+    const auto ended = ended_at_.find(it->first);
+    const bool ready =
+        e.ended() && ended != ended_at_.end() &&
+        (shutting_down || e.has_final_observation() ||
+         now - ended->second > static_cast<int64_t>(config_.end_grace_s * 1e6));
+    if (!ready) {
+      ++it;
+      continue;
+    }
+    try {
+      const std::string demo = Writer(e.task()).Append(e.ToRobomimic(ObservationKeys(e.client_id(), e.task())));
+      written_.push_back(demo);
+      spdlog::info("sgad-logger: {} <- episode {} of {} ({} observations)", demo, e.episode_id(),
+                   e.client_id(), e.num_observations());
+    } catch (const std::exception& ex) {
+      ++errors_;
+      spdlog::error("sgad-logger: episode {} of {} not recorded: {}", e.episode_id(), e.client_id(),
+                    ex.what());
+    }
+    ended_at_.erase(it->first);
+    it = open_.erase(it);
+    WriteStatus();
+  }
+}
+
+void LoggerNode::WriteStatus() {
+  if (!writer_ || status_rows_.size() == status_rows_written_) return;
+  RowMatrix table(static_cast<Eigen::Index>(status_rows_.size()), 13);
+  for (size_t i = 0; i < status_rows_.size(); ++i) {
+    table.row(static_cast<Eigen::Index>(i)) =
+        Eigen::Map<const Eigen::RowVectorXd>(status_rows_[i].data(), 13);
+  }
+  writer_->WriteTable("status", "policy", table);
+  status_rows_written_ = status_rows_.size();
+}
+
+void LoggerNode::SpinOnce(std::chrono::milliseconds timeout) {
+  try {
+    transport_.Handle(timeout);
+  } catch (const HandlerError& e) {
+    ++errors_;
+    spdlog::error("sgad-logger: {}", e.what());
+  }
+  WriteFinished(false);
+}
+
+void LoggerNode::Run() {
+  while (!stop_.load()) SpinOnce(std::chrono::milliseconds(100));
+  WriteFinished(true);
+  WriteStatus();
+  if (!open_.empty()) {
+    spdlog::info("sgad-logger: {} episode(s) in progress not recorded", open_.size());
+  }
+}
+
+}  // namespace sgad

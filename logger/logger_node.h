@@ -1,0 +1,95 @@
+#pragma once
+
+// sgad-logger's node: subscribes to every sgad channel and records the session into a
+// robomimic-style HDF5 file (one data/demo_<i> per finished episode of each client, the
+// service status over time, and the effective config of every process), optionally
+// beside an LCM event log that lcm-logplayer can replay.
+
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/config/config.h"
+#include "common/robomimic/robomimic.h"
+#include "common/transport/channels.h"
+#include "common/transport/event_log.h"
+#include "common/transport/transport.h"
+#include "logger/episode_log.h"
+
+namespace sgad {
+
+/// The configuration of sgad-logger.
+struct LoggerConfig {
+  LcmConfig lcm;               ///< the LCM connection
+  Channels channels;           ///< channel names
+  std::string out = "sgad_log.hdf5";  ///< HDF5 output (created, or truncated)
+  std::string lcm_log;         ///< also write an LCM event log here (empty: none)
+  double end_grace_s = 0.5;    ///< wait this long after END for late observations, s
+
+  /// Lists the fields for config loading.
+  template <typename Archive>
+  void Visit(Archive& a) {
+    a.Field("lcm", lcm);
+    a.Field("channels", channels);
+    a.Field("out", out);
+    a.Field("lcm_log", lcm_log);
+    a.Field("end_grace_s", end_grace_s, AtLeast(0.0));
+  }
+};
+
+/// Records a session. Not thread-safe except Stop(); run it on one thread. Handlers never
+/// throw into LCM; a message that cannot be recorded is counted and logged.
+class LoggerNode {
+ public:
+  /// Subscribes on `transport` (which must outlive the node); `config_yaml` is the
+  /// logger's own effective config, stored with the others. Throws on a bad output path.
+  LoggerNode(const LoggerConfig& config, Transport& transport, std::string config_yaml);
+  ~LoggerNode();
+  LoggerNode(const LoggerNode&) = delete;
+  LoggerNode& operator=(const LoggerNode&) = delete;
+
+  /// Handles messages for up to `timeout`, then writes every episode that is finished.
+  void SpinOnce(std::chrono::milliseconds timeout);
+  /// Spins until Stop(); then writes what is finished and the status table.
+  void Run();
+  /// Asks Run() to return. Async-signal-safe.
+  void Stop() { stop_.store(true); }
+
+  /// Episodes written so far.
+  int episodes_written() const { return static_cast<int>(written_.size()); }
+  /// Messages that could not be recorded (e.g. an episode too short to form a demo).
+  int64_t errors() const { return errors_; }
+
+ private:
+  using EpisodeKey = std::pair<std::string, int64_t>;  // (client, episode)
+
+  EpisodeLog& Episode(const std::string& client, int64_t episode, const std::string& task);
+  /// Writes every ended episode whose final observation arrived (or whose grace period
+  /// passed, or all ended ones when shutting down).
+  void WriteFinished(bool shutting_down);
+  void WriteStatus();
+  RobomimicWriter& Writer(const std::string& task);
+  std::vector<std::pair<std::string, int>> ObservationKeys(const std::string& client,
+                                                           const std::string& task);
+
+  LoggerConfig config_;
+  Transport& transport_;
+  std::unique_ptr<RobomimicWriter> writer_;
+  std::unique_ptr<EventLogWriter> event_log_;
+  std::map<EpisodeKey, std::unique_ptr<EpisodeLog>> open_;
+  std::map<EpisodeKey, int64_t> ended_at_;  // utime the END event arrived
+  std::vector<std::string> written_;
+  std::map<std::string, std::string> configs_;     // "process:instance" -> YAML
+  std::map<std::string, std::string> sim_configs_;  // client -> YAML of its sgad-sim
+  std::vector<std::vector<double>> status_rows_;
+  size_t status_rows_written_ = 0;
+  std::vector<SubscriptionId> subscriptions_;
+  int64_t errors_ = 0;
+  std::atomic<bool> stop_{false};
+};
+
+}  // namespace sgad

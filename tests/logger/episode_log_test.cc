@@ -1,0 +1,86 @@
+#include "logger/episode_log.h"
+
+#include <catch2/catch.hpp>
+
+namespace sgad {
+namespace {
+
+ObservationRecord Obs(int step, bool done = false) {
+  ObservationRecord o;
+  o.step = step;
+  o.seq = 100 + step;
+  o.obs = {1.0 * step, 10.0 * step, -1.0 * step};
+  if (step > 0) o.action = {0.5 * step, 0.25 * step};
+  o.reward = 0.1 * step;
+  o.done = done;
+  o.state = {static_cast<double>(step)};
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("observations pair up into robomimic samples", "[logger]") {
+  EpisodeLog log("sim0", 2, "push_t");
+  for (int s = 0; s <= 3; ++s) log.AddObservation(Obs(s, s == 3));
+  ObservationRecord resent = Obs(1);
+  resent.obs = {99, 99, 99};
+  log.AddObservation(resent);  // a retransmission: the first copy stays
+  EpisodeOutcomeRecord outcome;
+  outcome.seed = 7;
+  outcome.num_steps = 3;
+  outcome.score = 0.5;
+  log.SetOutcome(outcome);
+  CHECK(log.has_final_observation());
+
+  const RobomimicEpisode e = log.ToRobomimic({{"a", 1}, {"b", 2}});
+  REQUIRE(e.NumSamples() == 3);
+  CHECK(e.obs.at("a")(1, 0) == 1.0);            // obs of step 1, not the re-sent copy
+  CHECK(e.obs.at("b")(2, 0) == 20.0);
+  CHECK(e.next_obs.at("a")(2, 0) == 3.0);       // next_obs[t] = obs of step t+1
+  CHECK(e.actions(0, 0) == 0.5);                // actions[t] led from step t to t+1
+  CHECK(e.rewards[2] == Approx(0.3));
+  CHECK(e.dones == std::vector<int64_t>{0, 0, 1});
+  CHECK(e.states(1, 0) == 1.0);
+  CHECK(e.attributes.at("seed") == "7");
+  CHECK(e.attributes.at("missing_observations") == "0");
+  CHECK(e.extras.at("sim").at("step")(2, 0) == 2.0);
+  CHECK_NOTHROW(e.Validate());
+}
+
+TEST_CASE("keys that do not add up fall back to one obs key", "[logger]") {
+  EpisodeLog log("sim0", 0, "unknown");
+  log.AddObservation(Obs(0));
+  log.AddObservation(Obs(1));
+  const RobomimicEpisode e = log.ToRobomimic({{"a", 5}});
+  REQUIRE(e.obs.count("obs") == 1);
+  CHECK(e.obs.at("obs").cols() == 3);
+}
+
+TEST_CASE("chunks are recorded once each, beside the samples", "[logger]") {
+  EpisodeLog log("sim0", 0, "push_t");
+  log.AddObservation(Obs(0));
+  log.AddObservation(Obs(1));
+  ChunkRecord c;
+  c.obs_seq = 100;
+  c.horizon = 2;
+  c.action_dim = 2;
+  c.actions = {1, 2, 3, 4};
+  c.latency_us = 1500;
+  c.sampler = "selfgad";
+  c.beta = 30;
+  log.AddChunk(c);
+  log.AddChunk(c);  // re-sent answer
+  const RobomimicEpisode e = log.ToRobomimic({});
+  REQUIRE(e.extras.at("chunks").at("actions").rows() == 1);
+  CHECK(e.extras.at("chunks").at("actions")(0, 3) == 4.0);
+  CHECK(e.extras.at("chunks").at("latency_us")(0, 0) == 1500.0);
+  CHECK(e.attributes.at("sampler") == "selfgad");
+}
+
+TEST_CASE("an episode of one observation is not a demo", "[logger]") {
+  EpisodeLog log("sim0", 0, "push_t");
+  log.AddObservation(Obs(0));
+  CHECK_THROWS_WITH(log.ToRobomimic({}), Catch::Contains("need 2"));
+}
+
+}  // namespace sgad
