@@ -203,7 +203,10 @@ TEST_CASE("observations replayed with lcm-logplayer into a fresh service give th
     LabProcess& recorder = lab.Spawn("host", {"lcm-logger", "-f", "--lcm-url=" + url, session});
     lab.Spawn("host", policy);
     std::this_thread::sleep_for(std::chrono::milliseconds(400));
+    // Realtime at 4x (25 ms per step) keeps the traffic paced as a real session is: a
+    // lockstep flood of thousands of messages per second can overflow lcm-logger's queue.
     CHECK(lab.Run("host", {kBin + "sgad-sim", "--set", kUrl, "--set", "episodes=2",
+                           "--set", "clock=realtime", "--set", "realtime_factor=4",
                            "--set", "task_config.horizon=30"}) == 0);
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     recorder.Signal(SIGINT);
