@@ -35,8 +35,9 @@ class Policy {
   void SetScheduler(const SchedulerConfig& config);
 
   /// Samples one chunk per request. obs[b] is an (O x To) observation history, oldest
-  /// first; seeds[b] seeds request b's noise alone, so equal (obs, seed) pairs give equal
-  /// chunks in one batch, and across batches up to float rounding of the matrix kernels.
+  /// first; seeds[b] seeds request b's noise alone, so equal (obs, seed) pairs give
+  /// bit-identical chunks in any batch (with options.batch_invariant, the default;
+  /// otherwise equal up to the float rounding of the matrix kernels).
   /// Returns B chunks (A x H). `options.initial` (if any) is normalized (A*H x B), see
   /// NormalizeChunks. Throws std::invalid_argument on bad shapes.
   std::vector<Eigen::MatrixXd> Sample(const std::vector<Eigen::MatrixXd>& obs,

@@ -1,6 +1,8 @@
 #include "service/trainer.h"
 
 #include <chrono>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 #include <fmt/format.h>
@@ -138,24 +140,29 @@ void Trainer::Resume(const Checkpoint& ckpt) {
 }
 
 void Trainer::Run(const std::string& out_path,
-                  const std::function<void(const TrainProgress&)>& progress) {
+                  const std::function<void(const TrainProgress&)>& progress, int64_t stop_at) {
   const TrainConfig& tc = config_.train;
+  if (stop_at < 0 || stop_at > tc.num_steps) {
+    throw std::invalid_argument("stop step " + std::to_string(stop_at) + " is outside [0, train.num_steps = " +
+                                std::to_string(tc.num_steps) + "]");
+  }
+  const int64_t end = stop_at > 0 ? stop_at : tc.num_steps;
   const auto start = std::chrono::steady_clock::now();
   const int64_t first = step();
-  while (step() < tc.num_steps) {
+  while (step() < end) {
     TrainProgress p;
     p.lr = CosineWarmupLr(tc.optimizer.lr, step(), tc.warmup_steps, tc.num_steps);
     p.loss = Step();
     p.step = step();
-    p.num_steps = tc.num_steps;
+    p.num_steps = end;
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     p.steps_per_s = elapsed > 0 ? static_cast<double>(p.step - first) / elapsed : 0.0;
-    p.eta_s = p.steps_per_s > 0 ? static_cast<double>(tc.num_steps - p.step) / p.steps_per_s : 0.0;
+    p.eta_s = p.steps_per_s > 0 ? static_cast<double>(end - p.step) / p.steps_per_s : 0.0;
     if (tc.val_every > 0 && (p.step % tc.val_every == 0 || p.step == tc.num_steps)) {
       p.val_loss = ValidationLoss();
     }
-    const bool last = p.step == tc.num_steps;
+    const bool last = p.step == end;
     if (!out_path.empty() && (last || (tc.checkpoint_every > 0 && p.step % tc.checkpoint_every == 0))) {
       SaveCheckpoint(out_path, MakeCheckpoint());
       p.checkpointed = true;

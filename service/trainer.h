@@ -46,10 +46,13 @@ class Trainer {
   /// EMA, optimizer state, step and normalizers. Throws CheckpointError on a mismatch.
   void Resume(const Checkpoint& ckpt);
 
-  /// Trains up to train.num_steps, writing `out_path` every checkpoint_every steps and
-  /// at the end (an empty path writes nothing). `progress` (may be empty) is called
-  /// after every step.
-  void Run(const std::string& out_path, const std::function<void(const TrainProgress&)>& progress = {});
+  /// Trains up to train.num_steps, or only up to step `stop_at` if it is > 0 (the
+  /// learning-rate schedule still spans train.num_steps, so resuming later continues the
+  /// same run), writing `out_path` every checkpoint_every steps and at the end (an empty
+  /// path writes nothing). `progress` (may be empty) is called after every step.
+  /// Throws std::invalid_argument if stop_at is outside [0, train.num_steps].
+  void Run(const std::string& out_path, const std::function<void(const TrainProgress&)>& progress = {},
+           int64_t stop_at = 0);
 
   /// One optimization step; returns its loss.
   double Step();

@@ -70,11 +70,19 @@ int main(int argc, char** argv) {
   CLI::App app("sgad-train: trains a diffusion policy on robomimic HDF5 demonstrations");
   sgad::ConfigOptions config_options;
   sgad::AddConfigOptions(app, &config_options);
-  std::string dataset, out, resume;
+  std::string dataset, out, resume, inference_out;
   bool quiet = false;
+  int64_t stop_at = 0;
   app.add_option("--dataset", dataset, "robomimic-format HDF5 demonstrations")->check(CLI::ExistingFile);
   app.add_option("--out", out, "checkpoint to write (every train.checkpoint_every steps and at the end)");
   app.add_option("--resume", resume, "continue from this training checkpoint")->check(CLI::ExistingFile);
+  app.add_option("--inference-out", inference_out,
+                 "also write the final weights without the optimizer state (a third of the size; "
+                 "serves and loads like --out, but cannot be resumed)");
+  app.add_option("--stop-at", stop_at,
+                 "stop after this optimizer step (the schedule still spans train.num_steps; "
+                 "--resume continues the same run), e.g. for an early weak model")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--quiet", quiet, "no progress output");
   CLI11_PARSE(app, argc, argv);
 
@@ -98,8 +106,14 @@ int main(int argc, char** argv) {
                    static_cast<long long>(trainer.step()));
     }
     ProgressPrinter printer(quiet);
-    trainer.Run(out, [&printer](const sgad::TrainProgress& p) { printer(p); });
+    trainer.Run(out, [&printer](const sgad::TrainProgress& p) { printer(p); }, stop_at);
     if (!quiet) std::fprintf(stderr, "sgad-train: wrote %s\n", out.c_str());
+    if (!inference_out.empty()) {
+      sgad::Checkpoint inference = sgad::LoadCheckpoint(out);
+      inference.train_state.reset();
+      sgad::SaveCheckpoint(inference_out, inference);
+      if (!quiet) std::fprintf(stderr, "sgad-train: wrote %s (inference only)\n", inference_out.c_str());
+    }
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "sgad-train: " << e.what() << "\n";

@@ -28,6 +28,7 @@ PolicyNode::PolicyNode(const PolicyNodeConfig& config, Transport& transport,
         ObservationInput in;
         in.client_id = m.client_id;
         in.episode_id = m.episode_id;
+        in.episode_seed = m.episode_seed;
         in.step = m.step;
         in.seq = m.seq;
         in.utime = m.utime;

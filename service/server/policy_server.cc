@@ -12,16 +12,6 @@ namespace {
 
 constexpr size_t kLatencyWindow = 1000;
 
-/// FNV-1a: a hash of a client id that is the same on every platform and run.
-uint64_t StableHash(const std::string& s) {
-  uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
-
 int64_t Quantile(std::vector<int64_t> v, double q) {
   if (v.empty()) return 0;
   const size_t k = static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
@@ -49,9 +39,8 @@ const char* RejectionName(Rejection r) {
   return "unknown";
 }
 
-uint64_t PolicyServer::DecisionSeed(uint64_t base, const std::string& client_id,
-                                    int64_t episode_id, int step) {
-  return Rng::Mix(Rng::Mix(Rng::Mix(base, StableHash(client_id)), static_cast<uint64_t>(episode_id)),
+uint64_t PolicyServer::DecisionSeed(uint64_t base, int64_t episode_seed, int step) {
+  return Rng::Mix(Rng::Mix(base, static_cast<uint64_t>(episode_seed)),
                   static_cast<uint64_t>(step));
 }
 
@@ -110,6 +99,7 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
     Pending p;
     p.client_id = in.client_id;
     p.episode_id = in.episode_id;
+    p.episode_seed = in.episode_seed;
     p.seq = in.seq;
     p.step = in.step;
     p.arrival_utime = now_utime;
@@ -152,7 +142,7 @@ std::vector<ChunkOutput> PolicyServer::Serve(int64_t now_utime) {
     if (c.state.has_prior) c.state.executed = p.step - c.last_decision_step;
     requests.push_back(SamplerRequest{
         p.history, &c.state,
-        DecisionSeed(static_cast<uint64_t>(config_.seed), p.client_id, p.episode_id, p.step)});
+        DecisionSeed(static_cast<uint64_t>(config_.seed), p.episode_seed, p.step)});
   }
   std::vector<SamplerResult> results = sampler_.Decide(requests);
   const int64_t done = now_utime + static_cast<int64_t>(results.empty() ? 0 : results[0].time_us);

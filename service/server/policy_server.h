@@ -45,6 +45,7 @@ struct ServerConfig {
 struct ObservationInput {
   std::string client_id;    ///< simulator client
   int64_t episode_id = 0;   ///< per-client episode counter
+  int64_t episode_seed = 0; ///< seed of the episode; with the step it seeds the sampling noise
   int step = 0;             ///< control step within the episode
   int64_t seq = 0;          ///< publisher sequence number
   int64_t utime = 0;        ///< publication time, microseconds since the Unix epoch
@@ -119,10 +120,11 @@ class PolicyServer {
   /// The settings.
   const ServerConfig& config() const { return config_; }
 
-  /// The seed of the decision for (client, episode, step): replaying the same stream
-  /// gives the same chunks.
-  static uint64_t DecisionSeed(uint64_t base, const std::string& client_id, int64_t episode_id,
-                               int step);
+  /// The seed of the decision at `step` of an episode reset with `episode_seed`: replaying
+  /// a stream gives the same chunks, and an episode's chunks do not depend on which
+  /// client ran it or what ran before. Clients without a seed of their own (a real robot)
+  /// should send a fresh one per episode.
+  static uint64_t DecisionSeed(uint64_t base, int64_t episode_seed, int step);
 
  private:
   struct Client {
@@ -137,6 +139,7 @@ class PolicyServer {
   struct Pending {
     std::string client_id;
     int64_t episode_id = 0;
+    int64_t episode_seed = 0;
     int64_t seq = 0;
     int step = 0;
     int64_t arrival_utime = 0;

@@ -100,6 +100,7 @@ void SimNode::PublishObservation(int step, const StepResult& last, const Eigen::
   m.client_id = config_.client_id;
   m.task = task_->Name();
   m.episode_id = episode_id_;
+  m.episode_seed = episode_seed_;
   m.step = step;
   m.sim_utime = static_cast<int64_t>(std::llround(step / task_->ControlHz() * 1e6));
   const Eigen::VectorXd obs = task_->Observation();
@@ -165,6 +166,7 @@ EpisodeOutcome SimNode::RunEpisode(int64_t seed) {
   noise_->Reset();
   noise_rng_.seed(static_cast<uint64_t>(seed) ^ kNoiseStream);
   task_->Reset(static_cast<uint64_t>(seed));
+  episode_seed_ = seed;
   const DriftConfig& drift = config_.task_config.drift;
   if (drift.target != "none") drift_origin_ = task_->DriftTargetPosition(drift.target);
 

@@ -138,6 +138,7 @@ class SimNode {
   std::optional<Chunk> latest_;          // newest valid chunk of the current episode
   std::unique_ptr<observation_t> last_obs_;  // the last observation published
   int64_t episode_id_ = -1;
+  int64_t episode_seed_ = 0;
   int64_t obs_seq_ = 0, event_seq_ = 0, config_seq_ = 0;
   int64_t last_obs_seq_ = -1;            // seq of the last observation that wanted a chunk
   int bad_chunks_ = 0;

@@ -76,6 +76,33 @@ TEST_CASE("Candidates of many clients run as one batch and match single requests
   }
 }
 
+TEST_CASE("A chunk is bit-identical whatever batch it is sampled in") {
+  // Which clients' requests arrive together must not change any client's chunk, or
+  // multi-client lockstep runs would not reproduce. Batch sizes cover the single-column
+  // case, odd sizes and the size at which the pass is split over threads.
+  for (const std::string scheduler : {"ddim", "edm", "flow"}) {
+    CAPTURE(scheduler);
+    const Policy policy = MakePolicy(scheduler);
+    const auto histories = Histories(40);
+    const auto alone = policy.Sample({histories[0]}, {77});
+    for (size_t batch : {2u, 3u, 5u, 17u, 40u}) {
+      CAPTURE(batch);
+      std::vector<Eigen::MatrixXd> obs(histories.begin(), histories.begin() + static_cast<long>(batch));
+      std::vector<uint64_t> seeds(batch);
+      for (size_t i = 0; i < batch; ++i) seeds[i] = 1000 + i;
+      const size_t at = batch / 2;  // the request under test, mid-batch
+      obs[at] = histories[0];
+      seeds[at] = 77;
+      const auto batched = policy.Sample(obs, seeds);
+      CHECK(batched[at] == alone[0]);
+    }
+    SampleOptions fast;
+    fast.batch_invariant = false;
+    const auto fast_batch = policy.Sample({histories[1], histories[0]}, {5, 77}, fast);
+    CHECK((fast_batch[1] - alone[0]).cwiseAbs().maxCoeff() < 1e-3);
+  }
+}
+
 TEST_CASE("Normalization round-trips chunks and bad shapes are rejected") {
   const Policy policy = MakePolicy();
   Eigen::MatrixXd chunk(2, 4);

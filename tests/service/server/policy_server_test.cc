@@ -76,7 +76,7 @@ TEST_CASE("the first decision of an episode pads the history with its first obse
   history.col(1) = history.col(0);
   const Sampler direct(Config().sampler, p);
   const SamplerResult expected =
-      direct.Decide({SamplerRequest{history, nullptr, PolicyServer::DecisionSeed(42, "sim0", 3, 0)}})
+      direct.Decide({SamplerRequest{history, nullptr, PolicyServer::DecisionSeed(42, 0, 0)}})
           .at(0);
   CHECK(out.result.chunk == expected.chunk);
 }
@@ -169,6 +169,34 @@ TEST_CASE("a restarted simulator starts a new session", "[server]") {
   CHECK(s.stats().out_of_order == 0);
 }
 
+TEST_CASE("an episode's chunks depend on its seed, not on its client or batch", "[server]") {
+  const Policy p = MakePolicy();
+  // Serves the episode of seed 7 as client `id`, with `others` more clients (other seeds
+  // and observations) in the same batches.
+  auto run = [&](const std::string& id, int others) {
+    PolicyServer s(Config("selfgad"), p);
+    std::vector<Eigen::MatrixXd> chunks;
+    for (int step = 0; step < 12; ++step) {
+      ObservationInput o = Obs(id, 0, step, step, step % 4 == 0);
+      o.episode_seed = 7;
+      s.Submit(o, kNow);
+      for (int k = 0; k < others; ++k) {
+        ObservationInput other = Obs("other" + std::to_string(k), 3, step, step, step % 4 == 0, -0.5 * k);
+        other.episode_seed = 100 + k;
+        s.Submit(other, kNow);
+      }
+      for (const ChunkOutput& out : s.Serve(kNow)) {
+        if (out.client_id == id) chunks.push_back(out.result.chunk);
+      }
+    }
+    return chunks;
+  };
+  const std::vector<Eigen::MatrixXd> alone = run("sim0", 0), shared = run("simB", 3);
+  REQUIRE(alone.size() == 3);
+  REQUIRE(shared.size() == alone.size());
+  for (size_t i = 0; i < alone.size(); ++i) CHECK(shared[i] == alone[i]);
+}
+
 TEST_CASE("replaying an observation stream gives the same chunks", "[server]") {
   const Policy p = MakePolicy();
   auto run = [&] {
@@ -185,9 +213,9 @@ TEST_CASE("replaying an observation stream gives the same chunks", "[server]") {
   const std::vector<Eigen::MatrixXd> x = run(), y = run();
   REQUIRE(x.size() == 6);
   for (size_t i = 0; i < x.size(); ++i) CHECK(x[i] == y[i]);
-  CHECK(PolicyServer::DecisionSeed(1, "a", 0, 0) != PolicyServer::DecisionSeed(1, "b", 0, 0));
-  CHECK(PolicyServer::DecisionSeed(1, "a", 0, 0) != PolicyServer::DecisionSeed(1, "a", 1, 0));
-  CHECK(PolicyServer::DecisionSeed(1, "a", 0, 0) != PolicyServer::DecisionSeed(1, "a", 0, 4));
+  CHECK(PolicyServer::DecisionSeed(1, 0, 0) != PolicyServer::DecisionSeed(2, 0, 0));
+  CHECK(PolicyServer::DecisionSeed(1, 0, 0) != PolicyServer::DecisionSeed(1, 1, 0));
+  CHECK(PolicyServer::DecisionSeed(1, 0, 0) != PolicyServer::DecisionSeed(1, 0, 4));
 }
 
 }  // namespace sgad
