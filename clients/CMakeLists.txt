@@ -7,3 +7,4 @@ add_subdirectory(policy)  # sgad-policy
 add_subdirectory(sim)     # sgad-sim
 add_subdirectory(spy)     # sgad-spy
 add_subdirectory(train)   # sgad-train
+add_subdirectory(rollout)  # sgad-rollout

@@ -2,6 +2,8 @@
 #   config/     sgad_config     strict layered YAML configs and their command-line options
 #   transport/  sgad_transport  the only code that talks to LCM
 #   robomimic/  sgad_robomimic  robomimic-format HDF5 datasets and logs
+#   stats/      sgad_stats      means and rates of repeated trials with 95% intervals
 add_subdirectory(config)
 add_subdirectory(transport)
 add_subdirectory(robomimic)
+add_subdirectory(stats)

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/transport/process_config.h"
 #include "sgad/action_chunk_t.hpp"
 #include "sgad/episode_event_t.hpp"
 #include "sgad/observation_t.hpp"
@@ -108,6 +109,10 @@ LoggerNode::LoggerNode(const LoggerConfig& config, Transport& transport, std::st
         },
         regex));
   }
+  // Announces the logger (its instance id is its output file), so a runner can wait for
+  // it to listen before starting episodes.
+  PublishProcessConfig(transport_, ch.config, "sgad-logger", config_.out,
+                       configs_["sgad-logger:" + config_.out], 0);
 }
 
 LoggerNode::~LoggerNode() {

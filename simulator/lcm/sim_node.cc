@@ -63,6 +63,10 @@ SimNode::SimNode(SimNodeConfig config, Transport& transport, std::string config_
           if (m.command == sim_command_t::SHUTDOWN) stop_.store(true);
           return;
         }
+        // A runner re-sends a command it saw no answer to, unchanged; take each one once.
+        if (m.seq == last_command_seq_ && m.utime == last_command_utime_) return;
+        last_command_seq_ = m.seq;
+        last_command_utime_ = m.utime;
         commands_.push_back(Command{m.command, m.seed, m.overrides});
       });
   PublishConfig();

@@ -150,6 +150,7 @@ class SimNode {
     std::vector<std::string> overrides;
   };
   std::deque<Command> commands_;
+  int64_t last_command_seq_ = -1, last_command_utime_ = 0;  // the last command taken
   std::atomic<bool> stop_{false};
 };
 

@@ -1,0 +1,125 @@
+// sgad-rollout: scripted rollout sweeps. Runs K seeded episodes per configuration
+// (sampler x action horizon x drift speed) on M simulators against a policy service
+// over LCM, and prints score and success with 95% intervals.
+//   sgad-rollout --config configs/rollout/<x>.yaml [--set key=value ...] [--json]
+//   sgad-rollout --checkpoint models/pusht_strong.h5 --sampler random --sampler selfgad:beta=40
+//                --horizon 8 --drift 0 --episodes 50 --sims 2
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "clients/rollout/rollout.h"
+#include "common/config/cli.h"
+
+namespace {
+
+/// "selfgad:beta=40:num_samples=4" -> "{name: selfgad, beta: 40, num_samples: 4}", one
+/// entry of the config's `samplers` (its keys are checked when the config is loaded).
+std::string SamplerSpec(const std::string& spec) {
+  std::vector<std::string> fields;
+  std::stringstream in(spec);
+  std::string part;
+  while (std::getline(in, part, ':')) {
+    if (fields.empty()) {
+      fields.push_back("name: " + part);
+      continue;
+    }
+    const size_t eq = part.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw std::invalid_argument("--sampler " + spec + ": expected name[:key=value...], got '" + part + "'");
+    }
+    fields.push_back(part.substr(0, eq) + ": " + part.substr(eq + 1));
+  }
+  if (fields.empty()) throw std::invalid_argument("--sampler: empty sampler");
+  return fmt::format("{{{}}}", fmt::join(fields, ", "));
+}
+
+template <typename T>
+std::string List(const std::vector<T>& v) {
+  return fmt::format("[{}]", fmt::join(v, ", "));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  sgad::LogToStderr();
+  CLI::App app("sgad-rollout: seeded rollout sweeps of inference-time samplers over LCM");
+  sgad::ConfigOptions options;
+  sgad::AddConfigOptions(app, &options);
+  std::string checkpoint, weak, task, out_dir;
+  std::vector<std::string> samplers;
+  std::vector<int> horizons;
+  std::vector<double> drifts;
+  int episodes = 0, sims = 0;
+  bool json = false, quiet = false;
+  app.add_option("--checkpoint", checkpoint, "strong policy checkpoint (config 'checkpoint')");
+  app.add_option("--weak-checkpoint", weak, "weak checkpoint for bid/contrast (config 'weak_checkpoint')");
+  app.add_option("--task", task, "task name (config 'task')");
+  app.add_option("--sampler", samplers,
+                 "a sampler to compare, name[:key=value...], e.g. selfgad:beta=40:num_samples=4; "
+                 "repeat for several (replaces config 'samplers')");
+  app.add_option("--horizon", horizons, "action horizons h to compare (config 'action_horizons')");
+  app.add_option("--drift", drifts, "drift speeds to compare, per step in x and y (config 'drift_speeds')");
+  app.add_option("--episodes", episodes, "episodes per configuration (config 'episodes')");
+  app.add_option("--sims", sims, "simulator processes (config 'sims')");
+  app.add_option("--out-dir", out_dir, "results, logs and recordings (config 'out_dir')");
+  app.add_flag("--json", json, "print one JSON line per configuration on stdout (the table goes to stderr)");
+  app.add_flag("--quiet", quiet, "no progress output");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    std::vector<std::string>& o = options.overrides;
+    std::vector<std::string> cli;
+    if (!checkpoint.empty()) cli.push_back("checkpoint=" + checkpoint);
+    if (!weak.empty()) cli.push_back("weak_checkpoint=" + weak);
+    if (!task.empty()) cli.push_back("task=" + task);
+    if (!samplers.empty()) {
+      std::vector<std::string> entries;
+      for (const std::string& s : samplers) entries.push_back(SamplerSpec(s));
+      cli.push_back("samplers=" + List(entries));
+    }
+    if (!horizons.empty()) cli.push_back("action_horizons=" + List(horizons));
+    if (!drifts.empty()) cli.push_back("drift_speeds=" + List(drifts));
+    if (episodes > 0) cli.push_back(fmt::format("episodes={}", episodes));
+    if (sims > 0) cli.push_back(fmt::format("sims={}", sims));
+    if (!out_dir.empty()) cli.push_back("out_dir=" + out_dir);
+    o.insert(o.begin(), cli.begin(), cli.end());  // --set after them wins
+    sgad::RolloutConfig config;
+    if (sgad::LoadConfigOrPrint(options, &config)) return 0;
+    const bool tty = isatty(fileno(stderr)) != 0;
+    const auto progress = [&](const sgad::RunSpec& spec, const sgad::EpisodeResult& r, int done, int total) {
+      if (quiet) return;
+      const std::string line = fmt::format("{}: episode {}/{} (seed {}, {}, score {:.3f})", spec.Label(),
+                                           done, total, r.seed, r.client, r.score);
+      if (tty) {
+        std::fprintf(stderr, "\r%s\033[K%s", line.c_str(), done == total ? "\n" : "");
+      } else if (done == total || done % 10 == 0) {
+        std::fprintf(stderr, "%s\n", line.c_str());
+      }
+    };
+    const std::vector<sgad::RunSummary> runs = sgad::RunRollout(config, progress);
+    const std::string table = sgad::FormatTable(runs);
+    if (json) {
+      std::cerr << table;
+      for (const sgad::RunSummary& r : runs) std::cout << r.Json() << std::endl;
+    } else {
+      std::cout << table;
+    }
+    for (const sgad::RunSummary& r : runs) {
+      if (!r.record_path.empty()) std::cerr << "recorded " << r.spec.Label() << ": " << r.record_path << "\n";
+    }
+    std::cerr << "results: " << config.out_dir << "/results.jsonl, episodes: " << config.out_dir
+              << "/episodes.jsonl\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "sgad-rollout: " << e.what() << "\n";
+    return 1;
+  }
+}

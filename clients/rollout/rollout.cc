@@ -1,0 +1,458 @@
+#include "clients/rollout/rollout.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+#include <utility>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "clients/rollout/child_process.h"
+#include "sgad/action_chunk_t.hpp"
+#include "sgad/episode_event_t.hpp"
+#include "sgad/policy_status_t.hpp"
+#include "sgad/process_config_t.hpp"
+#include "sgad/sim_command_t.hpp"
+#include "service/lcm/policy_node.h"
+#include "simulator/lcm/sim_node.h"
+#include "simulator/registry.h"
+
+namespace sgad {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+/// "1.5" -> "1p5", "-1" -> "m1": a number as a file-name part.
+std::string FileNumber(double v) {
+  std::string s = fmt::format("{:g}", v);
+  std::replace(s.begin(), s.end(), '.', 'p');
+  if (!s.empty() && s[0] == '-') s[0] = 'm';
+  return s;
+}
+
+/// Whether the sampler's beta means anything (only Self-GAD is guided).
+bool Guided(const SamplerConfig& s) { return s.name == "selfgad"; }
+
+/// `base` if it does not exist yet, else base with _2, _3, ... before the extension.
+std::string FreshPath(const fs::path& base) {
+  if (!fs::exists(base)) return base.string();
+  for (int i = 2;; ++i) {
+    fs::path p = base.parent_path() / fmt::format("{}_{}{}", base.stem().string(), i,
+                                                  base.extension().string());
+    if (!fs::exists(p)) return p.string();
+  }
+}
+
+std::string ThisExecutableDir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(".") : exe.parent_path().string();
+}
+
+void WriteFile(const fs::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) throw RolloutError("cannot write " + path.string());
+}
+
+}  // namespace
+
+std::string RunSpec::Label() const {
+  return fmt::format("{}_n{}{}_h{}_d{}", sampler.name, sampler.num_samples,
+                     Guided(sampler) ? "_b" + FileNumber(sampler.beta) : std::string(),
+                     action_horizon, FileNumber(drift));
+}
+
+std::vector<RunSpec> ExpandRuns(const RolloutConfig& config) {
+  if (config.samplers.empty()) throw ConfigError("rollout: 'samplers' is empty");
+  if (config.action_horizons.empty()) throw ConfigError("rollout: 'action_horizons' is empty");
+  if (config.drift_speeds.empty()) throw ConfigError("rollout: 'drift_speeds' is empty");
+  std::vector<RunSpec> runs;
+  for (const SamplerConfig& s : config.samplers) {
+    for (int h : config.action_horizons) {
+      for (double d : config.drift_speeds) runs.push_back(RunSpec{s, h, d});
+    }
+  }
+  return runs;
+}
+
+RunSummary Summarize(const std::string& task, const RunSpec& spec, std::vector<EpisodeResult> episodes) {
+  RunSummary s;
+  s.task = task;
+  s.spec = spec;
+  std::sort(episodes.begin(), episodes.end(),
+            [](const EpisodeResult& a, const EpisodeResult& b) { return a.seed < b.seed; });
+  std::vector<double> scores;
+  int successes = 0;
+  for (const EpisodeResult& e : episodes) {
+    scores.push_back(e.score);
+    successes += e.success ? 1 : 0;
+    s.held_steps += e.held_steps;
+    s.late_chunks += e.late_chunks;
+  }
+  s.score = MeanCi95(scores);
+  s.success = WilsonCi95(successes, static_cast<int>(episodes.size()));
+  s.episodes = std::move(episodes);
+  return s;
+}
+
+std::string RunSummary::Json() const {
+  return fmt::format(
+      "{{\"task\":\"{}\",\"sampler\":\"{}\",\"samples\":{},\"beta\":{},\"horizon\":{},\"drift\":{},"
+      "\"episodes\":{},\"score\":{:.4f},\"success_rate\":{:.4f},\"ci95\":{:.4f},"
+      "\"success_ci95\":[{:.4f},{:.4f}],\"held_steps\":{},\"late_chunks\":{},\"wall_s\":{:.1f}{}}}",
+      task, spec.sampler.name, spec.sampler.num_samples, Guided(spec.sampler) ? spec.sampler.beta : 0.0,
+      spec.action_horizon, spec.drift, episodes.size(), score.mean, success.rate, score.ci95,
+      success.low, success.high, held_steps, late_chunks, wall_s,
+      record_path.empty() ? std::string() : fmt::format(",\"record\":\"{}\"", record_path));
+}
+
+std::string FormatTable(const std::vector<RunSummary>& runs) {
+  std::string out = fmt::format("{:<8} {:<10} {:>3} {:>6} {:>3} {:>5} {:>4}  {:<15}  {:<21} {:>5}\n",
+                                "task", "sampler", "N", "beta", "h", "drift", "K", "score (95% CI)",
+                                "success (95% CI)", "held");
+  for (const RunSummary& r : runs) {
+    out += fmt::format(
+        "{:<8} {:<10} {:>3} {:>6} {:>3} {:>5g} {:>4}  {:<15}  {:<21} {:>5}\n", r.task,
+        r.spec.sampler.name, r.spec.sampler.num_samples,
+        Guided(r.spec.sampler) ? fmt::format("{:g}", r.spec.sampler.beta) : std::string("-"),
+        r.spec.action_horizon, r.spec.drift, r.episodes.size(),
+        fmt::format("{:.3f} +- {:.3f}", r.score.mean, r.score.ci95),
+        fmt::format("{:.2f} [{:.2f}, {:.2f}]", r.success.rate, r.success.low, r.success.high),
+        r.held_steps);
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------
+
+struct EpisodeDriver::Pending {
+  std::string client;
+  std::vector<int64_t> seeds;  // still to run, in order
+  bool active = false;         // a RESET for seeds.front() is out
+  bool started = false;        // the client acknowledged it (RESET/START event)
+  sim_command_t command;
+  Clock::time_point first_sent, last_sent;
+};
+
+EpisodeDriver::EpisodeDriver(Transport& transport, const Channels& channels)
+    : transport_(transport), channels_(channels) {
+  subs_.push_back(transport_.Subscribe<episode_event_t>(
+      channels_.episode, [this](const episode_event_t& m, const MessageInfo&) {
+        Event e{m.seed, m.event, EpisodeResult{}};
+        e.result.client = m.client_id;
+        e.result.seed = m.seed;
+        e.result.steps = m.num_steps;
+        e.result.score = m.score;
+        e.result.success = m.success;
+        e.result.held_steps = m.held_steps;
+        e.result.late_chunks = m.late_chunks;
+        events_.push_back(std::move(e));
+      }));
+  subs_.push_back(transport_.Subscribe<process_config_t>(
+      channels_.config, [this](const process_config_t& m, const MessageInfo&) {
+        configured_[m.instance_id] = true;
+      }));
+  subs_.push_back(transport_.Subscribe<policy_status_t>(
+      channels_.status, [this](const policy_status_t&, const MessageInfo&) { policy_seen_ = true; }));
+  SubscribeOptions any;
+  any.regex = true;
+  subs_.push_back(transport_.Subscribe<action_chunk_t>(
+      channels_.action_prefix + ".*",
+      [this](const action_chunk_t& m, const MessageInfo&) {
+        served_[m.client_id] = fmt::format("{} n={} beta={:g}", m.sampler.name,
+                                           m.sampler.num_samples, m.sampler.beta);
+      },
+      any));
+}
+
+EpisodeDriver::~EpisodeDriver() {
+  for (SubscriptionId s : subs_) transport_.Unsubscribe(s);
+}
+
+void EpisodeDriver::WaitReady(const std::vector<std::string>& configured,
+                              std::chrono::milliseconds timeout, const Check& check) {
+  policy_seen_ = false;  // heartbeats and configs of earlier processes do not count
+  configured_.clear();
+  const auto deadline = Clock::now() + timeout;
+  while (true) {
+    std::vector<std::string> missing;
+    if (!policy_seen_) missing.push_back("the policy service (no heartbeat on " + channels_.status + ")");
+    for (const std::string& c : configured) {
+      if (!configured_.count(c)) missing.push_back(c + " (no config on " + channels_.config + ")");
+    }
+    if (missing.empty()) return;
+    if (Clock::now() >= deadline) {
+      std::string list;
+      for (const std::string& m : missing) list += "\n  " + m;
+      throw RolloutError(fmt::format("not ready after {:.0f} s, waiting for:{}\n(LCM at {})",
+                                     std::chrono::duration<double>(timeout).count(), list,
+                                     transport_.url()));
+    }
+    if (check) check();
+    transport_.Handle(std::chrono::milliseconds(50));
+  }
+}
+
+void EpisodeDriver::Send(Pending& p) {
+  // Re-sends are byte-identical (same seq and utime), which is how simulators spot them.
+  transport_.Publish(channels_.sim_command, p.command);
+  p.last_sent = Clock::now();
+}
+
+std::vector<EpisodeResult> EpisodeDriver::Run(const std::vector<std::string>& clients,
+                                              const std::vector<int64_t>& seeds,
+                                              const std::vector<std::string>& overrides,
+                                              std::chrono::milliseconds episode_timeout,
+                                              std::chrono::milliseconds resend_period,
+                                              const Check& check, const Progress& progress) {
+  if (clients.empty()) throw RolloutError("no simulator clients to run episodes on");
+  std::vector<Pending> pending(clients.size());
+  for (size_t m = 0; m < clients.size(); ++m) pending[m].client = clients[m];
+  for (size_t i = 0; i < seeds.size(); ++i) pending[i % clients.size()].seeds.push_back(seeds[i]);
+
+  const auto start_next = [&](Pending& p) {
+    p.active = !p.seeds.empty();
+    p.started = false;
+    if (!p.active) return;
+    p.command = sim_command_t();
+    p.command.utime = NowUtime();
+    p.command.seq = command_seq_++;
+    p.command.client_id = p.client;
+    p.command.command = sim_command_t::RESET;
+    p.command.seed = p.seeds.front();
+    p.command.overrides = overrides;
+    p.command.num_overrides = static_cast<int32_t>(overrides.size());
+    p.first_sent = Clock::now();
+    Send(p);
+  };
+  events_.clear();
+  served_.clear();
+  for (Pending& p : pending) start_next(p);
+
+  std::vector<EpisodeResult> results;
+  auto last_progress = Clock::now();
+  while (results.size() < seeds.size()) {
+    transport_.Handle(std::chrono::milliseconds(20));
+    for (const Event& e : events_) {
+      for (Pending& p : pending) {
+        if (!p.active || p.client != e.result.client || p.seeds.front() != e.seed) continue;
+        if (e.kind == episode_event_t::END) {
+          // An END before this command's RESET/START is the end of an episode the
+          // command interrupted.
+          if (!p.started) continue;
+          results.push_back(e.result);
+          last_progress = Clock::now();
+          if (progress) progress(e.result, static_cast<int>(results.size()), static_cast<int>(seeds.size()));
+          p.seeds.erase(p.seeds.begin());
+          start_next(p);
+        } else {
+          p.started = true;
+        }
+      }
+    }
+    events_.clear();
+    const auto now = Clock::now();
+    for (Pending& p : pending) {
+      if (!p.active || p.started) continue;
+      if (now - p.first_sent > episode_timeout) {
+        throw RolloutError(fmt::format(
+            "simulator '{}' did not acknowledge its RESET (seed {}) within {:.0f} s: is it running "
+            "in command mode (episodes: 0) on {}?",
+            p.client, p.seeds.front(), std::chrono::duration<double>(episode_timeout).count(),
+            transport_.url()));
+      }
+      if (now - p.last_sent > resend_period) Send(p);  // the same command: sims drop repeats
+    }
+    if (now - last_progress > episode_timeout) {
+      throw RolloutError(fmt::format("no episode ended for {:.0f} s ({} of {} done)",
+                                     std::chrono::duration<double>(episode_timeout).count(),
+                                     results.size(), seeds.size()));
+    }
+    if (check) check();
+  }
+  return results;
+}
+
+void EpisodeDriver::Shutdown(const std::vector<std::string>& clients) {
+  for (const std::string& c : clients) {
+    sim_command_t m;
+    m.utime = NowUtime();
+    m.seq = command_seq_++;
+    m.client_id = c;
+    m.command = sim_command_t::SHUTDOWN;
+    transport_.Publish(channels_.sim_command, m);
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+
+namespace {
+
+/// The processes of one spawned configuration.
+struct RunProcesses {
+  std::unique_ptr<ChildProcess> policy, logger;
+  std::vector<std::unique_ptr<ChildProcess>> sims;
+
+  /// Throws RolloutError if any of them has exited.
+  void Check() {
+    const auto check = [](ChildProcess* p) {
+      if (p != nullptr && !p->Running()) {
+        throw RolloutError(fmt::format("{} exited early (status {}); the end of its log {}:\n{}",
+                                       fs::path(p->name()).filename().string(), p->Wait({}),
+                                       p->log_path(), p->LogTail()));
+      }
+    };
+    check(policy.get());
+    check(logger.get());
+    for (auto& s : sims) check(s.get());
+  }
+};
+
+std::vector<std::string> SimOverrides(const RolloutConfig& config, const RunSpec& spec,
+                                      const std::string& drift_target) {
+  std::vector<std::string> o = {
+      "task=" + config.task,
+      "clock=" + config.clock,
+      fmt::format("action_horizon={}", spec.action_horizon),
+      "task_config.drift.target=" + (spec.drift == 0.0 ? std::string("none") : drift_target),
+      fmt::format("task_config.drift.velocity_x={}", spec.drift),
+      fmt::format("task_config.drift.velocity_y={}", spec.drift),
+  };
+  o.insert(o.end(), config.sim_overrides.begin(), config.sim_overrides.end());
+  return o;
+}
+
+}  // namespace
+
+std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutProgress& progress) {
+  ValidateConfig(config);
+  const std::vector<RunSpec> runs = ExpandRuns(config);
+  // The task name and drift target are checked here, before anything starts.
+  const std::unique_ptr<Task> probe = MakeTask(config.task, TaskConfig{});
+  const std::vector<std::string> targets = probe->DriftTargets();
+  const std::string drift_target = config.drift_target.empty() ? targets.at(0) : config.drift_target;
+  if (std::find(targets.begin(), targets.end(), drift_target) == targets.end()) {
+    std::string valid;
+    for (const std::string& t : targets) valid += (valid.empty() ? "" : ", ") + t;
+    throw ConfigError("rollout.drift_target: '" + drift_target + "' is not a drift target of " +
+                      config.task + "; valid: " + valid);
+  }
+  std::vector<std::string> clients = config.clients;
+  if (config.spawn) {
+    if (config.checkpoint.empty()) throw ConfigError("rollout.checkpoint: required to start a policy");
+    for (const std::string& p : {config.checkpoint, config.weak_checkpoint}) {
+      if (!p.empty() && !fs::is_regular_file(p)) throw ConfigError("rollout: no checkpoint file " + p);
+    }
+    clients.clear();
+    for (int i = 0; i < config.sims; ++i) clients.push_back(fmt::format("rollout{}", i));
+  } else if (clients.empty()) {
+    throw ConfigError("rollout.clients: name the running simulators (or set spawn: true)");
+  }
+  const std::string bin = config.bin_dir.empty() ? ThisExecutableDir() : config.bin_dir;
+  const fs::path out = config.out_dir;
+  fs::create_directories(out);
+  std::ofstream episodes_log(out / "episodes.jsonl", std::ios::app);
+  std::ofstream results_log(out / "results.jsonl", std::ios::app);
+  if (!episodes_log || !results_log) throw RolloutError("cannot write results into " + out.string());
+
+  Transport transport(config.lcm);
+  EpisodeDriver driver(transport, config.channels);
+  std::vector<int64_t> seeds;
+  for (int j = 0; j < config.episodes; ++j) seeds.push_back(config.seed + j);
+  const auto ms = [](double s) { return std::chrono::milliseconds(static_cast<int64_t>(s * 1000)); };
+
+  std::vector<RunSummary> summaries;
+  for (const RunSpec& spec : runs) {
+    const auto t0 = Clock::now();
+    const std::string label = spec.Label();
+    const std::vector<std::string> overrides = SimOverrides(config, spec, drift_target);
+    RunProcesses procs;
+    std::string record_path;
+    if (config.spawn) {
+      const fs::path dir = out / label;
+      fs::create_directories(dir);
+      PolicyNodeConfig pc = config.policy_config.empty() ? PolicyNodeConfig{}
+                                                         : LoadConfig<PolicyNodeConfig>(config.policy_config);
+      pc.lcm = config.lcm;
+      pc.channels = config.channels;
+      pc.checkpoint = config.checkpoint;
+      pc.weak_checkpoint = config.weak_checkpoint;
+      pc.server.sampler = spec.sampler;
+      pc.server.service_id = "rollout-" + label;
+      WriteFile(dir / "policy.yaml", ConfigToYaml(pc));
+      procs.policy = std::make_unique<ChildProcess>(
+          std::vector<std::string>{bin + "/sgad-policy", "--config", (dir / "policy.yaml").string()},
+          (dir / "policy.log").string());
+      if (config.record) {
+        record_path = FreshPath(out / (label + ".hdf5"));
+        procs.logger = std::make_unique<ChildProcess>(
+            std::vector<std::string>{bin + "/sgad-logger", "--out", record_path, "--set",
+                                     "lcm.url=" + transport.url()},
+            (dir / "logger.log").string());
+      }
+      for (const std::string& id : clients) {
+        SimNodeConfig sc;
+        sc.lcm = config.lcm;
+        sc.channels = config.channels;
+        sc.client_id = id;
+        sc.episodes = 0;  // command mode: this runner sends the seeds
+        sc = WithOverrides(sc, overrides);
+        WriteFile(dir / (id + ".yaml"), ConfigToYaml(sc));
+        procs.sims.push_back(std::make_unique<ChildProcess>(
+            std::vector<std::string>{bin + "/sgad-sim", "--config", (dir / (id + ".yaml")).string()},
+            (dir / (id + ".log")).string()));
+      }
+      std::vector<std::string> wait_for = clients;
+      if (config.record) wait_for.push_back(record_path);  // the logger's instance id
+      driver.WaitReady(wait_for, ms(config.ready_timeout_s), [&] { procs.Check(); });
+    } else {
+      driver.WaitReady({}, ms(config.ready_timeout_s), {});
+    }
+    std::vector<EpisodeResult> results = driver.Run(
+        clients, seeds, overrides, ms(config.episode_timeout_s), ms(config.command_resend_s),
+        [&] { procs.Check(); },
+        [&](const EpisodeResult& r, int done, int total) {
+          episodes_log << fmt::format(
+                              "{{\"run\":\"{}\",\"client\":\"{}\",\"seed\":{},\"steps\":{},\"score\":{:.4f},"
+                              "\"success\":{},\"held_steps\":{},\"late_chunks\":{}}}",
+                              label, r.client, r.seed, r.steps, r.score, r.success ? "true" : "false",
+                              r.held_steps, r.late_chunks)
+                       << std::endl;
+          if (progress) progress(spec, r, done, total);
+        });
+    if (config.spawn) {
+      driver.Shutdown(clients);
+      for (auto& s : procs.sims) {
+        if (s->Wait(std::chrono::seconds(5)) == -1) s->Stop(std::chrono::seconds(2));
+      }
+      procs.policy->Stop(std::chrono::seconds(5));
+      if (procs.logger) {
+        const int code = procs.logger->Stop(std::chrono::seconds(30));
+        if (code != 0) {
+          spdlog::warn("sgad-logger ended with status {}; see {}", code, procs.logger->log_path());
+        }
+      }
+    }
+    RunSummary summary = Summarize(config.task, spec, std::move(results));
+    summary.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    summary.record_path = record_path;
+    for (const std::string& c : clients) {
+      const auto it = driver.served_samplers().find(c);
+      if (it != driver.served_samplers().end()) summary.served_sampler = it->second;
+    }
+    if (config.spawn && summary.served_sampler.rfind(spec.sampler.name + " ", 0) != 0) {
+      spdlog::warn("{}: the chunks reported sampler '{}'", label, summary.served_sampler);
+    }
+    results_log << summary.Json() << std::endl;
+    summaries.push_back(std::move(summary));
+  }
+  return summaries;
+}
+
+}  // namespace sgad

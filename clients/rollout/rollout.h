@@ -1,0 +1,215 @@
+#pragma once
+
+// sgad-rollout's library: scripted rollout sweeps over LCM. For every configuration of a
+// sweep (sampler x action horizon x drift speed) it runs K seeded episodes on M
+// simulator clients against a policy service, collects the episode results from the
+// SGAD_EPISODE channel, and summarizes score and success with 95% intervals.
+//
+// The runner either starts the processes itself (one sgad-policy and M sgad-sim per
+// configuration, optionally an sgad-logger), or drives simulators and a policy that are
+// already running (simulators in command mode, `episodes: 0`), by RESET commands.
+// Episode j of every configuration uses seed + j, and the policy draws its noise from the
+// episode seed, so configurations are compared on the same initial states and a lockstep
+// sweep reproduces exactly, whatever the number of simulators.
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/config/config.h"
+#include "common/stats/stats.h"
+#include "common/transport/channels.h"
+#include "common/transport/transport.h"
+#include "service/samplers/sampler_config.h"
+
+namespace sgad {
+
+/// The configuration of one sweep.
+struct RolloutConfig {
+  LcmConfig lcm;       ///< the LCM connection (also given to the processes it starts)
+  Channels channels;   ///< channel names
+  /// Start the policy service and simulators (true), or drive running ones (false).
+  bool spawn = true;
+  /// Directory of sgad-policy, sgad-sim and sgad-logger; empty: this executable's.
+  std::string bin_dir;
+  /// Per-configuration process configs, logs, recordings and the results.
+  std::string out_dir = "rollout_out";
+  std::string checkpoint;       ///< spawn: the strong policy checkpoint
+  std::string weak_checkpoint;  ///< spawn: the weak checkpoint for bid and contrast
+  /// spawn: an sgad-policy config file the service's settings start from (optional).
+  std::string policy_config;
+  /// spawn: record each configuration with sgad-logger into <out_dir>/<label>.hdf5.
+  bool record = false;
+  std::string task = "push_t";  ///< registry name of the task
+  int sims = 2;                 ///< spawn: simulator processes run in parallel
+  /// attach: client ids of the running simulators (spawn names them rollout0, ...).
+  std::vector<std::string> clients;
+  int episodes = 50;            ///< K: episodes per configuration
+  int64_t seed = 100000;        ///< episode j uses seed + j in every configuration
+  std::string clock = "lockstep";  ///< the simulators' clock
+  /// The samplers compared (each a sampler config of sgad-policy).
+  std::vector<SamplerConfig> samplers = {SamplerConfig{}};
+  std::vector<int> action_horizons = {8};  ///< h values compared
+  /// Drift speeds compared: the drift target moves this far in x and in y per control
+  /// step, in task length units (PushT: mm per step). 0: static task.
+  std::vector<double> drift_speeds = {0.0};
+  /// Drift target when a speed is not 0; empty: the task's default target.
+  std::string drift_target;
+  /// Extra settings of every simulator, "key=value" as for sgad-sim --set.
+  std::vector<std::string> sim_overrides;
+  double ready_timeout_s = 60.0;     ///< wait this long for the processes to come up, s
+  double episode_timeout_s = 600.0;  ///< fail if no episode ends for this long, s
+  double command_resend_s = 1.0;     ///< re-send a RESET that was not acknowledged, s
+
+  /// Lists the fields for config loading.
+  template <typename Archive>
+  void Visit(Archive& a) {
+    a.Field("lcm", lcm);
+    a.Field("channels", channels);
+    a.Field("spawn", spawn);
+    a.Field("bin_dir", bin_dir);
+    a.Field("out_dir", out_dir);
+    a.Field("checkpoint", checkpoint);
+    a.Field("weak_checkpoint", weak_checkpoint);
+    a.Field("policy_config", policy_config);
+    a.Field("record", record);
+    a.Field("task", task);
+    a.Field("sims", sims, InRange(1, 256));
+    a.Field("clients", clients);
+    a.Field("episodes", episodes, InRange(1, 1000000));
+    a.Field("seed", seed);
+    a.Field("clock", clock, OneOf({"lockstep", "realtime"}));
+    a.Field("samplers", samplers);
+    a.Field("action_horizons", action_horizons, InRange(1, 1024));
+    a.Field("drift_speeds", drift_speeds, InRange(-50.0, 50.0));
+    a.Field("drift_target", drift_target);
+    a.Field("sim_overrides", sim_overrides);
+    a.Field("ready_timeout_s", ready_timeout_s, AtLeast(0.1));
+    a.Field("episode_timeout_s", episode_timeout_s, AtLeast(0.1));
+    a.Field("command_resend_s", command_resend_s, AtLeast(0.01));
+  }
+};
+
+/// One configuration of a sweep.
+struct RunSpec {
+  SamplerConfig sampler;   ///< the policy's sampler
+  int action_horizon = 8;  ///< h
+  double drift = 0.0;      ///< drift speed per control step in x and y, task units
+  /// A short unique name, e.g. "selfgad_n1_b40_h8_d1", used for files.
+  std::string Label() const;
+};
+
+/// The configurations of `config`: samplers x action_horizons x drift_speeds, in that
+/// nesting order. Throws ConfigError if a list is empty.
+std::vector<RunSpec> ExpandRuns(const RolloutConfig& config);
+
+/// The outcome of one episode, as its END event reported it.
+struct EpisodeResult {
+  std::string client;   ///< simulator that ran it
+  int64_t seed = 0;     ///< its seed
+  int steps = 0;        ///< control steps executed
+  double score = 0.0;   ///< task score (PushT: max reward)
+  bool success = false; ///< success reached
+  int held_steps = 0;   ///< steps that held the safe action for lack of a chunk
+  int late_chunks = 0;  ///< realtime: chunks after their first action was due
+};
+
+/// The summary of one configuration.
+struct RunSummary {
+  std::string task;
+  RunSpec spec;
+  std::vector<EpisodeResult> episodes;  ///< ordered by seed
+  MeanInterval score;                   ///< mean score and its 95% half-width
+  RateInterval success;                 ///< success rate and its Wilson interval
+  int held_steps = 0;                   ///< summed over episodes
+  int late_chunks = 0;                  ///< summed over episodes
+  double wall_s = 0.0;                  ///< wall time of the configuration, s
+  std::string record_path;              ///< the HDF5 recording, if any
+  /// The sampler as the chunks reported it (name, num_samples, beta), empty if none seen.
+  std::string served_sampler;
+  /// One-line JSON: task, sampler, samples, beta, horizon, drift, episodes, score,
+  /// success_rate, ci95 (score half-width), success_ci95, held_steps, late_chunks, wall_s.
+  std::string Json() const;
+};
+
+/// Summarizes `episodes` of `spec` (sorts them by seed).
+RunSummary Summarize(const std::string& task, const RunSpec& spec, std::vector<EpisodeResult> episodes);
+
+/// A fixed-width table of summaries, one row per configuration.
+std::string FormatTable(const std::vector<RunSummary>& runs);
+
+/// A failure of a rollout: a process that did not start or died, a timeout. The message
+/// says which process or client, and points at its log.
+class RolloutError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Drives simulators in command mode over a Transport: sends each one RESET commands with
+/// the seeds assigned to it, one episode at a time, re-sends unacknowledged commands,
+/// and collects the END events. Not thread-safe; one per handling thread.
+class EpisodeDriver {
+ public:
+  /// Subscribes on `transport` (which must outlive the driver).
+  EpisodeDriver(Transport& transport, const Channels& channels);
+  ~EpisodeDriver();
+  EpisodeDriver(const EpisodeDriver&) = delete;
+  EpisodeDriver& operator=(const EpisodeDriver&) = delete;
+
+  /// Called while waiting, to fail early (e.g. when a started process died); throws.
+  using Check = std::function<void()>;
+  /// Called after every finished episode with (episodes done, total).
+  using Progress = std::function<void(const EpisodeResult&, int done, int total)>;
+
+  /// Waits until a policy heartbeat arrives and every instance in `configured` has
+  /// published its config, both after this call began (pass an empty list to wait for
+  /// the policy only). Throws RolloutError on timeout, naming what is missing.
+  void WaitReady(const std::vector<std::string>& configured, std::chrono::milliseconds timeout,
+                 const Check& check);
+  /// Runs episodes `seeds` on `clients` (seed i goes to client i mod M, in order), each
+  /// reset with `overrides`. Throws RolloutError when no episode ends for
+  /// `episode_timeout` or a client never acknowledges its RESET.
+  std::vector<EpisodeResult> Run(const std::vector<std::string>& clients,
+                                 const std::vector<int64_t>& seeds,
+                                 const std::vector<std::string>& overrides,
+                                 std::chrono::milliseconds episode_timeout,
+                                 std::chrono::milliseconds resend_period, const Check& check,
+                                 const Progress& progress);
+  /// Sends SHUTDOWN to `clients`.
+  void Shutdown(const std::vector<std::string>& clients);
+  /// "name n=N beta=B" of the last chunk each client received, by client.
+  const std::map<std::string, std::string>& served_samplers() const { return served_; }
+
+ private:
+  struct Pending;
+  void Send(Pending& p);
+
+  Transport& transport_;
+  Channels channels_;
+  std::vector<SubscriptionId> subs_;
+  int64_t command_seq_ = 0;
+  bool policy_seen_ = false;
+  std::map<std::string, bool> configured_;
+  std::map<std::string, std::string> served_;
+  /// Events by client: (seed, event kind, result).
+  struct Event {
+    int64_t seed;
+    int8_t kind;
+    EpisodeResult result;
+  };
+  std::vector<Event> events_;
+};
+
+/// Called after every episode of every configuration, for progress display.
+using RolloutProgress = std::function<void(const RunSpec&, const EpisodeResult&, int done, int total)>;
+
+/// Runs the whole sweep. Throws ConfigError for a bad config, RolloutError when a
+/// process fails. Writes <out_dir>/episodes.jsonl (every episode) and
+/// <out_dir>/results.jsonl (every summary) as they complete.
+std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutProgress& progress = {});
+
+}  // namespace sgad

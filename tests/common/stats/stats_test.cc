@@ -1,0 +1,42 @@
+#include "common/stats/stats.h"
+
+#include <stdexcept>
+
+#include <catch2/catch.hpp>
+
+namespace sgad {
+
+TEST_CASE("Student t quantiles match the tables") {
+  CHECK(StudentT975(1) == Approx(12.706).epsilon(1e-4));
+  CHECK(StudentT975(6) == Approx(2.447).margin(1e-3));
+  CHECK(StudentT975(9) == Approx(2.262).margin(1e-3));
+  CHECK(StudentT975(29) == Approx(2.045).margin(1e-3));
+  CHECK(StudentT975(49) == Approx(2.010).margin(1e-3));
+  CHECK(StudentT975(1000) == Approx(1.962).margin(1e-3));
+  CHECK_THROWS_AS(StudentT975(0), std::invalid_argument);
+}
+
+TEST_CASE("mean intervals by hand") {
+  const MeanInterval m = MeanCi95({1.0, 2.0, 3.0, 4.0});
+  CHECK(m.mean == Approx(2.5));
+  CHECK(m.stddev == Approx(1.2909944));
+  CHECK(m.ci95 == Approx(3.1824 * 1.2909944 / 2.0).epsilon(1e-4));
+  CHECK(MeanCi95({0.7}).ci95 == 0.0);
+  CHECK(MeanCi95({}).mean == 0.0);
+  CHECK(MeanCi95({0.5, 0.5, 0.5}).ci95 == 0.0);
+}
+
+TEST_CASE("Wilson intervals by hand") {
+  // 8 of 10: the textbook interval [0.4902, 0.9433].
+  const RateInterval r = WilsonCi95(8, 10);
+  CHECK(r.rate == Approx(0.8));
+  CHECK(r.low == Approx(0.4902).margin(1e-4));
+  CHECK(r.high == Approx(0.9433).margin(1e-4));
+  const RateInterval all = WilsonCi95(50, 50);
+  CHECK(all.high == 1.0);
+  CHECK(all.low == Approx(0.9287).margin(1e-4));
+  CHECK(WilsonCi95(0, 0).high == 0.0);
+  CHECK_THROWS_AS(WilsonCi95(3, 2), std::invalid_argument);
+}
+
+}  // namespace sgad
