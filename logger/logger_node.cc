@@ -208,6 +208,20 @@ void LoggerNode::SpinOnce(std::chrono::milliseconds timeout) {
 
 void LoggerNode::Run() {
   while (!stop_.load()) SpinOnce(std::chrono::milliseconds(100));
+  // Messages already received but not yet handled are part of the session: take them
+  // until the channels are quiet for a moment (bounded, so a flood cannot hold us).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (std::chrono::steady_clock::now() < deadline) {
+    int handled = 0;
+    try {
+      handled = transport_.Handle(std::chrono::milliseconds(200));
+    } catch (const HandlerError& e) {
+      ++errors_;
+      spdlog::error("sgad-logger: {}", e.what());
+      handled = 1;
+    }
+    if (handled == 0) break;
+  }
   WriteFinished(true);
   WriteStatus();
   if (!open_.empty()) {

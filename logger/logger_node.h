@@ -54,7 +54,8 @@ class LoggerNode {
 
   /// Handles messages for up to `timeout`, then writes every episode that is finished.
   void SpinOnce(std::chrono::milliseconds timeout);
-  /// Spins until Stop(); then writes what is finished and the status table.
+  /// Spins until Stop(); then takes the messages still waiting (until 200 ms pass without
+  /// one, at most 5 s), and writes what is finished and the status table.
   void Run();
   /// Asks Run() to return. Async-signal-safe.
   void Stop() { stop_.store(true); }

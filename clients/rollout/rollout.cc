@@ -281,7 +281,7 @@ std::vector<EpisodeResult> EpisodeDriver::Run(const std::vector<std::string>& cl
 
 void EpisodeDriver::Shutdown(const std::vector<std::string>& clients) {
   for (const std::string& c : clients) {
-    sim_command_t m;
+    sim_command_t m{};
     m.utime = NowUtime();
     m.seq = command_seq_++;
     m.client_id = c;

@@ -44,9 +44,10 @@ int main(int argc, char** argv) {
     for (const sgad::EpisodeOutcome& o : node.Run()) {
       std::cout << fmt::format(
                        "{{\"client\":\"{}\",\"episode\":{},\"seed\":{},\"steps\":{},\"score\":{:.4f},"
-                       "\"success\":{},\"held_steps\":{},\"late_chunks\":{}}}",
+                       "\"success\":{},\"held_steps\":{},\"late_chunks\":{},\"chunks\":{},\"bad_chunks\":{}}}",
                        config.client_id, o.episode_id, o.seed, o.steps, o.score,
-                       o.success ? "true" : "false", o.held_steps, o.late_chunks)
+                       o.success ? "true" : "false", o.held_steps, o.late_chunks, o.chunks,
+                       o.bad_chunks)
                 << std::endl;
     }
     g_node = nullptr;

@@ -84,6 +84,7 @@ void SimNode::AcceptChunk(Chunk chunk, const std::string& client_id, int64_t epi
     return;
   }
   if (latest_ && chunk.obs_seq <= latest_->obs_seq) return;  // an older answer
+  ++chunks_;
   if (config_.clock == "realtime" && chunk.obs_step < task_->StepCount()) ++late_chunks_;
   latest_ = std::move(chunk);
 }
@@ -167,6 +168,7 @@ EpisodeOutcome SimNode::RunEpisode(int64_t seed) {
   latest_.reset();
   late_chunks_ = 0;
   bad_chunks_ = 0;
+  chunks_ = 0;
   noise_->Reset();
   noise_rng_.seed(static_cast<uint64_t>(seed) ^ kNoiseStream);
   task_->Reset(static_cast<uint64_t>(seed));
@@ -189,6 +191,7 @@ EpisodeOutcome SimNode::RunEpisode(int64_t seed) {
   o.score = task_->Score();
   o.late_chunks = late_chunks_;
   o.bad_chunks = bad_chunks_;
+  o.chunks = chunks_;
   PublishEvent(episode_event_t::END, o);
   return o;
 }

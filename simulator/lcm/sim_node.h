@@ -78,6 +78,7 @@ struct EpisodeOutcome {
   int late_chunks = 0;     ///< realtime: chunks that arrived after their first action was due
   int held_steps = 0;      ///< steps that executed the hold action
   int bad_chunks = 0;      ///< chunks refused (wrong client, episode, shape or values)
+  int chunks = 0;          ///< chunks accepted (answers for this client and episode)
 };
 
 /// A simulator client. Not thread-safe except Stop(); run it on one thread.
@@ -142,6 +143,7 @@ class SimNode {
   int64_t obs_seq_ = 0, event_seq_ = 0, config_seq_ = 0;
   int64_t last_obs_seq_ = -1;            // seq of the last observation that wanted a chunk
   int bad_chunks_ = 0;
+  int chunks_ = 0;
   int late_chunks_ = 0;
   Eigen::Vector2d drift_origin_ = Eigen::Vector2d::Zero();
   struct Command {

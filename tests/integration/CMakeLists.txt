@@ -4,5 +4,17 @@ sgad_add_catch_test(udpm_netns_test SOURCES udpm_netns_test.cc
 add_dependencies(udpm_netns_test sgad-ping transport_test)
 
 sgad_add_catch_test(pipeline_netns_test SOURCES pipeline_netns_test.cc
-                    LIBS sgad_test_support sgad_policy sgad_robomimic sgad_lcmtypes LABELS netns)
+                    LIBS sgad_test_support sgad_robomimic sgad_lcmtypes LABELS netns)
 add_dependencies(pipeline_netns_test sgad-policy sgad-sim sgad-logger)
+
+sgad_add_catch_test(rollout_netns_test SOURCES rollout_netns_test.cc
+                    LIBS sgad_test_support sgad_robomimic LABELS netns)
+add_dependencies(rollout_netns_test sgad-rollout sgad-policy sgad-sim sgad-logger)
+
+sgad_add_catch_test(lan_netns_test SOURCES lan_netns_test.cc
+                    LIBS sgad_test_support sgad_robomimic LABELS netns)
+add_dependencies(lan_netns_test sgad-policy sgad-sim sgad-logger)
+
+sgad_add_catch_test(bad_input_netns_test SOURCES bad_input_netns_test.cc
+                    LIBS sgad_test_support LABELS netns)
+add_dependencies(bad_input_netns_test sgad-policy sgad-sim sgad_test_flood)

@@ -12,10 +12,9 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "common/robomimic/robomimic.h"
-#include "service/checkpoint.h"
-#include "service/learner.h"
 #include "sgad/action_chunk_t.hpp"
 #include "tests/support/netns_lab.h"
+#include "tests/support/tiny_checkpoint.h"
 
 namespace sgad {
 namespace {
@@ -26,25 +25,7 @@ using testing::NetLab;
 const std::string kBin = std::string(SGAD_BINARY_DIR) + "/bin/";
 constexpr const char* kUrl = "lcm.url=udpm://239.255.76.67:7667?ttl=0";
 
-/// An untrained PushT-sized policy (O=20, A=2): fast, and enough to exercise the pipeline.
-std::string WriteCheckpoint() {
-  Checkpoint ck;
-  PolicyConfig& p = ck.config.policy;
-  p.obs_dim = 20;
-  p.action_dim = 2;
-  p.network.hidden_dim = 32;
-  p.network.num_blocks = 1;
-  p.network.time_embed_dim = 8;
-  p.scheduler.type = "ddim";
-  p.scheduler.diffusion.ddim_steps = 10;
-  ck.obs_normalizer = Normalizer(Eigen::VectorXd::Zero(20), Eigen::VectorXd::Constant(20, 512));
-  ck.action_normalizer = Normalizer(Eigen::VectorXd::Zero(2), Eigen::VectorXd::Constant(2, 512));
-  ck.params = MakeDenoiser<float>(p.network, ShapeOf(p), 1)->params();
-  ck.ema = ck.params;
-  const std::string path = "/tmp/sgad_pipeline_" + std::to_string(getpid()) + ".h5";
-  SaveCheckpoint(path, ck);
-  return path;
-}
+std::string WriteCheckpoint() { return testing::WriteTinyCheckpoint("sgad_pipeline"); }
 
 /// The chunks of an LCM log file: obs_seq -> actions, for client `client`.
 std::map<int64_t, std::vector<std::vector<double>>> ChunksOf(const std::string& path,

@@ -1,0 +1,132 @@
+// sgad-rollout over udpm in a private network namespace: sweeps over processes it starts
+// itself, and over simulators and a policy that are already running.
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "common/robomimic/robomimic.h"
+#include "tests/support/netns_lab.h"
+#include "tests/support/tiny_checkpoint.h"
+
+namespace sgad {
+namespace {
+
+using testing::LabProcess;
+using testing::NetLab;
+
+const std::string kBin = std::string(SGAD_BINARY_DIR) + "/bin/";
+constexpr const char* kUrl = "lcm.url=udpm://239.255.76.67:7667?ttl=0";
+
+/// The JSON result lines of sgad-rollout's output, without the wall time and recording
+/// path (which differ between equal runs).
+std::vector<std::string> ResultLines(const std::string& output) {
+  std::vector<std::string> lines;
+  std::istringstream in(output);
+  const std::regex volatile_fields(",\"wall_s\":[0-9.]+(,\"record\":\"[^\"]*\")?");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("{\"task\":", 0) == 0) lines.push_back(std::regex_replace(line, volatile_fields, ""));
+  }
+  return lines;
+}
+
+std::string TempDir(const std::string& name) {
+  const std::string dir = "/tmp/sgad_rollout_" + name + "_" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+}  // namespace
+
+TEST_CASE("a sweep over spawned processes reproduces with any number of simulators", "[netns]") {
+  const std::string ckpt = testing::WriteTinyCheckpoint("sgad_rollout");
+  NetLab lab;
+  lab.AddHost("host");
+  const std::vector<std::string> sweep = {
+      kBin + "sgad-rollout", "--checkpoint", ckpt, "--sampler", "random", "--sampler",
+      "selfgad:beta=10", "--horizon", "4", "--episodes", "4", "--json", "--set", kUrl,
+      "--set", "sim_overrides=[task_config.horizon=25]"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> argv = sweep;
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return argv;
+  };
+  const std::string two = TempDir("two"), one = TempDir("one");
+  std::string out_two, out_one;
+  REQUIRE(lab.Run("host", with({"--sims", "2", "--out-dir", two, "--set", "record=true"}), &out_two) == 0);
+  REQUIRE(lab.Run("host", with({"--sims", "1", "--out-dir", one}), &out_one) == 0);
+  INFO(out_two << out_one);
+  const std::vector<std::string> a = ResultLines(out_two), b = ResultLines(out_one);
+  REQUIRE(a.size() == 2);
+  CHECK(a == b);  // lockstep: the same seeds give the same episodes on 2 sims as on 1
+  CHECK(a[0].find("\"sampler\":\"random\",\"samples\":1,\"beta\":0,\"horizon\":4,\"drift\":0,"
+                  "\"episodes\":4,") != std::string::npos);
+  CHECK(a[1].find("\"sampler\":\"selfgad\",\"samples\":1,\"beta\":10,") != std::string::npos);
+  CHECK(a[0].find("\"held_steps\":0") != std::string::npos);
+  // The table, the per-episode log and one recording per configuration.
+  CHECK(out_two.find("score (95% CI)") != std::string::npos);
+  std::ifstream episodes(two + "/episodes.jsonl");
+  int lines = 0;
+  for (std::string line; std::getline(episodes, line);) lines += line.find("\"steps\":25") != std::string::npos;
+  CHECK(lines == 8);
+  for (const std::string label : {"random_n1_h4_d0", "selfgad_n1_b10_h4_d0"}) {
+    const RobomimicReader reader(two + "/" + label + ".hdf5");
+    CHECK(reader.DemoNames().size() == 4);
+    CHECK(reader.Total() == 100);
+  }
+  std::filesystem::remove_all(two);
+  std::filesystem::remove_all(one);
+  std::remove(ckpt.c_str());
+}
+
+TEST_CASE("a sweep drives simulators and a policy that are already running", "[netns]") {
+  const std::string ckpt = testing::WriteTinyCheckpoint("sgad_rollout_attach");
+  NetLab lab;
+  lab.AddHost("host");
+  lab.Spawn("host", {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl});
+  LabProcess& sim_a = lab.Spawn("host", {kBin + "sgad-sim", "--client", "a", "--set", kUrl, "--set", "episodes=0"});
+  lab.Spawn("host", {kBin + "sgad-sim", "--client", "b", "--set", kUrl, "--set", "episodes=0"});
+  const std::string dir = TempDir("attach");
+  std::string out;
+  const int rc = lab.Run("host",
+                         {kBin + "sgad-rollout", "--set", kUrl, "--set", "spawn=false", "--set",
+                          "clients=[a, b]", "--episodes", "3", "--horizon", "5", "--json", "--out-dir",
+                          dir, "--set", "sim_overrides=[task_config.horizon=20]"},
+                         &out);
+  INFO(out);
+  CHECK(rc == 0);
+  const std::vector<std::string> lines = ResultLines(out);
+  REQUIRE(lines.size() == 1);
+  CHECK(lines[0].find("\"horizon\":5,\"drift\":0,\"episodes\":3,") != std::string::npos);
+  CHECK(sim_a.running());  // addressed, not owned: the simulators keep running
+  std::filesystem::remove_all(dir);
+  std::remove(ckpt.c_str());
+}
+
+TEST_CASE("a sweep names a simulator that never answers", "[netns]") {
+  const std::string ckpt = testing::WriteTinyCheckpoint("sgad_rollout_missing");
+  NetLab lab;
+  lab.AddHost("host");
+  lab.Spawn("host", {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl});
+  const std::string dir = TempDir("missing");
+  std::string out;
+  const int rc = lab.Run("host",
+                         {kBin + "sgad-rollout", "--set", kUrl, "--set", "spawn=false", "--set",
+                          "clients=[ghost]", "--episodes", "1", "--out-dir", dir, "--set",
+                          "episode_timeout_s=1.5"},
+                         &out);
+  INFO(out);
+  CHECK(rc == 1);
+  CHECK(out.find("simulator 'ghost' did not acknowledge its RESET") != std::string::npos);
+  std::filesystem::remove_all(dir);
+  std::remove(ckpt.c_str());
+}
+
+}  // namespace sgad
