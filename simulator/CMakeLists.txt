@@ -20,7 +20,8 @@ set(_embedded_models
   kFloatingGripperActuatorsXml models/floating_gripper_actuators.xml
   kFloatingGripperBodyXml models/floating_gripper_body.xml
   kLiftModelXml tasks/lift/lift.xml
-  kPushTModelXml tasks/push_t/push_t.xml)
+  kPushTModelXml tasks/push_t/push_t.xml
+  kSquareModelXml tasks/square/square.xml)
 set(_embedded_sources)
 while(_embedded_models)
   list(POP_FRONT _embedded_models _symbol _file)
@@ -45,6 +46,8 @@ add_library(sgad_simulator
   tasks/lift/lift_expert.cc
   tasks/push_t/push_t.cc
   tasks/push_t/push_t_expert.cc
+  tasks/square/square.cc
+  tasks/square/square_expert.cc
   ${_embedded_sources})
 target_include_directories(sgad_simulator PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sgad_simulator PUBLIC mujoco::mujoco Eigen3::Eigen sgad_config sgad_robomimic

@@ -25,6 +25,7 @@ int Id(const mjModel& m, mjtObj type, const char* name) {
 FloatingGripper::FloatingGripper(const mjModel& model) {
   const int base = Id(model, mjOBJ_JOINT, "gripper");
   if (model.jnt_type[base] != mjJNT_FREE) throw std::logic_error("floating gripper: base is not free");
+  body_ = model.jnt_bodyid[base];
   qpos_ = model.jnt_qposadr[base];
   dof_ = model.jnt_dofadr[base];
   const char* fingers[2] = {"finger_left", "finger_right"};
@@ -54,6 +55,17 @@ double FloatingGripper::Command(const mjData& data) const {
 double FloatingGripper::Yaw(const mjData& data) const {
   const Eigen::Vector3d x = Orientation(data) * Eigen::Vector3d::UnitX();
   return std::atan2(x.y(), x.x());
+}
+
+void FloatingGripper::CompensateGravity(const mjModel& model, mjData& data) const {
+  const double mass = model.body_subtreemass[body_];
+  for (int i = 0; i < 3; ++i) data.xfrc_applied[6 * body_ + i] = -mass * model.opt.gravity[i];
+}
+
+void FloatingGripper::SetBaseInertia(mjModel& model, mjData& data, double inertia) const {
+  if (!(inertia > 0.0)) throw std::invalid_argument("floating gripper: base inertia must be positive");
+  for (int i = 0; i < 3; ++i) model.body_inertia[3 * body_ + i] = inertia;
+  mj_setConst(&model, &data);
 }
 
 void FloatingGripper::SetPose(mjData& data, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) const {

@@ -42,6 +42,17 @@ class FloatingGripper {
   void Open(mjData& data) const;
   /// Yaw (rad) of the gripper's x axis projected on the horizontal plane.
   double Yaw(const mjData& data) const;
+  /// Gravity compensation: sets the base's applied force (mjData::xfrc_applied) to the
+  /// weight of the whole gripper (base and fingers, N) pointing up, so gravity does not
+  /// accelerate the kinematic base within a physics step, where its fingers' friction
+  /// would drag a grasped object down with it. Lasts until mj_resetData clears it.
+  void CompensateGravity(const mjModel& model, mjData& data) const;
+  /// Sets the base's rotational inertia to `inertia` (kg m^2 about each principal axis)
+  /// and recomputes the model's derived constants (mj_setConst with `data`). A light
+  /// base turns a little under a grasped object's torque within each physics step, and
+  /// restoring its pose afterwards lets the object creep out of the fingers; a large
+  /// inertia keeps the kinematic base rigid within the step. Not thread-safe for `model`.
+  void SetBaseInertia(mjModel& model, mjData& data, double inertia) const;
 
   /// One control step of a 7-D action in [-1, 1]: grip-point delta (x kMaxDeltaPos,
   /// clamped to [low, high]), world-frame axis-angle delta (x kMaxDeltaRot), gripper
@@ -53,6 +64,7 @@ class FloatingGripper {
                    const std::function<void()>& physics_step) const;
 
  private:
+  int body_ = 0;
   int qpos_ = 0;
   int dof_ = 0;
   int finger_qpos_[2] = {0, 0};

@@ -11,6 +11,8 @@
 #include "simulator/tasks/lift/lift_expert.h"
 #include "simulator/tasks/push_t/push_t.h"
 #include "simulator/tasks/push_t/push_t_expert.h"
+#include "simulator/tasks/square/square.h"
+#include "simulator/tasks/square/square_expert.h"
 
 namespace sgad {
 namespace {
@@ -40,7 +42,8 @@ const std::vector<TaskEntry>& Entries() {
   static const std::vector<TaskEntry> entries = [] {
     std::vector<TaskEntry> e = {Entry<PushT, PushTExpert>("push_t"),
                                  Entry<Lift, LiftExpert>("lift"),
-                                 Entry<BlockPush, BlockPushExpert>("block_push")};
+                                 Entry<BlockPush, BlockPushExpert>("block_push"),
+                                 Entry<Square, SquareExpert>("square")};
     std::sort(e.begin(), e.end(),
               [](const TaskEntry& a, const TaskEntry& b) { return a.name < b.name; });
     return e;

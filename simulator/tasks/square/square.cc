@@ -1,0 +1,206 @@
+#include "simulator/tasks/square/square.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace sgad {
+namespace internal {
+extern const char kSquareModelXml[];  // square.xml, embedded at build time
+}  // namespace internal
+
+namespace {
+
+int Id(const mjModel& m, mjtObj type, const char* name) {
+  const int id = mj_name2id(&m, type, name);
+  if (id < 0) throw std::logic_error(std::string("square model: missing ") + name);
+  return id;
+}
+
+// Workspace of the grip point (m).
+const Eigen::Vector3d kGripLow(-0.35, -0.35, kSquareMinGripHeight);
+const Eigen::Vector3d kGripHigh(0.35, 0.35, 1.3);
+
+/// Reflects `v` into [lo, hi] like a point bouncing between the bounds, flipping `sign`
+/// at every bounce (any number of them, for displacements wider than the interval).
+void Reflect(double lo, double hi, double& v, double& sign) {
+  while (v > hi || v < lo) {
+    v = v > hi ? 2.0 * hi - v : 2.0 * lo - v;
+    sign = -sign;
+  }
+}
+
+Eigen::Quaterniond YawQuaternion(double yaw) {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+}
+
+}  // namespace
+
+Square::Square(const TaskConfig& config)
+    : Task(LoadModelFromStrings("square.xml", [] {
+             std::map<std::string, std::string> files = FloatingGripperModelFiles();
+             files["square.xml"] = internal::kSquareModelXml;
+             return files;
+           }()),
+           config),
+      gripper_(*model_) {
+  nut_body_ = Id(*model_, mjOBJ_BODY, "nut");
+  nut_qpos_ = model_->jnt_qposadr[Id(*model_, mjOBJ_JOINT, "nut")];
+  handle_site_ = Id(*model_, mjOBJ_SITE, "handle");
+  peg_mocap_ = model_->body_mocapid[Id(*model_, mjOBJ_BODY, "peg")];
+  if (peg_mocap_ < 0) throw std::logic_error("square model: the peg is not a mocap body");
+  const char* gripper_bodies[3] = {"gripper", "finger_left", "finger_right"};
+  for (int i = 0; i < 3; ++i) gripper_bodies_[i] = Id(*model_, mjOBJ_BODY, gripper_bodies[i]);
+  gripper_.SetBaseInertia(*model_, *data_, kSquareGripperBaseInertia);
+  CheckConfig();
+}
+
+std::vector<ObsKey> Square::ObservationKeys() const {
+  std::vector<ObsKey> keys = {
+      {"robot0_eef_pos", 3}, {"robot0_eef_quat", 4}, {"robot0_gripper_qpos", 2}, {"object", 10}};
+  if (config_.drift.target == "peg") keys.push_back({"peg_pos", 3});
+  return keys;
+}
+
+Eigen::VectorXd Square::Observation() const {
+  const Eigen::Vector3d grip = GripPosition(), nut = NutPosition();
+  const Eigen::Quaterniond qg = GripOrientation(), qn = NutOrientation();
+  const bool peg_observed = config_.drift.target == "peg";
+  Eigen::VectorXd obs(peg_observed ? 22 : 19);
+  obs.head<19>() << grip, qg.x(), qg.y(), qg.z(), qg.w(), FingerOpenings(), nut, qn.x(), qn.y(),
+      qn.z(), qn.w(), nut - grip;
+  if (peg_observed) obs.tail<3>() << peg_, kSquareTableTop + kSquarePegTop;
+  return obs;
+}
+
+Eigen::VectorXd Square::HoldAction() const {
+  Eigen::VectorXd a = Eigen::VectorXd::Zero(7);
+  a[6] = gripper_.Command(*data_);
+  return a;
+}
+
+bool Square::Success() const { return NutOnPeg() && NutReleased(); }
+
+bool Square::NutOnPeg() const {
+  const Eigen::Vector3d nut = NutPosition();
+  return std::abs(nut.x() - peg_.x()) < kSquareSuccessXY &&
+         std::abs(nut.y() - peg_.y()) < kSquareSuccessXY &&
+         nut.z() < kSquareTableTop + kSquareSuccessHeight;
+}
+
+bool Square::NutReleased() const {
+  for (int i = 0; i < data_->ncon; ++i) {
+    const int b1 = model_->geom_bodyid[data_->contact[i].geom1];
+    const int b2 = model_->geom_bodyid[data_->contact[i].geom2];
+    const int other = b1 == nut_body_ ? b2 : (b2 == nut_body_ ? b1 : -1);
+    for (const int g : gripper_bodies_) {
+      if (other == g) return false;
+    }
+  }
+  return true;
+}
+
+Eigen::Vector2d Square::DriftTargetPosition(const std::string& target) const {
+  if (target == "peg") return peg_;
+  throw std::invalid_argument("square: unknown drift target '" + target + "'; valid targets: peg");
+}
+
+Eigen::Vector3d Square::NutPosition() const {
+  return Eigen::Map<const Eigen::Vector3d>(data_->qpos + nut_qpos_);
+}
+
+Eigen::Quaterniond Square::NutOrientation() const {
+  const double* q = data_->qpos + nut_qpos_ + 3;
+  return Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+}
+
+Eigen::Vector3d Square::NutCenterOfMass() const {
+  return Eigen::Map<const Eigen::Vector3d>(model_->body_ipos + 3 * nut_body_);
+}
+
+Eigen::Vector3d Square::HandlePosition() const {
+  return Eigen::Map<const Eigen::Vector3d>(data_->site_xpos + 3 * handle_site_);
+}
+
+Eigen::Vector3d Square::PegPosition() const { return {peg_.x(), peg_.y(), kSquareTableTop}; }
+
+void Square::SyncPegMocap() {
+  double* p = data_->mocap_pos + 3 * peg_mocap_;
+  p[0] = peg_.x();
+  p[1] = peg_.y();
+}
+
+void Square::PlacePeg(const Eigen::Vector2d& xy) {
+  peg_ = xy;
+  SyncPegMocap();
+  mj_forward(model_.get(), data_.get());
+}
+
+void Square::Place(const Eigen::Vector3d& nut, double nut_yaw, const Eigen::Vector3d& grip,
+                   double grip_yaw) {
+  double* q = data_->qpos + nut_qpos_;
+  const Eigen::Quaterniond qn = YawQuaternion(nut_yaw);
+  for (int i = 0; i < 3; ++i) q[i] = nut[i];
+  q[3] = qn.w();
+  q[4] = qn.x();
+  q[5] = qn.y();
+  q[6] = qn.z();
+  gripper_.Open(*data_);
+  mju_zero(data_->qvel, model_->nv);
+  gripper_.SetPose(*data_, grip, YawQuaternion(grip_yaw));
+  SyncPegMocap();
+  mj_forward(model_.get(), data_.get());
+}
+
+void Square::DoReset(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> x(-0.115, -0.11);
+  std::uniform_real_distribution<double> y(0.11, 0.225);
+  std::uniform_real_distribution<double> yaw(0.0, 2.0 * M_PI);
+  std::uniform_real_distribution<double> start(-0.02, 0.02);
+  peg_ = Eigen::Vector2d(kSquarePegX, kSquarePegY);
+  peg_drift_sign_ = Eigen::Vector2d(1.0, 1.0);
+  const Eigen::Vector3d nut(x(rng), y(rng), kSquareTableTop + kSquareNutHalfHeight);
+  const double nut_yaw = yaw(rng);
+  const Eigen::Vector3d grip(-0.1 + start(rng), start(rng), 1.0 + start(rng));
+  gripper_.CompensateGravity(*model_, *data_);
+  Place(nut, nut_yaw, grip);
+}
+
+void Square::DoControlStep(const Eigen::VectorXd& action) {
+  gripper_.ControlStep(*model_, *data_, action, kGripLow, kGripHigh, Substeps(),
+                       [this] { PhysicsStep(); });
+  mj_forward(model_.get(), data_.get());
+}
+
+void Square::ApplyDrift(const std::string& target, double dx, double dy) {
+  if (target != "peg") throw std::invalid_argument("square: unknown drift target '" + target + "'");
+  peg_.x() += peg_drift_sign_.x() * dx;
+  peg_.y() += peg_drift_sign_.y() * dy;
+  Reflect(kSquarePegDriftLowX, kSquarePegDriftHighX, peg_.x(), peg_drift_sign_.x());
+  Reflect(kSquarePegDriftLowY, kSquarePegDriftHighY, peg_.y(), peg_drift_sign_.y());
+  SyncPegMocap();
+}
+
+Eigen::VectorXd Square::ExtraState() const {
+  Eigen::VectorXd extra(4);
+  extra << peg_, peg_drift_sign_;
+  return extra;
+}
+
+void Square::SetExtraState(const Eigen::VectorXd& extra) {
+  peg_ = extra.head<2>();
+  peg_drift_sign_ = extra.tail<2>();
+  SyncPegMocap();
+}
+
+std::string Square::EnvKwargsJson() const {
+  return fmt::format(
+      "\"units\": \"m\", \"controller\": \"OSC_POSE-like floating gripper\", \"table_top\": {}, "
+      "\"peg_xy\": [{}, {}], \"peg_half_size\": [{}, {}, 0.1], \"success_xy\": {}, "
+      "\"success_height\": {}, \"success_requires_release\": true",
+      kSquareTableTop, kSquarePegX, kSquarePegY, kSquarePegHalfSize, kSquarePegHalfSize,
+      kSquareSuccessXY, kSquareSuccessHeight);
+}
+
+}  // namespace sgad
