@@ -15,7 +15,8 @@ namespace sgad {
 /// Settings shared by the scripted experts. Plain data.
 struct ExpertConfig {
   /// Dataset variance level "low", "medium" or "high": scales the Lift expert's approach
-  /// spread (x1, x2, x3). The PushT and BlockPush experts have no variance knob and
+  /// spread (x1, x2, x3) and selects the Square expert's paper Table 1 perturbations
+  /// (SquareVarianceLevel). The PushT and BlockPush experts have no variance knob and
   /// ignore it (their variety comes from the seeded modes).
   std::string variance = "low";
   double mode_balance = 0.5;  ///< probability of the first behaviour mode, in [0, 1]

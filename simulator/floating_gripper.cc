@@ -1,5 +1,6 @@
 #include "simulator/floating_gripper.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -78,10 +79,13 @@ void FloatingGripper::SetPose(mjData& data, const Eigen::Vector3d& p, const Eige
   pos[6] = n.z();
 }
 
-void FloatingGripper::Open(mjData& data) const {
+void FloatingGripper::Open(mjData& data) const { SetFingers(data, kGripperFingerOpen); }
+
+void FloatingGripper::SetFingers(mjData& data, double opening) const {
+  const double q = std::clamp(opening, 0.0, kGripperFingerOpen);
   for (int i = 0; i < 2; ++i) {
-    data.qpos[finger_qpos_[i]] = kGripperFingerOpen;
-    data.ctrl[finger_ctrl_[i]] = kGripperFingerOpen;
+    data.qpos[finger_qpos_[i]] = q;
+    data.ctrl[finger_ctrl_[i]] = q;
   }
 }
 

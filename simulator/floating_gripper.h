@@ -1,6 +1,6 @@
 #pragma once
 
-// The kinematic floating parallel gripper of the robomimic-like tasks (Lift so far):
+// The kinematic floating parallel gripper of the robomimic-like tasks (Lift, Square):
 // models/floating_gripper_body.xml and models/floating_gripper_actuators.xml.
 
 #include <functional>
@@ -40,6 +40,9 @@ class FloatingGripper {
   void SetPose(mjData& data, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) const;
   /// Opens the fingers instantly (position and command).
   void Open(mjData& data) const;
+  /// Sets both fingers' opening (m each side, clamped to [0, kGripperFingerOpen]) and
+  /// their position command to `opening` instantly.
+  void SetFingers(mjData& data, double opening) const;
   /// Yaw (rad) of the gripper's x axis projected on the horizontal plane.
   double Yaw(const mjData& data) const;
   /// Gravity compensation: sets the base's applied force (mjData::xfrc_applied) to the

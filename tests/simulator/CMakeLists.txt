@@ -15,6 +15,8 @@ sgad_add_catch_test(sgad_simulator_test
     tasks/lift/lift_expert_test.cc
     tasks/push_t/push_t_test.cc
     tasks/push_t/push_t_expert_test.cc
+    tasks/square/square_test.cc
+    tasks/square/square_expert_test.cc
   LIBS sgad_simulator sgad_robomimic)
 
 add_subdirectory(lcm)

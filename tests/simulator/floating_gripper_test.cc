@@ -54,6 +54,28 @@ TEST_CASE_METHOD(MujocoWarningFixture, "FloatingGripper follows OSC-like actions
                   std::invalid_argument);
 }
 
+TEST_CASE_METHOD(MujocoWarningFixture, "FloatingGripper gravity compensation, base inertia and fingers",
+                 "[floating_gripper]") {
+  MjModelPtr model = GripperModel();
+  MjDataPtr data = MakeData(*model);
+  const FloatingGripper gripper(*model);
+  gripper.SetPose(*data, Eigen::Vector3d(0.0, 0.0, 0.5), Eigen::Quaterniond::Identity());
+  gripper.SetFingers(*data, 0.02);
+  CHECK(gripper.Fingers(*data) == Eigen::Vector2d(0.02, 0.02));
+  CHECK(gripper.Command(*data) == Approx(1.0 - 2.0 * 0.02 / kGripperFingerOpen));
+  gripper.SetFingers(*data, 1.0);
+  CHECK(gripper.Fingers(*data) == Eigen::Vector2d::Constant(kGripperFingerOpen));
+  // Left alone, the compensated gripper hovers (it would fall 0.05 m in 0.1 s otherwise).
+  gripper.CompensateGravity(*model, *data);
+  for (int i = 0; i < 50; ++i) mj_step(model.get(), data.get());
+  CHECK(std::abs(gripper.Position(*data).z() - 0.5) < 1e-6);
+  const int base = mj_name2id(model.get(), mjOBJ_BODY, "gripper");
+  gripper.SetBaseInertia(*model, *data, 2.0);
+  CHECK(model->body_inertia[3 * base + 1] == 2.0);
+  CHECK_THROWS_AS(gripper.SetBaseInertia(*model, *data, 0.0), std::invalid_argument);
+  CheckData(*data);
+}
+
 TEST_CASE_METHOD(MujocoWarningFixture, "FloatingGripper needs the gripper model", "[floating_gripper]") {
   MjModelPtr model = LoadModelFromString("<mujoco><worldbody><geom type='plane' size='1 1 0.1'/></worldbody></mujoco>");
   CHECK_THROWS_AS(FloatingGripper(*model), std::logic_error);

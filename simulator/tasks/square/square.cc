@@ -138,7 +138,7 @@ void Square::PlacePeg(const Eigen::Vector2d& xy) {
 }
 
 void Square::Place(const Eigen::Vector3d& nut, double nut_yaw, const Eigen::Vector3d& grip,
-                   double grip_yaw) {
+                   double grip_yaw, double fingers) {
   double* q = data_->qpos + nut_qpos_;
   const Eigen::Quaterniond qn = YawQuaternion(nut_yaw);
   for (int i = 0; i < 3; ++i) q[i] = nut[i];
@@ -146,7 +146,7 @@ void Square::Place(const Eigen::Vector3d& nut, double nut_yaw, const Eigen::Vect
   q[4] = qn.x();
   q[5] = qn.y();
   q[6] = qn.z();
-  gripper_.Open(*data_);
+  gripper_.SetFingers(*data_, fingers);
   mju_zero(data_->qvel, model_->nv);
   gripper_.SetPose(*data_, grip, YawQuaternion(grip_yaw));
   SyncPegMocap();

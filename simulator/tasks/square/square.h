@@ -101,9 +101,10 @@ class Square : public Task {
   Eigen::Vector3d PegPosition() const;
 
   /// Places the nut (flat, yaw `nut_yaw` rad, centre `nut`) and the gripper (grip point
-  /// `grip`, fingers down at yaw `grip_yaw` rad, fingers open); velocities zero. For tests.
+  /// `grip`, fingers down at yaw `grip_yaw` rad, each finger opened `fingers` m and
+  /// commanded to stay there); velocities zero. For tests and resets.
   void Place(const Eigen::Vector3d& nut, double nut_yaw, const Eigen::Vector3d& grip,
-             double grip_yaw = 0.0);
+             double grip_yaw = 0.0, double fingers = kGripperFingerOpen);
   /// Moves the peg axis to (x, y) (m). For tests.
   void PlacePeg(const Eigen::Vector2d& xy);
 

@@ -26,7 +26,7 @@ constexpr double kCarryTurn = 0.06;         // rad per control step with the nut
 constexpr double kFreeTurn = 0.5;           // rad per control step, empty gripper
 constexpr double kReleaseGap = 0.005;       // nut bottom above the peg top at release (m)
 constexpr double kSlipTolerance = 0.012;    // grasp point drift that counts as a slip (m)
-constexpr double kRetreatHeight = 0.08;     // m above the release height
+constexpr double kRetreatHeight = 0.13;     // grip point above the peg top after release (m)
 constexpr int kRetreatCheckSteps = 12;      // control steps before checking the nut landed
 
 /// Yaw (rad) of the body x axis of `q` projected onto the horizontal plane.
@@ -244,7 +244,7 @@ Eigen::VectorXd SquareExpert::Act() {
       if (phase_steps_ >= kRetreatCheckSteps && !task_.NutOnPeg()) {
         Regrasp();
       }
-      const Eigen::Vector3d target(grip.x(), grip.y(), peg_top + kRetreatHeight + 0.05);
+      const Eigen::Vector3d target(grip.x(), grip.y(), peg_top + kRetreatHeight);
       return MoveTo(target, grip_yaw, kHalfOpen, kApproachStep, kFreeAccel, 0.0);
     }
   }
