@@ -1,5 +1,6 @@
 #include "simulator/floating_gripper.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -25,6 +26,7 @@ int Id(const mjModel& m, mjtObj type, const char* name) {
 FloatingGripper::FloatingGripper(const mjModel& model) {
   const int base = Id(model, mjOBJ_JOINT, "gripper");
   if (model.jnt_type[base] != mjJNT_FREE) throw std::logic_error("floating gripper: base is not free");
+  body_ = model.jnt_bodyid[base];
   qpos_ = model.jnt_qposadr[base];
   dof_ = model.jnt_dofadr[base];
   const char* fingers[2] = {"finger_left", "finger_right"};
@@ -56,6 +58,17 @@ double FloatingGripper::Yaw(const mjData& data) const {
   return std::atan2(x.y(), x.x());
 }
 
+void FloatingGripper::CompensateGravity(const mjModel& model, mjData& data) const {
+  const double mass = model.body_subtreemass[body_];
+  for (int i = 0; i < 3; ++i) data.xfrc_applied[6 * body_ + i] = -mass * model.opt.gravity[i];
+}
+
+void FloatingGripper::SetBaseInertia(mjModel& model, mjData& data, double inertia) const {
+  if (!(inertia > 0.0)) throw std::invalid_argument("floating gripper: base inertia must be positive");
+  for (int i = 0; i < 3; ++i) model.body_inertia[3 * body_ + i] = inertia;
+  mj_setConst(&model, &data);
+}
+
 void FloatingGripper::SetPose(mjData& data, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) const {
   double* pos = data.qpos + qpos_;
   const Eigen::Quaterniond n = q.normalized();
@@ -66,10 +79,13 @@ void FloatingGripper::SetPose(mjData& data, const Eigen::Vector3d& p, const Eige
   pos[6] = n.z();
 }
 
-void FloatingGripper::Open(mjData& data) const {
+void FloatingGripper::Open(mjData& data) const { SetFingers(data, kGripperFingerOpen); }
+
+void FloatingGripper::SetFingers(mjData& data, double opening) const {
+  const double q = std::clamp(opening, 0.0, kGripperFingerOpen);
   for (int i = 0; i < 2; ++i) {
-    data.qpos[finger_qpos_[i]] = kGripperFingerOpen;
-    data.ctrl[finger_ctrl_[i]] = kGripperFingerOpen;
+    data.qpos[finger_qpos_[i]] = q;
+    data.ctrl[finger_ctrl_[i]] = q;
   }
 }
 
