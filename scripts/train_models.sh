@@ -4,7 +4,7 @@
 # configs/policy/pusht_ddpm.yaml. The weak model (for bid/contrast) is that run stopped
 # early; the strong model resumes it to the end, which gives bit-identical weights to an
 # uninterrupted run. Both are written inference-only (no optimizer state).
-# Usage: scripts/train_models.sh [BUILD_DIR] [OUT_DIR]   (about 10 minutes on 2 cores)
+# Usage: scripts/train_models.sh [BUILD_DIR] [OUT_DIR]   (about 12 minutes on 2 cores)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build="${1:-$root/build}"
@@ -14,8 +14,8 @@ work="$build/train_models"
 weak_steps=${SGAD_WEAK_STEPS:-2000}
 mkdir -p "$work" "$models"
 
-echo "== PushT demonstrations: 200 episodes, seed 1 =="
-"$bin/sgad-demos" --task push_t --episodes 200 --seed 1 --out "$work/pusht_demos.hdf5" --quiet
+echo "== PushT demonstrations: 500 episodes, seed 1 =="
+"$bin/sgad-demos" --task push_t --episodes 500 --seed 1 --out "$work/pusht_demos.hdf5" --quiet
 
 echo "== weak model: the first $weak_steps steps of the run =="
 "$bin/sgad-train" --dataset "$work/pusht_demos.hdf5" --config "$root/configs/policy/pusht_ddpm.yaml" \

@@ -2,6 +2,7 @@
 //   sgad-bench sampler [--json] [--checkpoint M.h5] [--weak W.h5] [--scheduler S] [--reps N]
 //   sgad-bench policy  [--json] [--reps N]     sampling latency per scheduler, training speed
 //   sgad-bench sim     [--json] [--steps N]    simulation throughput of every task
+//   sgad-bench lcm     [--json] [--url U] [--clients 1 8 64]   observation->chunk over LCM
 
 #include <iostream>
 
@@ -9,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "clients/bench/lcm_bench.h"
 #include "clients/bench/sampler_bench.h"
 #include "common/config/cli.h"
 #include "service/learner.h"
@@ -54,8 +56,32 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
 
+  sgad::LcmBenchOptions lcm_options;
+  bool no_isolate = false;
+  CLI::App* lcm = app.add_subcommand(
+      "lcm", "observation published -> chunk received over LCM for 1, 8 and 64 lockstep clients, "
+             "with the in-process cost of the same decisions (udpm runs in a private network "
+             "namespace this command creates: run as root)");
+  lcm->add_flag("--json", json, "one JSON line per client count");
+  lcm->add_option("--url", lcm_options.url, "LCM URL")->capture_default_str();
+  lcm->add_flag("--no-isolate", no_isolate,
+                "do not create a private network namespace (run it inside one you made)");
+  lcm->add_option("--clients", lcm_options.clients, "client counts")->capture_default_str();
+  lcm->add_option("--decisions", lcm_options.decisions, "timed decisions per client")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  lcm->add_option("--checkpoint", lcm_options.checkpoint,
+                  "policy checkpoint (default: an untrained PushT-sized policy)")
+      ->check(CLI::ExistingFile);
+  lcm->add_option("--scheduler", lcm_options.scheduler, "sampling scheduler (empty: the policy's own)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
+    if (lcm->parsed()) {
+      lcm_options.isolate = !no_isolate;
+      if (lcm_options.isolate && lcm_options.url.rfind("udpm://", 0) == 0) sgad::EnterPrivateNetwork();
+      sgad::PrintLcmBench(sgad::RunLcmBench(lcm_options), lcm_options.url, json, std::cout);
+    }
     if (sampler->parsed()) {
       sgad::PrintSamplerBench(sgad::RunSamplerBench(sampler_options), json, std::cout);
     }

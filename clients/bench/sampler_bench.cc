@@ -13,10 +13,7 @@
 #include "service/samplers/sampler.h"
 
 namespace sgad {
-namespace {
 
-/// A policy of PushT's shapes (O=20, A=2, To=2, H=16) with the default network, untrained:
-/// the cost of a decision does not depend on the weights.
 Policy UntrainedPushTPolicy(uint64_t seed) {
   PolicyConfig c;
   c.obs_dim = 20;
@@ -27,7 +24,7 @@ Policy UntrainedPushTPolicy(uint64_t seed) {
   return Policy(c, obs, act, MakeDenoiser<float>(c.network, ShapeOf(c), seed));
 }
 
-Policy LoadOrMake(const std::string& path, uint64_t seed, const std::string& scheduler) {
+Policy BenchPolicy(const std::string& path, uint64_t seed, const std::string& scheduler) {
   Policy p = path.empty() ? UntrainedPushTPolicy(seed) : Policy::Load(path);
   if (!scheduler.empty() && scheduler != p.config().scheduler.type) {
     SchedulerConfig s = p.config().scheduler;
@@ -38,12 +35,11 @@ Policy LoadOrMake(const std::string& path, uint64_t seed, const std::string& sch
 }
 
 double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
   const size_t k = static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
   return v[std::min(k, v.size() - 1)];
 }
-
-}  // namespace
 
 std::string SamplerBenchRow::ToJson() const {
   return fmt::format(
@@ -54,8 +50,8 @@ std::string SamplerBenchRow::ToJson() const {
 
 std::vector<SamplerBenchRow> RunSamplerBench(const SamplerBenchOptions& options) {
   if (options.repetitions < 1) throw std::invalid_argument("repetitions must be >= 1");
-  const Policy strong = LoadOrMake(options.checkpoint, options.seed, options.scheduler);
-  const Policy weak = LoadOrMake(options.weak_checkpoint, options.seed + 1, options.scheduler);
+  const Policy strong = BenchPolicy(options.checkpoint, options.seed, options.scheduler);
+  const Policy weak = BenchPolicy(options.weak_checkpoint, options.seed + 1, options.scheduler);
   const PolicyConfig& pc = strong.config();
 
   struct Case {

@@ -8,7 +8,18 @@
 #include <string>
 #include <vector>
 
+#include "service/policy.h"
+
 namespace sgad {
+
+/// A policy of PushT's shapes (O=20, A=2, To=2, H=16) with the default network, untrained
+/// (the cost of a decision does not depend on the weights), from `seed`.
+Policy UntrainedPushTPolicy(uint64_t seed);
+/// The policy at `path`, or UntrainedPushTPolicy(seed) if it is empty; sampling with
+/// `scheduler` instead of its own if that is not empty. Throws CheckpointError.
+Policy BenchPolicy(const std::string& path, uint64_t seed, const std::string& scheduler);
+/// The q-quantile (0..1, nearest rank) of `v`; 0 for an empty `v`. Thread-safe.
+double Quantile(std::vector<double> v, double q);
 
 /// What to measure.
 struct SamplerBenchOptions {

@@ -28,3 +28,27 @@ if(TARGET sgad_spy_check_jar)
   set_tests_properties("spy: lcm-spy discovers every sgad type" PROPERTIES LABELS unit
     PASS_REGULAR_EXPRESSION "discovers ${SGAD_LCM_STRUCT_COUNT} sgad types \\(lcmtypes/ defines ${SGAD_LCM_STRUCT_COUNT}\\)")
 endif()
+
+# sgad-rollout refuses bad sweeps before starting anything, naming what is wrong.
+add_test(NAME "rollout: an unknown sampler is named with the valid ones"
+         COMMAND ${_expect} "key 'samplers[0].name': 'bogus' is not one of: random"
+                 ${PROJECT_BINARY_DIR}/bin/sgad-rollout --checkpoint ${CMAKE_CURRENT_SOURCE_DIR}/unknown_key.yaml --sampler bogus)
+add_test(NAME "rollout: a misspelt sampler setting lists the valid keys"
+         COMMAND ${_expect} "key 'samplers[0].betta': unknown key"
+                 ${PROJECT_BINARY_DIR}/bin/sgad-rollout --sampler selfgad:betta=3 --print-config)
+add_test(NAME "rollout: a missing checkpoint is named"
+         COMMAND ${_expect} "no checkpoint file /nonexistent/strong.h5"
+                 ${PROJECT_BINARY_DIR}/bin/sgad-rollout --checkpoint /nonexistent/strong.h5)
+add_test(NAME "rollout: an unknown task lists the valid ones"
+         COMMAND ${_expect} "unknown task 'pushy'; valid tasks: block_push, lift, push_t, square"
+                 ${PROJECT_BINARY_DIR}/bin/sgad-rollout --checkpoint ${CMAKE_CURRENT_SOURCE_DIR}/unknown_key.yaml --task pushy)
+set_tests_properties("rollout: an unknown sampler is named with the valid ones"
+                     "rollout: a misspelt sampler setting lists the valid keys"
+                     "rollout: a missing checkpoint is named"
+                     "rollout: an unknown task lists the valid ones" PROPERTIES LABELS unit)
+
+# The transport benchmark makes its own private network namespace (root, as in CI).
+add_test(NAME "bench: lcm prints one line per client count"
+         COMMAND ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --decisions 4)
+set_tests_properties("bench: lcm prints one line per client count" PROPERTIES LABELS netns
+  PASS_REGULAR_EXPRESSION "\"clients\":1,.*\n.*\"clients\":8,.*\n.*\"clients\":64,")
