@@ -51,7 +51,7 @@ add_library(sgad_simulator
   ${_embedded_sources})
 target_include_directories(sgad_simulator PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sgad_simulator PUBLIC mujoco::mujoco Eigen3::Eigen sgad_config sgad_robomimic
-                      PRIVATE fmt::fmt)
+                      PRIVATE sgad_stats fmt::fmt)
 
 # The LCM process around the library.
 add_subdirectory(lcm)

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "common/robomimic/robomimic.h"
+#include "common/stats/stats.h"
 #include "simulator/registry.h"
 
 namespace sgad {
@@ -72,16 +73,8 @@ uint64_t DeriveSeed(uint64_t base, uint64_t index, uint64_t stream) {
 }
 
 std::string DemosSummary::Json() const {
-  // Wilson score interval at 95%.
-  const double z = 1.959963984540054;
-  double lo = 0.0, hi = 0.0;
-  if (attempted > 0) {
-    const double n = attempted, p = SuccessRate();
-    const double center = (p + z * z / (2 * n)) / (1 + z * z / n);
-    const double half = z * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n);
-    lo = std::max(0.0, center - half);
-    hi = std::min(1.0, center + half);
-  }
+  const RateInterval ci = WilsonCi95(succeeded, attempted);
+  const double lo = ci.low, hi = ci.high;
   std::string modes_json;
   int min_count = succeeded > 0 ? std::numeric_limits<int>::max() : 0;
   for (const auto& [mode, count] : modes) {

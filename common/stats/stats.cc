@@ -13,8 +13,9 @@ constexpr double kZ975 = 1.959963984540054;  // the normal 0.975 quantile
 double StudentT975(int dof) {
   if (dof < 1) throw std::invalid_argument("StudentT975: dof " + std::to_string(dof) + " < 1");
   // Exact values where the Cornish-Fisher expansion below is not accurate enough.
-  static constexpr double kSmall[] = {12.7062, 4.3027, 3.1824, 2.7764, 2.5706};
-  if (dof <= 5) return kSmall[dof - 1];
+  static constexpr double kSmall[] = {12.7062, 4.3027, 3.1824, 2.7764, 2.5706,
+                                      2.4469,  2.3646, 2.3060, 2.2622, 2.2281};
+  if (dof <= 10) return kSmall[dof - 1];
   // Cornish-Fisher expansion of t in powers of 1/dof around the normal quantile.
   const double z = kZ975, v = dof;
   const double z3 = z * z * z, z5 = z3 * z * z, z7 = z5 * z * z;

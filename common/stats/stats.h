@@ -22,8 +22,9 @@ struct RateInterval {
   double high = 0.0;  ///< upper end of the interval, in [0, 1]
 };
 
-/// The 0.975 quantile of Student's t distribution with `dof` >= 1 degrees of freedom
-/// (exact to 3 decimals). Throws std::invalid_argument for dof < 1.
+/// The 0.975 quantile of Student's t distribution with `dof` >= 1 degrees of freedom,
+/// to 3 decimals (tabulated up to 10, a Cornish-Fisher expansion above). Throws
+/// std::invalid_argument for dof < 1.
 double StudentT975(int dof);
 
 /// Mean and t-based 95% interval of `values`.

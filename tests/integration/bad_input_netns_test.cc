@@ -5,14 +5,13 @@
 
 #include <unistd.h>
 
-#include <regex>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
 #include "tests/support/netns_lab.h"
+#include "tests/support/output_lines.h"
 #include "tests/support/tiny_checkpoint.h"
 
 namespace sgad {
@@ -25,11 +24,7 @@ const std::string kBin = std::string(SGAD_BINARY_DIR) + "/bin/";
 const std::string kFlood = std::string(SGAD_BINARY_DIR) + "/tests/sgad_test_flood";
 constexpr const char* kRawUrl = "udpm://239.255.76.67:7667?ttl=0";
 
-int Field(const std::string& text, const std::string& name) {
-  std::smatch m;
-  REQUIRE(std::regex_search(text, m, std::regex("\"" + name + "\":(-?[0-9]+)")));
-  return std::stoi(m[1]);
-}
+using testing::IntField;
 
 }  // namespace
 
@@ -52,21 +47,19 @@ TEST_CASE("a flood of bad observations is counted and survived", "[netns]") {
   CHECK(sim.Wait(std::chrono::seconds(60)) == 0);
   INFO(flood << sim.Output());
   REQUIRE(rc == 0);
-  CHECK(Field(flood, "sent") == 400);
-  CHECK(Field(flood, "malformed") == 150 + 60 + 60 + 30);
-  CHECK(Field(flood, "unknown_client") == 40);
-  CHECK(Field(flood, "stale") == 25);
-  CHECK(Field(flood, "out_of_order") == 35);
-  CHECK(Field(flood, "errors") == 0);
+  CHECK(IntField(flood, "sent") == 400);
+  CHECK(IntField(flood, "malformed") == 150 + 60 + 60 + 30);
+  CHECK(IntField(flood, "unknown_client") == 40);
+  CHECK(IntField(flood, "stale") == 25);
+  CHECK(IntField(flood, "out_of_order") == 35);
+  CHECK(IntField(flood, "errors") == 0);
   // The simulator's episodes all completed, every decision answered in time.
-  std::istringstream in(sim.Output());
   int episodes = 0;
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("{\"client\":\"sim0\"", 0) != 0) continue;
+  for (const std::string& line : testing::LinesStartingWith(sim.Output(), "{\"client\":\"sim0\"")) {
     ++episodes;
-    CHECK(Field(line, "steps") == 60);
-    CHECK(Field(line, "held_steps") == 0);
-    CHECK(Field(line, "chunks") == 30);
+    CHECK(IntField(line, "steps") == 60);
+    CHECK(IntField(line, "held_steps") == 0);
+    CHECK(IntField(line, "chunks") == 30);
   }
   CHECK(episodes == 4);
   std::remove(ckpt.c_str());

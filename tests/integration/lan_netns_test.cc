@@ -5,8 +5,6 @@
 #include <signal.h>
 #include <unistd.h>
 
-#include <regex>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -15,6 +13,7 @@
 
 #include "common/robomimic/robomimic.h"
 #include "tests/support/netns_lab.h"
+#include "tests/support/output_lines.h"
 #include "tests/support/tiny_checkpoint.h"
 
 namespace sgad {
@@ -26,20 +25,11 @@ using testing::NetLab;
 const std::string kBin = std::string(SGAD_BINARY_DIR) + "/bin/";
 constexpr const char* kUrl = "lcm.url=udpm://239.255.76.67:7667?ttl=1";
 
+using testing::IntField;
+
 /// The sgad-sim JSON lines of `output` (one per episode).
 std::vector<std::string> EpisodeLines(const std::string& output) {
-  std::vector<std::string> lines;
-  std::istringstream in(output);
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("{\"client\":", 0) == 0) lines.push_back(line);
-  }
-  return lines;
-}
-
-int Field(const std::string& line, const std::string& name) {
-  std::smatch m;
-  REQUIRE(std::regex_search(line, m, std::regex("\"" + name + "\":(-?[0-9]+)")));
-  return std::stoi(m[1]);
+  return testing::LinesStartingWith(output, "{\"client\":");
 }
 
 }  // namespace
@@ -70,11 +60,11 @@ TEST_CASE("policy, two simulators and the logger on three hosts of a LAN", "[net
     const std::vector<std::string> episodes = EpisodeLines(p->Output());
     REQUIRE(episodes.size() == 3);
     for (const std::string& e : episodes) {
-      CHECK(Field(e, "steps") == 30);
-      CHECK(Field(e, "held_steps") == 0);
+      CHECK(IntField(e, "steps") == 30);
+      CHECK(IntField(e, "held_steps") == 0);
       // Decisions at steps 0, 4, ..., 28: every one answered, by a chunk for this client.
-      CHECK(Field(e, "chunks") == 8);
-      CHECK(Field(e, "bad_chunks") == 0);
+      CHECK(IntField(e, "chunks") == 8);
+      CHECK(IntField(e, "bad_chunks") == 0);
     }
   }
   const RobomimicReader reader(h5);

@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -14,6 +13,7 @@
 
 #include "common/robomimic/robomimic.h"
 #include "tests/support/netns_lab.h"
+#include "tests/support/output_lines.h"
 #include "tests/support/tiny_checkpoint.h"
 
 namespace sgad {
@@ -28,12 +28,9 @@ constexpr const char* kUrl = "lcm.url=udpm://239.255.76.67:7667?ttl=0";
 /// The JSON result lines of sgad-rollout's output, without the wall time and recording
 /// path (which differ between equal runs).
 std::vector<std::string> ResultLines(const std::string& output) {
-  std::vector<std::string> lines;
-  std::istringstream in(output);
   const std::regex volatile_fields(",\"wall_s\":[0-9.]+(,\"record\":\"[^\"]*\")?");
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("{\"task\":", 0) == 0) lines.push_back(std::regex_replace(line, volatile_fields, ""));
-  }
+  std::vector<std::string> lines = testing::LinesStartingWith(output, "{\"task\":");
+  for (std::string& line : lines) line = std::regex_replace(line, volatile_fields, "");
   return lines;
 }
 

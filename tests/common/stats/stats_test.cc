@@ -10,6 +10,8 @@ TEST_CASE("Student t quantiles match the tables") {
   CHECK(StudentT975(1) == Approx(12.706).epsilon(1e-4));
   CHECK(StudentT975(6) == Approx(2.447).margin(1e-3));
   CHECK(StudentT975(9) == Approx(2.262).margin(1e-3));
+  CHECK(StudentT975(11) == Approx(2.201).margin(1e-3));
+  CHECK(StudentT975(20) == Approx(2.086).margin(1e-3));
   CHECK(StudentT975(29) == Approx(2.045).margin(1e-3));
   CHECK(StudentT975(49) == Approx(2.010).margin(1e-3));
   CHECK(StudentT975(1000) == Approx(1.962).margin(1e-3));
