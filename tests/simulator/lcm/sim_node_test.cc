@@ -150,10 +150,11 @@ TEST_CASE("commands reset with a seed and overrides, and shut down", "[sim_node]
   config.episodes = 0;
   Transport transport(config.lcm);
   Responder responder(transport);
+  int64_t seq = 0;
   auto command = [&](int8_t what, int64_t seed, std::vector<std::string> overrides) {
     sim_command_t c;
     c.utime = NowUtime();
-    c.seq = 0;
+    c.seq = seq++;
     c.client_id = "*";
     c.command = what;
     c.seed = seed;
@@ -179,6 +180,45 @@ TEST_CASE("commands reset with a seed and overrides, and shut down", "[sim_node]
   CHECK(out[0].steps == 4);
   CHECK(out[1].seed == 6);
   CHECK(out[1].steps == 4);  // the override stays in effect
+}
+
+TEST_CASE("a re-sent command is taken once", "[sim_node]") {
+  SimNodeConfig config = Config(5);
+  config.episodes = 0;
+  Transport transport(config.lcm);
+  Responder responder(transport);
+  sim_command_t reset{};
+  reset.utime = NowUtime();
+  reset.seq = 7;
+  reset.client_id = "sim0";
+  reset.command = sim_command_t::RESET;
+  reset.seed = 42;
+  sim_command_t shutdown = reset;
+  shutdown.seq = 8;
+  shutdown.command = sim_command_t::SHUTDOWN;
+  int ends = 0;
+  transport.Subscribe<episode_event_t>("SGAD_EPISODE", [&](const episode_event_t& e, const MessageInfo&) {
+    if (e.event != episode_event_t::END) return;
+    // A runner that saw no answer re-sends its last command unchanged, twice; then the
+    // same seed again as a new command (new seq), which is a new episode.
+    if (++ends == 1) {
+      transport.Publish("SGAD_SIM_CMD", reset);
+      transport.Publish("SGAD_SIM_CMD", reset);
+      sim_command_t again = reset;
+      again.seq = 9;
+      transport.Publish("SGAD_SIM_CMD", again);
+    } else {
+      transport.Publish("SGAD_SIM_CMD", shutdown);
+    }
+  });
+  SimNode node(config, transport, "yaml\n");
+  transport.Publish("SGAD_SIM_CMD", reset);
+  transport.Publish("SGAD_SIM_CMD", reset);  // a repeat while the first is pending
+  const std::vector<EpisodeOutcome> out = node.Run();
+  REQUIRE(out.size() == 2);
+  CHECK(out[0].seed == 42);
+  CHECK(out[1].seed == 42);
+  CHECK(out[1].episode_id == out[0].episode_id + 1);
 }
 
 TEST_CASE("chunks for other clients, old episodes or wrong shapes are refused", "[sim_node]") {
