@@ -7,7 +7,7 @@ namespace sgad {
 bool PublishProcessConfig(Transport& transport, const std::string& channel,
                           const std::string& process, const std::string& instance_id,
                           const std::string& yaml, int64_t seq) {
-  process_config_t m;
+  process_config_t m{};
   m.utime = NowUtime();
   m.seq = seq;
   m.process = process;

@@ -33,6 +33,8 @@ PolicyNode::PolicyNode(const PolicyNodeConfig& config, Transport& transport,
         in.seq = m.seq;
         in.utime = m.utime;
         in.obs = m.obs;
+        in.obs_keys = m.obs_keys;
+        in.obs_key_sizes.assign(m.obs_key_sizes.begin(), m.obs_key_sizes.end());
         in.wants_chunk = m.wants_chunk;
         Accept(in, info.channel.substr(std::min(prefix.size(), info.channel.size())));
       },
@@ -71,7 +73,7 @@ void PolicyNode::Accept(const ObservationInput& in, const std::string& channel_c
 }
 
 bool PolicyNode::Publish(const ChunkOutput& o) {
-  action_chunk_t m;
+  action_chunk_t m{};
   m.utime = NowUtime();
   m.seq = chunk_seq_++;
   m.client_id = o.client_id;
@@ -138,7 +140,7 @@ ServerStats PolicyNode::stats() const {
 
 void PolicyNode::PublishStatus() {
   const ServerStats s = stats();
-  policy_status_t m;
+  policy_status_t m{};
   m.utime = NowUtime();
   m.seq = status_seq_++;
   m.service_id = config_.server.service_id;

@@ -44,6 +44,29 @@ uint64_t PolicyServer::DecisionSeed(uint64_t base, int64_t episode_seed, int ste
                   static_cast<uint64_t>(step));
 }
 
+bool PolicyServer::SelectKeys(const ObservationInput& in, const std::vector<std::string>& keys,
+                              std::vector<double>* out) {
+  if (in.obs_key_sizes.size() != in.obs_keys.size()) return false;
+  out->clear();
+  for (const std::string& key : keys) {
+    size_t offset = 0;
+    bool found = false;
+    for (size_t i = 0; i < in.obs_keys.size(); ++i) {
+      const size_t size = static_cast<size_t>(std::max(0, in.obs_key_sizes[i]));
+      if (offset + size > in.obs.size()) return false;
+      if (in.obs_keys[i] == key) {
+        out->insert(out->end(), in.obs.begin() + static_cast<long>(offset),
+                    in.obs.begin() + static_cast<long>(offset + size));
+        found = true;
+        break;
+      }
+      offset += size;
+    }
+    if (!found) return false;
+  }
+  return true;
+}
+
 PolicyServer::PolicyServer(ServerConfig config, const Policy& strong, const Policy* weak)
     : config_(std::move(config)), strong_(strong), sampler_(config_.sampler, strong, weak) {
   ValidateConfig(config_);
@@ -57,8 +80,16 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
     return Rejection::kUnknownClient;
   }
   const PolicyConfig& pc = strong_.config();
-  const bool finite = std::all_of(in.obs.begin(), in.obs.end(), [](double v) { return std::isfinite(v); });
-  if (static_cast<int>(in.obs.size()) != pc.obs_dim || !finite || in.step < 0) {
+  std::vector<double> selected;
+  if (!in.obs_keys.empty() && !pc.obs_keys.empty()) {
+    if (!SelectKeys(in, pc.obs_keys, &selected)) {
+      ++malformed_;
+      return Rejection::kMalformed;
+    }
+  }
+  const std::vector<double>& obs = selected.empty() ? in.obs : selected;
+  const bool finite = std::all_of(obs.begin(), obs.end(), [](double v) { return std::isfinite(v); });
+  if (static_cast<int>(obs.size()) != pc.obs_dim || !finite || in.step < 0) {
     ++malformed_;
     return Rejection::kMalformed;
   }
@@ -92,7 +123,7 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
                  queue_.end());
   }
   c.last_step = in.step;
-  c.history.push_back(Eigen::Map<const Eigen::VectorXd>(in.obs.data(), pc.obs_dim));
+  c.history.push_back(Eigen::Map<const Eigen::VectorXd>(obs.data(), pc.obs_dim));
   while (static_cast<int>(c.history.size()) > pc.obs_horizon) c.history.pop_front();
 
   if (in.wants_chunk) {

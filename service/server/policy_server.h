@@ -50,6 +50,11 @@ struct ObservationInput {
   int64_t seq = 0;          ///< publisher sequence number
   int64_t utime = 0;        ///< publication time, microseconds since the Unix epoch
   std::vector<double> obs;  ///< observation vector, task units
+  /// Names and sizes of consecutive slices of `obs` (empty: unnamed). When both these and
+  /// the policy's obs_keys are given, the policy's keys are taken out of `obs` by name, in
+  /// the policy's order, so a task that observes more (e.g. a drifting goal) still fits.
+  std::vector<std::string> obs_keys;
+  std::vector<int> obs_key_sizes;  ///< see obs_keys
   bool wants_chunk = true;  ///< a chunk answering it will be executed
 };
 
@@ -125,6 +130,11 @@ class PolicyServer {
   /// client ran it or what ran before. Clients without a seed of their own (a real robot)
   /// should send a fresh one per episode.
   static uint64_t DecisionSeed(uint64_t base, int64_t episode_seed, int step);
+
+  /// The slices of `in.obs` named `keys`, concatenated in that order, into *out. False if
+  /// a key is missing or the slices do not fit the vector. Thread-safe.
+  static bool SelectKeys(const ObservationInput& in, const std::vector<std::string>& keys,
+                         std::vector<double>* out);
 
  private:
   struct Client {

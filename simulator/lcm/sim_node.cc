@@ -99,7 +99,7 @@ Eigen::VectorXd SimNode::Perturb(const Eigen::VectorXd& action) {
 
 void SimNode::PublishObservation(int step, const StepResult& last, const Eigen::VectorXd* action,
                                  bool held, bool wants_chunk) {
-  observation_t m;
+  observation_t m{};
   m.utime = NowUtime();
   m.seq = obs_seq_++;
   m.client_id = config_.client_id;
@@ -111,6 +111,11 @@ void SimNode::PublishObservation(int step, const StepResult& last, const Eigen::
   const Eigen::VectorXd obs = task_->Observation();
   m.obs_dim = static_cast<int32_t>(obs.size());
   m.obs.assign(obs.data(), obs.data() + obs.size());
+  for (const ObsKey& k : task_->ObservationKeys()) {
+    m.obs_keys.push_back(k.name);
+    m.obs_key_sizes.push_back(k.size);
+  }
+  m.num_obs_keys = static_cast<int32_t>(m.obs_keys.size());
   m.reward = last.reward;
   m.success = last.success;
   m.done = task_->Done();
@@ -142,7 +147,7 @@ void SimNode::ResendObservation() {
 }
 
 void SimNode::PublishEvent(int8_t event, const EpisodeOutcome& o) {
-  episode_event_t m;
+  episode_event_t m{};
   m.utime = NowUtime();
   m.seq = event_seq_++;
   m.client_id = config_.client_id;

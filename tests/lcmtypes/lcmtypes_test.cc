@@ -41,11 +41,15 @@ void Fill(observation_t& m) {
   m.client_id = "sim0";
   m.task = "pusht";
   m.episode_id = 3;
+  m.episode_seed = 1003;
   m.step = 17;
   m.sim_utime = 1700000;
   m.obs_dim = 20;
   m.obs.resize(20);
   for (int i = 0; i < 20; ++i) m.obs[i] = 10.5 * i - 3;
+  m.num_obs_keys = 2;
+  m.obs_keys = {"keypoint", "agent_pos"};
+  m.obs_key_sizes = {18, 2};
   m.reward = 0.25;
   m.success = true;
   m.done = true;
@@ -151,7 +155,9 @@ bool Equal(const sampler_settings_t& a, const sampler_settings_t& b) {
 
 bool Equal(const observation_t& a, const observation_t& b) {
   return a.utime == b.utime && a.seq == b.seq && a.client_id == b.client_id &&
-         a.task == b.task && a.episode_id == b.episode_id && a.step == b.step &&
+         a.task == b.task && a.episode_id == b.episode_id && a.episode_seed == b.episode_seed &&
+         a.step == b.step && a.num_obs_keys == b.num_obs_keys && a.obs_keys == b.obs_keys &&
+         a.obs_key_sizes == b.obs_key_sizes &&
          a.sim_utime == b.sim_utime && a.obs_dim == b.obs_dim && a.obs == b.obs &&
          a.reward == b.reward && a.success == b.success && a.done == b.done &&
          a.wants_chunk == b.wants_chunk && a.action_dim == b.action_dim && a.action == b.action &&
@@ -258,7 +264,7 @@ TEMPLATE_LIST_TEST_CASE("garbage and truncated bytes are rejected", "[lcmtypes]"
 }
 
 TEST_CASE("messages of one type do not decode as another", "[lcmtypes]") {
-  observation_t obs;
+  observation_t obs{};
   Fill(obs);
   const std::vector<uint8_t> bytes = Encode(obs);
   action_chunk_t chunk;

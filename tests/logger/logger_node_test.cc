@@ -18,7 +18,7 @@ namespace sgad {
 namespace {
 
 observation_t PushTObs(int step, bool done) {
-  observation_t m;
+  observation_t m{};
   m.utime = NowUtime();
   m.seq = step;
   m.client_id = "sim0";

@@ -25,6 +25,7 @@ struct SmallPolicySpec {
   std::string scheduler = "ddim";
   int steps = 10;  ///< DDIM, EDM and flow-matching steps
   uint64_t seed = 3;
+  std::vector<std::string> obs_keys;  ///< named observation keys (sizes summing to obs_dim)
 };
 
 /// The policy config of `spec`.
@@ -34,6 +35,7 @@ inline PolicyConfig SmallPolicyConfig(const SmallPolicySpec& spec) {
   c.obs_horizon = spec.obs_horizon;
   c.action_horizon = spec.action_horizon;
   c.obs_dim = spec.obs_dim;
+  c.obs_keys = spec.obs_keys;
   c.action_dim = spec.action_dim;
   c.network.hidden_dim = spec.hidden_dim;
   c.network.num_blocks = 1;

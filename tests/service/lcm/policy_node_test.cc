@@ -27,7 +27,7 @@ Policy MakePolicy() {
 }
 
 observation_t Obs(const std::string& client, int step, int64_t seq) {
-  observation_t m;
+  observation_t m{};
   m.utime = NowUtime();
   m.seq = seq;
   m.client_id = client;

@@ -169,6 +169,36 @@ TEST_CASE("a restarted simulator starts a new session", "[server]") {
   CHECK(s.stats().out_of_order == 0);
 }
 
+TEST_CASE("observation keys are taken by name, so a task that observes more fits", "[server]") {
+  testing::SmallPolicySpec spec;
+  spec.obs_dim = kO;
+  spec.obs_keys = {"pos", "vel"};  // 2 + 1 values
+  spec.seed = 5;
+  const Policy p = testing::SmallUntrainedPolicy(spec);
+  auto serve = [&](ObservationInput o) {
+    PolicyServer s(Config(), p);
+    REQUIRE(s.Submit(o, kNow) == Rejection::kNone);
+    return s.Serve(kNow).at(0).result.chunk;
+  };
+  ObservationInput plain = Obs("sim0", 0, 0, 0);  // {0.1, 0, -0.3}: pos = (0.1, 0), vel = -0.3
+  const Eigen::MatrixXd expected = serve(plain);
+  // The same values named, in another order, with an extra key the policy does not use.
+  ObservationInput named = plain;
+  named.obs = {-0.3, 7.0, 7.0, 0.1, 0.0};
+  named.obs_keys = {"vel", "goal", "pos"};
+  named.obs_key_sizes = {1, 2, 2};
+  CHECK(serve(named) == expected);
+  // A missing key, or sizes that do not fit the vector, are malformed.
+  PolicyServer s(Config(), p);
+  ObservationInput missing = named;
+  missing.obs_keys = {"vel", "goal", "position"};
+  CHECK(s.Submit(missing, kNow) == Rejection::kMalformed);
+  ObservationInput overlong = named;
+  overlong.obs_key_sizes = {1, 2, 3};
+  CHECK(s.Submit(overlong, kNow) == Rejection::kMalformed);
+  CHECK(s.stats().malformed == 2);
+}
+
 TEST_CASE("an episode's chunks depend on its seed, not on its client or batch", "[server]") {
   const Policy p = MakePolicy();
   // Serves the episode of seed 7 as client `id`, with `others` more clients (other seeds
