@@ -4,7 +4,7 @@
 # simulators and a logger per configuration as separate processes, over udpm inside a
 # private network namespace (one host, ttl=0), prints the comparison table, and the
 # logger writes one HDF5 file per configuration.
-# Usage: sudo scripts/main_job.sh [BUILD_DIR] [--set key=value ...]   (about 4 minutes on 2 cores)
+# Usage: sudo scripts/main_job.sh [BUILD_DIR] [--set key=value ...]   (about 5 minutes on 2 cores)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build="$root/build"
