@@ -7,6 +7,8 @@
 
 #include <unistd.h>
 
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
@@ -20,6 +22,9 @@
 #include "common/config/cli.h"
 
 namespace {
+
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop.store(true); }
 
 /// "selfgad:beta=40:num_samples=4" -> "{name: selfgad, beta: 40, num_samples: 4}", one
 /// entry of the config's `samplers` (its keys are checked when the config is loaded).
@@ -104,8 +109,10 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "%s\n", line.c_str());
       }
     };
-    const std::vector<sgad::RunSummary> runs = sgad::RunRollout(config, progress);
-    const std::string table = sgad::FormatTable(runs);
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
+    const std::vector<sgad::RunSummary> runs = sgad::RunRollout(config, progress, &g_stop);
+    const std::string table = sgad::FormatTable(runs) + sgad::FormatPaired(sgad::PairedDifferences(runs));
     if (json) {
       std::cerr << table;
       for (const sgad::RunSummary& r : runs) std::cout << r.Json() << std::endl;

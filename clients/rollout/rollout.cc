@@ -129,6 +129,43 @@ std::string FormatTable(const std::vector<RunSummary>& runs) {
   return out;
 }
 
+std::vector<PairedDifference> PairedDifferences(const std::vector<RunSummary>& runs) {
+  std::vector<PairedDifference> out;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const RunSummary& r = runs[i];
+    const RunSummary* base = nullptr;
+    for (size_t j = 0; j < runs.size() && base == nullptr; ++j) {
+      const RunSummary& b = runs[j];
+      if (b.spec.action_horizon == r.spec.action_horizon && b.spec.drift == r.spec.drift) base = &b;
+    }
+    if (base == nullptr || base == &r || base->spec.Label() == r.spec.Label()) continue;
+    std::map<int64_t, double> base_scores;
+    for (const EpisodeResult& e : base->episodes) base_scores[e.seed] = e.score;
+    std::vector<double> diffs;
+    for (const EpisodeResult& e : r.episodes) {
+      const auto it = base_scores.find(e.seed);
+      if (it != base_scores.end()) diffs.push_back(e.score - it->second);
+    }
+    if (diffs.empty()) continue;
+    PairedDifference d;
+    d.label = r.spec.Label();
+    d.baseline = base->spec.Label();
+    d.pairs = static_cast<int>(diffs.size());
+    d.score = MeanCi95(diffs);
+    out.push_back(d);
+  }
+  return out;
+}
+
+std::string FormatPaired(const std::vector<PairedDifference>& diffs) {
+  std::string out;
+  for (const PairedDifference& d : diffs) {
+    out += fmt::format("{} - {}: {:+.3f} +- {:.3f} (score, paired over {} seeds)\n", d.label, d.baseline,
+                       d.score.mean, d.score.ci95, d.pairs);
+  }
+  return out;
+}
+
 // ---------------------------------------------------------------------------------------
 
 struct EpisodeDriver::Pending {
@@ -330,7 +367,11 @@ std::vector<std::string> SimOverrides(const RolloutConfig& config, const RunSpec
 
 }  // namespace
 
-std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutProgress& progress) {
+std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutProgress& progress,
+                                   const std::atomic<bool>* stop) {
+  const auto interrupted = [stop] {
+    if (stop != nullptr && stop->load()) throw RolloutError("interrupted");
+  };
   ValidateConfig(config);
   const std::vector<RunSpec> runs = ExpandRuns(config);
   // The task name and drift target are checked here, before anything starts.
@@ -410,13 +451,19 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
       }
       std::vector<std::string> wait_for = clients;
       if (config.record) wait_for.push_back(record_path);  // the logger's instance id
-      driver.WaitReady(wait_for, ms(config.ready_timeout_s), [&] { procs.Check(); });
+      driver.WaitReady(wait_for, ms(config.ready_timeout_s), [&] {
+        interrupted();
+        procs.Check();
+      });
     } else {
-      driver.WaitReady({}, ms(config.ready_timeout_s), {});
+      driver.WaitReady({}, ms(config.ready_timeout_s), interrupted);
     }
     std::vector<EpisodeResult> results = driver.Run(
         clients, seeds, overrides, ms(config.episode_timeout_s), ms(config.command_resend_s),
-        [&] { procs.Check(); },
+        [&] {
+          interrupted();
+          procs.Check();
+        },
         [&](const EpisodeResult& r, int done, int total) {
           episodes_log << fmt::format(
                               "{{\"run\":\"{}\",\"client\":\"{}\",\"seed\":{},\"steps\":{},\"score\":{:.4f},"

@@ -12,6 +12,7 @@
 // episode seed, so configurations are compared on the same initial states and a lockstep
 // sweep reproduces exactly, whatever the number of simulators.
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -142,6 +143,22 @@ RunSummary Summarize(const std::string& task, const RunSpec& spec, std::vector<E
 /// A fixed-width table of summaries, one row per configuration.
 std::string FormatTable(const std::vector<RunSummary>& runs);
 
+/// A paired comparison of two configurations on the same seeds.
+struct PairedDifference {
+  std::string label, baseline;  ///< RunSpec labels: `label` minus `baseline`
+  int pairs = 0;                ///< seeds both ran
+  MeanInterval score;           ///< mean per-seed score difference and its 95% half-width
+};
+
+/// For every configuration, its paired difference against the first configuration of the
+/// same action horizon and drift with another sampler (the sweep's baseline sampler), over
+/// the seeds both ran. Pairing removes the spread of initial states, so these intervals
+/// are tighter than the table's.
+std::vector<PairedDifference> PairedDifferences(const std::vector<RunSummary>& runs);
+
+/// Lines "label - baseline: +d +- ci (paired over n seeds)".
+std::string FormatPaired(const std::vector<PairedDifference>& diffs);
+
 /// A failure of a rollout: a process that did not start or died, a timeout. The message
 /// says which process or client, and points at its log.
 class RolloutError : public std::runtime_error {
@@ -210,6 +227,9 @@ using RolloutProgress = std::function<void(const RunSpec&, const EpisodeResult&,
 /// Runs the whole sweep. Throws ConfigError for a bad config, RolloutError when a
 /// process fails. Writes <out_dir>/episodes.jsonl (every episode) and
 /// <out_dir>/results.jsonl (every summary) as they complete.
-std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutProgress& progress = {});
+/// `stop` (optional, e.g. set by a signal handler) ends the sweep with a RolloutError;
+/// the processes it started are stopped, and finished episodes stay in the files.
+std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutProgress& progress = {},
+                                   const std::atomic<bool>* stop = nullptr);
 
 }  // namespace sgad

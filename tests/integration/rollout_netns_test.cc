@@ -1,12 +1,15 @@
 // sgad-rollout over udpm in a private network namespace: sweeps over processes it starts
 // itself, and over simulators and a policy that are already running.
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -103,6 +106,41 @@ TEST_CASE("a sweep drives simulators and a policy that are already running", "[n
   REQUIRE(lines.size() == 1);
   CHECK(lines[0].find("\"horizon\":5,\"drift\":0,\"episodes\":3,") != std::string::npos);
   CHECK(sim_a.running());  // addressed, not owned: the simulators keep running
+  std::filesystem::remove_all(dir);
+  std::remove(ckpt.c_str());
+}
+
+TEST_CASE("an interrupted sweep stops the processes it started and keeps its episodes", "[netns]") {
+  const std::string ckpt = testing::WriteTinyCheckpoint("sgad_rollout_interrupt");
+  NetLab lab;
+  lab.AddHost("host");
+  const std::string dir = TempDir("interrupt");
+  LabProcess& rollout = lab.Spawn(
+      "host", {kBin + "sgad-rollout", "--checkpoint", ckpt, "--set", kUrl, "--episodes", "1000", "--sims",
+               "2", "--horizon", "1", "--out-dir", dir, "--set", "sim_overrides=[task_config.horizon=10]"});
+  // Let some episodes finish first.
+  for (int i = 0; i < 100 && rollout.Output().find("episode 10/") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  rollout.Signal(SIGINT);
+  CHECK(rollout.Wait(std::chrono::seconds(20)) == 1);
+  INFO(rollout.Output());
+  CHECK(rollout.Output().find("sgad-rollout: interrupted") != std::string::npos);
+  // No simulator or policy left behind: nothing runs in the host's namespace any more.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  std::string pids;
+  for (const std::string& ns : lab.Namespaces()) {
+    std::FILE* p = ::popen(("ip netns pids " + ns).c_str(), "r");
+    REQUIRE(p != nullptr);
+    char buffer[256];
+    while (std::fgets(buffer, sizeof(buffer), p) != nullptr) pids += buffer;
+    ::pclose(p);
+  }
+  CHECK(pids.empty());
+  std::ifstream episodes(dir + "/episodes.jsonl");
+  int lines = 0;
+  for (std::string line; std::getline(episodes, line);) ++lines;
+  CHECK(lines >= 10);
   std::filesystem::remove_all(dir);
   std::remove(ckpt.c_str());
 }

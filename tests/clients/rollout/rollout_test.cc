@@ -1,0 +1,81 @@
+// The rollout runner's sweep expansion and summaries (in-process; the LCM side is
+// covered by tests/integration/rollout_netns_test.cc).
+
+#include "clients/rollout/rollout.h"
+
+#include <catch2/catch.hpp>
+
+namespace sgad {
+namespace {
+
+EpisodeResult Episode(int64_t seed, double score, bool success = false) {
+  EpisodeResult e;
+  e.client = "sim0";
+  e.seed = seed;
+  e.score = score;
+  e.success = success;
+  return e;
+}
+
+RunSpec Spec(const std::string& sampler, int h, double drift, double beta = 40.0) {
+  RunSpec s;
+  s.sampler.name = sampler;
+  s.sampler.beta = beta;
+  s.action_horizon = h;
+  s.drift = drift;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("a sweep is samplers x horizons x drifts, with unique labels", "[rollout]") {
+  RolloutConfig c;
+  c.samplers.resize(2);
+  c.samplers[1].name = "selfgad";
+  c.samplers[1].beta = 12.5;
+  c.action_horizons = {1, 8};
+  c.drift_speeds = {0.0, 1.5};
+  const std::vector<RunSpec> runs = ExpandRuns(c);
+  REQUIRE(runs.size() == 8);
+  CHECK(runs[0].Label() == "random_n1_h1_d0");
+  CHECK(runs[1].Label() == "random_n1_h1_d1p5");
+  CHECK(runs[7].Label() == "selfgad_n1_b12p5_h8_d1p5");
+  c.drift_speeds.clear();
+  CHECK_THROWS_AS(ExpandRuns(c), ConfigError);
+}
+
+TEST_CASE("a summary has the mean score, its interval and the success rate", "[rollout]") {
+  const RunSummary s = Summarize("push_t", Spec("selfgad", 1, 1.0),
+                                 {Episode(3, 0.4), Episode(1, 1.0, true), Episode(2, 0.7)});
+  CHECK(s.episodes.front().seed == 1);  // sorted by seed
+  CHECK(s.score.mean == Approx(0.7));
+  CHECK(s.score.ci95 == Approx(4.3027 * 0.3 / std::sqrt(3.0)).epsilon(1e-3));
+  CHECK(s.success.rate == Approx(1.0 / 3));
+  const std::string json = s.Json();
+  CHECK(json.find("{\"task\":\"push_t\",\"sampler\":\"selfgad\",\"samples\":1,\"beta\":40,\"horizon\":1,"
+                  "\"drift\":1,\"episodes\":3,\"score\":0.7000,\"success_rate\":0.3333,\"ci95\":0.7452") == 0);
+  // beta means nothing to the unguided samplers and is reported as 0.
+  CHECK(Summarize("push_t", Spec("random", 1, 1.0), {Episode(1, 0.5)}).Json().find("\"beta\":0,") !=
+        std::string::npos);
+  const std::string table = FormatTable({s});
+  CHECK(table.find("0.700 +- 0.745") != std::string::npos);
+  CHECK(table.find("0.33 [0.06, 0.79]") != std::string::npos);
+}
+
+TEST_CASE("paired differences compare each sampler with the baseline on shared seeds", "[rollout]") {
+  const std::vector<RunSummary> runs = {
+      Summarize("push_t", Spec("random", 1, 1.0), {Episode(1, 0.2), Episode(2, 0.5), Episode(3, 0.4)}),
+      Summarize("push_t", Spec("selfgad", 1, 1.0), {Episode(1, 0.3), Episode(2, 0.7), Episode(3, 0.5),
+                                                     Episode(9, 1.0)}),
+      Summarize("push_t", Spec("random", 8, 1.0), {Episode(1, 0.9)}),
+  };
+  const std::vector<PairedDifference> d = PairedDifferences(runs);
+  REQUIRE(d.size() == 1);  // the h=8 run has no other sampler to compare with
+  CHECK(d[0].label == "selfgad_n1_b40_h1_d1");
+  CHECK(d[0].baseline == "random_n1_h1_d1");
+  CHECK(d[0].pairs == 3);  // seed 9 has no partner
+  CHECK(d[0].score.mean == Approx((0.1 + 0.2 + 0.1) / 3));
+  CHECK(FormatPaired(d).find("selfgad_n1_b40_h1_d1 - random_n1_h1_d1: +0.133 +- ") == 0);
+}
+
+}  // namespace sgad
