@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -31,9 +30,8 @@ constexpr const char* kUrl = "lcm.url=udpm://239.255.76.67:7667?ttl=0";
 /// The JSON result lines of sgad-rollout's output, without the wall time and recording
 /// path (which differ between equal runs).
 std::vector<std::string> ResultLines(const std::string& output) {
-  const std::regex volatile_fields(",\"wall_s\":[0-9.]+(,\"record\":\"[^\"]*\")?");
   std::vector<std::string> lines = testing::LinesStartingWith(output, "{\"task\":");
-  for (std::string& line : lines) line = std::regex_replace(line, volatile_fields, "");
+  for (std::string& line : lines) line = testing::WithoutField(testing::WithoutField(line, "wall_s"), "record");
   return lines;
 }
 

@@ -3,7 +3,6 @@
 // Reading the JSON lines that executables print (sgad-sim, sgad-rollout, sgad_test_flood)
 // out of a process's combined output. Header-only, test code only.
 
-#include <regex>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -24,11 +23,27 @@ inline std::vector<std::string> LinesStartingWith(const std::string& output, con
 
 /// The integer value of `"name":<int>` in `json`; throws std::runtime_error if absent.
 inline int IntField(const std::string& json, const std::string& name) {
-  std::smatch m;
-  if (!std::regex_search(json, m, std::regex("\"" + name + "\":(-?[0-9]+)"))) {
-    throw std::runtime_error("no integer field '" + name + "' in: " + json);
+  const std::string key = "\"" + name + "\":";
+  const size_t at = json.find(key);
+  size_t used = 0;
+  int value = 0;
+  try {
+    if (at != std::string::npos) value = std::stoi(json.substr(at + key.size()), &used);
+  } catch (const std::exception&) {
+    used = 0;
   }
-  return std::stoi(m[1]);
+  if (used == 0) throw std::runtime_error("no integer field '" + name + "' in: " + json);
+  return value;
+}
+
+/// `json` without the field `"name":<value>` (a number or a string) and its comma.
+inline std::string WithoutField(const std::string& json, const std::string& name) {
+  const size_t at = json.find(",\"" + name + "\":");
+  if (at == std::string::npos) return json;
+  size_t end = at + name.size() + 4;
+  if (end < json.size() && json[end] == '"') end = json.find('"', end + 1) + 1;
+  while (end < json.size() && json[end] != ',' && json[end] != '}') ++end;
+  return json.substr(0, at) + json.substr(end);
 }
 
 }  // namespace testing
