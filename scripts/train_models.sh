@@ -4,7 +4,7 @@
 # configs/policy/pusht_ddpm.yaml. The weak model (for bid/contrast) is that run stopped
 # early; the strong model resumes it to the end, which gives bit-identical weights to an
 # uninterrupted run. Both are written inference-only (no optimizer state).
-# Usage: scripts/train_models.sh [BUILD_DIR] [OUT_DIR]   (about 12 minutes on 2 cores)
+# Usage: scripts/train_models.sh [BUILD_DIR] [OUT_DIR]   (about 20 minutes on 2 cores)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build="${1:-$root/build}"
