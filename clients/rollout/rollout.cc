@@ -181,7 +181,7 @@ EpisodeDriver::EpisodeDriver(Transport& transport, const Channels& channels)
     : transport_(transport), channels_(channels) {
   subs_.push_back(transport_.Subscribe<episode_event_t>(
       channels_.episode, [this](const episode_event_t& m, const MessageInfo&) {
-        Event e{m.seed, m.event, EpisodeResult{}};
+        Event e{m.event, EpisodeResult{}};
         e.result.client = m.client_id;
         e.result.seed = m.seed;
         e.result.steps = m.num_steps;
@@ -278,7 +278,7 @@ std::vector<EpisodeResult> EpisodeDriver::Run(const std::vector<std::string>& cl
     transport_.Handle(std::chrono::milliseconds(20));
     for (const Event& e : events_) {
       for (Pending& p : pending) {
-        if (!p.active || p.client != e.result.client || p.seeds.front() != e.seed) continue;
+        if (!p.active || p.client != e.result.client || p.seeds.front() != e.result.seed) continue;
         if (e.kind == episode_event_t::END) {
           // An END before this command's RESET/START is the end of an episode the
           // command interrupted.

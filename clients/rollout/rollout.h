@@ -212,9 +212,8 @@ class EpisodeDriver {
   bool policy_seen_ = false;
   std::map<std::string, bool> configured_;
   std::map<std::string, std::string> served_;
-  /// Events by client: (seed, event kind, result).
+  /// Episode events received: their kind and what they report (client, seed, ...).
   struct Event {
-    int64_t seed;
     int8_t kind;
     EpisodeResult result;
   };

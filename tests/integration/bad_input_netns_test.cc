@@ -20,7 +20,7 @@ namespace {
 using testing::LabProcess;
 using testing::NetLab;
 
-const std::string kBin = std::string(SGAD_BINARY_DIR) + "/bin/";
+const std::string& kBin = testing::kBinDir;
 const std::string kFlood = std::string(SGAD_BINARY_DIR) + "/tests/sgad_test_flood";
 constexpr const char* kRawUrl = "udpm://239.255.76.67:7667?ttl=0";
 

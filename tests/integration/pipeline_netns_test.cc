@@ -22,8 +22,8 @@ namespace {
 using testing::LabProcess;
 using testing::NetLab;
 
-const std::string kBin = std::string(SGAD_BINARY_DIR) + "/bin/";
-constexpr const char* kUrl = "lcm.url=udpm://239.255.76.67:7667?ttl=0";
+const std::string& kBin = testing::kBinDir;
+constexpr const char* kUrl = testing::kSetUrlTtl0;
 
 std::string WriteCheckpoint() { return testing::WriteTinyCheckpoint("sgad_pipeline"); }
 

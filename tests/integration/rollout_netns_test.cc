@@ -24,8 +24,8 @@ namespace {
 using testing::LabProcess;
 using testing::NetLab;
 
-const std::string kBin = std::string(SGAD_BINARY_DIR) + "/bin/";
-constexpr const char* kUrl = "lcm.url=udpm://239.255.76.67:7667?ttl=0";
+const std::string& kBin = testing::kBinDir;
+constexpr const char* kUrl = testing::kSetUrlTtl0;
 
 /// The JSON result lines of sgad-rollout's output, without the wall time and recording
 /// path (which differ between equal runs).

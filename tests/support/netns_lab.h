@@ -21,6 +21,12 @@
 namespace sgad {
 namespace testing {
 
+/// Where the build's executables are, with a trailing slash.
+inline const std::string kBinDir = std::string(SGAD_BINARY_DIR) + "/bin/";
+/// `--set` values for udpm on one host (ttl=0) and across a LAN (ttl=1).
+inline constexpr const char* kSetUrlTtl0 = "lcm.url=udpm://239.255.76.67:7667?ttl=0";
+inline constexpr const char* kSetUrlTtl1 = "lcm.url=udpm://239.255.76.67:7667?ttl=1";
+
 /// A process started inside a namespace by NetLab::Spawn. Movable, not copyable; the lab
 /// kills it at the latest when the lab is destroyed.
 class LabProcess {
