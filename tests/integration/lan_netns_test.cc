@@ -41,6 +41,8 @@ TEST_CASE("policy, two simulators and the logger on three hosts of a LAN", "[net
   for (const char* host : {"server", "robot1", "robot2"}) lab.AddHost(host);
   lab.ConnectLan({"server", "robot1", "robot2"});
   LabProcess& logger = lab.Spawn("robot2", {kBin + "sgad-logger", "--set", kUrl, "--out", h5});
+  // The logger prints this once it has subscribed; episodes must not start before.
+  REQUIRE(logger.WaitForOutput("sgad-logger: recording", std::chrono::seconds(10)));
   lab.Spawn("server", {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl});
   const auto sim = [&](const std::string& id, int seed) {
     return std::vector<std::string>{kBin + "sgad-sim", "--client", id, "--set", kUrl, "--set", "episodes=3",

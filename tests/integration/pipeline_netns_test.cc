@@ -105,6 +105,7 @@ TEST_CASE("the logger records exactly the episodes of a session, and an LCM log"
   NetLab lab;
   lab.AddHost("host");
   LabProcess& logger = lab.Spawn("host", {kBin + "sgad-logger", "--set", kUrl, "--out", h5, "--lcm-log", lcmlog});
+  REQUIRE(logger.WaitForOutput("sgad-logger: recording", std::chrono::seconds(10)));
   lab.Spawn("host", {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl});
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   std::string out;
@@ -144,6 +145,7 @@ TEST_CASE("a logger killed with SIGKILL keeps every episode it finished", "[netn
   NetLab lab;
   lab.AddHost("host");
   LabProcess& logger = lab.Spawn("host", {kBin + "sgad-logger", "--set", kUrl, "--out", h5});
+  REQUIRE(logger.WaitForOutput("sgad-logger: recording", std::chrono::seconds(10)));
   lab.Spawn("host", {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl});
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   // Realtime at 4x: 20 steps of 25 ms, half a second per episode.

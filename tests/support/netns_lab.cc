@@ -116,6 +116,15 @@ void LabProcess::Signal(int signal) const {
   if (pid_ > 0 && !exited_) kill(-pid_, signal);
 }
 
+bool LabProcess::WaitForOutput(const std::string& text, std::chrono::milliseconds timeout) const {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (Output().find(text) == std::string::npos) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
+}
+
 std::string LabProcess::Output() const {
   std::ifstream in(log_path_);
   std::stringstream ss;

@@ -43,6 +43,8 @@ class LabProcess {
   bool running() const { return pid_ > 0 && !exited_; }
   /// Combined stdout and stderr of the process so far.
   std::string Output() const;
+  /// Waits up to `timeout` for `text` to appear in Output(); true if it did.
+  bool WaitForOutput(const std::string& text, std::chrono::milliseconds timeout) const;
   /// Process id.
   pid_t pid() const { return pid_; }
 
