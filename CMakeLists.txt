@@ -16,6 +16,13 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(SgadExecutable)
 
+# ccache, when installed, makes rebuilds across clones and build trees cheap.
+find_program(SGAD_CCACHE ccache)
+if(SGAD_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${SGAD_CCACHE})
+  set(CMAKE_C_COMPILER_LAUNCHER ${SGAD_CCACHE})
+endif()
+
 option(SGAD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SGAD_BUILD_TESTS "Build the test suite" ON)
 
@@ -53,6 +60,8 @@ find_package(Java COMPONENTS Development)
 # ---- Components --------------------------------------------------------------------
 add_subdirectory(lcmtypes)
 add_subdirectory(common)
+add_subdirectory(model)
+add_subdirectory(training)
 add_subdirectory(service)
 add_subdirectory(simulator)
 add_subdirectory(logger)

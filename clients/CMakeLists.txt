@@ -1,10 +1,8 @@
-# Executables: thin mains over the component libraries, one folder each; all land in build/bin/.
+# The client programs: thin mains over the component libraries, one folder each; all land
+# in build/bin/. The service, simulator and logger mains live with their components.
 add_subdirectory(bench)   # sgad-bench
 add_subdirectory(demos)   # sgad-demos
-add_subdirectory(logger)  # sgad-logger
 add_subdirectory(ping)    # sgad-ping
-add_subdirectory(policy)  # sgad-policy
-add_subdirectory(sim)     # sgad-sim
 add_subdirectory(spy)     # sgad-spy
 add_subdirectory(train)   # sgad-train
 add_subdirectory(rollout)  # sgad-rollout

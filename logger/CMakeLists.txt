@@ -3,3 +3,6 @@ add_library(sgad_logger episode_log.cc logger_node.cc)
 target_include_directories(sgad_logger PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sgad_logger PUBLIC sgad_robomimic sgad_transport sgad_config
                       PRIVATE sgad_sim_lcm sgad_simulator sgad_lcmtypes fmt::fmt spdlog::spdlog)
+
+sgad_add_executable(sgad-logger main.cc)
+target_link_libraries(sgad-logger PRIVATE sgad_logger sgad_config CLI11::CLI11 spdlog::spdlog)

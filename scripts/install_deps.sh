@@ -11,7 +11,7 @@ packages=(
   openjdk-17-jdk-headless libjchart2d-java
   iproute2 util-linux procps
   python3 python3-h5py python3-numpy
-  gnuplot-nox
+  gnuplot-nox nlohmann-json3-dev
 )
 
 missing=()

@@ -55,3 +55,6 @@ target_link_libraries(sgad_simulator PUBLIC mujoco::mujoco Eigen3::Eigen sgad_co
 
 # The LCM process around the library.
 add_subdirectory(lcm)
+
+sgad_add_executable(sgad-sim main.cc)
+target_link_libraries(sgad-sim PRIVATE sgad_sim_lcm sgad_simulator sgad_config CLI11::CLI11 fmt::fmt spdlog::spdlog)

@@ -13,8 +13,8 @@
 #include "clients/bench/lcm_bench.h"
 #include "clients/bench/sampler_bench.h"
 #include "common/config/cli.h"
-#include "service/learner.h"
-#include "service/policy_bench.h"
+#include "training/learner.h"
+#include "clients/bench/policy_bench.h"
 #include "simulator/benchmark.h"
 #include "simulator/registry.h"
 

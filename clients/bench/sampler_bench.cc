@@ -8,8 +8,8 @@
 
 #include <fmt/format.h>
 
-#include "service/learner.h"
-#include "service/policy.h"
+#include "training/learner.h"
+#include "model/policy.h"
 #include "service/samplers/sampler.h"
 
 namespace sgad {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "service/policy.h"
+#include "model/policy.h"
 
 namespace sgad {
 

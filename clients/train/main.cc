@@ -13,9 +13,9 @@
 #include <fmt/format.h>
 
 #include "common/config/cli.h"
-#include "service/checkpoint.h"
-#include "service/demo_loader.h"
-#include "service/trainer.h"
+#include "model/checkpoint.h"
+#include "training/demo_loader.h"
+#include "training/trainer.h"
 
 namespace {
 

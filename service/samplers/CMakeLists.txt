@@ -1,4 +1,4 @@
 # sgad_samplers: Self-GAD guidance and the sampling baselines over the policy core.
 add_library(sgad_samplers overlap.cc guidance.cc selection.cc sampler.cc)
 target_include_directories(sgad_samplers PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sgad_samplers PUBLIC sgad_policy sgad_config Eigen3::Eigen)
+target_link_libraries(sgad_samplers PUBLIC sgad_model sgad_config Eigen3::Eigen)

@@ -29,10 +29,10 @@
 
 #include <Eigen/Core>
 
-#include "service/parameters.h"
+#include "model/parameters.h"
 #include "service/samplers/overlap.h"
 #include "service/samplers/sampler_config.h"
-#include "service/scheduler.h"
+#include "model/scheduler.h"
 
 namespace sgad {
 

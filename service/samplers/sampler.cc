@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "service/rng.h"
+#include "model/rng.h"
 #include "service/samplers/guidance.h"
 #include "service/samplers/overlap.h"
 #include "service/samplers/selection.h"

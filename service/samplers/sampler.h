@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 
-#include "service/policy.h"
+#include "model/policy.h"
 #include "service/samplers/sampler_config.h"
 
 namespace sgad {

@@ -5,7 +5,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "service/rng.h"
+#include "model/rng.h"
 
 namespace sgad {
 namespace {

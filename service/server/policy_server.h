@@ -15,7 +15,7 @@
 #include <Eigen/Core>
 
 #include "common/config/config.h"
-#include "service/policy.h"
+#include "model/policy.h"
 #include "service/samplers/sampler.h"
 
 namespace sgad {

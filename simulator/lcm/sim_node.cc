@@ -120,6 +120,7 @@ void SimNode::PublishObservation(int step, const StepResult& last, const Eigen::
   m.success = last.success;
   m.done = task_->Done();
   m.wants_chunk = wants_chunk;
+  m.action_horizon = config_.action_horizon;
   m.action_dim = action ? static_cast<int32_t>(action->size()) : 0;
   if (action) m.action.assign(action->data(), action->data() + action->size());
   m.held = held;

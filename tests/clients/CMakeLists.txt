@@ -1,4 +1,5 @@
 # Command-line behaviour shared by every executable.
+add_subdirectory(bench)
 add_subdirectory(rollout)
 add_subdirectory(train)
 

@@ -2,7 +2,7 @@
 # a tiny policy checkpoint), and sgad_test_flood, a misbehaving publisher.
 add_library(sgad_test_support STATIC netns_lab.cc tiny_checkpoint.cc)
 target_include_directories(sgad_test_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sgad_test_support PUBLIC fmt::fmt PRIVATE sgad_policy)
+target_link_libraries(sgad_test_support PUBLIC fmt::fmt PRIVATE sgad_model)
 
 add_executable(sgad_test_flood flooder.cc)
 set_target_properties(sgad_test_flood PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)

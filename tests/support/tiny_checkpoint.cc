@@ -2,8 +2,8 @@
 
 #include <unistd.h>
 
-#include "service/checkpoint.h"
-#include "service/learner.h"
+#include "model/checkpoint.h"
+#include "training/learner.h"
 
 namespace sgad {
 namespace testing {

@@ -11,9 +11,9 @@
 
 #include <catch2/catch.hpp>
 
-#include "service/checkpoint.h"
-#include "service/policy.h"
-#include "tests/service/toy_demos.h"
+#include "model/checkpoint.h"
+#include "model/policy.h"
+#include "tests/support/toy_demos.h"
 
 namespace sgad {
 namespace {

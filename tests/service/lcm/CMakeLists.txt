@@ -1,1 +1,1 @@
-sgad_add_catch_test(policy_node_test SOURCES policy_node_test.cc LIBS sgad_policy_lcm sgad_lcmtypes)
+sgad_add_catch_test(policy_node_test SOURCES policy_node_test.cc LIBS sgad_policy_lcm sgad_lcmtypes sgad_training)

@@ -6,7 +6,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "tests/service/test_policies.h"
+#include "tests/support/test_policies.h"
 #include "sgad/action_chunk_t.hpp"
 #include "sgad/observation_t.hpp"
 #include "sgad/policy_status_t.hpp"

@@ -5,7 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include "service/samplers/sampler.h"
-#include "tests/service/test_policies.h"
+#include "tests/support/test_policies.h"
 
 namespace sgad {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "tests/service/test_policies.h"
+#include "tests/support/test_policies.h"
 #include "service/samplers/guidance.h"
 #include "service/samplers/selection.h"
 

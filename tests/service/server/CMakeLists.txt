@@ -1,1 +1,1 @@
-sgad_add_catch_test(policy_server_test SOURCES policy_server_test.cc LIBS sgad_server)
+sgad_add_catch_test(policy_server_test SOURCES policy_server_test.cc LIBS sgad_server sgad_training)

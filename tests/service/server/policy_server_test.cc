@@ -4,7 +4,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "tests/service/test_policies.h"
+#include "tests/support/test_policies.h"
 
 namespace sgad {
 namespace {

@@ -1,0 +1,186 @@
+#include "model/policy.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include "model/checkpoint.h"
+
+namespace sgad {
+namespace {
+
+/// Stacks (rows x cols) matrices as flattened columns after normalizing their rows.
+Matrix FlattenNormalized(const std::vector<Eigen::MatrixXd>& items, const Normalizer& norm,
+                         int cols, const char* what) {
+  Matrix out(static_cast<Eigen::Index>(norm.dim()) * cols, static_cast<Eigen::Index>(items.size()));
+  for (size_t b = 0; b < items.size(); ++b) {
+    const Eigen::MatrixXd& m = items[b];
+    if (m.rows() != norm.dim() || m.cols() != cols) {
+      throw std::invalid_argument(std::string("Policy: ") + what + " " + std::to_string(b) +
+                                  " is " + std::to_string(m.rows()) + " x " +
+                                  std::to_string(m.cols()) + ", expected " +
+                                  std::to_string(norm.dim()) + " x " + std::to_string(cols));
+    }
+    const Eigen::MatrixXd n = norm.Normalize(m);
+    out.col(static_cast<Eigen::Index>(b)) =
+        Eigen::Map<const Eigen::VectorXd>(n.data(), n.size()).cast<float>();
+  }
+  return out;
+}
+
+/// Columns per thread below which a forward pass is not split (splitting costs more).
+constexpr Eigen::Index kMinShardColumns = 16;
+
+/// net.Forward on column shards of the batch, one per thread (OpenMP), each with its
+/// own tape so repeated calls reuse buffers. Batch-invariant passes evaluate one column at
+/// a time, so every column's result is independent of the split and of the batch.
+class ShardedForward {
+ public:
+  ShardedForward(const Denoiser& net, const Matrix& obs, bool batch_invariant)
+      : net_(net), obs_(obs), batch_invariant_(batch_invariant) {
+    const Eigen::Index batch = obs.cols();
+    shards_ = static_cast<int>(std::clamp<Eigen::Index>(
+        batch / kMinShardColumns, 1, static_cast<Eigen::Index>(omp_get_max_threads())));
+    for (int s = 0; s < shards_; ++s) {
+      tapes_.push_back(net.NewTape());
+      parts_.emplace_back();
+    }
+  }
+
+  void operator()(const Matrix& x, const Vector& level, Matrix* out) {
+    if (shards_ == 1 && !batch_invariant_) {
+      net_.Forward(x, obs_, level, out, tapes_[0].get());
+      return;
+    }
+    const Eigen::Index batch = x.cols();
+    out->resize(x.rows(), batch);
+#pragma omp parallel for num_threads(shards_) schedule(static, 1) if (shards_ > 1)
+    for (int s = 0; s < shards_; ++s) {
+      const Eigen::Index begin = batch * s / shards_, n = batch * (s + 1) / shards_ - begin;
+      Matrix& part = parts_[static_cast<size_t>(s)];
+      Denoiser::Tape* tape = tapes_[static_cast<size_t>(s)].get();
+      if (batch_invariant_) {
+        // One column per pass: every sample then takes exactly the arithmetic of a batch
+        // of one (matrix-vector products, and no vector/scalar split of the elementwise
+        // functions that depends on its position in the batch).
+        for (Eigen::Index j = begin; j < begin + n; ++j) {
+          net_.Forward(x.col(j), obs_.col(j), level.segment(j, 1), &part, tape);
+          out->col(j) = part.col(0);
+        }
+      } else {
+        net_.Forward(x.middleCols(begin, n), obs_.middleCols(begin, n), level.segment(begin, n),
+                     &part, tape);
+        out->middleCols(begin, n) = part;
+      }
+    }
+  }
+
+ private:
+  const Denoiser& net_;
+  const Matrix& obs_;
+  bool batch_invariant_;
+  int shards_ = 1;
+  std::vector<std::unique_ptr<Denoiser::Tape>> tapes_;
+  std::vector<Matrix> parts_;
+};
+
+bool SameTraining(const std::string& a, const std::string& b) {
+  const auto discrete = [](const std::string& s) { return s == "ddpm" || s == "ddim"; };
+  return a == b || (discrete(a) && discrete(b));
+}
+
+}  // namespace
+
+Policy::Policy(const PolicyConfig& config, Normalizer obs_normalizer, Normalizer action_normalizer,
+               std::unique_ptr<Denoiser> network)
+    : config_(config),
+      obs_normalizer_(std::move(obs_normalizer)),
+      action_normalizer_(std::move(action_normalizer)),
+      network_(std::move(network)),
+      scheduler_(MakeScheduler(config.scheduler)) {
+  const DenoiserShape shape = ShapeOf(config_);
+  if (!network_ || network_->shape().sample_dim() != shape.sample_dim() ||
+      network_->shape().cond_dim() != shape.cond_dim()) {
+    throw std::invalid_argument("Policy: network does not match the config's shape");
+  }
+  if (obs_normalizer_.dim() != config_.obs_dim || action_normalizer_.dim() != config_.action_dim) {
+    throw std::invalid_argument("Policy: normalizers have " + std::to_string(obs_normalizer_.dim()) +
+                                " obs / " + std::to_string(action_normalizer_.dim()) +
+                                " action dims, config says " + std::to_string(config_.obs_dim) +
+                                " / " + std::to_string(config_.action_dim));
+  }
+}
+
+Policy Policy::Load(const std::string& path, bool use_ema) {
+  Checkpoint ckpt = LoadCheckpoint(path);
+  const PolicyConfig& pc = ckpt.config.policy;
+  auto network = MakeDenoiser<float>(pc.network, ShapeOf(pc), 0);
+  network->mutable_params() = use_ema ? ckpt.ema : ckpt.params;
+  return Policy(pc, std::move(ckpt.obs_normalizer), std::move(ckpt.action_normalizer),
+                std::move(network));
+}
+
+void Policy::SetScheduler(const SchedulerConfig& config) {
+  if (!SameTraining(config.type, config_.scheduler.type)) {
+    throw std::invalid_argument("Policy: a model trained for '" + config_.scheduler.type +
+                                "' cannot sample with '" + config.type + "'");
+  }
+  PolicyConfig updated = config_;
+  updated.scheduler = config;
+  CheckPolicyConfig(updated);
+  scheduler_ = MakeScheduler(config);
+  config_ = updated;
+}
+
+std::vector<Eigen::MatrixXd> Policy::Sample(const std::vector<Eigen::MatrixXd>& obs,
+                                            const std::vector<uint64_t>& seeds,
+                                            const SampleOptions& options, StepHook* hook) const {
+  return UnnormalizeChunks(SampleNormalized(NormalizeObs(obs), seeds, options, hook));
+}
+
+Matrix Policy::SampleNormalized(const Matrix& obs, const std::vector<uint64_t>& seeds,
+                                const SampleOptions& options, StepHook* hook) const {
+  if (static_cast<size_t>(obs.cols()) != seeds.size()) {
+    throw std::invalid_argument("Policy: " + std::to_string(obs.cols()) + " observations but " +
+                                std::to_string(seeds.size()) + " seeds");
+  }
+  if (obs.rows() != network_->shape().cond_dim()) {
+    throw std::invalid_argument("Policy: observation histories have " + std::to_string(obs.rows()) +
+                                " rows, expected " + std::to_string(network_->shape().cond_dim()));
+  }
+  std::vector<Rng> rngs;
+  rngs.reserve(seeds.size());
+  for (uint64_t s : seeds) rngs.emplace_back(s);
+  ShardedForward forward(*network_, obs, options.batch_invariant);
+  const ModelFn model = [&forward](const Matrix& x, const Vector& level, Matrix* out) {
+    forward(x, level, out);
+  };
+  return scheduler_->Sample(model, network_->shape().sample_dim(), &rngs, options, hook);
+}
+
+Matrix Policy::NormalizeObs(const std::vector<Eigen::MatrixXd>& obs) const {
+  return FlattenNormalized(obs, obs_normalizer_, config_.obs_horizon, "observation history");
+}
+
+Matrix Policy::NormalizeChunks(const std::vector<Eigen::MatrixXd>& chunks) const {
+  return FlattenNormalized(chunks, action_normalizer_, config_.horizon, "chunk");
+}
+
+std::vector<Eigen::MatrixXd> Policy::UnnormalizeChunks(const Matrix& chunks) const {
+  const int a = config_.action_dim, h = config_.horizon;
+  if (chunks.rows() != static_cast<Eigen::Index>(a) * h) {
+    throw std::invalid_argument("Policy: chunks have " + std::to_string(chunks.rows()) +
+                                " rows, expected " + std::to_string(a * h));
+  }
+  std::vector<Eigen::MatrixXd> out;
+  out.reserve(static_cast<size_t>(chunks.cols()));
+  for (Eigen::Index b = 0; b < chunks.cols(); ++b) {
+    const Eigen::MatrixXd flat = chunks.col(b).cast<double>();
+    out.push_back(action_normalizer_.Unnormalize(Eigen::Map<const Eigen::MatrixXd>(flat.data(), a, h)));
+  }
+  return out;
+}
+
+}  // namespace sgad

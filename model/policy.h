@@ -1,0 +1,77 @@
+#pragma once
+
+// The inference API: observation histories in, action chunks out, both in the
+// environment's (unnormalized) units. Many requests, and N candidates of each, run as
+// one batched network evaluation per denoising step.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "model/denoiser.h"
+#include "model/normalizer.h"
+#include "model/policy_config.h"
+#include "model/scheduler.h"
+
+namespace sgad {
+
+/// A trained diffusion policy. Sampling is const and thread-safe (the network is only
+/// read); construction and SetScheduler are not.
+class Policy {
+ public:
+  /// From its parts; the normalizers must match config.obs_dim / action_dim and the
+  /// network ShapeOf(config) (throws std::invalid_argument).
+  Policy(const PolicyConfig& config, Normalizer obs_normalizer, Normalizer action_normalizer,
+         std::unique_ptr<Denoiser> network);
+  /// Loads a checkpoint (see checkpoint.h); `use_ema` picks the EMA weights (the default,
+  /// as Diffusion Policy evaluates) or the raw ones. Throws CheckpointError.
+  static Policy Load(const std::string& path, bool use_ema = true);
+
+  /// Replaces the sampling scheduler by one trained the same way ("ddpm" <-> "ddim", or
+  /// other settings of the same type); throws std::invalid_argument otherwise.
+  void SetScheduler(const SchedulerConfig& config);
+
+  /// Samples one chunk per request. obs[b] is an (O x To) observation history, oldest
+  /// first; seeds[b] seeds request b's noise alone, so equal (obs, seed) pairs give
+  /// bit-identical chunks in any batch (with options.batch_invariant, the default;
+  /// otherwise equal up to the float rounding of the matrix kernels).
+  /// Returns B chunks (A x H). `options.initial` (if any) is normalized (A*H x B), see
+  /// NormalizeChunks. Throws std::invalid_argument on bad shapes.
+  std::vector<Eigen::MatrixXd> Sample(const std::vector<Eigen::MatrixXd>& obs,
+                                      const std::vector<uint64_t>& seeds,
+                                      const SampleOptions& options = {},
+                                      StepHook* hook = nullptr) const;
+
+  /// Sample() in normalized units: obs (O*To x B) from NormalizeObs; returns (A*H x B).
+  Matrix SampleNormalized(const Matrix& obs, const std::vector<uint64_t>& seeds,
+                          const SampleOptions& options = {}, StepHook* hook = nullptr) const;
+
+  /// Flattens and normalizes observation histories (O x To each) to (O*To x B).
+  Matrix NormalizeObs(const std::vector<Eigen::MatrixXd>& obs) const;
+  /// Flattens and normalizes chunks (A x H each) to (A*H x B), e.g. a warm-start prior.
+  Matrix NormalizeChunks(const std::vector<Eigen::MatrixXd>& chunks) const;
+  /// Inverse of NormalizeChunks.
+  std::vector<Eigen::MatrixXd> UnnormalizeChunks(const Matrix& chunks) const;
+
+  /// The policy's configuration (dims resolved).
+  const PolicyConfig& config() const { return config_; }
+  /// The sampling scheduler.
+  const Scheduler& scheduler() const { return *scheduler_; }
+  /// The network.
+  const Denoiser& network() const { return *network_; }
+  /// Observation normalizer (O dims).
+  const Normalizer& obs_normalizer() const { return obs_normalizer_; }
+  /// Action normalizer (A dims).
+  const Normalizer& action_normalizer() const { return action_normalizer_; }
+
+ private:
+  PolicyConfig config_;
+  Normalizer obs_normalizer_, action_normalizer_;
+  std::unique_ptr<Denoiser> network_;
+  std::unique_ptr<Scheduler> scheduler_;
+};
+
+}  // namespace sgad

@@ -1,0 +1,54 @@
+// The benchmark helpers report consistent, well-formed figures (no timing assertions).
+
+#include "clients/bench/policy_bench.h"
+
+#include <catch2/catch.hpp>
+
+#include "training/learner.h"
+
+namespace sgad {
+namespace {
+
+PolicyConfig Small() {
+  PolicyConfig c;
+  c.horizon = 4;
+  c.action_horizon = 2;
+  c.obs_dim = 3;
+  c.action_dim = 2;
+  c.network.hidden_dim = 16;
+  c.network.num_blocks = 1;
+  c.network.time_embed_dim = 8;
+  c.scheduler.type = "edm";
+  return c;
+}
+
+TEST_CASE("Sampling bench reports the scheduler's steps and a JSON line") {
+  const PolicyConfig c = Small();
+  const Policy policy(c, Normalizer(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()),
+                      Normalizer(Eigen::Vector2d::Zero(), Eigen::Vector2d::Ones()),
+                      MakeDenoiser<float>(c.network, ShapeOf(c), 0));
+  const SamplingBench b = BenchmarkSampling(policy, 3, 5, 0);
+  CHECK(b.scheduler == "edm");
+  CHECK(b.steps == 18);
+  CHECK(b.evaluations == 35);
+  CHECK(b.batch == 3);
+  CHECK(b.median_us > 0);
+  CHECK(b.p99_us >= b.median_us);
+  CHECK(b.gflops > 0);
+  const std::string json = b.ToJson();
+  CHECK_THAT(json, Catch::StartsWith("{\"bench\": \"policy\", \"scheduler\": \"edm\", \"steps\": 18"));
+  CHECK_THAT(json, Catch::Contains("\"median_us\": ") && Catch::Contains("\"p99_us\": ") &&
+                       Catch::Contains("\"gflops\": ") && Catch::EndsWith("}"));
+}
+
+TEST_CASE("Training bench reports samples per second") {
+  TrainConfig t;
+  t.batch_size = 8;
+  const TrainingBench b = BenchmarkTraining(Small(), t, 3);
+  CHECK(b.batch == 8);
+  CHECK(b.train_samples_per_s == Approx(8 * b.steps_per_s));
+  CHECK_THAT(b.ToJson(), Catch::Contains("\"train_samples_per_s\": "));
+}
+
+}  // namespace
+}  // namespace sgad

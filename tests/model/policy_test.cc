@@ -1,0 +1,149 @@
+// Inference API: units, seeds, batching and scheduler switching.
+
+#include "model/policy.h"
+
+#include <catch2/catch.hpp>
+
+#include "training/learner.h"
+
+namespace sgad {
+namespace {
+
+/// A small untrained policy with non-trivial normalizers (A=2, H=4, O=3, To=2).
+Policy MakePolicy(const std::string& scheduler = "ddim") {
+  PolicyConfig c;
+  c.horizon = 4;
+  c.obs_horizon = 2;
+  c.action_horizon = 2;
+  c.obs_dim = 3;
+  c.action_dim = 2;
+  c.network.hidden_dim = 16;
+  c.network.num_blocks = 1;
+  c.network.time_embed_dim = 8;
+  c.scheduler.type = scheduler;
+  Normalizer obs(Eigen::Vector3d(-1, 0, 5), Eigen::Vector3d(1, 10, 5));
+  Normalizer act(Eigen::Vector2d(0, 100), Eigen::Vector2d(512, 200));
+  return Policy(c, obs, act, MakeDenoiser<float>(c.network, ShapeOf(c), 3));
+}
+
+std::vector<Eigen::MatrixXd> Histories(int n) {
+  std::vector<Eigen::MatrixXd> out;
+  for (int i = 0; i < n; ++i) {
+    Eigen::MatrixXd h(3, 2);
+    h << 0.1 * i, -0.2, 1.0 + i, 2.0, 5, 5;
+    out.push_back(h);
+  }
+  return out;
+}
+
+TEST_CASE("Same seeds give the same chunks, in environment units") {
+  const Policy policy = MakePolicy();
+  const auto obs = Histories(4);
+  const std::vector<uint64_t> seeds{1, 2, 3, 4};
+  const auto a = policy.Sample(obs, seeds), b = policy.Sample(obs, seeds);
+  REQUIRE(a.size() == 4);
+  for (size_t i = 0; i < a.size(); ++i) {
+    REQUIRE(a[i].rows() == 2);
+    REQUIRE(a[i].cols() == 4);
+    CHECK(a[i] == b[i]);
+    // Clipped x0 keeps DDIM samples inside the normalized box, i.e. inside the limits.
+    CHECK(a[i].row(0).minCoeff() >= -1e-3);
+    CHECK(a[i].row(0).maxCoeff() <= 512 + 1e-3);
+    CHECK(a[i].row(1).minCoeff() >= 100 - 1e-3);
+    CHECK(a[i].row(1).maxCoeff() <= 200 + 1e-3);
+  }
+  const auto c = policy.Sample(obs, {9, 2, 3, 4});
+  CHECK((c[0] - a[0]).cwiseAbs().maxCoeff() > 1e-3);
+  CHECK(c[1] == a[1]);
+}
+
+TEST_CASE("Candidates of many clients run as one batch and match single requests") {
+  const Policy policy = MakePolicy("edm");
+  // 3 clients x 5 candidates in one call.
+  std::vector<Eigen::MatrixXd> obs;
+  std::vector<uint64_t> seeds;
+  const auto clients = Histories(3);
+  for (int c = 0; c < 3; ++c) {
+    for (int n = 0; n < 5; ++n) {
+      obs.push_back(clients[static_cast<size_t>(c)]);
+      seeds.push_back(static_cast<uint64_t>(100 * c + n));
+    }
+  }
+  const auto batched = policy.Sample(obs, seeds);
+  for (size_t i : {0u, 7u, 14u}) {
+    const auto single = policy.Sample({obs[i]}, {seeds[i]});
+    CHECK((single[0] - batched[i]).cwiseAbs().maxCoeff() < 1e-3);
+  }
+}
+
+TEST_CASE("A chunk is bit-identical whatever batch it is sampled in") {
+  // Which clients' requests arrive together must not change any client's chunk, or
+  // multi-client lockstep runs would not reproduce. Batch sizes cover the single-column
+  // case, odd sizes and the size at which the pass is split over threads.
+  for (const std::string scheduler : {"ddim", "edm", "flow"}) {
+    CAPTURE(scheduler);
+    const Policy policy = MakePolicy(scheduler);
+    const auto histories = Histories(40);
+    const auto alone = policy.Sample({histories[0]}, {77});
+    for (size_t batch : {2u, 3u, 5u, 17u, 40u}) {
+      CAPTURE(batch);
+      std::vector<Eigen::MatrixXd> obs(histories.begin(), histories.begin() + static_cast<long>(batch));
+      std::vector<uint64_t> seeds(batch);
+      for (size_t i = 0; i < batch; ++i) seeds[i] = 1000 + i;
+      const size_t at = batch / 2;  // the request under test, mid-batch
+      obs[at] = histories[0];
+      seeds[at] = 77;
+      const auto batched = policy.Sample(obs, seeds);
+      CHECK(batched[at] == alone[0]);
+    }
+    SampleOptions fast;
+    fast.batch_invariant = false;
+    const auto fast_batch = policy.Sample({histories[1], histories[0]}, {5, 77}, fast);
+    CHECK((fast_batch[1] - alone[0]).cwiseAbs().maxCoeff() < 1e-3);
+  }
+}
+
+TEST_CASE("Normalization round-trips chunks and bad shapes are rejected") {
+  const Policy policy = MakePolicy();
+  Eigen::MatrixXd chunk(2, 4);
+  chunk << 0, 128, 256, 512, 100, 125, 150, 200;
+  const Matrix flat = policy.NormalizeChunks({chunk});
+  CHECK(flat(0, 0) == Approx(-1));
+  CHECK(flat(1, 0) == Approx(-1));
+  CHECK(flat(6, 0) == Approx(1));  // a=0, k=3
+  CHECK((policy.UnnormalizeChunks(flat)[0] - chunk).cwiseAbs().maxCoeff() < 1e-3);
+  CHECK_THROWS_AS(policy.Sample(Histories(2), {1}), std::invalid_argument);
+  CHECK_THROWS_AS(policy.Sample({Eigen::MatrixXd::Zero(3, 3)}, {1}), std::invalid_argument);
+}
+
+TEST_CASE("A DDPM-trained policy can sample with DDIM but not with flow matching") {
+  Policy policy = MakePolicy("ddpm");
+  SchedulerConfig ddim;
+  ddim.type = "ddim";
+  ddim.diffusion.ddim_steps = 5;
+  policy.SetScheduler(ddim);
+  CHECK(policy.scheduler().name() == "ddim");
+  CHECK(policy.scheduler().num_steps() == 5);
+  SchedulerConfig flow;
+  flow.type = "flow";
+  CHECK_THROWS_AS(policy.SetScheduler(flow), std::invalid_argument);
+}
+
+TEST_CASE("Warm start from a prior chunk given in environment units") {
+  const Policy policy = MakePolicy("flow");
+  Eigen::MatrixXd prior(2, 4);
+  prior << 10, 20, 30, 40, 150, 150, 150, 150;
+  const Matrix init = policy.NormalizeChunks({prior});
+  SampleOptions opts;
+  opts.initial = &init;
+  opts.first_step = policy.scheduler().num_steps() - 1;
+  opts.noise_initial = false;
+  const auto out = policy.Sample(Histories(1), {5}, opts);
+  // One Euler step of 1/10 from the prior: it moves, but stays close.
+  const double moved = (out[0] - prior).cwiseAbs().maxCoeff();
+  CHECK(moved > 0);
+  CHECK(moved < 0.35 * 512);
+}
+
+}  // namespace
+}  // namespace sgad

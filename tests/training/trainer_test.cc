@@ -1,0 +1,138 @@
+// Training end to end on a small robomimic file the test writes: the loss decreases,
+// checkpoints are written and load, and resuming continues the run exactly.
+
+#include "training/trainer.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+
+#include "training/demo_loader.h"
+#include "model/policy.h"
+#include "tests/support/toy_demos.h"
+
+namespace sgad {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path TempPath(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("sgad_trainer_test_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+/// Each test case uses its own file name: ctest runs test cases in parallel.
+fs::path WriteDemos(const std::string& name, int n, int length) {
+  return testing::WriteCircleDemos(TempPath(name).string(), n, length);
+}
+
+TrainingRunConfig SmallRun() {
+  TrainingRunConfig c;
+  c.policy.horizon = 8;
+  c.policy.obs_horizon = 2;
+  c.policy.action_horizon = 4;
+  c.policy.obs_keys = {"pos", "phase"};
+  c.policy.network.hidden_dim = 64;
+  c.policy.network.num_blocks = 2;
+  c.policy.network.time_embed_dim = 16;
+  c.policy.scheduler.type = "ddpm";
+  c.train.batch_size = 64;
+  c.train.num_steps = 300;
+  c.train.warmup_steps = 20;
+  c.train.optimizer.lr = 1e-3;
+  c.train.val_ratio = 0.2;
+  c.train.val_every = 100;
+  c.train.val_batches = 2;
+  c.train.checkpoint_every = 100;
+  c.train.seed = 5;
+  return c;
+}
+
+TEST_CASE("Training on a small robomimic dataset decreases the loss and the model samples") {
+  const EpisodeDataset data = LoadRobomimicEpisodes(WriteDemos("decrease.hdf5", 10, 40).string(), {"pos", "phase"});
+  REQUIRE(data.obs_dim() == 3);
+  REQUIRE(data.action_dim() == 2);
+  Trainer trainer(SmallRun(), data);
+  CHECK(trainer.config().policy.obs_dim == 3);
+  CHECK(trainer.num_val_windows() > 0);
+  const double before = trainer.ValidationLoss();
+  std::vector<double> val_losses;
+  int calls = 0, checkpoints = 0;
+  double first_loss = 0, last_loss = 0;
+  const fs::path out = TempPath("decrease_model.h5");
+  trainer.Run(out.string(), [&](const TrainProgress& p) {
+    ++calls;
+    if (p.step == 1) first_loss = p.loss;
+    last_loss = p.loss;
+    if (p.val_loss) val_losses.push_back(*p.val_loss);
+    checkpoints += p.checkpointed ? 1 : 0;
+    CHECK(p.lr <= 1e-3 + 1e-12);
+  });
+  CHECK(calls == 300);
+  CHECK(checkpoints == 3);
+  REQUIRE(val_losses.size() == 3);
+  INFO("val before " << before << ", after " << val_losses.back() << "; train " << first_loss << " -> " << last_loss);
+  CHECK(val_losses.back() < 0.5 * before);
+  CHECK(last_loss < 0.5 * first_loss);
+
+  // The written model loads back and samples chunks near the demonstrated positions.
+  const Policy policy = Policy::Load(out.string());
+  Eigen::MatrixXd hist(3, 2);
+  hist << 356, 356 - 1.1, 256, 256 + 15, 1, 1;
+  const auto chunks = policy.Sample({hist}, {1});
+  REQUIRE(chunks[0].rows() == 2);
+  REQUIRE(chunks[0].cols() == 8);
+  CHECK(chunks[0].allFinite());
+  CHECK(chunks[0].minCoeff() > 100);
+  CHECK(chunks[0].maxCoeff() < 412);
+}
+
+TEST_CASE("A resumed run continues exactly as the uninterrupted one") {
+  const EpisodeDataset data = LoadRobomimicEpisodes(WriteDemos("resume.hdf5", 6, 30).string(), {"pos"});
+  TrainingRunConfig c = SmallRun();
+  c.policy.obs_keys = {"pos"};
+  c.train.num_steps = 40;
+  c.train.val_every = 0;
+  Trainer straight(c, data);
+  straight.Run("");
+
+  Trainer first(c, data);
+  for (int i = 0; i < 20; ++i) first.Step();
+  const fs::path mid = TempPath("mid.h5");
+  SaveCheckpoint(mid.string(), first.MakeCheckpoint());
+  Trainer resumed(c, data);
+  resumed.Resume(LoadCheckpoint(mid.string()));
+  CHECK(resumed.step() == 20);
+  resumed.Run("");
+  CHECK(resumed.step() == 40);
+  CHECK(resumed.learner().network().params() == straight.learner().network().params());
+  CHECK(resumed.learner().ema().values() == straight.learner().ema().values());
+
+  TrainingRunConfig other = c;
+  other.policy.network.hidden_dim = 32;
+  Trainer mismatch(other, data);
+  CHECK_THROWS_AS(mismatch.Resume(LoadCheckpoint(mid.string())), CheckpointError);
+}
+
+TEST_CASE("Bad training input fails with a clear message") {
+  const fs::path demos = WriteDemos("bad.hdf5", 3, 20);
+  CHECK_THROWS_WITH(LoadRobomimicEpisodes(demos.string(), {"pos", "velocity"}),
+                    Catch::Contains("no obs/velocity") && Catch::Contains("agent_pos, keypoint, phase, pos"));
+  CHECK_THROWS_WITH(LoadRobomimicEpisodes(demos.string(), {}), Catch::Contains("obs_keys is empty"));
+  CHECK_THROWS_AS(LoadRobomimicEpisodes(TempPath("absent.hdf5").string(), {"pos"}), DatasetError);
+  const EpisodeDataset data = LoadRobomimicEpisodes(demos.string(), {"pos"});
+  TrainingRunConfig c = SmallRun();
+  c.policy.obs_dim = 5;
+  CHECK_THROWS_WITH(Trainer(c, data), Catch::Contains("policy.obs_dim") && Catch::Contains("dataset has 2"));
+  c = SmallRun();
+  c.policy.horizon = 64;
+  c.policy.action_horizon = 1;
+  CHECK_THROWS_WITH(Trainer(c, data), Catch::Contains("no training windows"));
+}
+
+}  // namespace
+}  // namespace sgad

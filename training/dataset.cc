@@ -1,0 +1,124 @@
+#include "training/dataset.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "model/rng.h"
+
+namespace sgad {
+
+void EpisodeDataset::Validate() const {
+  if (episodes.empty()) throw DatasetError("dataset has no episodes");
+  const Eigen::Index o = episodes[0].obs.rows(), a = episodes[0].actions.rows();
+  if (o == 0) throw DatasetError(fmt::format("episode '{}' has 0 observation dims", episodes[0].name));
+  if (a == 0) throw DatasetError(fmt::format("episode '{}' has 0 action dims", episodes[0].name));
+  for (const Episode& e : episodes) {
+    if (e.obs.cols() == 0) throw DatasetError(fmt::format("episode '{}' has no steps", e.name));
+    if (e.obs.cols() != e.actions.cols()) {
+      throw DatasetError(fmt::format("episode '{}' has {} observations but {} actions", e.name,
+                                     e.obs.cols(), e.actions.cols()));
+    }
+    if (e.obs.rows() != o || e.actions.rows() != a) {
+      throw DatasetError(fmt::format(
+          "episode '{}' has obs dim {} / action dim {}, episode '{}' has {} / {}", e.name,
+          e.obs.rows(), e.actions.rows(), episodes[0].name, o, a));
+    }
+    for (const auto& [m, what] : {std::pair{&e.obs, "observations"}, std::pair{&e.actions, "actions"}}) {
+      for (Eigen::Index t = 0; t < m->cols(); ++t) {
+        if (!m->col(t).allFinite()) {
+          throw DatasetError(fmt::format("episode '{}': {} at step {} hold NaN or Inf", e.name,
+                                         what, t));
+        }
+      }
+    }
+  }
+}
+
+namespace {
+
+Eigen::MatrixXd Stack(const std::vector<Episode>& episodes, const std::vector<int>& ids,
+                      Eigen::MatrixXd Episode::*field) {
+  Eigen::Index rows = 0, cols = 0;
+  for (int i : ids) {
+    rows = (episodes.at(static_cast<size_t>(i)).*field).rows();
+    cols += (episodes[static_cast<size_t>(i)].*field).cols();
+  }
+  Eigen::MatrixXd out(rows, cols);
+  Eigen::Index c = 0;
+  for (int i : ids) {
+    const Eigen::MatrixXd& m = episodes[static_cast<size_t>(i)].*field;
+    out.middleCols(c, m.cols()) = m;
+    c += m.cols();
+  }
+  return out;
+}
+
+}  // namespace
+
+Eigen::MatrixXd EpisodeDataset::StackObs(const std::vector<int>& ids) const {
+  return Stack(episodes, ids, &Episode::obs);
+}
+
+Eigen::MatrixXd EpisodeDataset::StackActions(const std::vector<int>& ids) const {
+  return Stack(episodes, ids, &Episode::actions);
+}
+
+std::pair<std::vector<int>, std::vector<int>> SplitEpisodes(int n, double ratio, uint64_t seed) {
+  int n_val = static_cast<int>(std::lround(n * ratio));
+  if (ratio > 0 && n > 1) n_val = std::max(n_val, 1);
+  n_val = std::clamp(n_val, 0, std::max(n - 1, 0));
+  std::vector<int> order(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) order[static_cast<size_t>(i)] = i;
+  Rng rng(seed, /*stream=*/0x5e11);
+  for (int i = n - 1; i > 0; --i) {
+    std::swap(order[static_cast<size_t>(i)], order[static_cast<size_t>(rng.UniformInt(i + 1))]);
+  }
+  std::vector<int> val(order.begin(), order.begin() + n_val);
+  std::vector<int> train(order.begin() + n_val, order.end());
+  std::sort(val.begin(), val.end());
+  std::sort(train.begin(), train.end());
+  return {train, val};
+}
+
+SequenceWindows::SequenceWindows(const EpisodeDataset& data, const std::vector<int>& ids,
+                                 int horizon, int obs_horizon, int pad_before, int pad_after,
+                                 const Normalizer& obs_norm, const Normalizer& action_norm)
+    : horizon_(horizon), obs_horizon_(obs_horizon) {
+  if (horizon < 1 || obs_horizon < 1 || obs_horizon > horizon || pad_before < 0 || pad_after < 0) {
+    throw std::invalid_argument("SequenceWindows: bad horizons or padding");
+  }
+  for (int id : ids) {
+    const Episode& e = data.episodes.at(static_cast<size_t>(id));
+    const int episode = static_cast<int>(obs_.size());
+    obs_.push_back(obs_norm.Normalize(e.obs).cast<float>());
+    actions_.push_back(action_norm.Normalize(e.actions).cast<float>());
+    const int length = static_cast<int>(e.obs.cols());
+    for (int start = -pad_before; start <= length - horizon + pad_after; ++start) {
+      windows_.push_back(Window{episode, start});
+    }
+  }
+}
+
+void SequenceWindows::Gather(const std::vector<int64_t>& indices, Matrix* obs,
+                             Matrix* actions) const {
+  const Eigen::Index b = static_cast<Eigen::Index>(indices.size());
+  const Eigen::Index o = obs_.empty() ? 0 : obs_[0].rows();
+  const Eigen::Index a = actions_.empty() ? 0 : actions_[0].rows();
+  obs->resize(o * obs_horizon_, b);
+  actions->resize(a * horizon_, b);
+  for (Eigen::Index j = 0; j < b; ++j) {
+    const Window& w = windows_.at(static_cast<size_t>(indices[static_cast<size_t>(j)]));
+    const Matrix& eo = obs_[static_cast<size_t>(w.episode)];
+    const Matrix& ea = actions_[static_cast<size_t>(w.episode)];
+    const int last = static_cast<int>(eo.cols()) - 1;
+    for (int k = 0; k < horizon_; ++k) {
+      const int t = std::clamp(w.start + k, 0, last);  // edge padding repeats the end steps
+      actions->col(j).segment(k * a, a) = ea.col(t);
+      if (k < obs_horizon_) obs->col(j).segment(k * o, o) = eo.col(t);
+    }
+  }
+}
+
+}  // namespace sgad

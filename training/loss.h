@@ -1,0 +1,25 @@
+#pragma once
+
+// The training loss shared by every scheduler: a per-sample weighted mean squared error
+// between the network output and the scheduler's target.
+
+#include <Eigen/Core>
+
+#include "model/parameters.h"
+
+namespace sgad {
+
+/// Sum over the columns b given of weight[b] * mean_d (pred - target)^2, divided by
+/// `batch_size` (the full batch, so shards of one batch add up to the batch mean).
+/// Writes dLoss/dpred into *dpred. Thread-safe.
+template <typename S>
+S WeightedMseLoss(const Eigen::Ref<const MatrixT<S>>& pred, const Eigen::Ref<const MatrixT<S>>& target,
+                  const Eigen::Ref<const VectorT<S>>& weight, Eigen::Index batch_size,
+                  MatrixT<S>* dpred) {
+  const S denom = static_cast<S>(pred.rows()) * static_cast<S>(batch_size);
+  const MatrixT<S> diff = pred - target;
+  *dpred = (diff.array().rowwise() * (S(2) * weight.transpose().array() / denom)).matrix();
+  return (diff.array().square().colwise().sum() * weight.transpose().array()).sum() / denom;
+}
+
+}  // namespace sgad
