@@ -1,8 +1,8 @@
 #pragma once
 
 // Configuration of the diffusion policy and its training, as strict config structs
-// (common/config/config.h). Defaults are the reference recipe (Diffusion Policy,
-// low-dim PushT; DESIGN.md section 2).
+// (common/config/config.h). Defaults are the published low-dim PushT diffusion-policy
+// recipe: H=16, To=2, AdamW 1e-4, cosine schedule, EMA.
 
 #include <cstdint>
 #include <string>

@@ -2,7 +2,7 @@
 
 // The scheduler interface: each scheduler defines what the network is trained to predict
 // (MakeTrainingBatch) and how samples are drawn (Sample). Sampling exposes a per-step
-// hook so guidance (Self-GAD, issue 4) can act at every denoising step, and can start
+// hook so guidance (Self-GAD) can act at every denoising step, and can start
 // from a given sample (warm start).
 //
 // Conventions. Samples are (dim x B) matrices in the policy's normalized space. At every

@@ -29,6 +29,15 @@ if(TARGET sgad_spy_check_jar)
   add_test(NAME "spy: lcm-spy discovers every sgad type" COMMAND ${PROJECT_BINARY_DIR}/bin/sgad-spy --check)
   set_tests_properties("spy: lcm-spy discovers every sgad type" PROPERTIES LABELS unit
     PASS_REGULAR_EXPRESSION "discovers ${SGAD_LCM_STRUCT_COUNT} sgad types \\(lcmtypes/ defines ${SGAD_LCM_STRUCT_COUNT}\\)")
+  add_test(NAME "spy: without a display it says so in one line"
+           COMMAND env -u DISPLAY -u WAYLAND_DISPLAY ${_expect} "lcm-spy needs a display"
+                   ${PROJECT_BINARY_DIR}/bin/sgad-spy --url memq://)
+  add_test(NAME "spy: a display that cannot be opened gives one line, no stack trace"
+           COMMAND env DISPLAY=:97 ${_expect} "could not be opened"
+                   ${PROJECT_BINARY_DIR}/bin/sgad-spy --url memq://)
+  set_tests_properties("spy: without a display it says so in one line"
+                       "spy: a display that cannot be opened gives one line, no stack trace"
+                       PROPERTIES LABELS unit FAIL_REGULAR_EXPRESSION "at java\\.")
 endif()
 
 # sgad-rollout refuses bad sweeps before starting anything, naming what is wrong.
