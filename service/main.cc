@@ -10,6 +10,7 @@
 
 #include "common/config/cli.h"
 #include "service/lcm/policy_node.h"
+#include "service/samplers/registry.h"
 
 namespace {
 sgad::PolicyNode* g_node = nullptr;  // non-owning, for the signal handler
@@ -26,6 +27,9 @@ int main(int argc, char** argv) {
   std::string checkpoint;
   app.add_option("--checkpoint", checkpoint, "policy checkpoint (overrides config 'checkpoint')")
       ->check(CLI::ExistingFile);
+  app.footer("Samplers (server.sampler.name; their settings are keys beside it, e.g.\n"
+             "--set server.sampler.name=selfgad --set server.sampler.beta=40):\n" +
+             sgad::SamplerHelp());
   CLI11_PARSE(app, argc, argv);
   try {
     if (!checkpoint.empty()) options.overrides.push_back("checkpoint=" + checkpoint);

@@ -50,6 +50,7 @@ observation_t Observation(const BenchClient& c, int step) {
   m.obs.resize(kObsDim);
   for (int i = 0; i < kObsDim; ++i) m.obs[static_cast<size_t>(i)] = 100.0 + 10.0 * i + step;
   m.wants_chunk = true;
+  m.action_horizon = kStepsPerDecision;
   return m;
 }
 

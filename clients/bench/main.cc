@@ -26,12 +26,12 @@ int main(int argc, char** argv) {
   sgad::SamplerBenchOptions sampler_options;
   bool json = false;
   CLI::App* sampler = app.add_subcommand(
-      "sampler", "in-process cost of one decision of each sampler (random, selfgad, coherence, bid)");
+      "sampler", "in-process cost of one decision of each registered sampler");
   sampler->add_flag("--json", json, "one JSON line per configuration");
   sampler->add_option("--checkpoint", sampler_options.checkpoint,
                       "strong policy checkpoint (default: an untrained PushT-sized policy)")
       ->check(CLI::ExistingFile);
-  sampler->add_option("--weak", sampler_options.weak_checkpoint, "weak policy checkpoint for bid")
+  sampler->add_option("--weak", sampler_options.weak_checkpoint, "weak policy checkpoint, for samplers that need one")
       ->check(CLI::ExistingFile);
   sampler->add_option("--scheduler", sampler_options.scheduler,
                       "sample with this scheduler instead of the policy's (ddpm, ddim, ...)")

@@ -7,9 +7,12 @@
 #include <stdexcept>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "training/learner.h"
 #include "model/policy.h"
+#include "common/stats/stats.h"
+#include "service/samplers/registry.h"
 #include "service/samplers/sampler.h"
 
 namespace sgad {
@@ -34,13 +37,6 @@ Policy BenchPolicy(const std::string& path, uint64_t seed, const std::string& sc
   return p;
 }
 
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t k = static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
-  return v[std::min(k, v.size() - 1)];
-}
-
 std::string SamplerBenchRow::ToJson() const {
   return fmt::format(
       "{{\"bench\":\"sampler\",\"method\":\"{}\",\"samples\":{},\"scheduler\":\"{}\","
@@ -58,15 +54,14 @@ std::vector<SamplerBenchRow> RunSamplerBench(const SamplerBenchOptions& options)
     std::string name;
     int samples;
   };
-  const std::vector<Case> cases = {{"random", 1},     {"selfgad", 1},     {"selfgad", 4},
-                                   {"coherence", 4},  {"coherence", 8},   {"coherence", 12},
-                                   {"coherence", 16}, {"bid", 15}};
+  // Every registered sampler at each of its benchmark sample counts, in registry order.
+  std::vector<Case> cases;
+  for (const SamplerInfo& info : SamplerRegistry()) {
+    for (int n : info.bench_samples) cases.push_back({info.name, n});
+  }
   std::vector<std::unique_ptr<Sampler>> samplers;
   for (const Case& c : cases) {
-    SamplerConfig sc;
-    sc.name = c.name;
-    sc.num_samples = c.samples;
-    samplers.push_back(std::make_unique<Sampler>(sc, strong, &weak));
+    samplers.push_back(std::make_unique<Sampler>(SamplerConfig(c.name, c.samples), strong, &weak));
   }
 
   // A client mid-episode: its prior is a chunk the policy itself produced.
@@ -120,22 +115,44 @@ void PrintSamplerBench(const std::vector<SamplerBenchRow>& rows, bool json, std:
                                r.scheduler, r.steps, r.median_us, r.p99_us))
         << "\n";
   }
-  const SamplerBenchRow* random = find("random", 1);
-  const SamplerBenchRow* selfgad = find("selfgad", 1);
-  const SamplerBenchRow* c16 = find("coherence", 16);
-  if (random && selfgad && c16) {
-    const double guided = selfgad->median_us / random->median_us;
-    const double batched = c16->median_us / (16.0 * random->median_us);
-    if (json) {
-      out << fmt::format(
-          "{{\"bench\":\"sampler_ratios\",\"selfgad1_over_random1\":{:.3f},"
-          "\"coherence16_over_16x_random1\":{:.3f}}}\n",
-          guided, batched);
-    } else {
-      out << fmt::format("selfgad(1) / random(1) = {:.3f}; coherence(16) / (16 x random(1)) = {:.3f}\n",
-                         guided, batched);
+  // The ratios are against the registry's first sampler at one sample (the plain
+  // baseline): the first guiding sampler at one sample, and the largest N of every
+  // sampler that draws N candidates of the strong policy alone, against N baselines.
+  const std::vector<SamplerInfo>& registry = SamplerRegistry();
+  const SamplerBenchRow* base = find(registry.front().name, 1);
+  if (!base) return;
+  struct Ratio {
+    std::string key, label;
+    double value;
+  };
+  std::vector<Ratio> ratios;
+  for (const SamplerInfo& info : registry) {
+    if (info.traits.guides) {
+      if (const SamplerBenchRow* r = find(info.name, 1)) {
+        ratios.push_back({fmt::format("{}1_over_{}1", info.name, base->method),
+                          fmt::format("{}(1) / {}(1)", info.name, base->method),
+                          r->median_us / base->median_us});
+        break;
+      }
     }
   }
+  for (const SamplerInfo& info : registry) {
+    if (info.traits.guides || info.traits.needs_weak || info.bench_samples.empty()) continue;
+    const int n = *std::max_element(info.bench_samples.begin(), info.bench_samples.end());
+    const SamplerBenchRow* r = n > 1 ? find(info.name, n) : nullptr;
+    if (!r) continue;
+    ratios.push_back({fmt::format("{}{}_over_{}x_{}1", info.name, n, n, base->method),
+                      fmt::format("{}({}) / ({} x {}(1))", info.name, n, n, base->method),
+                      r->median_us / (n * base->median_us)});
+  }
+  if (ratios.empty()) return;
+  std::vector<std::string> parts;
+  for (const Ratio& r : ratios) {
+    parts.push_back(json ? fmt::format("\"{}\":{:.3f}", r.key, r.value)
+                         : fmt::format("{} = {:.3f}", r.label, r.value));
+  }
+  out << (json ? fmt::format("{{\"bench\":\"sampler_ratios\",{}}}\n", fmt::join(parts, ","))
+               : fmt::format("{}\n", fmt::join(parts, "; ")));
 }
 
 }  // namespace sgad

@@ -44,13 +44,15 @@ struct SamplerBenchRow {
   std::string ToJson() const;
 };
 
-/// Runs the configurations of issue 4 (random 1, selfgad 1 and 4, coherence 4/8/12/16,
-/// bid 15), interleaved round by round so machine load affects all alike. Throws
+/// Runs every registered sampler at each of its benchmark sample counts
+/// (SamplerInfo::bench_samples), interleaved round by round so machine load affects all
+/// alike. Throws
 /// std::runtime_error (e.g. CheckpointError) on bad input. Not thread-safe.
 std::vector<SamplerBenchRow> RunSamplerBench(const SamplerBenchOptions& options);
 
 /// Prints rows as JSON lines (json) or as a table, then the ratios the targets are
-/// stated in: selfgad/random at one sample, and coherence-16 against 16 x random.
+/// stated in, against the registry's first sampler at one sample: the first guiding sampler
+/// at one sample, and each strong-only multi-sample sampler's largest N against N of it.
 void PrintSamplerBench(const std::vector<SamplerBenchRow>& rows, bool json, std::ostream& out);
 
 }  // namespace sgad

@@ -18,6 +18,7 @@
 #include "sgad/process_config_t.hpp"
 #include "sgad/sim_command_t.hpp"
 #include "service/lcm/policy_node.h"
+#include "service/samplers/registry.h"
 #include "simulator/lcm/sim_node.h"
 #include "simulator/registry.h"
 
@@ -35,8 +36,8 @@ std::string FileNumber(double v) {
   return s;
 }
 
-/// Whether the sampler's beta means anything (only Self-GAD is guided).
-bool Guided(const SamplerConfig& s) { return s.name == "selfgad"; }
+/// Whether the sampler's beta means anything (only guiding samplers have one).
+bool Guided(const SamplerConfig& s) { return FindSampler(s.name).traits.guides; }
 
 /// `base` if it does not exist yet, else base with _2, _3, ... before the extension.
 std::string FreshPath(const fs::path& base) {
@@ -64,7 +65,7 @@ void WriteFile(const fs::path& path, const std::string& text) {
 
 std::string RunSpec::Label() const {
   return fmt::format("{}_n{}{}_h{}_d{}", sampler.name, sampler.num_samples,
-                     Guided(sampler) ? "_b" + FileNumber(sampler.beta) : std::string(),
+                     Guided(sampler) ? "_b" + FileNumber(sampler.Report().beta) : std::string(),
                      action_horizon, FileNumber(drift));
 }
 
@@ -106,7 +107,7 @@ std::string RunSummary::Json() const {
       "{{\"task\":\"{}\",\"sampler\":\"{}\",\"samples\":{},\"beta\":{},\"horizon\":{},\"drift\":{},"
       "\"episodes\":{},\"score\":{:.4f},\"success_rate\":{:.4f},\"ci95\":{:.4f},"
       "\"success_ci95\":[{:.4f},{:.4f}],\"held_steps\":{},\"late_chunks\":{},\"wall_s\":{:.1f}{}}}",
-      task, spec.sampler.name, spec.sampler.num_samples, Guided(spec.sampler) ? spec.sampler.beta : 0.0,
+      task, spec.sampler.name, spec.sampler.num_samples, Guided(spec.sampler) ? spec.sampler.Report().beta : 0.0,
       spec.action_horizon, spec.drift, episodes.size(), score.mean, success.rate, score.ci95,
       success.low, success.high, held_steps, late_chunks, wall_s,
       record_path.empty() ? std::string() : fmt::format(",\"record\":\"{}\"", record_path));
@@ -120,7 +121,7 @@ std::string FormatTable(const std::vector<RunSummary>& runs) {
     out += fmt::format(
         "{:<8} {:<10} {:>3} {:>6} {:>3} {:>5g} {:>4}  {:<15}  {:<21} {:>5}\n", r.task,
         r.spec.sampler.name, r.spec.sampler.num_samples,
-        Guided(r.spec.sampler) ? fmt::format("{:g}", r.spec.sampler.beta) : std::string("-"),
+        Guided(r.spec.sampler) ? fmt::format("{:g}", r.spec.sampler.Report().beta) : std::string("-"),
         r.spec.action_horizon, r.spec.drift, r.episodes.size(),
         fmt::format("{:.3f} +- {:.3f}", r.score.mean, r.score.ci95),
         fmt::format("{:.2f} [{:.2f}, {:.2f}]", r.success.rate, r.success.low, r.success.high),
@@ -389,6 +390,11 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
     if (config.checkpoint.empty()) throw ConfigError("rollout.checkpoint: required to start a policy");
     for (const std::string& p : {config.checkpoint, config.weak_checkpoint}) {
       if (!p.empty() && !fs::is_regular_file(p)) throw ConfigError("rollout: no checkpoint file " + p);
+    }
+    for (const SamplerConfig& s : config.samplers) {
+      if (FindSampler(s.name).traits.needs_weak && config.weak_checkpoint.empty()) {
+        throw ConfigError("rollout.weak_checkpoint: sampler '" + s.name + "' needs a weak policy");
+      }
     }
     clients.clear();
     for (int i = 0; i < config.sims; ++i) clients.push_back(fmt::format("rollout{}", i));

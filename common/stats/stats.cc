@@ -4,11 +4,32 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
+
+#include "common/check/check.h"
 
 namespace sgad {
 namespace {
 constexpr double kZ975 = 1.959963984540054;  // the normal 0.975 quantile
+
+template <typename T>
+T NearestRank(std::vector<T> values, double q) {
+  SGAD_THROW_UNLESS(q >= 0.0 && q <= 1.0,
+                    "Quantile: q must lie in [0, 1], got " + std::to_string(q));
+  if (values.empty()) return T(0);
+  const size_t k = std::min(values.size() - 1,
+                            static_cast<size_t>(q * static_cast<double>(values.size() - 1) + 0.5));
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  return values[k];
+}
+
 }  // namespace
+
+double Quantile(std::vector<double> values, double q) { return NearestRank(std::move(values), q); }
+
+int64_t Quantile(std::vector<int64_t> values, double q) {
+  return NearestRank(std::move(values), q);
+}
 
 double StudentT975(int dof) {
   if (dof < 1) throw std::invalid_argument("StudentT975: dof " + std::to_string(dof) + " < 1");

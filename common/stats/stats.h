@@ -1,9 +1,10 @@
 #pragma once
 
 // Summary statistics of repeated trials (rollout episodes, demo attempts): the mean
-// with a Student-t 95% interval, and a success rate with a Wilson score interval.
-// Pure functions, thread-safe.
+// with a Student-t 95% interval, a success rate with a Wilson score interval, and
+// quantiles of measured values (latencies). Pure functions, thread-safe.
 
+#include <cstdint>
 #include <vector>
 
 namespace sgad {
@@ -33,5 +34,12 @@ MeanInterval MeanCi95(const std::vector<double>& values);
 /// Success rate and 95% Wilson interval of `successes` out of `trials`. Throws
 /// std::invalid_argument unless 0 <= successes <= trials.
 RateInterval WilsonCi95(int successes, int trials);
+
+/// The q-quantile of `values` by nearest rank: the element of 0-based rank
+/// floor(q * (n - 1) + 0.5) in ascending order (q = 0.5: the median, upper one of an even
+/// count's middle pair). 0 for no values. Throws std::invalid_argument unless 0 <= q <= 1.
+double Quantile(std::vector<double> values, double q);
+/// The same for integers (e.g. latencies in microseconds); 0 for no values.
+int64_t Quantile(std::vector<int64_t> values, double q);
 
 }  // namespace sgad

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "common/stats/stats.h"
 #include "sgad/ping_t.hpp"
 
 namespace sgad {
@@ -36,13 +37,6 @@ namespace {
 
 /// Warm-up probes carry negative sequence numbers and are not counted.
 constexpr int64_t kWarmupSeq = -1;
-
-int64_t Percentile(std::vector<int64_t> values, double q) {
-  if (values.empty()) return 0;
-  const size_t k = static_cast<size_t>(q * static_cast<double>(values.size() - 1) + 0.5);
-  std::nth_element(values.begin(), values.begin() + static_cast<long>(k), values.end());
-  return values[k];
-}
 
 }  // namespace
 
@@ -118,8 +112,8 @@ ProbeReport RunProbe(Transport& transport, const ProbeOptions& options) {
   }
   transport.Unsubscribe(sub);
   report.lost = report.sent - report.received;
-  report.rtt_p50_us = Percentile(rtts, 0.50);
-  report.rtt_p99_us = Percentile(rtts, 0.99);
+  report.rtt_p50_us = Quantile(rtts, 0.50);
+  report.rtt_p99_us = Quantile(rtts, 0.99);
   report.rtt_max_us = rtts.empty() ? 0 : *std::max_element(rtts.begin(), rtts.end());
   return report;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include "common/transport/process_config.h"
@@ -36,6 +37,7 @@ PolicyNode::PolicyNode(const PolicyNodeConfig& config, Transport& transport,
         in.obs_keys = m.obs_keys;
         in.obs_key_sizes.assign(m.obs_key_sizes.begin(), m.obs_key_sizes.end());
         in.wants_chunk = m.wants_chunk;
+        in.action_horizon = m.action_horizon;
         Accept(in, info.channel.substr(std::min(prefix.size(), info.channel.size())));
       },
       options);
@@ -67,6 +69,10 @@ void PolicyNode::Accept(const ObservationInput& in, const std::string& channel_c
   if (r == Rejection::kDuplicate) {
     // A retransmission (the sim did not get our answer): answer it again, unchanged.
     if (const ChunkOutput* answer = server_.LastAnswer(in.client_id, in.seq)) Publish(*answer);
+  } else if (r == Rejection::kBadActionHorizon) {
+    LogOnce(in.client_id, fmt::format("{}: {} is not in 1..{} (H - To + 1 of the policy)",
+                                      RejectionName(r), in.action_horizon,
+                                      server_.max_action_horizon()));
   } else if (r != Rejection::kNone) {
     LogOnce(in.client_id, RejectionName(r));
   }
@@ -90,17 +96,20 @@ bool PolicyNode::Publish(const ChunkOutput& o) {
     }
   }
   const SamplerConfig& sc = server_.config().sampler;
+  const SamplerReport& report = server_.sampler_report();
   m.sampler.name = sc.name;
   m.sampler.scheduler = strong_.scheduler().name();
   m.sampler.inference_steps = strong_.scheduler().num_steps();
   m.sampler.num_samples = sc.num_samples;
-  m.sampler.beta = sc.name == "selfgad" ? sc.beta : 0.0;
-  m.sampler.ema_lambda = sc.name == "ema" ? sc.ema_lambda : 0.0;
-  m.sampler.decay = sc.coherence_decay;
-  m.sampler.action_horizon = strong_.config().action_horizon;
-  m.num_candidates = static_cast<int32_t>(o.result.prior_distances.size());
+  m.sampler.beta = report.beta;
+  m.sampler.ema_lambda = report.ema_lambda;
+  m.sampler.decay = report.decay;
+  m.sampler.action_horizon = o.action_horizon;
+  m.num_candidates = o.result.num_candidates;
+  // Without a prior (an episode's first decision) every distance is 0.
   m.candidate_distance = o.result.prior_distances;
-  m.chosen_index = o.result.prior_distances.empty() ? -1 : o.result.chosen;
+  m.candidate_distance.resize(static_cast<size_t>(m.num_candidates), 0.0);
+  m.chosen_index = o.result.chosen;
   m.latency_us = o.latency_us;
   if (transport_.Publish(config_.channels.action_prefix + o.client_id, m)) return true;
   server_.CountError();

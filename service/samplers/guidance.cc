@@ -7,7 +7,7 @@
 
 namespace sgad {
 
-SelfGuidance::SelfGuidance(const SamplerConfig& config, int action_dim,
+SelfGuidance::SelfGuidance(const GuidanceSettings& config, int action_dim,
                            std::vector<GuidanceTarget> targets)
     : beta_(config.beta),
       squared_(config.squared_norm),

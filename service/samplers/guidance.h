@@ -1,6 +1,6 @@
 #pragma once
 
-// Self-GAD guidance (paper section III; DESIGN.md section 2): at every guided denoising
+// Self-GAD guidance (paper section III): at every guided denoising
 // step, pull each sample toward its client's prior on the overlap with the loss
 //
 //   L(x) = sum_{k=To-1}^{H-1-h} w_k * ||x_k - prior_{k+h}||^2,  w_k = decay^(k-(To-1))
@@ -8,7 +8,7 @@
 // (or the unsquared norm of the reference code), in the policy's normalized space. The
 // gradient is analytic; no network backward pass is involved.
 //
-// Two forms are offered (SamplerConfig::guidance_form):
+// Two forms are offered (GuidanceSettings::guidance_form):
 //  - "reference": the reference code's explicit update, eps <- eps + beta * dL/dx_t at the
 //    current sample x_t (DDPM, DDIM); for EDM the same in eps terms,
 //    D <- D - (sigma) * beta * dL/dx at the variance-preserving point x/sqrt(1+sigma^2);
@@ -25,16 +25,48 @@
 // 101 parallel environments), and the prior is shifted by h (the reference shifts by h+1,
 // an off-by-one).
 
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "model/parameters.h"
 #include "service/samplers/overlap.h"
-#include "service/samplers/sampler_config.h"
+#include "common/config/config.h"
 #include "model/scheduler.h"
 
 namespace sgad {
+
+/// The settings of Self-GAD guidance (config keys of server.sampler). Thread-safe to read.
+struct GuidanceSettings {
+  /// Guidance scale, per sample (not divided by the batch, unlike the reference code: its
+  /// beta_ref = beta * evaluation batch size, e.g. 4000 ~ 40 with 101 envs).
+  double beta = 40.0;
+  /// Weight decay per overlap index: w_k = decay^(k - (To-1)).
+  double guidance_decay = 0.5;
+  /// Square the per-step norm of the loss (the paper); false: the reference code's
+  /// unsquared norm.
+  bool squared_norm = true;
+  /// "proximal" (default): an implicit step on the denoised estimate, stable for any beta
+  /// and equal to the reference to first order; "reference": the explicit update of the
+  /// reference code (eps += beta * dL/dx_t; for flow matching a -= beta * dL/da).
+  std::string guidance_form = "proximal";
+  /// Guided part of the denoising schedule, as fractions of its steps: steps with
+  /// start <= step/num_steps < end are guided. Default: all.
+  double guidance_start = 0.0;
+  double guidance_end = 1.0;  ///< see guidance_start
+
+  /// Lists the fields for config loading.
+  template <typename Archive>
+  void Visit(Archive& a) {
+    a.Field("beta", beta, AtLeast(0.0));
+    a.Field("guidance_decay", guidance_decay, InRange(0.0, 1.0));
+    a.Field("squared_norm", squared_norm);
+    a.Field("guidance_form", guidance_form, OneOf({"proximal", "reference"}));
+    a.Field("guidance_start", guidance_start, InRange(0.0, 1.0));
+    a.Field("guidance_end", guidance_end, InRange(0.0, 1.0));
+  }
+};
 
 /// What one sample (column) is guided toward.
 struct GuidanceTarget {
@@ -48,7 +80,7 @@ struct GuidanceTarget {
 class SelfGuidance final : public StepHook {
  public:
   /// `config` supplies beta, decay, the norm, the form and the guided steps.
-  SelfGuidance(const SamplerConfig& config, int action_dim, std::vector<GuidanceTarget> targets);
+  SelfGuidance(const GuidanceSettings& config, int action_dim, std::vector<GuidanceTarget> targets);
 
   void OnPrediction(StepContext& ctx) override;
   void OnStepEnd(StepContext& ctx) override;

@@ -4,18 +4,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/check/check.h"
 #include "model/rng.h"
-#include "service/samplers/guidance.h"
-#include "service/samplers/overlap.h"
+#include "service/samplers/registry.h"
 #include "service/samplers/selection.h"
 
 namespace sgad {
 namespace {
-
-bool NeedsWeak(const std::string& name) { return name == "contrast" || name == "bid"; }
-bool SingleSample(const std::string& name) {
-  return name == "random" || name == "ema" || name == "warmstart";
-}
 
 constexpr uint64_t kStrongStream = 0;
 constexpr uint64_t kWeakStream = 1;
@@ -33,7 +28,7 @@ void ClientState::Reset() {
 }
 
 void ClientState::Accept(const Eigen::MatrixXd& chunk, int executed_steps) {
-  if (executed_steps < 0) throw std::invalid_argument("ClientState: negative executed steps");
+  SGAD_THROW_UNLESS(executed_steps >= 0, "ClientState: negative executed steps");
   prior = chunk;
   executed = executed_steps;
   has_prior = true;
@@ -43,47 +38,52 @@ uint64_t CandidateSeed(uint64_t seed, uint64_t stream, int index) {
   return Rng::Mix(Rng::Mix(seed, stream), static_cast<uint64_t>(index));
 }
 
+std::unique_ptr<StepHook> SamplerPlugin::Guidance(int, std::vector<GuidanceTarget>) const {
+  return nullptr;
+}
+double SamplerPlugin::WarmStartStrength() const { return 0.0; }
+double SamplerPlugin::DistanceDecay() const { return kDefaultCoherenceDecay; }
+int SamplerPlugin::Choose(const Candidates&) const { return 0; }
+void SamplerPlugin::Adjust(Eigen::MatrixXd&, const Candidates&) const {}
+
 Sampler::Sampler(SamplerConfig config, const Policy& strong, const Policy* weak)
     : config_(std::move(config)), strong_(strong), weak_(weak) {
   ValidateConfig(config_);
-  if (SingleSample(config_.name) && config_.num_samples != 1) {
-    throw std::invalid_argument("sampler '" + config_.name +
-                                "' draws one sample per decision; num_samples must be 1, not " +
-                                std::to_string(config_.num_samples));
-  }
-  if (NeedsWeak(config_.name)) {
-    if (!weak_) throw std::invalid_argument("sampler '" + config_.name + "' needs a weak policy");
+  const SamplerInfo& info = FindSampler(config_.name);
+  traits_ = info.traits;
+  SGAD_THROW_UNLESS(!traits_.single_sample || config_.num_samples == 1,
+                    "sampler '" + config_.name +
+                        "' draws one sample per decision; num_samples must be 1, not " +
+                        std::to_string(config_.num_samples));
+  if (traits_.needs_weak) {
+    SGAD_THROW_UNLESS(weak_ != nullptr, "sampler '" + config_.name + "' needs a weak policy");
     const PolicyConfig& s = strong_.config();
     const PolicyConfig& w = weak_->config();
-    if (s.action_dim != w.action_dim || s.horizon != w.horizon || s.obs_dim != w.obs_dim ||
-        s.obs_horizon != w.obs_horizon) {
-      throw std::invalid_argument("the weak policy's shapes differ from the strong policy's");
-    }
+    SGAD_THROW_UNLESS(s.action_dim == w.action_dim && s.horizon == w.horizon &&
+                          s.obs_dim == w.obs_dim && s.obs_horizon == w.obs_horizon,
+                      "the weak policy's shapes differ from the strong policy's");
   }
-  if (config_.guidance_end < config_.guidance_start) {
-    throw std::invalid_argument("guidance_end must be >= guidance_start");
-  }
+  plugin_ = info.make(config_);
+  report_ = config_.Report();
 }
 
 void Sampler::Validate(const SamplerRequest& r) const {
   const PolicyConfig& c = strong_.config();
-  if (r.obs.rows() != c.obs_dim || r.obs.cols() != c.obs_horizon) {
-    throw std::invalid_argument("observation history is " + Shape(r.obs) + ", expected " +
-                                std::to_string(c.obs_dim) + "x" + std::to_string(c.obs_horizon));
-  }
-  if (r.state && r.state->has_prior &&
-      (r.state->prior.rows() != c.action_dim || r.state->prior.cols() != c.horizon)) {
-    throw std::invalid_argument("prior is " + Shape(r.state->prior) + ", expected " +
-                                std::to_string(c.action_dim) + "x" + std::to_string(c.horizon));
-  }
+  SGAD_THROW_UNLESS(r.obs.rows() == c.obs_dim && r.obs.cols() == c.obs_horizon,
+                    "observation history is " + Shape(r.obs) + ", expected " +
+                        std::to_string(c.obs_dim) + "x" + std::to_string(c.obs_horizon));
+  SGAD_THROW_UNLESS(!(r.state && r.state->has_prior) ||
+                        (r.state->prior.rows() == c.action_dim && r.state->prior.cols() == c.horizon),
+                    "prior is " + Shape(r.state->prior) + ", expected " +
+                        std::to_string(c.action_dim) + "x" + std::to_string(c.horizon));
 }
 
 std::vector<std::vector<Eigen::MatrixXd>> Sampler::Draw(const Policy& policy,
                                                         const std::vector<SamplerRequest>& requests,
-                                                        uint64_t stream, bool guided) const {
+                                                        uint64_t stream, bool guided,
+                                                        bool warm) const {
   const PolicyConfig& c = policy.config();
   const int n = config_.num_samples;
-  const bool warm = config_.name == "warmstart";
 
   // Columns of the batched call: request-major, candidate-minor. Warm start runs the
   // requests with a prior apart, since they start from their priors, not from noise.
@@ -123,12 +123,13 @@ std::vector<std::vector<Eigen::MatrixXd>> Sampler::Draw(const Policy& policy,
       options.initial = &initial_normalized;
       options.noise_initial = true;
       options.first_step = std::min(
-          steps - 1, static_cast<int>(std::lround((1.0 - config_.warmstart_strength) * steps)));
+          steps - 1, static_cast<int>(std::lround((1.0 - plugin_->WarmStartStrength()) * steps)));
     }
     std::vector<Eigen::MatrixXd> chunks;
     if (guided) {
-      SelfGuidance hook(config_, c.action_dim, std::move(targets));
-      chunks = policy.Sample(obs, seeds, options, &hook);
+      const std::unique_ptr<StepHook> hook = plugin_->Guidance(c.action_dim, std::move(targets));
+      SGAD_DEMAND(hook != nullptr);
+      chunks = policy.Sample(obs, seeds, options, hook.get());
     } else {
       chunks = policy.Sample(obs, seeds, options, nullptr);
     }
@@ -148,50 +149,33 @@ std::vector<SamplerResult> Sampler::Decide(const std::vector<SamplerRequest>& re
   std::vector<SamplerResult> results(requests.size());
   if (requests.empty()) return results;
 
-  const std::string& name = config_.name;
   const PolicyConfig& c = strong_.config();
   const std::vector<std::vector<Eigen::MatrixXd>> strong =
-      Draw(strong_, requests, kStrongStream, name == "selfgad");
+      Draw(strong_, requests, kStrongStream, traits_.guides, traits_.warm_starts);
   std::vector<std::vector<Eigen::MatrixXd>> weak;
-  if (NeedsWeak(name)) weak = Draw(*weak_, requests, kWeakStream, false);
+  if (traits_.needs_weak) weak = Draw(*weak_, requests, kWeakStream, false, traits_.warm_starts);
 
   for (size_t b = 0; b < requests.size(); ++b) {
     const ClientState* state = requests[b].state;
-    const bool has_prior = state && state->has_prior;
     const std::vector<Eigen::MatrixXd>& candidates = strong[b];
     SamplerResult& result = results[b];
     result.num_candidates = static_cast<int>(candidates.size());
-    ChunkOverlap overlap;
-    if (has_prior) {
-      overlap = ChunkOverlap::Of(c.horizon, c.obs_horizon, state->executed);
+    Candidates view;
+    view.strong = &candidates;
+    view.weak = traits_.needs_weak ? &weak[b] : nullptr;
+    view.state = state;
+    view.has_prior = state && state->has_prior;
+    view.num_samples = config_.num_samples;
+    if (view.has_prior) {
+      view.overlap = ChunkOverlap::Of(c.horizon, c.obs_horizon, state->executed);
       result.prior_distances =
-          PriorDistances(candidates, state->prior, overlap, config_.coherence_decay);
+          PriorDistances(candidates, state->prior, view.overlap, plugin_->DistanceDecay());
     }
-
-    if (name == "coherence" || (name == "selfgad" && config_.num_samples > 1)) {
-      result.chosen = has_prior ? ArgMin(result.prior_distances) : 0;
-    } else if (name == "contrast") {
-      const int k = std::max(1, config_.num_samples / config_.num_modes);
-      result.chosen = ArgMin(ContrastScores(candidates, weak[b], k, k));
-    } else if (name == "bid") {
-      result.chosen = SelectBid(candidates, weak[b], has_prior ? &state->prior : nullptr, overlap,
-                                config_.coherence_decay, config_.num_modes)
-                          .index;
-    } else {
-      result.chosen = 0;
-    }
+    view.prior_distances = &result.prior_distances;
+    result.chosen = plugin_->Choose(view);
+    SGAD_DEMAND(result.chosen >= 0 && result.chosen < result.num_candidates);
     result.chunk = candidates[static_cast<size_t>(result.chosen)];
-
-    if (name == "ema" && has_prior) {
-      // pred[0 : H-h] = lambda * prior[h : H] + (1 - lambda) * pred[0 : H-h]
-      const int overlap_len = c.horizon - state->executed;
-      if (overlap_len > 0) {
-        const double lam = config_.ema_lambda;
-        result.chunk.leftCols(overlap_len) =
-            lam * state->prior.middleCols(state->executed, overlap_len) +
-            (1.0 - lam) * result.chunk.leftCols(overlap_len);
-      }
-    }
+    plugin_->Adjust(result.chunk, view);
   }
   const double us =
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();

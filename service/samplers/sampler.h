@@ -6,11 +6,14 @@
 // run as one batched network evaluation per denoising step.
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "model/policy.h"
+#include "service/samplers/guidance.h"
+#include "service/samplers/overlap.h"
 #include "service/samplers/sampler_config.h"
 
 namespace sgad {
@@ -38,19 +41,66 @@ struct SamplerRequest {
 /// A decision and its diagnostics.
 struct SamplerResult {
   Eigen::MatrixXd chunk;                ///< the chunk to execute (A x H), task units
-  int num_candidates = 1;               ///< candidates drawn from the strong policy
-  int chosen = 0;                       ///< index of the chosen candidate
+  int num_candidates = 1;               ///< N: strong candidates the sampler chose among
+  int chosen = 0;                       ///< index of the chosen candidate, in [0, N)
   std::vector<double> prior_distances;  ///< coherence distance of each candidate to the prior
                                         ///< (task units); empty without a prior
   double time_us = 0.0;                 ///< wall time of the whole batched call, microseconds
 };
 
-/// A configured sampler over a strong policy (and a weak one for contrast and bid).
-/// Decide is const and thread-safe (policies are only read); the policies must outlive it.
+/// Static properties of a sampler, known without constructing it (registry.cc).
+struct SamplerTraits {
+  bool needs_weak = false;     ///< draws candidates of a weak policy too (contrast, BID)
+  bool single_sample = false;  ///< draws exactly one candidate (num_samples must be 1)
+  bool guides = false;         ///< guides denoising toward the prior (Self-GAD)
+  bool warm_starts = false;    ///< starts denoising from the noised, shifted prior
+};
+
+/// What a sampler's selection sees of one decision. Views; valid during Choose/Adjust only.
+struct Candidates {
+  const std::vector<Eigen::MatrixXd>* strong = nullptr;  ///< N strong candidates (A x H)
+  const std::vector<Eigen::MatrixXd>* weak = nullptr;    ///< N weak ones, or null
+  const ClientState* state = nullptr;                    ///< the client's state, or null
+  bool has_prior = false;                                ///< state holds a prior
+  ChunkOverlap overlap;                                  ///< alignment with the prior
+  const std::vector<double>* prior_distances = nullptr;  ///< per candidate; empty without prior
+  int num_samples = 1;                                   ///< N
+};
+
+/// One sampling method: how it draws (guided or warm-started) and how it chooses among
+/// its candidates. Implementations live one per file pair in service/samplers/ and are
+/// listed in registry.cc. Const methods are thread-safe.
+class SamplerPlugin {
+ public:
+  virtual ~SamplerPlugin() = default;
+  /// The hook guiding one batched denoising run whose columns map to `targets`; only
+  /// called when the sampler's traits say it guides.
+  virtual std::unique_ptr<StepHook> Guidance(int action_dim,
+                                             std::vector<GuidanceTarget> targets) const;
+  /// Fraction of the schedule re-run from the noised prior, in [0, 1]; only called when
+  /// the sampler's traits say it warm-starts.
+  virtual double WarmStartStrength() const;
+  /// The coherence decay of the candidates' prior distances (reported in every chunk;
+  /// samplers that select by coherence use their own setting).
+  virtual double DistanceDecay() const;
+  /// Index of the chosen strong candidate (default: the first).
+  virtual int Choose(const Candidates& c) const;
+  /// Adjusts the chosen chunk (A x H, task units) in place (default: nothing).
+  virtual void Adjust(Eigen::MatrixXd& chunk, const Candidates& c) const;
+};
+
+/// The coherence decay of prior distances for samplers without a setting of their own.
+constexpr double kDefaultCoherenceDecay = 0.5;
+
+/// A configured sampler over a strong policy (and a weak one for samplers that need it):
+/// draws every request's candidates in one batched evaluation per policy and lets the
+/// named plug-in choose. Decide is const and thread-safe (policies are only read); the
+/// policies must outlive it.
 class Sampler {
  public:
-  /// Throws std::invalid_argument for settings that cannot work: a weak policy missing for
-  /// contrast/bid, mismatched policies, or N > 1 for random, ema and warmstart.
+  /// Throws std::invalid_argument for settings that cannot work: an unknown name (the
+  /// message lists the registered ones), a weak policy missing where one is needed,
+  /// mismatched policies, or N > 1 for a single-sample sampler.
   Sampler(SamplerConfig config, const Policy& strong, const Policy* weak = nullptr);
 
   /// Decides every request in one batch. Results are in request order. The same
@@ -60,16 +110,23 @@ class Sampler {
 
   /// The settings.
   const SamplerConfig& config() const { return config_; }
+  /// The sampler's static properties.
+  const SamplerTraits& traits() const { return traits_; }
+  /// What it reports of its settings (beta, ema lambda, decay).
+  const SamplerReport& report() const { return report_; }
 
  private:
   /// Candidates (unnormalized) of every request from `policy`, N per request, seeded by
-  /// stream offset `stream`; guided for selfgad, warm-started for warmstart.
+  /// stream offset `stream`; guided and warm-started as the traits say.
   std::vector<std::vector<Eigen::MatrixXd>> Draw(const Policy& policy,
                                                  const std::vector<SamplerRequest>& requests,
-                                                 uint64_t stream, bool guided) const;
+                                                 uint64_t stream, bool guided, bool warm) const;
   void Validate(const SamplerRequest& r) const;
 
   SamplerConfig config_;
+  SamplerTraits traits_;
+  SamplerReport report_;
+  std::unique_ptr<SamplerPlugin> plugin_;
   const Policy& strong_;  // non-owning
   const Policy* weak_;    // non-owning, may be null
 };

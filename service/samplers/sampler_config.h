@@ -1,64 +1,149 @@
 #pragma once
 
-// Settings of the inference-time samplers (issue 4; DESIGN.md section 2), as a strict
+// Which inference-time sampler chooses the executed chunk, and its settings, as a strict
 // config struct (common/config/config.h).
+//
+// The keys are flat, under one block:
+//
+//   server.sampler.name=selfgad  server.sampler.num_samples=4  server.sampler.beta=40
+//
+// `name` and `num_samples` are common to every sampler; every other key belongs to the
+// settings struct of one or more samplers (service/samplers/registry.cc lists them). Only
+// the named sampler's settings are kept and printed; a key of another registered sampler
+// is accepted, range-checked and ignored (so switching `name` on top of a config file
+// never fails), and a key of no sampler is an error that lists the valid ones.
 
+#include <memory>
 #include <string>
+#include <typeinfo>
+#include <utility>
+#include <vector>
 
+#include "common/check/check.h"
 #include "common/config/config.h"
 
 namespace sgad {
 
-/// Which sampler chooses the executed chunk, and its settings. Thread-safe to read.
+/// What a sampler reports about its settings in every chunk it chooses (0: unused).
+struct SamplerReport {
+  double beta = 0.0;        ///< guidance scale (Self-GAD only)
+  double ema_lambda = 0.0;  ///< temporal ensembling weight of the prior (ema only)
+  double decay = 0.0;       ///< the weight decay the sampler used: guidance or coherence decay
+};
+
+/// Type-erased settings of one sampler (a config struct with Visit and Report). Not
+/// thread-safe to modify; const access is thread-safe.
+class SamplerSettingsBase {
+ public:
+  virtual ~SamplerSettingsBase() = default;
+  /// A deep copy.
+  virtual std::unique_ptr<SamplerSettingsBase> Clone() const = 0;
+  /// The settings' fields, for validation, reading and writing.
+  virtual void Visit(ConfigValidator& a) = 0;
+  virtual void Visit(internal::YamlReadArchive& a) = 0;   ///< see above
+  virtual void Visit(internal::YamlWriteArchive& a) = 0;  ///< see above
+  /// What the sampler reports of these settings.
+  virtual SamplerReport Report() const = 0;
+  /// The settings struct's type.
+  virtual const std::type_info& type() const = 0;
+};
+
+/// The settings struct `T` behind SamplerSettingsBase. `T` has Visit(Archive&) and
+/// `SamplerReport Report() const`.
+template <typename T>
+class SamplerSettings final : public SamplerSettingsBase {
+ public:
+  /// Holds a copy of `value`.
+  explicit SamplerSettings(T value = T()) : value_(std::move(value)) {}
+  std::unique_ptr<SamplerSettingsBase> Clone() const override {
+    return std::make_unique<SamplerSettings<T>>(value_);
+  }
+  void Visit(ConfigValidator& a) override { value_.Visit(a); }
+  void Visit(internal::YamlReadArchive& a) override { value_.Visit(a); }
+  void Visit(internal::YamlWriteArchive& a) override { value_.Visit(a); }
+  SamplerReport Report() const override { return value_.Report(); }
+  const std::type_info& type() const override { return typeid(T); }
+  /// The settings.
+  T& value() { return value_; }
+  const T& value() const { return value_; }  ///< see above
+
+ private:
+  T value_;
+};
+
+/// The names of the registered samplers, in registry order (service/samplers/registry.cc).
+std::vector<std::string> SamplerNames();
+/// Default settings of the registered sampler `name`; throws std::invalid_argument naming
+/// the valid names for an unknown one.
+std::unique_ptr<SamplerSettingsBase> MakeSamplerSettings(const std::string& name);
+
+/// Which sampler chooses chunks, how many candidates it draws, and its own settings.
+/// Copyable; const access is thread-safe.
 struct SamplerConfig {
-  /// random | ema | coherence | contrast | bid | warmstart | selfgad
+  /// A registered sampler name (SamplerNames()), e.g. random, coherence or selfgad.
   std::string name = "random";
-  /// N: candidates drawn per decision (of each policy, for contrast and bid).
+  /// N: candidates drawn per decision (of each policy, for samplers with a weak policy).
   int num_samples = 1;
 
-  /// Self-GAD guidance scale, per sample (not divided by the batch, unlike the reference
-  /// code: its beta_ref = beta * evaluation batch size, e.g. 4000 ~ 40 with 101 envs).
-  double beta = 40.0;
-  /// Self-GAD weight decay per overlap index: w_k = decay^(k - (To-1)).
-  double guidance_decay = 0.5;
-  /// Square the per-step norm of the Self-GAD loss (the paper); false: the reference
-  /// code's unsquared norm.
-  bool squared_norm = true;
-  /// "proximal" (default): an implicit step on the denoised estimate, stable for any beta
-  /// and equal to the reference to first order; "reference": the explicit update of the
-  /// reference code (eps += beta * dL/dx_t; for flow matching a -= beta * dL/da).
-  std::string guidance_form = "proximal";
-  /// Guided part of the denoising schedule, as fractions of its steps: steps with
-  /// start <= step/num_steps < end are guided. Default: all.
-  double guidance_start = 0.0;
-  double guidance_end = 1.0;  ///< see guidance_start
+  SamplerConfig() = default;
+  /// The sampler `name` with N = `num_samples` and its default settings.
+  explicit SamplerConfig(std::string sampler_name, int samples = 1)
+      : name(std::move(sampler_name)), num_samples(samples) {}
+  SamplerConfig(const SamplerConfig& o)
+      : name(o.name), num_samples(o.num_samples),
+        settings_(o.settings_ ? o.settings_->Clone() : nullptr), settings_of_(o.settings_of_) {}
+  SamplerConfig(SamplerConfig&&) noexcept = default;
+  SamplerConfig& operator=(const SamplerConfig& o) {
+    if (this != &o) *this = SamplerConfig(o);
+    return *this;
+  }
+  SamplerConfig& operator=(SamplerConfig&&) noexcept = default;
 
-  /// Temporal ensembling weight of the prior: pred = lambda*prior + (1-lambda)*pred.
-  double ema_lambda = 0.5;
-  /// Coherence weight decay: w_j = decay^j / sum_i decay^i over the overlap.
-  double coherence_decay = 0.5;
-  /// BID and contrast: candidates are grouped in modes of N / num_modes.
-  int num_modes = 3;
-  /// Warm start: fraction of the schedule re-run from the noised, shifted prior (1: all).
-  double warmstart_strength = 0.5;
+  /// The named sampler's settings, of type `T` (e.g. SelfGadSettings) for writing; made
+  /// from the defaults when `name` changed since they were last set. Throws
+  /// std::invalid_argument if `name`'s settings are not a `T`.
+  template <typename T>
+  T& settings() {
+    if (!settings_ || settings_of_ != name) {
+      settings_ = MakeSamplerSettings(name);
+      settings_of_ = name;
+    }
+    auto* held = dynamic_cast<SamplerSettings<T>*>(settings_.get());
+    SGAD_THROW_UNLESS(held, "sampler '" + name + "' has no settings of type " + typeid(T).name());
+    return held->value();
+  }
+  /// The named sampler's settings, read-only: its defaults if none were set. Throws
+  /// std::invalid_argument if `name`'s settings are not a `T`.
+  template <typename T>
+  T settings() const {
+    if (settings_ && settings_of_ == name) {
+      auto* held = dynamic_cast<const SamplerSettings<T>*>(settings_.get());
+      SGAD_THROW_UNLESS(held, "sampler '" + name + "' has no settings of type " + typeid(T).name());
+      return held->value();
+    }
+    SamplerConfig fresh(name, num_samples);
+    return fresh.settings<T>();
+  }
+  /// What the named sampler reports of its settings.
+  SamplerReport Report() const;
 
-  /// Lists the fields for config loading.
+  /// Lists the fields for config loading: name, num_samples, then the named sampler's.
   template <typename Archive>
   void Visit(Archive& a) {
-    a.Field("name", name,
-            OneOf({"random", "ema", "coherence", "contrast", "bid", "warmstart", "selfgad"}));
+    a.Field("name", name, OneOf(SamplerNames()));
     a.Field("num_samples", num_samples, InRange(1, 1024));
-    a.Field("beta", beta, AtLeast(0.0));
-    a.Field("guidance_decay", guidance_decay, InRange(0.0, 1.0));
-    a.Field("squared_norm", squared_norm);
-    a.Field("guidance_form", guidance_form, OneOf({"proximal", "reference"}));
-    a.Field("guidance_start", guidance_start, InRange(0.0, 1.0));
-    a.Field("guidance_end", guidance_end, InRange(0.0, 1.0));
-    a.Field("ema_lambda", ema_lambda, InRange(0.0, 1.0));
-    a.Field("coherence_decay", coherence_decay, InRange(0.0, 1.0));
-    a.Field("num_modes", num_modes, AtLeast(1));
-    a.Field("warmstart_strength", warmstart_strength, InRange(0.0, 1.0));
+    VisitSettings(a);
   }
+
+ private:
+  void VisitSettings(ConfigValidator& a);
+  void VisitSettings(internal::YamlReadArchive& a);
+  void VisitSettings(internal::YamlWriteArchive& a);
+  template <typename Archive>
+  void VisitSettings(Archive&) {}  // probes that only detect config structs
+
+  std::unique_ptr<SamplerSettingsBase> settings_;  // the settings of sampler `settings_of_`
+  std::string settings_of_;
 };
 
 }  // namespace sgad

@@ -1,6 +1,6 @@
 #pragma once
 
-// Candidate selection of the sampling baselines (BID reference; DESIGN.md section 2).
+// Candidate selection of the sampling baselines (as bidirectional decoding defines them).
 // Pure functions on unnormalized chunks (A x H), so they can be checked by hand.
 
 #include <vector>

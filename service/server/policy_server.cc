@@ -5,19 +5,13 @@
 #include <set>
 #include <stdexcept>
 
+#include "common/stats/stats.h"
 #include "model/rng.h"
 
 namespace sgad {
 namespace {
 
 constexpr size_t kLatencyWindow = 1000;
-
-int64_t Quantile(std::vector<int64_t> v, double q) {
-  if (v.empty()) return 0;
-  const size_t k = static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
-  return v[k];
-}
 
 }  // namespace
 
@@ -35,6 +29,8 @@ const char* RejectionName(Rejection r) {
       return "unknown client";
     case Rejection::kDuplicate:
       return "duplicate";
+    case Rejection::kBadActionHorizon:
+      return "action_horizon out of range";
   }
   return "unknown";
 }
@@ -93,6 +89,10 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
     ++malformed_;
     return Rejection::kMalformed;
   }
+  if (in.action_horizon < 1 || in.action_horizon > max_action_horizon()) {
+    ++bad_action_horizon_;
+    return Rejection::kBadActionHorizon;
+  }
   if (config_.max_obs_age_s > 0 &&
       static_cast<double>(now_utime - in.utime) > config_.max_obs_age_s * 1e6) {
     ++stale_;
@@ -101,8 +101,14 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
   Client& c = clients_[in.client_id];
   if (in.seq <= c.last_seq && in.step == 0 && in.seq < c.last_seq) {
     // The simulator restarted (its sequence starts over with a new first step): a new
-    // session of this client, not an old message.
-    c = Client();
+    // session of this client, not an old message. Its prior stays until the decisions of
+    // the old session still queued are served.
+    Client fresh;
+    fresh.session = c.session + 1;
+    fresh.state = std::move(c.state);
+    fresh.state_session = c.state_session;
+    fresh.state_episode = c.state_episode;
+    c = std::move(fresh);
   }
   const bool new_episode = in.episode_id != c.episode_id;
   if (in.seq == c.last_seq && in.step == c.last_step && !new_episode) return Rejection::kDuplicate;
@@ -113,14 +119,10 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
   }
   c.last_seq = in.seq;
   if (new_episode) {
+    // The prior is reset when this episode's first decision is served, so decisions of
+    // the finished episode still queued are answered with theirs.
     c.episode_id = in.episode_id;
     c.history.clear();
-    c.state.Reset();
-    c.last_decision_step = -1;
-    // Drop decisions of the finished episode that were not served yet.
-    queue_.erase(std::remove_if(queue_.begin(), queue_.end(),
-                                [&](const Pending& p) { return p.client_id == in.client_id; }),
-                 queue_.end());
   }
   c.last_step = in.step;
   c.history.push_back(Eigen::Map<const Eigen::VectorXd>(obs.data(), pc.obs_dim));
@@ -133,6 +135,8 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
     p.episode_seed = in.episode_seed;
     p.seq = in.seq;
     p.step = in.step;
+    p.action_horizon = in.action_horizon;
+    p.session = c.session;
     p.arrival_utime = now_utime;
     // Pad the start of an episode with its first observation, as Diffusion Policy does.
     p.history.resize(pc.obs_dim, pc.obs_horizon);
@@ -169,8 +173,14 @@ std::vector<ChunkOutput> PolicyServer::Serve(int64_t now_utime) {
   requests.reserve(n);
   for (const Pending& p : batch) {
     Client& c = clients_.at(p.client_id);
-    // The prior was predicted at the last decision; the steps since are what was executed.
-    if (c.state.has_prior) c.state.executed = p.step - c.last_decision_step;
+    if (c.state_session != p.session || c.state_episode != p.episode_id) {
+      // The first decision of an episode: no prior.
+      c.state.Reset();
+      c.state_session = p.session;
+      c.state_episode = p.episode_id;
+    }
+    // The client executed h actions of the prior before asking (its observation says h).
+    if (c.state.has_prior) c.state.executed = p.action_horizon;
     requests.push_back(SamplerRequest{
         p.history, &c.state,
         DecisionSeed(static_cast<uint64_t>(config_.seed), p.episode_seed, p.step)});
@@ -181,7 +191,6 @@ std::vector<ChunkOutput> PolicyServer::Serve(int64_t now_utime) {
     const Pending& p = batch[i];
     Client& c = clients_.at(p.client_id);
     c.state.Accept(results[i].chunk, 0);
-    c.last_decision_step = p.step;
     c.last_answer.reset();
     ChunkOutput o;
     o.client_id = p.client_id;
@@ -189,6 +198,7 @@ std::vector<ChunkOutput> PolicyServer::Serve(int64_t now_utime) {
     o.obs_seq = p.seq;
     o.obs_step = p.step;
     o.start_index = strong_.config().obs_horizon - 1;
+    o.action_horizon = p.action_horizon;
     o.result = std::move(results[i]);
     o.latency_us = done - p.arrival_utime;
     latencies_.push_back(o.latency_us);
@@ -198,6 +208,10 @@ std::vector<ChunkOutput> PolicyServer::Serve(int64_t now_utime) {
     out.push_back(std::move(o));
   }
   return out;
+}
+
+int PolicyServer::max_action_horizon() const {
+  return strong_.config().horizon - strong_.config().obs_horizon + 1;
 }
 
 const ChunkOutput* PolicyServer::LastAnswer(const std::string& client_id, int64_t seq) const {
@@ -212,7 +226,8 @@ ServerStats PolicyServer::stats() const {
   ServerStats s;
   for (const auto& [id, c] : clients_) s.clients.push_back(id);
   s.chunks_served = chunks_served_;
-  s.malformed = malformed_;
+  s.malformed = malformed_ + bad_action_horizon_;
+  s.bad_action_horizon = bad_action_horizon_;
   s.stale = stale_;
   s.out_of_order = out_of_order_;
   s.unknown_client = unknown_client_;

@@ -56,6 +56,9 @@ struct ObservationInput {
   std::vector<std::string> obs_keys;
   std::vector<int> obs_key_sizes;  ///< see obs_keys
   bool wants_chunk = true;  ///< a chunk answering it will be executed
+  /// h: actions the client executes of each chunk before its next decision. The prior is
+  /// aligned with it; it must lie in 1..H-To+1 of the policy (0, as unset, is refused).
+  int action_horizon = 0;
 };
 
 /// Why an observation was refused.
@@ -66,6 +69,7 @@ enum class Rejection {
   kStale,          ///< older than max_obs_age_s
   kUnknownClient,  ///< not in ServerConfig::clients
   kDuplicate,      ///< a retransmission of the client's last observation (not an error)
+  kBadActionHorizon,  ///< action_horizon outside 1..H-To+1 (counted as malformed too)
 };
 
 /// A short name of a rejection, e.g. "stale".
@@ -78,6 +82,7 @@ struct ChunkOutput {
   int64_t obs_seq = 0;     ///< seq of the observation it answers
   int obs_step = 0;        ///< step of the observation it answers
   int start_index = 0;     ///< index of the first action to execute (To-1)
+  int action_horizon = 0;  ///< h the client executes of it (from the observation)
   SamplerResult result;    ///< the chunk (A x H, task units) and its diagnostics
   int64_t latency_us = 0;  ///< from the observation's arrival to the chunk, microseconds
 };
@@ -86,7 +91,9 @@ struct ChunkOutput {
 struct ServerStats {
   std::vector<std::string> clients;  ///< clients seen, sorted
   int64_t chunks_served = 0;
+  /// Refusals by reason; `malformed` includes the `bad_action_horizon` ones.
   int64_t malformed = 0, stale = 0, out_of_order = 0, unknown_client = 0, errors = 0;
+  int64_t bad_action_horizon = 0;  ///< observations whose action_horizon was out of range
   int64_t latency_p50_us = 0;  ///< over the last 1000 chunks, microseconds
   int64_t latency_p99_us = 0;  ///< over the last 1000 chunks, microseconds
   int queue_depth = 0;         ///< decisions waiting
@@ -101,10 +108,11 @@ class PolicyServer {
 
   /// Validates and records one observation received at `now_utime` (microseconds since the
   /// Unix epoch); queues a decision if it wants a chunk. A new episode id resets the
-  /// client's history and prior; a step-0 observation whose seq went back starts a new
-  /// session of the client (a restarted simulator). Staleness compares the sender's utime
-  /// with `now_utime`, so hosts need synchronized clocks (or max_obs_age_s = 0, e.g. for
-  /// replayed logs). Returns why it was refused, or kNone.
+  /// client's history, and its prior once the decisions of the previous episode still
+  /// queued are served (every queued decision is answered); a step-0 observation whose seq
+  /// went back starts a new session of the client (a restarted simulator). Staleness
+  /// compares the sender's utime with `now_utime`, so hosts need synchronized clocks (or
+  /// max_obs_age_s = 0, e.g. for replayed logs). Returns why it was refused, or kNone.
   Rejection Submit(const ObservationInput& obs, int64_t now_utime);
 
   /// Decides the oldest queued decision of each client (up to max_batch clients) in one
@@ -124,12 +132,17 @@ class PolicyServer {
   void CountError() { ++errors_; }
   /// The settings.
   const ServerConfig& config() const { return config_; }
+  /// What the sampler reports of its settings (beta, ema lambda, decay).
+  const SamplerReport& sampler_report() const { return sampler_.report(); }
 
   /// The seed of the decision at `step` of an episode reset with `episode_seed`: replaying
   /// a stream gives the same chunks, and an episode's chunks do not depend on which
   /// client ran it or what ran before. Clients without a seed of their own (a real robot)
   /// should send a fresh one per episode.
   static uint64_t DecisionSeed(uint64_t base, int64_t episode_seed, int step);
+
+  /// The largest valid action horizon h of this server's policy, H - To + 1.
+  int max_action_horizon() const;
 
   /// The slices of `in.obs` named `keys`, concatenated in that order, into *out. False if
   /// a key is missing or the slices do not fit the vector. Thread-safe.
@@ -138,12 +151,14 @@ class PolicyServer {
 
  private:
   struct Client {
+    int64_t session = 0;  // +1 per restart of the client
     int64_t episode_id = -1;
     int64_t last_seq = -1;
     int last_step = -1;
-    int last_decision_step = -1;
     std::deque<Eigen::VectorXd> history;  // newest at the back, at most To entries
-    ClientState state;
+    ClientState state;                    // the prior of episode (state_session, state_episode)
+    int64_t state_session = -1;
+    int64_t state_episode = -1;
     std::optional<ChunkOutput> last_answer;
   };
   struct Pending {
@@ -152,6 +167,8 @@ class PolicyServer {
     int64_t episode_seed = 0;
     int64_t seq = 0;
     int step = 0;
+    int action_horizon = 0;
+    int64_t session = 0;
     int64_t arrival_utime = 0;
     Eigen::MatrixXd history;  // O x To, oldest first
   };
@@ -163,6 +180,7 @@ class PolicyServer {
   std::deque<Pending> queue_;
   int64_t chunks_served_ = 0;
   int64_t malformed_ = 0, stale_ = 0, out_of_order_ = 0, unknown_client_ = 0, errors_ = 0;
+  int64_t bad_action_horizon_ = 0;
   std::deque<int64_t> latencies_;
 };
 

@@ -2,6 +2,7 @@
 // covered by tests/integration/rollout_netns_test.cc).
 
 #include "clients/rollout/rollout.h"
+#include "service/samplers/selfgad_sampler.h"
 
 #include <catch2/catch.hpp>
 
@@ -20,7 +21,7 @@ EpisodeResult Episode(int64_t seed, double score, bool success = false) {
 RunSpec Spec(const std::string& sampler, int h, double drift, double beta = 40.0) {
   RunSpec s;
   s.sampler.name = sampler;
-  s.sampler.beta = beta;
+  if (sampler == "selfgad") s.sampler.settings<SelfGadSettings>().beta = beta;
   s.action_horizon = h;
   s.drift = drift;
   return s;
@@ -32,7 +33,7 @@ TEST_CASE("a sweep is samplers x horizons x drifts, with unique labels", "[rollo
   RolloutConfig c;
   c.samplers.resize(2);
   c.samplers[1].name = "selfgad";
-  c.samplers[1].beta = 12.5;
+  c.samplers[1].settings<SelfGadSettings>().beta = 12.5;
   c.action_horizons = {1, 8};
   c.drift_speeds = {0.0, 1.5};
   const std::vector<RunSpec> runs = ExpandRuns(c);

@@ -42,3 +42,30 @@ TEST_CASE("Wilson intervals by hand") {
 }
 
 }  // namespace sgad
+
+namespace sgad {
+namespace {
+
+TEST_CASE("Quantile takes the nearest rank, round(q * (n - 1))", "[stats]") {
+  const std::vector<double> v = {5.0, 1.0, 4.0, 2.0, 3.0};  // sorted: 1 2 3 4 5
+  CHECK(Quantile(v, 0.0) == 1.0);
+  CHECK(Quantile(v, 0.5) == 3.0);
+  CHECK(Quantile(v, 1.0) == 5.0);
+  CHECK(Quantile(v, 0.3) == 2.0);    // 0.3 * 4 = 1.2 -> rank 1
+  CHECK(Quantile(v, 0.375) == 3.0);  // 1.5 rounds up -> rank 2
+  // An even count's median is the upper of the middle pair.
+  CHECK(Quantile(std::vector<double>{4.0, 1.0, 3.0, 2.0}, 0.5) == 3.0);
+  // p99 of 1..1000: round(0.99 * 999) = 989 -> the value 990.
+  std::vector<int64_t> latencies;
+  for (int64_t i = 1000; i >= 1; --i) latencies.push_back(i);
+  CHECK(Quantile(latencies, 0.99) == 990);
+  CHECK(Quantile(latencies, 0.5) == 501);
+  CHECK(Quantile(std::vector<int64_t>{}, 0.5) == 0);
+  CHECK(Quantile(std::vector<double>{}, 0.99) == 0.0);
+  CHECK(Quantile(std::vector<double>{7.5}, 0.99) == 7.5);
+  CHECK_THROWS_WITH(Quantile(v, 1.5), Catch::Contains("q must lie in [0, 1]"));
+  CHECK_THROWS_WITH(Quantile(v, -0.1), Catch::Contains("q must lie in [0, 1]"));
+}
+
+}  // namespace
+}  // namespace sgad

@@ -2,10 +2,14 @@
 
 #include "service/lcm/policy_node.h"
 
+#include <algorithm>
 #include <limits>
 
 #include <catch2/catch.hpp>
 
+#include "service/samplers/coherence_sampler.h"
+#include "service/samplers/ema_sampler.h"
+#include "service/samplers/selfgad_sampler.h"
 #include "tests/support/test_policies.h"
 #include "sgad/action_chunk_t.hpp"
 #include "sgad/observation_t.hpp"
@@ -26,7 +30,7 @@ Policy MakePolicy() {
   return testing::SmallUntrainedPolicy(spec);
 }
 
-observation_t Obs(const std::string& client, int step, int64_t seq) {
+observation_t Obs(const std::string& client, int step, int64_t seq, int action_horizon = 4) {
   observation_t m{};
   m.utime = NowUtime();
   m.seq = seq;
@@ -41,6 +45,7 @@ observation_t Obs(const std::string& client, int step, int64_t seq) {
   m.success = false;
   m.done = false;
   m.wants_chunk = true;
+  m.action_horizon = action_horizon;
   m.action_dim = 0;
   m.held = false;
   m.state_dim = 0;
@@ -49,8 +54,9 @@ observation_t Obs(const std::string& client, int step, int64_t seq) {
 }
 
 struct Fixture {
-  Fixture() : transport(Memq()), policy(MakePolicy()) {
+  explicit Fixture(const SamplerConfig& sampler = SamplerConfig()) : transport(Memq()), policy(MakePolicy()) {
     config.lcm.url = "memq://";
+    config.server.sampler = sampler;
     node = std::make_unique<PolicyNode>(config, transport, policy, nullptr, "yaml: here\n");
     transport.Subscribe<action_chunk_t>(
         "SGAD_ACT_sim0", [this](const action_chunk_t& m, const MessageInfo&) { chunks.push_back(m); });
@@ -91,7 +97,9 @@ TEST_CASE("an observation on SGAD_OBS_<client> is answered on SGAD_ACT_<client>"
   CHECK(c.sampler.name == "random");
   CHECK(c.sampler.scheduler == "ddim");
   CHECK(c.latency_us >= 0);
-  CHECK(c.chosen_index == -1);  // no prior on the first decision
+  CHECK(c.num_candidates == 1);
+  CHECK(c.candidate_distance == std::vector<double>{0.0});  // no prior on the first decision
+  CHECK(c.chosen_index == 0);
 }
 
 TEST_CASE("garbage, wrong sizes, NaN and impostors are counted and survived", "[policy_node]") {
@@ -130,6 +138,85 @@ TEST_CASE("the effective config is published with the heartbeat", "[policy_node]
   REQUIRE_FALSE(configs.empty());
   CHECK(configs[0].process == "sgad-policy");
   CHECK(configs[0].yaml == "yaml: here\n");
+}
+
+TEST_CASE("sampler.action_horizon is the h the observation says the client executes", "[policy_node]") {
+  Fixture f;  // the policy was trained with h = 4
+  f.transport.Publish("SGAD_OBS_sim0", Obs("sim0", 0, 0, 1));
+  f.transport.Publish("SGAD_OBS_sim0", Obs("sim0", 1, 1, 1));
+  f.transport.Publish("SGAD_OBS_sim0", Obs("sim0", 4, 2, 7));  // H - To + 1 = 7: the largest
+  f.Spin();
+  REQUIRE(f.chunks.size() == 3);
+  CHECK(f.chunks[0].sampler.action_horizon == 1);
+  CHECK(f.chunks[1].sampler.action_horizon == 1);
+  CHECK(f.chunks[2].sampler.action_horizon == 7);
+}
+
+TEST_CASE("an action horizon outside 1..H-To+1 is refused and counted", "[policy_node]") {
+  Fixture f;
+  f.transport.Publish("SGAD_OBS_sim0", Obs("sim0", 0, 0, 0));  // unset
+  f.transport.Publish("SGAD_OBS_sim0", Obs("sim0", 1, 1, 8));  // > H - To + 1 = 7
+  f.transport.Publish("SGAD_OBS_sim0", Obs("sim0", 2, 2, -3));
+  f.Spin();
+  CHECK(f.chunks.empty());
+  const ServerStats s = f.node->stats();
+  CHECK(s.bad_action_horizon == 3);
+  CHECK(s.malformed == 3);
+  f.transport.Publish("SGAD_OBS_sim0", Obs("sim0", 3, 3, 4));
+  f.Spin();
+  CHECK(f.chunks.size() == 1);
+  f.node->PublishStatus();
+  f.Spin(2);
+  REQUIRE_FALSE(f.status.empty());
+  CHECK(f.status.back().malformed == 3);
+}
+
+TEST_CASE("sampler.decay, beta and ema_lambda are what the sampler used", "[policy_node]") {
+  SamplerConfig selfgad("selfgad");
+  selfgad.settings<SelfGadSettings>().beta = 12.0;
+  selfgad.settings<SelfGadSettings>().guidance_decay = 0.3;
+  selfgad.settings<SelfGadSettings>().coherence_decay = 0.7;
+  SamplerConfig coherence("coherence", 2);
+  coherence.settings<CoherenceSettings>().coherence_decay = 0.7;
+  SamplerConfig ema("ema");
+  ema.settings<EmaSettings>().ema_lambda = 0.25;
+  struct Expected {
+    SamplerConfig sampler;
+    double decay, beta, ema_lambda;
+  };
+  for (const Expected& e : {Expected{selfgad, 0.3, 12.0, 0.0}, Expected{coherence, 0.7, 0.0, 0.0},
+                            Expected{ema, 0.0, 0.0, 0.25}, Expected{SamplerConfig(), 0.0, 0.0, 0.0}}) {
+    Fixture f(e.sampler);
+    f.transport.Publish("SGAD_OBS_sim0", Obs("sim0", 0, 0));
+    f.Spin();
+    REQUIRE(f.chunks.size() == 1);
+    INFO(e.sampler.name);
+    CHECK(f.chunks[0].sampler.name == e.sampler.name);
+    CHECK(f.chunks[0].sampler.decay == e.decay);
+    CHECK(f.chunks[0].sampler.beta == e.beta);
+    CHECK(f.chunks[0].sampler.ema_lambda == e.ema_lambda);
+  }
+}
+
+TEST_CASE("num_candidates is N, and candidate_distance and chosen_index follow it", "[policy_node]") {
+  Fixture f(SamplerConfig("coherence", 4));
+  f.transport.Publish("SGAD_OBS_sim0", Obs("sim0", 0, 0));
+  f.Spin();
+  f.transport.Publish("SGAD_OBS_sim0", Obs("sim0", 4, 1));
+  f.Spin();
+  REQUIRE(f.chunks.size() == 2);
+  // The first decision of an episode: N candidates, no prior, so every distance is 0 and
+  // the first candidate is chosen.
+  CHECK(f.chunks[0].num_candidates == 4);
+  CHECK(f.chunks[0].candidate_distance == std::vector<double>(4, 0.0));
+  CHECK(f.chunks[0].chosen_index == 0);
+  // Then the candidate nearest the prior.
+  const action_chunk_t& c = f.chunks[1];
+  CHECK(c.num_candidates == 4);
+  REQUIRE(c.candidate_distance.size() == 4u);
+  for (double d : c.candidate_distance) CHECK(d > 0.0);
+  const auto nearest = std::min_element(c.candidate_distance.begin(), c.candidate_distance.end());
+  CHECK(c.chosen_index == static_cast<int>(nearest - c.candidate_distance.begin()));
 }
 
 }  // namespace sgad

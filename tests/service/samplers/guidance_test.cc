@@ -18,9 +18,8 @@ GuidanceTarget Target() {
   return t;
 }
 
-SamplerConfig Config(double beta, bool squared = true, const std::string& form = "proximal") {
-  SamplerConfig c;
-  c.name = "selfgad";
+GuidanceSettings Config(double beta, bool squared = true, const std::string& form = "proximal") {
+  GuidanceSettings c;
   c.beta = beta;
   c.squared_norm = squared;
   c.guidance_form = form;
@@ -141,7 +140,7 @@ TEST_CASE("no prior, unguided steps or beta = 0 leave predictions alone", "[samp
   CHECK(d.isZero());
   CHECK(none.guided_evaluations() == 0);
 
-  SamplerConfig late = Config(5.0);
+  GuidanceSettings late = Config(5.0);
   late.guidance_start = 0.5;
   SelfGuidance partial(late, 1, {Target()});
   StepContext early = Context(&x, &d, Prediction::kSample, 1.0, 1.0, 2, 10);

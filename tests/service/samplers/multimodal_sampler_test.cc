@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include "service/samplers/sampler.h"
+#include "service/samplers/selfgad_sampler.h"
 #include "tests/support/test_policies.h"
 
 namespace sgad {
@@ -76,7 +77,7 @@ TEST_CASE("random decisions switch modes, self-guided ones keep their prior's mo
     SamplerConfig guided;
     guided.name = "selfgad";
     const double random_keep = ModeKeeping(policy, random, 200);
-    guided.beta = 30.0;
+    guided.settings<SelfGadSettings>().beta = 30.0;
     const double guided_keep = ModeKeeping(policy, guided, 200);
     INFO(scheduler << ": random keeps the mode in " << random_keep << ", selfgad in "
                    << guided_keep);

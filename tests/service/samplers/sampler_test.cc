@@ -4,7 +4,10 @@
 
 #include "tests/support/test_policies.h"
 #include "service/samplers/guidance.h"
+#include "service/samplers/ema_sampler.h"
 #include "service/samplers/selection.h"
+#include "service/samplers/selfgad_sampler.h"
+#include "service/samplers/warmstart_sampler.h"
 
 namespace sgad {
 namespace {
@@ -35,10 +38,8 @@ Eigen::MatrixXd Prior() {
 }
 
 SamplerConfig Config(const std::string& name, int n = 1, double beta = 40.0) {
-  SamplerConfig c;
-  c.name = name;
-  c.num_samples = n;
-  c.beta = beta;
+  SamplerConfig c(name, n);
+  if (name == "selfgad") c.settings<SelfGadSettings>().beta = beta;
   return c;
 }
 
@@ -53,7 +54,7 @@ double NormalizedLoss(const Policy& p, const Eigen::MatrixXd& chunk, const Clien
   t.active = true;
   t.overlap = ChunkOverlap::Of(kH, kTo, state.executed);
   t.prior = p.NormalizeChunks({state.prior}).col(0);
-  SelfGuidance g(c, kA, {t});
+  SelfGuidance g(c.settings<SelfGadSettings>(), kA, {t});
   return g.Loss(p.NormalizeChunks({chunk}).col(0), 0);
 }
 
@@ -174,7 +175,7 @@ TEST_CASE("temporal ensembling blends the aligned prior into the overlap", "[sam
   state.Accept(Prior(), h);
   const SamplerResult raw = DecideOne(Sampler(Config("random"), p), &state, 4);
   SamplerConfig c = Config("ema");
-  c.ema_lambda = 0.25;
+  c.settings<EmaSettings>().ema_lambda = 0.25;
   const SamplerResult e = DecideOne(Sampler(c, p), &state, 4);
   for (int k = 0; k < kH - h; ++k) {
     const Eigen::Vector2d expected = 0.25 * state.prior.col(k + h) + 0.75 * raw.chunk.col(k);
@@ -188,7 +189,7 @@ TEST_CASE("warm start begins from the shifted prior", "[samplers]") {
   ClientState state;
   state.Accept(Prior(), 4);
   SamplerConfig c = Config("warmstart");
-  c.warmstart_strength = 0.1;
+  c.settings<WarmstartSettings>().warmstart_strength = 0.1;
   double warm = 0, cold = 0;
   for (uint64_t seed = 0; seed < 4; ++seed) {
     warm += NormalizedLoss(p, DecideOne(Sampler(c, p), &state, seed).chunk, state);

@@ -31,6 +31,7 @@ ObservationInput Obs(const std::string& client, int64_t episode, int step, int64
   o.utime = kNow;
   o.obs = {value, 0.2 * step, -0.3};
   o.wants_chunk = wants;
+  o.action_horizon = 4;
   return o;
 }
 
@@ -266,6 +267,98 @@ TEST_CASE("a retransmitted observation is a duplicate, answered from the last ch
   CHECK(again->result.chunk == first.result.chunk);
   CHECK(s.stats().out_of_order == 0);
   CHECK(s.LastAnswer("sim0", 1) == nullptr);
+}
+
+}  // namespace sgad
+
+namespace sgad {
+
+TEST_CASE("the prior is aligned with the h the observation says was executed", "[server]") {
+  const Policy p = MakePolicy();
+  ServerConfig config = Config("selfgad");
+  for (int h : {1, 3, 7}) {
+    PolicyServer s(config, p);
+    ObservationInput first = Obs("sim0", 0, 0, 0);
+    first.action_horizon = h;
+    REQUIRE(s.Submit(first, kNow) == Rejection::kNone);
+    const ChunkOutput a = s.Serve(kNow).at(0);
+    CHECK(a.action_horizon == h);
+    ObservationInput next = Obs("sim0", 0, 4, 1);  // the step gap (4) is not what counts
+    next.action_horizon = h;
+    REQUIRE(s.Submit(next, kNow) == Rejection::kNone);
+    const ChunkOutput b = s.Serve(kNow).at(0);
+    CHECK(b.action_horizon == h);
+
+    // The same decision made by the sampler itself, with the prior executed h steps.
+    Sampler sampler(config.sampler, p);
+    ClientState state;
+    state.Accept(a.result.chunk, h);
+    Eigen::MatrixXd history(kO, kTo);
+    history.col(0) = Eigen::Vector3d(first.obs[0], first.obs[1], first.obs[2]);
+    history.col(1) = Eigen::Vector3d(next.obs[0], next.obs[1], next.obs[2]);
+    const SamplerResult direct = sampler.Decide({SamplerRequest{
+        history, &state, PolicyServer::DecisionSeed(static_cast<uint64_t>(config.seed), 0, 4)}})
+                                     .at(0);
+    INFO("h = " << h);
+    CHECK(b.result.chunk == direct.chunk);
+  }
+  CHECK(PolicyServer(config, p).max_action_horizon() == kH - kTo + 1);
+}
+
+TEST_CASE("an action horizon outside 1..H-To+1 is refused as its own reason", "[server]") {
+  const Policy p = MakePolicy();
+  PolicyServer s(Config(), p);
+  for (int h : {0, -1, kH - kTo + 2}) {
+    ObservationInput o = Obs("sim0", 0, 0, 0);
+    o.action_horizon = h;
+    CHECK(s.Submit(o, kNow) == Rejection::kBadActionHorizon);
+  }
+  CHECK(s.pending() == 0);
+  const ServerStats st = s.stats();
+  CHECK(st.bad_action_horizon == 3);
+  CHECK(st.malformed == 3);
+  CHECK(std::string(RejectionName(Rejection::kBadActionHorizon)).find("action_horizon") !=
+        std::string::npos);
+}
+
+TEST_CASE("decisions still queued when the next episode starts are all answered", "[server]") {
+  const Policy p = MakePolicy();
+  // The stream of two episodes, as a replay at full speed delivers it: every observation
+  // arrives before any decision is served.
+  std::vector<ObservationInput> stream;
+  int64_t seq = 0;
+  for (int64_t episode = 0; episode < 2; ++episode) {
+    for (int step = 0; step < 12; ++step) {
+      ObservationInput o = Obs("sim0", episode, step, seq++, step % 4 == 0, 0.1 + 0.2 * episode);
+      o.episode_seed = 100 + episode;
+      stream.push_back(o);
+    }
+  }
+  auto chunks = [&](bool all_at_once) {
+    PolicyServer s(Config("selfgad"), p);
+    std::vector<ChunkOutput> out;
+    for (const ObservationInput& o : stream) {
+      REQUIRE(s.Submit(o, kNow) == Rejection::kNone);
+      if (!all_at_once) {
+        for (ChunkOutput& c : s.Serve(kNow)) out.push_back(std::move(c));
+      }
+    }
+    while (s.pending() > 0) {
+      for (ChunkOutput& c : s.Serve(kNow)) out.push_back(std::move(c));
+    }
+    return out;
+  };
+  const std::vector<ChunkOutput> lockstep = chunks(false), replayed = chunks(true);
+  REQUIRE(lockstep.size() == 6);
+  REQUIRE(replayed.size() == lockstep.size());
+  for (size_t i = 0; i < lockstep.size(); ++i) {
+    INFO("decision " << i);
+    CHECK(replayed[i].episode_id == lockstep[i].episode_id);
+    CHECK(replayed[i].obs_seq == lockstep[i].obs_seq);
+    CHECK(replayed[i].result.chunk == lockstep[i].result.chunk);
+    // Each episode's first decision has no prior; the others have one.
+    CHECK(replayed[i].result.prior_distances.empty() == (replayed[i].obs_step == 0));
+  }
 }
 
 }  // namespace sgad
