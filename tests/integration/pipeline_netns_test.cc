@@ -170,7 +170,7 @@ TEST_CASE("a logger killed with SIGKILL keeps every episode it finished", "[netn
   std::remove(h5.c_str());
 }
 
-TEST_CASE("observations replayed with lcm-logplayer into a fresh service give the same chunks",
+TEST_CASE("observations replayed at full speed with the replay config give the same chunks",
           "[netns]") {
   const std::string ckpt = WriteCheckpoint();
   const std::string session = "/tmp/sgad_replay_session_" + std::to_string(getpid()) + ".lcmlog";
@@ -178,8 +178,8 @@ TEST_CASE("observations replayed with lcm-logplayer into a fresh service give th
   // lcm-logger 1.3.1 rejects its documented short option -l: use --lcm-url.
   const std::string url = "udpm://239.255.76.67:7667?ttl=0";
   const std::vector<std::string> policy = {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl,
-                                           "--set", "server.sampler.name=selfgad",
-                                           "--set", "server.max_obs_age_s=0"};
+                                           "--config", std::string(SGAD_SOURCE_DIR) + "/configs/policy/replay.yaml",
+                                           "--set", "server.sampler.name=selfgad"};
   {
     NetLab lab;
     lab.AddHost("host");
@@ -201,7 +201,9 @@ TEST_CASE("observations replayed with lcm-logplayer into a fresh service give th
     LabProcess& recorder = lab.Spawn("host", {"lcm-logger", "-f", "--lcm-url=" + url, "--channel=SGAD_ACT_.*", replay});
     lab.Spawn("host", policy);
     std::this_thread::sleep_for(std::chrono::milliseconds(400));
-    CHECK(lab.Run("host", {"lcm-logplayer", "--regexp=SGAD_OBS_.*", "--lcm-url=" + url, session}) == 0);
+    // At full speed (100x: the recording's observations back-to-back), as documented.
+    CHECK(lab.Run("host", {"lcm-logplayer", "--speed=100", "--regexp=SGAD_OBS_.*",
+                           "--lcm-url=" + url, session}) == 0);
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
     recorder.Signal(SIGINT);
     recorder.Wait(std::chrono::seconds(5));

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <utility>
 
 #include <catch2/catch.hpp>
 
@@ -54,7 +55,9 @@ observation_t Obs(const std::string& client, int step, int64_t seq, int action_h
 }
 
 struct Fixture {
-  explicit Fixture(const SamplerConfig& sampler = SamplerConfig()) : transport(Memq()), policy(MakePolicy()) {
+  explicit Fixture(const SamplerConfig& sampler = SamplerConfig(),
+                   PolicyNodeConfig node_config = PolicyNodeConfig())
+      : transport(Memq()), policy(MakePolicy()), config(std::move(node_config)) {
     config.lcm.url = "memq://";
     config.server.sampler = sampler;
     node = std::make_unique<PolicyNode>(config, transport, policy, nullptr, "yaml: here\n");
@@ -217,6 +220,62 @@ TEST_CASE("num_candidates is N, and candidate_distance and chosen_index follow i
   for (double d : c.candidate_distance) CHECK(d > 0.0);
   const auto nearest = std::min_element(c.candidate_distance.begin(), c.candidate_distance.end());
   CHECK(c.chosen_index == static_cast<int>(nearest - c.candidate_distance.begin()));
+}
+
+TEST_CASE("a recorded stream replayed back-to-back with the replay config gets every chunk",
+          "[policy_node]") {
+  // Two clients, three episodes each, decisions every 4 steps, recorded an hour ago.
+  const int64_t recorded = NowUtime() - 3600LL * 1000 * 1000;
+  std::vector<observation_t> stream;
+  int64_t seq = 0;
+  for (int64_t episode = 0; episode < 3; ++episode) {
+    for (int step = 0; step < 12; ++step) {
+      for (const std::string client : {"sim0", "sim1"}) {
+        observation_t m = Obs(client, step, seq++);
+        m.utime = recorded + seq * 100000;
+        m.episode_id = episode;
+        m.episode_seed = 10 * episode + (client == "sim0" ? 1 : 2);
+        m.obs = {0.1 * static_cast<double>(episode), 0.05 * step, client == "sim0" ? 0.3 : -0.3};
+        m.wants_chunk = step % 4 == 0;
+        stream.push_back(m);
+      }
+    }
+  }
+  const int expected = 3 * 3 * 2;
+  auto run = [&](const PolicyNodeConfig& config, bool back_to_back) {
+    Fixture f(SamplerConfig("selfgad"), config);
+    std::vector<action_chunk_t> all;
+    f.transport.Subscribe<action_chunk_t>(
+        "SGAD_ACT_sim1", [&](const action_chunk_t& m, const MessageInfo&) { all.push_back(m); });
+    for (const observation_t& m : stream) {
+      f.transport.Publish("SGAD_OBS_" + m.client_id, m);
+      if (!back_to_back) f.Spin(1);  // lockstep: each answered before the next is sent
+    }
+    f.Spin(10);
+    for (const action_chunk_t& c : f.chunks) all.push_back(c);
+    std::sort(all.begin(), all.end(), [](const action_chunk_t& a, const action_chunk_t& b) {
+      return a.obs_seq < b.obs_seq;
+    });
+    return std::make_pair(all, f.node->stats());
+  };
+  const PolicyNodeConfig replay =
+      LoadConfig<PolicyNodeConfig>(std::string(SGAD_SOURCE_DIR) + "/configs/policy/replay.yaml");
+  CHECK(replay.server.max_obs_age_s == 0.0);
+  const auto [paced, paced_stats] = run(replay, false);
+  const auto [flood, flood_stats] = run(replay, true);
+  CHECK(paced_stats.stale == 0);
+  CHECK(flood_stats.stale == 0);
+  REQUIRE(paced.size() == static_cast<size_t>(expected));
+  REQUIRE(flood.size() == paced.size());
+  for (size_t i = 0; i < paced.size(); ++i) {
+    INFO("chunk " << i);
+    CHECK(flood[i].obs_seq == paced[i].obs_seq);
+    CHECK(flood[i].actions == paced[i].actions);
+  }
+  // With the defaults the same recording is stale: nothing is answered.
+  const auto [none, none_stats] = run(PolicyNodeConfig(), true);
+  CHECK(none.empty());
+  CHECK(none_stats.stale == static_cast<int64_t>(stream.size()));
 }
 
 }  // namespace sgad

@@ -1,0 +1,126 @@
+// Every registered sampler constructs and decides; names and settings come from the registry.
+
+#include "service/samplers/registry.h"
+
+#include <set>
+
+#include <catch2/catch.hpp>
+
+#include "service/samplers/selfgad_sampler.h"
+#include "tests/support/test_policies.h"
+
+namespace sgad {
+namespace {
+
+constexpr int kA = 2, kH = 16, kTo = 2, kO = 3;
+
+Policy MakePolicy(uint64_t seed) {
+  testing::SmallPolicySpec spec;
+  spec.seed = seed;
+  return testing::SmallUntrainedPolicy(spec);
+}
+
+Eigen::MatrixXd Obs(double v) {
+  Eigen::MatrixXd o(kO, kTo);
+  o << v, 0.5 * v, -0.2, 0.1, v, 0.3;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("every registered sampler constructs and decides with and without a prior",
+          "[samplers][registry]") {
+  const Policy strong = MakePolicy(3), weak = MakePolicy(4);
+  REQUIRE(SamplerRegistry().size() == SamplerNames().size());
+  std::set<std::string> names;
+  for (const SamplerInfo& info : SamplerRegistry()) {
+    INFO(info.name);
+    CHECK(names.insert(info.name).second);  // unique
+    CHECK_FALSE(info.summary.empty());
+    CHECK_FALSE(info.bench_samples.empty());
+    const int n = info.traits.single_sample ? 1 : 3;
+    const Sampler sampler(SamplerConfig(info.name, n), strong,
+                          info.traits.needs_weak ? &weak : nullptr);
+    CHECK(sampler.traits().guides == info.traits.guides);
+    // Two clients in one batch: one without a prior, one mid-episode.
+    ClientState fresh, mid;
+    const SamplerResult seed_chunk =
+        sampler.Decide({SamplerRequest{Obs(0.2), nullptr, 1}}).at(0);
+    mid.Accept(seed_chunk.chunk, 4);
+    const std::vector<SamplerResult> out =
+        sampler.Decide({SamplerRequest{Obs(0.3), &fresh, 7}, SamplerRequest{Obs(0.4), &mid, 8}});
+    REQUIRE(out.size() == 2);
+    for (const SamplerResult& r : out) {
+      CHECK(r.chunk.rows() == kA);
+      CHECK(r.chunk.cols() == kH);
+      CHECK(r.chunk.allFinite());
+      CHECK(r.num_candidates == n);
+      CHECK(r.chosen >= 0);
+      CHECK(r.chosen < n);
+    }
+    CHECK(out[0].prior_distances.empty());
+    CHECK(out[1].prior_distances.size() == static_cast<size_t>(n));
+    // Deterministic: the same requests give the same bits.
+    const std::vector<SamplerResult> again =
+        sampler.Decide({SamplerRequest{Obs(0.3), &fresh, 7}, SamplerRequest{Obs(0.4), &mid, 8}});
+    CHECK(again[0].chunk == out[0].chunk);
+    CHECK(again[1].chunk == out[1].chunk);
+    // A sampler that needs a weak policy says so when it has none.
+    if (info.traits.needs_weak) {
+      CHECK_THROWS_WITH(Sampler(SamplerConfig(info.name, n), strong), Catch::Contains("weak policy"));
+    }
+    if (info.traits.single_sample) {
+      CHECK_THROWS_WITH(Sampler(SamplerConfig(info.name, 2), strong, &weak),
+                        Catch::Contains("num_samples must be 1"));
+    }
+  }
+}
+
+TEST_CASE("an unknown sampler name is refused with the valid names", "[samplers][registry]") {
+  std::string valid;
+  for (const std::string& name : SamplerNames()) valid += (valid.empty() ? "" : ", ") + name;
+  CHECK_THROWS_WITH(FindSampler("nosuch"), Catch::Contains("unknown sampler 'nosuch'") &&
+                                               Catch::Contains(valid));
+  const Policy p = MakePolicy(3);
+  CHECK_THROWS_WITH(Sampler(SamplerConfig("nosuch"), p), Catch::Contains(valid));
+  // In a config: the key, and every valid name.
+  try {
+    ParseConfig<SamplerConfig>("name: nosuch\n");
+    FAIL("no error");
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    CHECK(what.find("name") != std::string::npos);
+    for (const std::string& name : SamplerNames()) CHECK(what.find(name) != std::string::npos);
+  }
+}
+
+TEST_CASE("sampler settings are flat keys: the named sampler's are kept", "[samplers][registry]") {
+  const SamplerConfig c = ParseConfig<SamplerConfig>("name: selfgad\nbeta: 12\nnum_samples: 4\n");
+  CHECK(c.num_samples == 4);
+  CHECK(c.settings<SelfGadSettings>().beta == 12.0);
+  CHECK(c.Report().beta == 12.0);
+  // --set style overrides, including a name switched on top of another sampler's keys.
+  const SamplerConfig d =
+      WithOverrides(ParseConfig<SamplerConfig>("name: ema\nema_lambda: 0.25\n"),
+                    {"name=selfgad", "beta=40", "guidance_decay=0.25"});
+  CHECK(d.name == "selfgad");
+  CHECK(d.Report().beta == 40.0);
+  CHECK(d.Report().decay == 0.25);
+  // A key of no sampler is an error; a key of another sampler is range-checked.
+  CHECK_THROWS_WITH(ParseConfig<SamplerConfig>("name: random\nbetta: 1\n"),
+                    Catch::Contains("unknown key") && Catch::Contains("beta"));
+  CHECK_THROWS_AS(ParseConfig<SamplerConfig>("name: random\nema_lambda: 2\n"), ConfigError);
+  // Only the named sampler's settings are printed.
+  const std::string yaml = ConfigToYaml(SamplerConfig("coherence", 4));
+  CHECK(yaml.find("coherence_decay") != std::string::npos);
+  CHECK(yaml.find("beta") == std::string::npos);
+  // Copies are deep.
+  SamplerConfig e = c;
+  e.settings<SelfGadSettings>().beta = 1.0;
+  CHECK(c.settings<SelfGadSettings>().beta == 12.0);
+  // Asking for the wrong settings type is an error naming the sampler.
+  CHECK_THROWS_WITH(c.settings<GuidanceSettings>(), Catch::Contains("selfgad"));
+  CHECK_FALSE(SamplerHelp().empty());
+}
+
+}  // namespace sgad
