@@ -99,7 +99,7 @@ struct SchedulerConfig {
 struct PolicyConfig {
   int obs_horizon = 2;                ///< To: observations conditioning one chunk
   int horizon = 16;                   ///< H: actions per predicted chunk
-  int action_horizon = 8;             ///< h: actions executed per decision (1..H-To+1)
+  int action_horizon = 8;             ///< h trained for (1..H-To+1); served clients send their own
   int obs_dim = 0;                    ///< O: observation size; 0 = taken from the dataset
   int action_dim = 0;                 ///< A: action size; 0 = taken from the dataset
   std::vector<std::string> obs_keys;  ///< robomimic obs/<key> datasets concatenated, in order

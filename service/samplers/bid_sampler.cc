@@ -25,7 +25,8 @@ class BidSampler final : public SamplerPlugin {
 SamplerInfo BidSamplerInfo() {
   SamplerTraits traits;
   traits.needs_weak = true;
-  SamplerInfo info = MakeSamplerInfo<BidSettings, BidSampler>("bid", "N strong and N weak samples; backward coherence, forward contrast", traits);
+  SamplerInfo info = MakeSamplerInfo<BidSettings, BidSampler>(
+      "bid", "N strong and N weak samples; backward coherence, forward contrast", traits);
   info.bench_samples = {15};
   return info;
 }

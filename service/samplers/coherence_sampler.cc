@@ -24,7 +24,8 @@ class CoherenceSampler final : public SamplerPlugin {
 SamplerInfo CoherenceSamplerInfo() {
   SamplerTraits traits;
 
-  SamplerInfo info = MakeSamplerInfo<CoherenceSettings, CoherenceSampler>("coherence", "N samples; the nearest to the prior", traits);
+  SamplerInfo info = MakeSamplerInfo<CoherenceSettings, CoherenceSampler>(
+      "coherence", "N samples; the nearest to the prior", traits);
   info.bench_samples = {4, 8, 12, 16};
   return info;
 }

@@ -27,7 +27,8 @@ class ContrastSampler final : public SamplerPlugin {
 SamplerInfo ContrastSamplerInfo() {
   SamplerTraits traits;
   traits.needs_weak = true;
-  SamplerInfo info = MakeSamplerInfo<ContrastSettings, ContrastSampler>("contrast", "N strong and N weak samples; forward contrast", traits);
+  SamplerInfo info = MakeSamplerInfo<ContrastSettings, ContrastSampler>(
+      "contrast", "N strong and N weak samples; forward contrast", traits);
   info.bench_samples = {15};
   return info;
 }

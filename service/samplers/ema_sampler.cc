@@ -29,7 +29,8 @@ class EmaSampler final : public SamplerPlugin {
 SamplerInfo EmaSamplerInfo() {
   SamplerTraits traits;
   traits.single_sample = true;
-  SamplerInfo info = MakeSamplerInfo<EmaSettings, EmaSampler>("ema", "temporal ensembling with the prior", traits);
+  SamplerInfo info = MakeSamplerInfo<EmaSettings, EmaSampler>(
+      "ema", "temporal ensembling with the prior", traits);
   info.bench_samples = {1};
   return info;
 }

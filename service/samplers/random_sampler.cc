@@ -14,7 +14,8 @@ class RandomSampler final : public SamplerPlugin {
 SamplerInfo RandomSamplerInfo() {
   SamplerTraits traits;
   traits.single_sample = true;
-  SamplerInfo info = MakeSamplerInfo<RandomSettings, RandomSampler>("random", "one fresh sample per decision", traits);
+  SamplerInfo info = MakeSamplerInfo<RandomSettings, RandomSampler>(
+      "random", "one fresh sample per decision", traits);
   info.bench_samples = {1};
   return info;
 }

@@ -48,7 +48,7 @@ std::string SamplerHelp() {
   std::string out;
   for (const SamplerInfo& info : SamplerRegistry()) {
     std::vector<std::string> notes;
-    if (info.traits.needs_weak) notes.emplace_back("needs --weak-checkpoint");
+    if (info.traits.needs_weak) notes.emplace_back("needs a weak_checkpoint");
     if (info.traits.single_sample) notes.emplace_back("num_samples 1");
     if (info.traits.guides) notes.emplace_back("guides denoising");
     if (info.traits.warm_starts) notes.emplace_back("warm-starts denoising");
@@ -58,8 +58,9 @@ std::string SamplerHelp() {
     for (const auto& kv : defaults.node()) {
       keys.push_back(kv.first.Scalar() + "=" + kv.second.Scalar());
     }
-    out += fmt::format("  {:<10} {}{}\n", info.name, info.summary,
-                       notes.empty() ? std::string() : fmt::format(" ({})", fmt::join(notes, ", ")));
+    const std::string note =
+        notes.empty() ? std::string() : fmt::format(" ({})", fmt::join(notes, ", "));
+    out += fmt::format("  {:<10} {}{}\n", info.name, info.summary, note);
     if (!keys.empty()) out += fmt::format("  {:<10} settings: {}\n", "", fmt::join(keys, " "));
   }
   return out;

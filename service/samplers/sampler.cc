@@ -72,8 +72,9 @@ void Sampler::Validate(const SamplerRequest& r) const {
   SGAD_THROW_UNLESS(r.obs.rows() == c.obs_dim && r.obs.cols() == c.obs_horizon,
                     "observation history is " + Shape(r.obs) + ", expected " +
                         std::to_string(c.obs_dim) + "x" + std::to_string(c.obs_horizon));
-  SGAD_THROW_UNLESS(!(r.state && r.state->has_prior) ||
-                        (r.state->prior.rows() == c.action_dim && r.state->prior.cols() == c.horizon),
+  const bool has_prior = r.state && r.state->has_prior;
+  SGAD_THROW_UNLESS(!has_prior || (r.state->prior.rows() == c.action_dim &&
+                                   r.state->prior.cols() == c.horizon),
                     "prior is " + Shape(r.state->prior) + ", expected " +
                         std::to_string(c.action_dim) + "x" + std::to_string(c.horizon));
 }

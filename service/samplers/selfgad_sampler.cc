@@ -32,7 +32,8 @@ class SelfGadSampler final : public SamplerPlugin {
 SamplerInfo SelfGadSamplerInfo() {
   SamplerTraits traits;
   traits.guides = true;
-  SamplerInfo info = MakeSamplerInfo<SelfGadSettings, SelfGadSampler>("selfgad", "N samples guided toward the prior (the paper's method)", traits);
+  SamplerInfo info = MakeSamplerInfo<SelfGadSettings, SelfGadSampler>(
+      "selfgad", "N samples guided toward the prior (the paper's method)", traits);
   info.bench_samples = {1, 4};
   return info;
 }

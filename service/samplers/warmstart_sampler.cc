@@ -20,7 +20,8 @@ SamplerInfo WarmstartSamplerInfo() {
   SamplerTraits traits;
   traits.single_sample = true;
   traits.warm_starts = true;
-  SamplerInfo info = MakeSamplerInfo<WarmstartSettings, WarmstartSampler>("warmstart", "one sample denoised from the noised, shifted prior", traits);
+  SamplerInfo info = MakeSamplerInfo<WarmstartSettings, WarmstartSampler>(
+      "warmstart", "one sample denoised from the noised, shifted prior", traits);
   info.bench_samples = {1};
   return info;
 }

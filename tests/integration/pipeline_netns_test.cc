@@ -178,7 +178,7 @@ TEST_CASE("observations replayed at full speed with the replay config give the s
   // lcm-logger 1.3.1 rejects its documented short option -l: use --lcm-url.
   const std::string url = "udpm://239.255.76.67:7667?ttl=0";
   const std::vector<std::string> policy = {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl,
-                                           "--config", std::string(SGAD_SOURCE_DIR) + "/configs/policy/replay.yaml",
+                                           "--config", std::string(SGAD_SOURCE_DIR) + "/configs/service/replay.yaml",
                                            "--set", "server.sampler.name=selfgad"};
   {
     NetLab lab;

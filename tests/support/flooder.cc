@@ -35,6 +35,7 @@ sgad::observation_t Observation(const std::string& client, int dim, int64_t seq,
   m.obs_dim = dim;
   m.obs.assign(static_cast<size_t>(dim), 100.0);
   m.wants_chunk = true;
+  m.action_horizon = 1;  // a valid h: only the flaws below are refused
   return m;
 }
 

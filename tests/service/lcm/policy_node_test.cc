@@ -259,7 +259,7 @@ TEST_CASE("a recorded stream replayed back-to-back with the replay config gets e
     return std::make_pair(all, f.node->stats());
   };
   const PolicyNodeConfig replay =
-      LoadConfig<PolicyNodeConfig>(std::string(SGAD_SOURCE_DIR) + "/configs/policy/replay.yaml");
+      LoadConfig<PolicyNodeConfig>(std::string(SGAD_SOURCE_DIR) + "/configs/service/replay.yaml");
   CHECK(replay.server.max_obs_age_s == 0.0);
   const auto [paced, paced_stats] = run(replay, false);
   const auto [flood, flood_stats] = run(replay, true);

@@ -1,5 +1,5 @@
-# sgad-policy for a recorded session replayed with lcm-logplayer:
-#   sgad-policy --config configs/policy/replay.yaml --checkpoint M.h5 &
+# sgad-policy (a PolicyNodeConfig) for a recorded session replayed with lcm-logplayer:
+#   sgad-policy --config configs/service/replay.yaml --checkpoint M.h5 &
 #   lcm-logplayer --regexp='SGAD_OBS_.*' --speed=100 session.lcmlog
 # A recording's timestamps are old, so staleness is not checked (0: no check), and the
 # subscription queue is deep enough for a recording played back-to-back. Every queued
