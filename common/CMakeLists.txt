@@ -4,8 +4,11 @@
 #   transport/  sgad_transport  the only code that talks to LCM
 #   robomimic/  sgad_robomimic  robomimic-format HDF5 datasets and logs
 #   stats/      sgad_stats      means and rates of repeated trials with 95% intervals
+#   messages/   sgad_messages   LCM types <-> plain message structs (sgad_message_types: the
+#                               plain structs alone, header only)
 add_subdirectory(check)
 add_subdirectory(config)
 add_subdirectory(transport)
 add_subdirectory(robomimic)
 add_subdirectory(stats)
+add_subdirectory(messages)

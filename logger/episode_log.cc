@@ -10,21 +10,33 @@ namespace sgad {
 EpisodeLog::EpisodeLog(std::string client_id, int64_t episode_id, std::string task)
     : client_id_(std::move(client_id)), episode_id_(episode_id), task_(std::move(task)) {}
 
-void EpisodeLog::AddObservation(ObservationRecord o) {
+void EpisodeLog::AddObservation(Observation o) {
   observations_.emplace(o.step, std::move(o));  // keeps the first of a step
 }
 
-void EpisodeLog::AddChunk(ChunkRecord c) { chunks_.emplace(c.obs_seq, std::move(c)); }
+void EpisodeLog::AddChunk(ActionChunk c) { chunks_.emplace(c.obs_seq, std::move(c)); }
 
-void EpisodeLog::SetOutcome(const EpisodeOutcomeRecord& outcome) {
+void EpisodeLog::SetOutcome(const EpisodeOutcome& outcome) {
   outcome_ = outcome;
   ended_ = true;
 }
 
 bool EpisodeLog::has_final_observation() const {
   if (observations_.empty()) return false;
-  const ObservationRecord& last = observations_.rbegin()->second;
-  return last.done || (ended_ && last.step >= outcome_.num_steps);
+  const Observation& last = observations_.rbegin()->second;
+  return last.done || (ended_ && last.step >= outcome_.steps);
+}
+
+RobomimicEpisode EpisodeLog::ToRobomimic() const {
+  std::vector<std::pair<std::string, int>> keys;
+  if (!observations_.empty()) keys = observations_.begin()->second.Keys();
+  for (const auto& [step, o] : observations_) {
+    if (o.Keys() != keys) {
+      throw std::runtime_error(fmt::format("episode {} of '{}': observation keys change at step {}",
+                                           episode_id_, client_id_, step));
+    }
+  }
+  return ToRobomimic(keys);
 }
 
 RobomimicEpisode EpisodeLog::ToRobomimic(const std::vector<std::pair<std::string, int>>& keys) const {
@@ -32,7 +44,7 @@ RobomimicEpisode EpisodeLog::ToRobomimic(const std::vector<std::pair<std::string
     throw std::runtime_error(fmt::format("episode {} of '{}' has {} observations; need 2",
                                          episode_id_, client_id_, observations_.size()));
   }
-  std::vector<const ObservationRecord*> obs;
+  std::vector<const Observation*> obs;
   for (const auto& [step, o] : observations_) obs.push_back(&o);
   const Eigen::Index n = static_cast<Eigen::Index>(obs.size()) - 1;
   const size_t dim = obs[0]->obs.size();
@@ -50,8 +62,8 @@ RobomimicEpisode EpisodeLog::ToRobomimic(const std::vector<std::pair<std::string
   e.states.resize(n, static_cast<Eigen::Index>(obs[0]->state.size()));
   RowMatrix steps(n, 1), held(n, 1);
   for (Eigen::Index t = 0; t < n; ++t) {
-    const ObservationRecord& now = *obs[static_cast<size_t>(t)];
-    const ObservationRecord& next = *obs[static_cast<size_t>(t) + 1];
+    const Observation& now = *obs[static_cast<size_t>(t)];
+    const Observation& next = *obs[static_cast<size_t>(t) + 1];
     if (now.obs.size() != dim || next.action.size() != action_dim ||
         now.state.size() != static_cast<size_t>(e.states.cols())) {
       throw std::runtime_error(fmt::format("episode {} of '{}': sizes change at step {}",
@@ -80,7 +92,7 @@ RobomimicEpisode EpisodeLog::ToRobomimic(const std::vector<std::pair<std::string
     const Eigen::Index d = static_cast<Eigen::Index>(obs[0]->drift_offset.size());
     RowMatrix off(n, d), vel(n, d);
     for (Eigen::Index t = 0; t < n; ++t) {
-      const ObservationRecord& now = *obs[static_cast<size_t>(t)];
+      const Observation& now = *obs[static_cast<size_t>(t)];
       if (now.drift_offset.size() != static_cast<size_t>(d)) continue;
       off.row(t) = Eigen::Map<const Eigen::RowVectorXd>(now.drift_offset.data(), d);
       vel.row(t) = Eigen::Map<const Eigen::RowVectorXd>(now.drift_velocity.data(), d);
@@ -89,10 +101,10 @@ RobomimicEpisode EpisodeLog::ToRobomimic(const std::vector<std::pair<std::string
     e.extras["drift"]["velocity"] = vel;
   }
   if (!chunks_.empty()) {
-    const ChunkRecord& first = chunks_.begin()->second;
+    const ActionChunk& first = chunks_.begin()->second;
     const Eigen::Index width = static_cast<Eigen::Index>(first.actions.size());
     const Eigen::Index c = static_cast<Eigen::Index>(chunks_.size());
-    RowMatrix actions(c, width), meta(c, 6);
+    RowMatrix actions(c, width), meta(c, 7);
     Eigen::Index i = 0;
     for (const auto& [seq, chunk] : chunks_) {
       if (static_cast<Eigen::Index>(chunk.actions.size()) == width) {
@@ -102,7 +114,8 @@ RobomimicEpisode EpisodeLog::ToRobomimic(const std::vector<std::pair<std::string
       }
       meta.row(i) << static_cast<double>(chunk.utime), static_cast<double>(chunk.obs_step),
           static_cast<double>(chunk.start_index), static_cast<double>(chunk.latency_us),
-          static_cast<double>(chunk.chosen_index), static_cast<double>(chunk.num_candidates);
+          static_cast<double>(chunk.chosen_index), static_cast<double>(chunk.candidate_distance.size()),
+          static_cast<double>(chunk.sampler.action_horizon);
       ++i;
     }
     e.extras["chunks"]["actions"] = actions;
@@ -112,9 +125,10 @@ RobomimicEpisode EpisodeLog::ToRobomimic(const std::vector<std::pair<std::string
     e.extras["chunks"]["latency_us"] = meta.col(3);
     e.extras["chunks"]["chosen_index"] = meta.col(4);
     e.extras["chunks"]["num_candidates"] = meta.col(5);
-    e.attributes["sampler"] = first.sampler;
-    e.attributes["sampler_beta"] = fmt::format("{}", first.beta);
-    e.attributes["sampler_num_samples"] = std::to_string(first.num_samples);
+    e.extras["chunks"]["action_horizon"] = meta.col(6);
+    e.attributes["sampler"] = first.sampler.name;
+    e.attributes["sampler_beta"] = fmt::format("{}", first.sampler.beta);
+    e.attributes["sampler_num_samples"] = std::to_string(first.sampler.num_samples);
     e.attributes["chunk_shape"] = fmt::format("{}x{}", first.horizon, first.action_dim);
   }
   e.attributes["client_id"] = client_id_;

@@ -1,15 +1,12 @@
 #include "logger/logger_node.h"
 
+#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "common/messages/translate.h"
 #include "common/transport/process_config.h"
-#include "sgad/action_chunk_t.hpp"
-#include "sgad/episode_event_t.hpp"
-#include "sgad/observation_t.hpp"
 #include "sgad/policy_status_t.hpp"
 #include "sgad/process_config_t.hpp"
-#include "simulator/lcm/sim_node.h"
-#include "simulator/registry.h"
 
 namespace sgad {
 namespace {
@@ -30,57 +27,24 @@ LoggerNode::LoggerNode(const LoggerConfig& config, Transport& transport, std::st
   SubscribeOptions regex;
   regex.regex = true;
 
-  subscriptions_.push_back(transport_.Subscribe<observation_t>(
-      ch.observation_prefix + ".*",
-      [this](const observation_t& m, const MessageInfo&) {
-        ObservationRecord o;
-        o.step = m.step;
-        o.seq = m.seq;
-        o.utime = m.utime;
-        o.obs = m.obs;
-        o.action = m.action;
-        o.held = m.held;
-        o.reward = m.reward;
-        o.success = m.success;
-        o.done = m.done;
-        o.state = m.state;
-        o.drift_offset = m.drift_offset;
-        o.drift_velocity = m.drift_velocity;
-        Episode(m.client_id, m.episode_id, m.task).AddObservation(std::move(o));
+  subscriptions_.push_back(SubscribeMessages<Observation>(
+      transport_, ch.observation_prefix + ".*",
+      [this](const Observation& m, const MessageInfo&) {
+        Episode(m.client_id, m.episode_id, m.task).AddObservation(m);
       },
       regex));
-  subscriptions_.push_back(transport_.Subscribe<action_chunk_t>(
-      ch.action_prefix + ".*",
-      [this](const action_chunk_t& m, const MessageInfo&) {
-        ChunkRecord c;
-        c.utime = m.utime;
-        c.obs_seq = m.obs_seq;
-        c.obs_step = m.obs_step;
-        c.start_index = m.start_index;
-        c.horizon = m.horizon;
-        c.action_dim = m.action_dim;
-        for (const std::vector<double>& row : m.actions) c.actions.insert(c.actions.end(), row.begin(), row.end());
-        c.latency_us = m.latency_us;
-        c.chosen_index = m.chosen_index;
-        c.num_candidates = m.num_candidates;
-        c.sampler = m.sampler.name;
-        c.beta = m.sampler.beta;
-        c.num_samples = m.sampler.num_samples;
-        Episode(m.client_id, m.episode_id, "").AddChunk(std::move(c));
+  subscriptions_.push_back(SubscribeMessages<ActionChunk>(
+      transport_, ch.action_prefix + ".*",
+      [this](const ActionChunk& m, const MessageInfo&) {
+        Episode(m.client_id, m.episode_id, "").AddChunk(m);
       },
       regex));
-  subscriptions_.push_back(transport_.Subscribe<episode_event_t>(
-      ch.episode, [this](const episode_event_t& m, const MessageInfo& info) {
-        if (m.event != episode_event_t::END) return;
-        EpisodeOutcomeRecord r;
-        r.seed = m.seed;
-        r.num_steps = m.num_steps;
-        r.score = m.score;
-        r.success = m.success;
-        r.late_chunks = m.late_chunks;
-        r.held_steps = m.held_steps;
-        Episode(m.client_id, m.episode_id, m.task).SetOutcome(r);
-        ended_at_[{m.client_id, m.episode_id}] = info.recv_utime;
+  subscriptions_.push_back(SubscribeMessages<EpisodeEvent>(
+      transport_, ch.episode, [this](const EpisodeEvent& m, const MessageInfo& info) {
+        if (m.kind != EpisodeEventKind::kEnd) return;
+        const EpisodeOutcome& o = m.outcome;
+        Episode(o.client_id, o.episode_id, o.task).SetOutcome(o);
+        ended_at_[{o.client_id, o.episode_id}] = info.recv_utime;
       }));
   subscriptions_.push_back(transport_.Subscribe<policy_status_t>(
       ch.status, [this](const policy_status_t& m, const MessageInfo&) {
@@ -129,31 +93,14 @@ EpisodeLog& LoggerNode::Episode(const std::string& client, int64_t episode,
 
 RobomimicWriter& LoggerNode::Writer(const std::string& task) {
   if (!writer_) {
-    std::string env_args = "{}";
-    try {
-      env_args = MakeTask(task)->EnvArgsJson();
-    } catch (const std::exception& e) {
-      spdlog::warn("sgad-logger: no env_args for task '{}': {}", task, e.what());
-    }
+    // robomimic EnvType 2 (GYM_TYPE): the environment is not a robosuite one.
+    const std::string env_args =
+        nlohmann::json{{"env_name", task}, {"type", 2}, {"env_kwargs", nlohmann::json::object()}}.dump();
     writer_ = std::make_unique<RobomimicWriter>(config_.out, env_args);
     writer_->SetDataAttribute("status_columns", kStatusColumns);
     for (const auto& [key, yaml] : configs_) writer_->SetDataAttribute("config:" + key, yaml);
   }
   return *writer_;
-}
-
-std::vector<std::pair<std::string, int>> LoggerNode::ObservationKeys(const std::string& client,
-                                                                     const std::string& task) {
-  std::vector<std::pair<std::string, int>> keys;
-  try {
-    TaskConfig task_config;
-    const auto it = sim_configs_.find(client);
-    if (it != sim_configs_.end()) task_config = ParseConfig<SimNodeConfig>(it->second).task_config;
-    for (const ObsKey& k : MakeTask(task, task_config)->ObservationKeys()) keys.emplace_back(k.name, k.size);
-  } catch (const std::exception& e) {
-    spdlog::warn("sgad-logger: observation keys of '{}' unknown ({}); storing obs/obs", task, e.what());
-  }
-  return keys;
 }
 
 void LoggerNode::WriteFinished(bool shutting_down) {
@@ -170,7 +117,7 @@ void LoggerNode::WriteFinished(bool shutting_down) {
       continue;
     }
     try {
-      const std::string demo = Writer(e.task()).Append(e.ToRobomimic(ObservationKeys(e.client_id(), e.task())));
+      const std::string demo = Writer(e.task()).Append(e.ToRobomimic());
       written_.push_back(demo);
       spdlog::info("sgad-logger: {} <- episode {} of {} ({} observations)", demo, e.episode_id(),
                    e.client_id(), e.num_observations());

@@ -19,27 +19,9 @@
 #include "common/transport/event_log.h"
 #include "common/transport/transport.h"
 #include "logger/episode_log.h"
+#include "logger/logger_config.h"
 
 namespace sgad {
-
-/// The configuration of sgad-logger.
-struct LoggerConfig {
-  LcmConfig lcm;               ///< the LCM connection
-  Channels channels;           ///< channel names
-  std::string out = "sgad_log.hdf5";  ///< HDF5 output (created, or truncated)
-  std::string lcm_log;         ///< also write an LCM event log here (empty: none)
-  double end_grace_s = 0.5;    ///< wait this long after END for late observations, s
-
-  /// Lists the fields for config loading.
-  template <typename Archive>
-  void Visit(Archive& a) {
-    a.Field("lcm", lcm);
-    a.Field("channels", channels);
-    a.Field("out", out);
-    a.Field("lcm_log", lcm_log);
-    a.Field("end_grace_s", end_grace_s, AtLeast(0.0));
-  }
-};
 
 /// Records a session. Not thread-safe except Stop(); run it on one thread. Handlers never
 /// throw into LCM; a message that cannot be recorded is counted and logged.
@@ -74,8 +56,6 @@ class LoggerNode {
   void WriteFinished(bool shutting_down);
   void WriteStatus();
   RobomimicWriter& Writer(const std::string& task);
-  std::vector<std::pair<std::string, int>> ObservationKeys(const std::string& client,
-                                                           const std::string& task);
 
   LoggerConfig config_;
   Transport& transport_;

@@ -1,5 +1,11 @@
 # The policy service: inference-time samplers, the service core, its LCM node and the
 # sgad-policy executable. The learned policy itself is sgad_model (model/).
+# sgad_service_config: the service's config structs (samplers/sampler_config.h,
+# server/server_config.h, lcm/policy_node_config.h), header only; no policy, Eigen or LCM.
+add_library(sgad_service_config INTERFACE)
+target_include_directories(sgad_service_config INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(sgad_service_config INTERFACE sgad_config)
+
 add_subdirectory(samplers)
 add_subdirectory(server)
 add_subdirectory(lcm)

@@ -31,6 +31,17 @@ while(_embedded_models)
   list(APPEND _embedded_sources ${CMAKE_CURRENT_BINARY_DIR}/embedded/${_stem}_xml.cc)
 endwhile()
 
+# sgad_task_catalog: the one list of task names and their drift targets; no MuJoCo.
+add_library(sgad_task_catalog task_catalog.cc)
+target_include_directories(sgad_task_catalog PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sgad_task_catalog PRIVATE sgad_check fmt::fmt)
+
+# sgad_sim_config: the simulator's config structs (task_config.h, lcm/sim_node_config.h),
+# header only; no MuJoCo, Eigen or LCM.
+add_library(sgad_sim_config INTERFACE)
+target_include_directories(sgad_sim_config INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(sgad_sim_config INTERFACE sgad_config)
+
 add_library(sgad_simulator
   benchmark.cc
   demos.cc
@@ -50,8 +61,8 @@ add_library(sgad_simulator
   tasks/square/square_expert.cc
   ${_embedded_sources})
 target_include_directories(sgad_simulator PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sgad_simulator PUBLIC mujoco::mujoco Eigen3::Eigen sgad_config sgad_robomimic
-                      PRIVATE sgad_stats fmt::fmt)
+target_link_libraries(sgad_simulator PUBLIC mujoco::mujoco Eigen3::Eigen sgad_config sgad_sim_config
+                      sgad_task_catalog sgad_robomimic PRIVATE sgad_check sgad_stats fmt::fmt)
 
 # The LCM process around the library.
 add_subdirectory(lcm)

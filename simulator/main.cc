@@ -46,8 +46,8 @@ int main(int argc, char** argv) {
                        "{{\"client\":\"{}\",\"episode\":{},\"seed\":{},\"steps\":{},\"score\":{:.4f},"
                        "\"success\":{},\"held_steps\":{},\"late_chunks\":{},\"chunks\":{},\"bad_chunks\":{}}}",
                        config.client_id, o.episode_id, o.seed, o.steps, o.score,
-                       o.success ? "true" : "false", o.held_steps, o.late_chunks, o.chunks,
-                       o.bad_chunks)
+                       o.success ? "true" : "false", o.held_steps, o.late_chunks, o.chunks_accepted,
+                       o.chunks_refused)
                 << std::endl;
     }
     g_node = nullptr;

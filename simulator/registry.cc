@@ -1,10 +1,11 @@
 #include "simulator/registry.h"
 
-#include <algorithm>
 #include <functional>
+#include <map>
 #include <stdexcept>
 #include <utility>
 
+#include "common/check/check.h"
 #include "simulator/tasks/block_push/block_push.h"
 #include "simulator/tasks/block_push/block_push_expert.h"
 #include "simulator/tasks/lift/lift.h"
@@ -17,17 +18,15 @@
 namespace sgad {
 namespace {
 
-/// One registered task: how to build it, and how to build its expert.
+/// How to build one task of the catalog, and how to build its expert.
 struct TaskEntry {
-  std::string name;
   std::function<std::unique_ptr<Task>(const TaskConfig&)> make_task;
   std::function<std::unique_ptr<Expert>(Task&, const ExpertConfig&)> make_expert;
 };
 
 template <typename TaskT, typename ExpertT>
-TaskEntry Entry(std::string name) {
+TaskEntry Entry() {
   return TaskEntry{
-      std::move(name),
       [](const TaskConfig& c) -> std::unique_ptr<Task> { return std::make_unique<TaskT>(c); },
       [](Task& t, const ExpertConfig& c) -> std::unique_ptr<Expert> {
         auto* typed = dynamic_cast<TaskT*>(&t);
@@ -38,35 +37,26 @@ TaskEntry Entry(std::string name) {
       }};
 }
 
-const std::vector<TaskEntry>& Entries() {
-  static const std::vector<TaskEntry> entries = [] {
-    std::vector<TaskEntry> e = {Entry<PushT, PushTExpert>("push_t"),
-                                 Entry<Lift, LiftExpert>("lift"),
-                                 Entry<BlockPush, BlockPushExpert>("block_push"),
-                                 Entry<Square, SquareExpert>("square")};
-    std::sort(e.begin(), e.end(),
-              [](const TaskEntry& a, const TaskEntry& b) { return a.name < b.name; });
+/// The factories, keyed by catalog name; they cover the catalog exactly.
+const std::map<std::string, TaskEntry>& Entries() {
+  static const std::map<std::string, TaskEntry> entries = [] {
+    std::map<std::string, TaskEntry> e = {{"block_push", Entry<BlockPush, BlockPushExpert>()},
+                                          {"lift", Entry<Lift, LiftExpert>()},
+                                          {"push_t", Entry<PushT, PushTExpert>()},
+                                          {"square", Entry<Square, SquareExpert>()}};
+    SGAD_DEMAND(e.size() == TaskCatalog().size());
+    for (const TaskInfo& t : TaskCatalog()) SGAD_DEMAND(e.count(t.name) == 1);
     return e;
   }();
   return entries;
 }
 
 const TaskEntry& Find(const std::string& name) {
-  for (const TaskEntry& e : Entries()) {
-    if (e.name == name) return e;
-  }
-  std::string valid;
-  for (const std::string& n : TaskNames()) valid += (valid.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("unknown task '" + name + "'; valid tasks: " + valid);
+  FindTaskInfo(name);  // throws listing the valid names
+  return Entries().at(name);
 }
 
 }  // namespace
-
-std::vector<std::string> TaskNames() {
-  std::vector<std::string> names;
-  for (const TaskEntry& e : Entries()) names.push_back(e.name);
-  return names;
-}
 
 std::unique_ptr<Task> MakeTask(const std::string& name, const TaskConfig& config) {
   return Find(name).make_task(config);

@@ -1,6 +1,7 @@
 #pragma once
 
-// The list of every simulated task, and factories for tasks and their experts.
+// Factories for the simulated tasks of the task catalog (simulator/task_catalog.h, the one
+// list of task names) and for their experts.
 
 #include <memory>
 #include <string>
@@ -8,11 +9,9 @@
 
 #include "simulator/expert.h"
 #include "simulator/task.h"
+#include "simulator/task_catalog.h"
 
 namespace sgad {
-
-/// Names of all registered tasks, sorted. Thread-safe.
-std::vector<std::string> TaskNames();
 
 /// Builds task `name` with `config`. Throws std::invalid_argument listing the valid
 /// names for an unknown one, or naming the problem for a bad config. Thread-safe.

@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "simulator/task_catalog.h"
+
 namespace sgad {
 
 Task::Task(MjModelPtr model, TaskConfig config)
@@ -14,6 +16,8 @@ Task::Task(MjModelPtr model, TaskConfig config)
   ValidateConfig(config_);
   data_ = MakeData(*model_);
 }
+
+std::vector<std::string> Task::DriftTargets() const { return FindTaskInfo(Name()).drift_targets; }
 
 void Task::CheckConfig() const {
   const std::vector<std::string> targets = DriftTargets();

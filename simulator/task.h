@@ -13,7 +13,7 @@
 
 #include <Eigen/Core>
 
-#include "common/config/config.h"
+#include "simulator/task_config.h"
 #include "simulator/mujoco_model.h"
 #include "simulator/perturbation.h"
 
@@ -23,18 +23,6 @@ namespace sgad {
 struct ObsKey {
   std::string name;  ///< robomimic obs key, e.g. "agent_pos"
   int size = 0;      ///< number of consecutive entries of the observation vector
-};
-
-/// Settings common to every task. Plain data.
-struct TaskConfig {
-  DriftConfig drift;  ///< constant-velocity drift of a named target
-  int horizon = 0;    ///< control steps per episode; 0 uses the task's default
-
-  template <typename Archive>
-  void Visit(Archive& a) {
-    a.Field("drift", drift);
-    a.Field("horizon", horizon, AtLeast(0));
-  }
 };
 
 /// What one control step produced.
@@ -105,8 +93,8 @@ class Task {
   bool Done() const { return done_; }
 
   /// Names accepted as TaskConfig::drift.target (besides "none"); the first is the
-  /// task's default drift target.
-  virtual std::vector<std::string> DriftTargets() const = 0;
+  /// task's default drift target. They are the task catalog's (simulator/task_catalog.h).
+  std::vector<std::string> DriftTargets() const;
   /// Current (x, y) of a drift target, in the task's length units.
   virtual Eigen::Vector2d DriftTargetPosition(const std::string& target) const = 0;
   /// The configuration this task was built with.

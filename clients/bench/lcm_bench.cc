@@ -37,7 +37,7 @@ struct BenchClient {
   Clock::time_point sent;
 };
 
-observation_t Observation(const BenchClient& c, int step) {
+observation_t BenchObservation(const BenchClient& c, int step) {
   observation_t m{};
   m.utime = NowUtime();
   m.seq = c.seq;
@@ -163,7 +163,7 @@ std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options) {
           }
           c.sent = Clock::now();
           c.waiting = true;
-          transport.Publish(node_config.channels.observation_prefix + c.id, Observation(c, c.decisions * kStepsPerDecision));
+          transport.Publish(node_config.channels.observation_prefix + c.id, BenchObservation(c, c.decisions * kStepsPerDecision));
         }
         if (all_done) break;
         const int before = static_cast<int>(latencies.size());

@@ -2,8 +2,10 @@
 # processes, summaries; executable: the command line).
 add_library(sgad_rollout rollout.cc child_process.cc)
 target_include_directories(sgad_rollout PUBLIC ${PROJECT_SOURCE_DIR})
+# Only config and message libraries: the processes it starts get their configs as YAML,
+# so it links no policy, simulator or MuJoCo.
 target_link_libraries(sgad_rollout
-  PUBLIC sgad_transport sgad_stats sgad_samplers sgad_config
-  PRIVATE sgad_policy_lcm sgad_sim_lcm sgad_simulator sgad_lcmtypes fmt::fmt spdlog::spdlog)
+  PUBLIC sgad_transport sgad_stats sgad_config sgad_service_config sgad_message_types
+  PRIVATE sgad_messages sgad_sim_config sgad_task_catalog sgad_lcmtypes fmt::fmt spdlog::spdlog)
 sgad_add_executable(sgad-rollout main.cc)
 target_link_libraries(sgad-rollout PRIVATE sgad_rollout sgad_config CLI11::CLI11 fmt::fmt)

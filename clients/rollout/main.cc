@@ -99,10 +99,10 @@ int main(int argc, char** argv) {
     sgad::RolloutConfig config;
     if (sgad::LoadConfigOrPrint(options, &config)) return 0;
     const bool tty = isatty(fileno(stderr)) != 0;
-    const auto progress = [&](const sgad::RunSpec& spec, const sgad::EpisodeResult& r, int done, int total) {
+    const auto progress = [&](const sgad::RunSpec& spec, const sgad::EpisodeOutcome& r, int done, int total) {
       if (quiet) return;
       const std::string line = fmt::format("{}: episode {}/{} (seed {}, {}, score {:.3f})", spec.Label(),
-                                           done, total, r.seed, r.client, r.score);
+                                           done, total, r.seed, r.client_id, r.score);
       if (tty) {
         std::fprintf(stderr, "\r%s\033[K%s", line.c_str(), done == total ? "\n" : "");
       } else if (done == total || done % 10 == 0) {

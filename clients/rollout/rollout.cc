@@ -12,14 +12,12 @@
 #include <spdlog/spdlog.h>
 
 #include "clients/rollout/child_process.h"
-#include "sgad/action_chunk_t.hpp"
-#include "sgad/episode_event_t.hpp"
+#include "common/messages/translate.h"
 #include "sgad/policy_status_t.hpp"
 #include "sgad/process_config_t.hpp"
-#include "sgad/sim_command_t.hpp"
-#include "service/lcm/policy_node.h"
-#include "simulator/lcm/sim_node.h"
-#include "simulator/registry.h"
+#include "service/lcm/policy_node_config.h"
+#include "simulator/lcm/sim_node_config.h"
+#include "simulator/task_catalog.h"
 
 namespace sgad {
 namespace {
@@ -81,15 +79,15 @@ std::vector<RunSpec> ExpandRuns(const RolloutConfig& config) {
   return runs;
 }
 
-RunSummary Summarize(const std::string& task, const RunSpec& spec, std::vector<EpisodeResult> episodes) {
+RunSummary Summarize(const std::string& task, const RunSpec& spec, std::vector<EpisodeOutcome> episodes) {
   RunSummary s;
   s.task = task;
   s.spec = spec;
   std::sort(episodes.begin(), episodes.end(),
-            [](const EpisodeResult& a, const EpisodeResult& b) { return a.seed < b.seed; });
+            [](const EpisodeOutcome& a, const EpisodeOutcome& b) { return a.seed < b.seed; });
   std::vector<double> scores;
   int successes = 0;
-  for (const EpisodeResult& e : episodes) {
+  for (const EpisodeOutcome& e : episodes) {
     scores.push_back(e.score);
     successes += e.success ? 1 : 0;
     s.held_steps += e.held_steps;
@@ -140,9 +138,9 @@ std::vector<PairedDifference> PairedDifferences(const std::vector<RunSummary>& r
     }
     if (base == nullptr || base == &r || base->spec.Label() == r.spec.Label()) continue;
     std::map<int64_t, double> base_scores;
-    for (const EpisodeResult& e : base->episodes) base_scores[e.seed] = e.score;
+    for (const EpisodeOutcome& e : base->episodes) base_scores[e.seed] = e.score;
     std::vector<double> diffs;
-    for (const EpisodeResult& e : r.episodes) {
+    for (const EpisodeOutcome& e : r.episodes) {
       const auto it = base_scores.find(e.seed);
       if (it != base_scores.end()) diffs.push_back(e.score - it->second);
     }
@@ -173,24 +171,15 @@ struct EpisodeDriver::Pending {
   std::vector<int64_t> seeds;  // still to run, in order
   bool active = false;         // a RESET for seeds.front() is out
   bool started = false;        // the client acknowledged it (RESET/START event)
-  sim_command_t command;
+  SimCommand command;
   Clock::time_point first_sent, last_sent;
 };
 
 EpisodeDriver::EpisodeDriver(Transport& transport, const Channels& channels)
     : transport_(transport), channels_(channels) {
-  subs_.push_back(transport_.Subscribe<episode_event_t>(
-      channels_.episode, [this](const episode_event_t& m, const MessageInfo&) {
-        Event e{m.event, EpisodeResult{}};
-        e.result.client = m.client_id;
-        e.result.seed = m.seed;
-        e.result.steps = m.num_steps;
-        e.result.score = m.score;
-        e.result.success = m.success;
-        e.result.held_steps = m.held_steps;
-        e.result.late_chunks = m.late_chunks;
-        events_.push_back(std::move(e));
-      }));
+  subs_.push_back(SubscribeMessages<EpisodeEvent>(
+      transport_, channels_.episode,
+      [this](const EpisodeEvent& m, const MessageInfo&) { events_.push_back(m); }));
   subs_.push_back(transport_.Subscribe<process_config_t>(
       channels_.config, [this](const process_config_t& m, const MessageInfo&) {
         configured_[m.instance_id] = true;
@@ -199,9 +188,9 @@ EpisodeDriver::EpisodeDriver(Transport& transport, const Channels& channels)
       channels_.status, [this](const policy_status_t&, const MessageInfo&) { policy_seen_ = true; }));
   SubscribeOptions any;
   any.regex = true;
-  subs_.push_back(transport_.Subscribe<action_chunk_t>(
-      channels_.action_prefix + ".*",
-      [this](const action_chunk_t& m, const MessageInfo&) {
+  subs_.push_back(SubscribeMessages<ActionChunk>(
+      transport_, channels_.action_prefix + ".*",
+      [this](const ActionChunk& m, const MessageInfo&) {
         served_[m.client_id] = fmt::format("{} n={} beta={:g}", m.sampler.name,
                                            m.sampler.num_samples, m.sampler.beta);
       },
@@ -238,11 +227,11 @@ void EpisodeDriver::WaitReady(const std::vector<std::string>& configured,
 
 void EpisodeDriver::Send(Pending& p) {
   // Re-sends are byte-identical (same seq and utime), which is how simulators spot them.
-  transport_.Publish(channels_.sim_command, p.command);
+  PublishMessage(transport_, channels_.sim_command, p.command);
   p.last_sent = Clock::now();
 }
 
-std::vector<EpisodeResult> EpisodeDriver::Run(const std::vector<std::string>& clients,
+std::vector<EpisodeOutcome> EpisodeDriver::Run(const std::vector<std::string>& clients,
                                               const std::vector<int64_t>& seeds,
                                               const std::vector<std::string>& overrides,
                                               std::chrono::milliseconds episode_timeout,
@@ -257,14 +246,13 @@ std::vector<EpisodeResult> EpisodeDriver::Run(const std::vector<std::string>& cl
     p.active = !p.seeds.empty();
     p.started = false;
     if (!p.active) return;
-    p.command = sim_command_t();
+    p.command = SimCommand();
     p.command.utime = NowUtime();
     p.command.seq = command_seq_++;
     p.command.client_id = p.client;
-    p.command.command = sim_command_t::RESET;
+    p.command.kind = SimCommandKind::kReset;
     p.command.seed = p.seeds.front();
     p.command.overrides = overrides;
-    p.command.num_overrides = static_cast<int32_t>(overrides.size());
     p.first_sent = Clock::now();
     Send(p);
   };
@@ -272,20 +260,21 @@ std::vector<EpisodeResult> EpisodeDriver::Run(const std::vector<std::string>& cl
   served_.clear();
   for (Pending& p : pending) start_next(p);
 
-  std::vector<EpisodeResult> results;
+  std::vector<EpisodeOutcome> results;
   auto last_progress = Clock::now();
   while (results.size() < seeds.size()) {
     transport_.Handle(std::chrono::milliseconds(20));
-    for (const Event& e : events_) {
+    for (const EpisodeEvent& e : events_) {
+      const EpisodeOutcome& r = e.outcome;
       for (Pending& p : pending) {
-        if (!p.active || p.client != e.result.client || p.seeds.front() != e.result.seed) continue;
-        if (e.kind == episode_event_t::END) {
+        if (!p.active || p.client != r.client_id || p.seeds.front() != r.seed) continue;
+        if (e.kind == EpisodeEventKind::kEnd) {
           // An END before this command's RESET/START is the end of an episode the
           // command interrupted.
           if (!p.started) continue;
-          results.push_back(e.result);
+          results.push_back(r);
           last_progress = Clock::now();
-          if (progress) progress(e.result, static_cast<int>(results.size()), static_cast<int>(seeds.size()));
+          if (progress) progress(r, static_cast<int>(results.size()), static_cast<int>(seeds.size()));
           p.seeds.erase(p.seeds.begin());
           start_next(p);
         } else {
@@ -318,12 +307,12 @@ std::vector<EpisodeResult> EpisodeDriver::Run(const std::vector<std::string>& cl
 
 void EpisodeDriver::Shutdown(const std::vector<std::string>& clients) {
   for (const std::string& c : clients) {
-    sim_command_t m{};
+    SimCommand m;
     m.utime = NowUtime();
     m.seq = command_seq_++;
     m.client_id = c;
-    m.command = sim_command_t::SHUTDOWN;
-    transport_.Publish(channels_.sim_command, m);
+    m.kind = SimCommandKind::kShutdown;
+    PublishMessage(transport_, channels_.sim_command, m);
   }
 }
 
@@ -375,14 +364,16 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
   ValidateConfig(config);
   const std::vector<RunSpec> runs = ExpandRuns(config);
   // The task name and drift target are checked here, before anything starts.
-  const std::unique_ptr<Task> probe = MakeTask(config.task, TaskConfig{});
-  const std::vector<std::string> targets = probe->DriftTargets();
-  const std::string drift_target = config.drift_target.empty() ? targets.at(0) : config.drift_target;
-  if (std::find(targets.begin(), targets.end(), drift_target) == targets.end()) {
-    std::string valid;
-    for (const std::string& t : targets) valid += (valid.empty() ? "" : ", ") + t;
-    throw ConfigError("rollout.drift_target: '" + drift_target + "' is not a drift target of " +
-                      config.task + "; valid: " + valid);
+  const TaskInfo& task = FindTaskInfo(config.task);
+  const bool drifts = std::any_of(config.drift_speeds.begin(), config.drift_speeds.end(),
+                                  [](double d) { return d != 0.0; });
+  std::string drift_target = "none";
+  if (drifts || !config.drift_target.empty()) {
+    try {
+      drift_target = ResolveDriftTarget(task, config.drift_target);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(std::string("rollout.drift_target: ") + e.what());
+    }
   }
   std::vector<std::string> clients = config.clients;
   if (config.spawn) {
@@ -458,17 +449,17 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
     } else {
       driver.WaitReady({}, ms(config.ready_timeout_s), interrupted);
     }
-    std::vector<EpisodeResult> results = driver.Run(
+    std::vector<EpisodeOutcome> results = driver.Run(
         clients, seeds, overrides, ms(config.episode_timeout_s), ms(config.command_resend_s),
         [&] {
           interrupted();
           procs.Check();
         },
-        [&](const EpisodeResult& r, int done, int total) {
+        [&](const EpisodeOutcome& r, int done, int total) {
           episodes_log << fmt::format(
                               "{{\"run\":\"{}\",\"client\":\"{}\",\"seed\":{},\"steps\":{},\"score\":{:.4f},"
                               "\"success\":{},\"held_steps\":{},\"late_chunks\":{}}}",
-                              label, r.client, r.seed, r.steps, r.score, r.success ? "true" : "false",
+                              label, r.client_id, r.seed, r.steps, r.score, r.success ? "true" : "false",
                               r.held_steps, r.late_chunks)
                        << std::endl;
           if (progress) progress(spec, r, done, total);

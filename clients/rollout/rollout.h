@@ -22,8 +22,10 @@
 #include <vector>
 
 #include "common/config/config.h"
+#include "common/messages/messages.h"
 #include "common/stats/stats.h"
 #include "common/transport/channels.h"
+#include "common/transport/lcm_config.h"
 #include "common/transport/transport.h"
 #include "service/samplers/sampler_config.h"
 
@@ -45,7 +47,7 @@ struct RolloutConfig {
   std::string policy_config;
   /// spawn: record each configuration with sgad-logger into <out_dir>/<label>.hdf5.
   bool record = false;
-  std::string task = "push_t";  ///< registry name of the task
+  std::string task = "push_t";  ///< task name (simulator/task_catalog.h)
   int sims = 2;                 ///< spawn: simulator processes run in parallel
   /// attach: client ids of the running simulators (spawn names them rollout0, ...).
   std::vector<std::string> clients;
@@ -108,22 +110,11 @@ struct RunSpec {
 /// nesting order. Throws ConfigError if a list is empty.
 std::vector<RunSpec> ExpandRuns(const RolloutConfig& config);
 
-/// The outcome of one episode, as its END event reported it.
-struct EpisodeResult {
-  std::string client;   ///< simulator that ran it
-  int64_t seed = 0;     ///< its seed
-  int steps = 0;        ///< control steps executed
-  double score = 0.0;   ///< task score (PushT: max reward)
-  bool success = false; ///< success reached
-  int held_steps = 0;   ///< steps that held the safe action for lack of a chunk
-  int late_chunks = 0;  ///< realtime: chunks after their first action was due
-};
-
 /// The summary of one configuration.
 struct RunSummary {
   std::string task;
   RunSpec spec;
-  std::vector<EpisodeResult> episodes;  ///< ordered by seed
+  std::vector<EpisodeOutcome> episodes;  ///< ordered by seed
   MeanInterval score;                   ///< mean score and its 95% half-width
   RateInterval success;                 ///< success rate and its Wilson interval
   int held_steps = 0;                   ///< summed over episodes
@@ -138,7 +129,7 @@ struct RunSummary {
 };
 
 /// Summarizes `episodes` of `spec` (sorts them by seed).
-RunSummary Summarize(const std::string& task, const RunSpec& spec, std::vector<EpisodeResult> episodes);
+RunSummary Summarize(const std::string& task, const RunSpec& spec, std::vector<EpisodeOutcome> episodes);
 
 /// A fixed-width table of summaries, one row per configuration.
 std::string FormatTable(const std::vector<RunSummary>& runs);
@@ -180,7 +171,7 @@ class EpisodeDriver {
   /// Called while waiting, to fail early (e.g. when a started process died); throws.
   using Check = std::function<void()>;
   /// Called after every finished episode with (episodes done, total).
-  using Progress = std::function<void(const EpisodeResult&, int done, int total)>;
+  using Progress = std::function<void(const EpisodeOutcome&, int done, int total)>;
 
   /// Waits until a policy heartbeat arrives and every instance in `configured` has
   /// published its config, both after this call began (pass an empty list to wait for
@@ -190,7 +181,7 @@ class EpisodeDriver {
   /// Runs episodes `seeds` on `clients` (seed i goes to client i mod M, in order), each
   /// reset with `overrides`. Throws RolloutError when no episode ends for
   /// `episode_timeout` or a client never acknowledges its RESET.
-  std::vector<EpisodeResult> Run(const std::vector<std::string>& clients,
+  std::vector<EpisodeOutcome> Run(const std::vector<std::string>& clients,
                                  const std::vector<int64_t>& seeds,
                                  const std::vector<std::string>& overrides,
                                  std::chrono::milliseconds episode_timeout,
@@ -212,16 +203,11 @@ class EpisodeDriver {
   bool policy_seen_ = false;
   std::map<std::string, bool> configured_;
   std::map<std::string, std::string> served_;
-  /// Episode events received: their kind and what they report (client, seed, ...).
-  struct Event {
-    int8_t kind;
-    EpisodeResult result;
-  };
-  std::vector<Event> events_;
+  std::vector<EpisodeEvent> events_;  // episode events received, not yet looked at
 };
 
 /// Called after every episode of every configuration, for progress display.
-using RolloutProgress = std::function<void(const RunSpec&, const EpisodeResult&, int done, int total)>;
+using RolloutProgress = std::function<void(const RunSpec&, const EpisodeOutcome&, int done, int total)>;
 
 /// Runs the whole sweep. Throws ConfigError for a bad config, RolloutError when a
 /// process fails. Writes <out_dir>/episodes.jsonl (every episode) and

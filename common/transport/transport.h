@@ -13,24 +13,9 @@
 #include <vector>
 
 #include "common/config/config.h"
+#include "common/transport/lcm_config.h"
 
 namespace sgad {
-
-/// LCM settings shared by every process.
-struct LcmConfig {
-  /// Provider URL, e.g. "udpm://239.255.76.67:7667?ttl=1" or "memq://". Empty: the
-  /// LCM_DEFAULT_URL environment variable, then LCM's default.
-  std::string url;
-  /// Messages buffered per subscription before LCM drops new ones (LCM's default is 30).
-  int queue_capacity = 256;
-
-  /// Lists the fields for config loading (common/config/config.h).
-  template <typename Archive>
-  void Visit(Archive& a) {
-    a.Field("url", url);
-    a.Field("queue_capacity", queue_capacity, AtLeast(1));
-  }
-};
 
 /// LCM's built-in default provider, used when neither config nor environment name one.
 inline constexpr const char* kLcmBuiltinDefaultUrl = "udpm://239.255.76.67:7667?ttl=0";

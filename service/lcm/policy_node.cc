@@ -4,10 +4,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/messages/translate.h"
 #include "common/transport/process_config.h"
 
-#include "sgad/action_chunk_t.hpp"
-#include "sgad/observation_t.hpp"
 #include "sgad/policy_status_t.hpp"
 
 namespace sgad {
@@ -22,20 +21,9 @@ PolicyNode::PolicyNode(const PolicyNodeConfig& config, Transport& transport,
   const std::string prefix = config_.channels.observation_prefix;
   SubscribeOptions options;
   options.regex = true;  // one subscription for every client
-  subscription_ = transport_.Subscribe<observation_t>(
-      prefix + ".*",
-      [this, prefix](const observation_t& m, const MessageInfo& info) {
-        ObservationInput in;
-        in.client_id = m.client_id;
-        in.episode_id = m.episode_id;
-        in.episode_seed = m.episode_seed;
-        in.step = m.step;
-        in.seq = m.seq;
-        in.utime = m.utime;
-        in.obs = m.obs;
-        in.obs_keys = m.obs_keys;
-        in.obs_key_sizes.assign(m.obs_key_sizes.begin(), m.obs_key_sizes.end());
-        in.wants_chunk = m.wants_chunk;
+  subscription_ = SubscribeMessages<Observation>(
+      transport_, prefix + ".*",
+      [this, prefix](const Observation& in, const MessageInfo& info) {
         Accept(in, info.channel.substr(std::min(prefix.size(), info.channel.size())));
       },
       options);
@@ -73,7 +61,7 @@ void PolicyNode::Accept(const ObservationInput& in, const std::string& channel_c
 }
 
 bool PolicyNode::Publish(const ChunkOutput& o) {
-  action_chunk_t m{};
+  ActionChunk m;
   m.utime = NowUtime();
   m.seq = chunk_seq_++;
   m.client_id = o.client_id;
@@ -83,11 +71,9 @@ bool PolicyNode::Publish(const ChunkOutput& o) {
   m.action_dim = static_cast<int32_t>(o.result.chunk.rows());
   m.horizon = static_cast<int32_t>(o.result.chunk.cols());
   m.start_index = o.start_index;
-  m.actions.assign(static_cast<size_t>(m.horizon), std::vector<double>(static_cast<size_t>(m.action_dim)));
+  m.actions.reserve(static_cast<size_t>(m.horizon) * static_cast<size_t>(m.action_dim));
   for (int k = 0; k < m.horizon; ++k) {
-    for (int a = 0; a < m.action_dim; ++a) {
-      m.actions[static_cast<size_t>(k)][static_cast<size_t>(a)] = o.result.chunk(a, k);
-    }
+    for (int a = 0; a < m.action_dim; ++a) m.actions.push_back(o.result.chunk(a, k));
   }
   const SamplerConfig& sc = server_.config().sampler;
   m.sampler.name = sc.name;
@@ -98,11 +84,10 @@ bool PolicyNode::Publish(const ChunkOutput& o) {
   m.sampler.ema_lambda = sc.name == "ema" ? sc.ema_lambda : 0.0;
   m.sampler.decay = sc.coherence_decay;
   m.sampler.action_horizon = strong_.config().action_horizon;
-  m.num_candidates = static_cast<int32_t>(o.result.prior_distances.size());
   m.candidate_distance = o.result.prior_distances;
   m.chosen_index = o.result.prior_distances.empty() ? -1 : o.result.chosen;
   m.latency_us = o.latency_us;
-  if (transport_.Publish(config_.channels.action_prefix + o.client_id, m)) return true;
+  if (PublishMessage(transport_, config_.channels.action_prefix + o.client_id, m)) return true;
   server_.CountError();
   return false;
 }

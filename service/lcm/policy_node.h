@@ -14,30 +14,10 @@
 #include "common/config/config.h"
 #include "common/transport/channels.h"
 #include "common/transport/transport.h"
+#include "service/lcm/policy_node_config.h"
 #include "service/server/policy_server.h"
 
 namespace sgad {
-
-/// The configuration of sgad-policy.
-struct PolicyNodeConfig {
-  LcmConfig lcm;                ///< the LCM connection
-  Channels channels;            ///< channel names
-  std::string checkpoint;       ///< strong policy checkpoint (HDF5)
-  std::string weak_checkpoint;  ///< weak policy checkpoint, for contrast and bid
-  ServerConfig server;          ///< clients, staleness, batching, seed, sampler
-  double status_period_s = 1.0; ///< heartbeat period, s
-
-  /// Lists the fields for config loading.
-  template <typename Archive>
-  void Visit(Archive& a) {
-    a.Field("lcm", lcm);
-    a.Field("channels", channels);
-    a.Field("checkpoint", checkpoint);
-    a.Field("weak_checkpoint", weak_checkpoint);
-    a.Field("server", server);
-    a.Field("status_period_s", status_period_s, AtLeast(0.01));
-  }
-};
 
 /// Serves a PolicyServer over a Transport. Not thread-safe except Stop(); run it on
 /// one thread. Handlers never throw into LCM: bad input is counted, logged once per

@@ -15,48 +15,17 @@
 #include <Eigen/Core>
 
 #include "common/config/config.h"
+#include "common/messages/messages.h"
 #include "model/policy.h"
 #include "service/samplers/sampler.h"
+#include "service/server/server_config.h"
 
 namespace sgad {
 
-/// Settings of one policy service.
-struct ServerConfig {
-  std::string service_id = "policy0";  ///< name in status messages
-  std::vector<std::string> clients;    ///< client ids served; empty: every client
-  double max_obs_age_s = 1.0;          ///< observations older than this are stale (0: no check), s
-  int max_batch = 64;                  ///< decisions evaluated in one batch, at most
-  int64_t seed = 0;                    ///< base of every decision's seed
-  SamplerConfig sampler;               ///< the sampler that chooses chunks
-
-  /// Lists the fields for config loading.
-  template <typename Archive>
-  void Visit(Archive& a) {
-    a.Field("service_id", service_id);
-    a.Field("clients", clients);
-    a.Field("max_obs_age_s", max_obs_age_s, AtLeast(0.0));
-    a.Field("max_batch", max_batch, InRange(1, 4096));
-    a.Field("seed", seed);
-    a.Field("sampler", sampler);
-  }
-};
-
-/// One observation as the core sees it (the node copies it out of observation_t).
-struct ObservationInput {
-  std::string client_id;    ///< simulator client
-  int64_t episode_id = 0;   ///< per-client episode counter
-  int64_t episode_seed = 0; ///< seed of the episode; with the step it seeds the sampling noise
-  int step = 0;             ///< control step within the episode
-  int64_t seq = 0;          ///< publisher sequence number
-  int64_t utime = 0;        ///< publication time, microseconds since the Unix epoch
-  std::vector<double> obs;  ///< observation vector, task units
-  /// Names and sizes of consecutive slices of `obs` (empty: unnamed). When both these and
-  /// the policy's obs_keys are given, the policy's keys are taken out of `obs` by name, in
-  /// the policy's order, so a task that observes more (e.g. a drifting goal) still fits.
-  std::vector<std::string> obs_keys;
-  std::vector<int> obs_key_sizes;  ///< see obs_keys
-  bool wants_chunk = true;  ///< a chunk answering it will be executed
-};
+/// One observation as the core sees it: the message struct itself. When both its
+/// obs_keys and the policy's are given, the policy's keys are taken out of `obs` by name,
+/// in the policy's order, so a task that observes more (e.g. a drifting goal) still fits.
+using ObservationInput = Observation;
 
 /// Why an observation was refused.
 enum class Rejection {

@@ -5,12 +5,11 @@
 
 #include <spdlog/spdlog.h>
 
-#include "common/transport/process_config.h"
+#include <fmt/format.h>
 
-#include "sgad/action_chunk_t.hpp"
-#include "sgad/episode_event_t.hpp"
-#include "sgad/observation_t.hpp"
-#include "sgad/sim_command_t.hpp"
+#include "common/check/check.h"
+#include "common/messages/translate.h"
+#include "common/transport/process_config.h"
 #include "simulator/registry.h"
 
 namespace sgad {
@@ -34,40 +33,24 @@ SimNode::SimNode(SimNodeConfig config, Transport& transport, std::string config_
   task_ = MakeTask(config_.task, config_.task_config);
   noise_ = std::make_unique<ActionNoise>(config_.action_noise, task_->ActionLow(),
                                          task_->ActionHigh());
-  chunk_sub_ = transport_.Subscribe<action_chunk_t>(
-      config_.channels.action_prefix + config_.client_id,
-      [this](const action_chunk_t& m, const MessageInfo& info) {
-        Chunk c;
-        c.obs_seq = m.obs_seq;
-        c.obs_step = m.obs_step;
-        c.start_index = m.start_index;
-        c.arrival_utime = info.recv_utime;
-        const int a = task_->ActionSize();
-        if (m.action_dim != a || m.horizon < 1 || m.start_index < 0 ||
-            m.start_index >= m.horizon) {
-          ++bad_chunks_;
-          return;
-        }
-        c.actions.resize(a, m.horizon);
-        for (int k = 0; k < m.horizon; ++k) {
-          for (int d = 0; d < a; ++d) c.actions(d, k) = m.actions[k][d];
-        }
-        AcceptChunk(std::move(c), m.client_id, m.episode_id);
-      });
-  command_sub_ = transport_.Subscribe<sim_command_t>(
-      config_.channels.sim_command, [this](const sim_command_t& m, const MessageInfo&) {
+  chunk_sub_ = SubscribeMessages<ActionChunk>(
+      transport_, config_.channels.action_prefix + config_.client_id,
+      [this](const ActionChunk& m, const MessageInfo& info) { AcceptChunk(m, info.recv_utime); },
+      {}, [this](const std::string& reason, const MessageInfo&) { RefuseChunk(reason); });
+  command_sub_ = SubscribeMessages<SimCommand>(
+      transport_, config_.channels.sim_command, [this](const SimCommand& m, const MessageInfo&) {
         if (m.client_id != config_.client_id && m.client_id != "*") return;
         // Running a fixed number of episodes, only SHUTDOWN matters, and it acts at once;
         // in command mode commands are taken in order, and any new one ends the episode.
         if (config_.episodes > 0) {
-          if (m.command == sim_command_t::SHUTDOWN) stop_.store(true);
+          if (m.kind == SimCommandKind::kShutdown) stop_.store(true);
           return;
         }
         // A runner re-sends a command it saw no answer to, unchanged; take each one once.
         if (m.seq == last_command_seq_ && m.utime == last_command_utime_) return;
         last_command_seq_ = m.seq;
         last_command_utime_ = m.utime;
-        commands_.push_back(Command{m.command, m.seed, m.overrides});
+        commands_.push_back(m);
       });
   PublishConfig();
 }
@@ -77,16 +60,43 @@ SimNode::~SimNode() {
   transport_.Unsubscribe(command_sub_);
 }
 
-void SimNode::AcceptChunk(Chunk chunk, const std::string& client_id, int64_t episode_id) {
-  if (client_id != config_.client_id || episode_id != episode_id_ ||
-      chunk.obs_seq > last_obs_seq_ || !chunk.actions.allFinite()) {
-    ++bad_chunks_;
-    return;
+void SimNode::RefuseChunk(const std::string& reason) {
+  ++bad_chunks_;
+  if (refusals_logged_.insert(reason).second) {
+    spdlog::warn("sgad-sim {}: chunk refused: {} (counted; logged once per episode)",
+                 config_.client_id, reason);
   }
-  if (latest_ && chunk.obs_seq <= latest_->obs_seq) return;  // an older answer
+}
+
+void SimNode::AcceptChunk(const ActionChunk& m, int64_t arrival_utime) {
+  const int a = task_->ActionSize();
+  if (m.client_id != config_.client_id) return RefuseChunk("for client '" + m.client_id + "'");
+  if (m.episode_id != episode_id_) return RefuseChunk("for another episode");
+  if (m.obs_seq > last_obs_seq_) return RefuseChunk("answers an observation not sent yet");
+  if (m.action_dim != a) {
+    return RefuseChunk(fmt::format("action_dim {}, the task's actions have {}", m.action_dim, a));
+  }
+  Chunk c;
+  c.obs_seq = m.obs_seq;
+  c.obs_step = m.obs_step;
+  c.start_index = m.start_index;
+  c.arrival_utime = arrival_utime;
+  c.actions.resize(a, m.horizon);
+  for (int k = 0; k < m.horizon; ++k) {
+    for (int d = 0; d < a; ++d) c.actions(d, k) = m.action(k, d);
+  }
+  if (!c.actions.allFinite()) return RefuseChunk("non-finite actions");
+  // Lockstep executes exactly h actions of each chunk: a shorter one is refused, never
+  // run short (the step then holds and asks again).
+  if (config_.clock == "lockstep" && m.usable() < config_.action_horizon) {
+    if (m.obs_seq == last_obs_seq_) refused_answer_seq_ = m.obs_seq;
+    return RefuseChunk(fmt::format("{} usable actions (horizon {}, start index {}) < action_horizon {}",
+                                   m.usable(), m.horizon, m.start_index, config_.action_horizon));
+  }
+  if (latest_ && c.obs_seq <= latest_->obs_seq) return;  // an older answer
   ++chunks_;
-  if (config_.clock == "realtime" && chunk.obs_step < task_->StepCount()) ++late_chunks_;
-  latest_ = std::move(chunk);
+  if (config_.clock == "realtime" && c.obs_step < task_->StepCount()) ++late_chunks_;
+  latest_ = std::move(c);
 }
 
 bool SimNode::Interrupted() const {
@@ -99,7 +109,7 @@ Eigen::VectorXd SimNode::Perturb(const Eigen::VectorXd& action) {
 
 void SimNode::PublishObservation(int step, const StepResult& last, const Eigen::VectorXd* action,
                                  bool held, bool wants_chunk) {
-  observation_t m{};
+  Observation m;
   m.utime = NowUtime();
   m.seq = obs_seq_++;
   m.client_id = config_.client_id;
@@ -109,59 +119,44 @@ void SimNode::PublishObservation(int step, const StepResult& last, const Eigen::
   m.step = step;
   m.sim_utime = static_cast<int64_t>(std::llround(step / task_->ControlHz() * 1e6));
   const Eigen::VectorXd obs = task_->Observation();
-  m.obs_dim = static_cast<int32_t>(obs.size());
   m.obs.assign(obs.data(), obs.data() + obs.size());
   for (const ObsKey& k : task_->ObservationKeys()) {
     m.obs_keys.push_back(k.name);
     m.obs_key_sizes.push_back(k.size);
   }
-  m.num_obs_keys = static_cast<int32_t>(m.obs_keys.size());
   m.reward = last.reward;
   m.success = last.success;
   m.done = task_->Done();
   m.wants_chunk = wants_chunk;
   m.action_horizon = config_.action_horizon;
-  m.action_dim = action ? static_cast<int32_t>(action->size()) : 0;
   if (action) m.action.assign(action->data(), action->data() + action->size());
   m.held = held;
   const Eigen::VectorXd state = task_->State();
-  m.state_dim = static_cast<int32_t>(state.size());
   m.state.assign(state.data(), state.data() + state.size());
   const DriftConfig& drift = config_.task_config.drift;
   if (drift.target != "none") {
     const Eigen::Vector2d offset = task_->DriftTargetPosition(drift.target) - drift_origin_;
-    m.drift_dim = 2;
     m.drift_offset = {offset.x(), offset.y()};
     m.drift_velocity = {drift.velocity_x, drift.velocity_y};
-  } else {
-    m.drift_dim = 0;
   }
   if (wants_chunk) last_obs_seq_ = m.seq;
-  transport_.Publish(config_.channels.observation_prefix + config_.client_id, m);
-  last_obs_ = std::make_unique<observation_t>(std::move(m));
+  PublishMessage(transport_, config_.channels.observation_prefix + config_.client_id, m);
+  last_obs_ = std::move(m);
 }
 
 void SimNode::ResendObservation() {
   if (!last_obs_) return;
   last_obs_->utime = NowUtime();
-  transport_.Publish(config_.channels.observation_prefix + config_.client_id, *last_obs_);
+  PublishMessage(transport_, config_.channels.observation_prefix + config_.client_id, *last_obs_);
 }
 
-void SimNode::PublishEvent(int8_t event, const EpisodeOutcome& o) {
-  episode_event_t m{};
+void SimNode::PublishEvent(EpisodeEventKind kind, const EpisodeOutcome& o) {
+  EpisodeEvent m;
   m.utime = NowUtime();
   m.seq = event_seq_++;
-  m.client_id = config_.client_id;
-  m.task = task_->Name();
-  m.episode_id = o.episode_id;
-  m.event = event;
-  m.seed = o.seed;
-  m.num_steps = o.steps;
-  m.score = o.score;
-  m.success = o.success;
-  m.late_chunks = o.late_chunks;
-  m.held_steps = o.held_steps;
-  transport_.Publish(config_.channels.episode, m);
+  m.kind = kind;
+  m.outcome = o;
+  PublishMessage(transport_, config_.channels.episode, m);
 }
 
 void SimNode::PublishConfig() {
@@ -175,6 +170,8 @@ EpisodeOutcome SimNode::RunEpisode(int64_t seed) {
   late_chunks_ = 0;
   bad_chunks_ = 0;
   chunks_ = 0;
+  refused_answer_seq_ = -1;
+  refusals_logged_.clear();
   noise_->Reset();
   noise_rng_.seed(static_cast<uint64_t>(seed) ^ kNoiseStream);
   task_->Reset(static_cast<uint64_t>(seed));
@@ -183,11 +180,13 @@ EpisodeOutcome SimNode::RunEpisode(int64_t seed) {
   if (drift.target != "none") drift_origin_ = task_->DriftTargetPosition(drift.target);
 
   EpisodeOutcome o;
+  o.client_id = config_.client_id;
+  o.task = task_->Name();
   o.episode_id = episode_id_;
   o.seed = seed;
   PublishConfig();
-  PublishEvent(episode_event_t::RESET, o);
-  PublishEvent(episode_event_t::START, o);
+  PublishEvent(EpisodeEventKind::kReset, o);
+  PublishEvent(EpisodeEventKind::kStart, o);
   if (config_.clock == "lockstep") {
     RunLockstep(&o);
   } else {
@@ -196,9 +195,9 @@ EpisodeOutcome SimNode::RunEpisode(int64_t seed) {
   o.steps = task_->StepCount();
   o.score = task_->Score();
   o.late_chunks = late_chunks_;
-  o.bad_chunks = bad_chunks_;
-  o.chunks = chunks_;
-  PublishEvent(episode_event_t::END, o);
+  o.chunks_refused = bad_chunks_;
+  o.chunks_accepted = chunks_;
+  PublishEvent(EpisodeEventKind::kEnd, o);
   return o;
 }
 
@@ -214,7 +213,9 @@ void SimNode::RunLockstep(EpisodeOutcome* o) {
           std::chrono::duration<double>(config_.resend_period_s));
       auto next_resend = Clock::now() + resend;
       auto answered = [&] { return latest_ && latest_->obs_seq == last_obs_seq_; };
-      while (!answered() && Clock::now() < deadline && !Interrupted()) {
+      // An answer that was refused (too short for h) ends the wait: this step holds.
+      auto refused = [&] { return refused_answer_seq_ == last_obs_seq_; };
+      while (!answered() && !refused() && Clock::now() < deadline && !Interrupted()) {
         transport_.Handle(std::min(Until(std::min(deadline, next_resend)), std::chrono::milliseconds(50)));
         if (!answered() && Clock::now() >= next_resend) {
           ResendObservation();
@@ -223,9 +224,8 @@ void SimNode::RunLockstep(EpisodeOutcome* o) {
       }
       if (answered()) {
         const Chunk& c = *latest_;
-        for (int i = 0; i < config_.action_horizon && c.start_index + i < c.actions.cols(); ++i) {
-          queue.push_back(c.actions.col(c.start_index + i));
-        }
+        SGAD_DEMAND(c.start_index + config_.action_horizon <= c.actions.cols());  // AcceptChunk
+        for (int i = 0; i < config_.action_horizon; ++i) queue.push_back(c.actions.col(c.start_index + i));
       }
     }
     const bool held = queue.empty();
@@ -307,10 +307,10 @@ std::vector<EpisodeOutcome> SimNode::Run() {
       transport_.Handle(std::chrono::milliseconds(100));
       continue;
     }
-    const Command c = commands_.front();
+    const SimCommand c = commands_.front();
     commands_.pop_front();
-    if (c.command == sim_command_t::SHUTDOWN) break;
-    if (c.command == sim_command_t::RESET && Reconfigure(c.overrides)) {
+    if (c.kind == SimCommandKind::kShutdown) break;
+    if (c.kind == SimCommandKind::kReset && Reconfigure(c.overrides)) {
       outcomes.push_back(RunEpisode(c.seed));
     }
   }

@@ -18,68 +18,21 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "common/config/config.h"
+#include "common/messages/messages.h"
 #include "common/transport/channels.h"
 #include "common/transport/transport.h"
+#include "simulator/lcm/sim_node_config.h"
 #include "simulator/perturbation.h"
 #include "simulator/task.h"
 
 namespace sgad {
-
-class observation_t;  // the LCM message (sgad/observation_t.hpp)
-
-/// The configuration of one sgad-sim process.
-struct SimNodeConfig {
-  LcmConfig lcm;                    ///< the LCM connection
-  Channels channels;                ///< channel names
-  std::string client_id = "sim0";   ///< this client's id (channel suffix)
-  std::string task = "push_t";      ///< registry name of the task
-  TaskConfig task_config;           ///< drift and horizon of the task
-  ActionNoiseConfig action_noise;   ///< inference-time action noise
-  std::string clock = "lockstep";   ///< "lockstep" or "realtime"
-  int action_horizon = 8;           ///< h: actions executed per chunk
-  double chunk_timeout_s = 5.0;     ///< lockstep: hold after waiting this long for a chunk, s
-  double resend_period_s = 0.25;    ///< lockstep: re-send an unanswered observation this often, s
-  double realtime_factor = 1.0;     ///< realtime: simulated seconds per wall second
-  int64_t seed = 0;                 ///< seed of the first episode; episode i uses seed + i
-  int episodes = 1;                 ///< episodes to run, then exit; 0: run episodes on commands
-
-  /// Lists the fields for config loading.
-  template <typename Archive>
-  void Visit(Archive& a) {
-    a.Field("lcm", lcm);
-    a.Field("channels", channels);
-    a.Field("client_id", client_id);
-    a.Field("task", task);
-    a.Field("task_config", task_config);
-    a.Field("action_noise", action_noise);
-    a.Field("clock", clock, OneOf({"lockstep", "realtime"}));
-    a.Field("action_horizon", action_horizon, InRange(1, 1024));
-    a.Field("chunk_timeout_s", chunk_timeout_s, AtLeast(0.001));
-    a.Field("resend_period_s", resend_period_s, AtLeast(0.001));
-    a.Field("realtime_factor", realtime_factor, AtLeast(0.01));
-    a.Field("seed", seed);
-    a.Field("episodes", episodes, AtLeast(0));
-  }
-};
-
-/// How an episode ended.
-struct EpisodeOutcome {
-  int64_t episode_id = 0;
-  int64_t seed = 0;
-  int steps = 0;           ///< control steps executed
-  double score = 0.0;      ///< task score (PushT: max reward)
-  bool success = false;    ///< task success reached
-  int late_chunks = 0;     ///< realtime: chunks that arrived after their first action was due
-  int held_steps = 0;      ///< steps that executed the hold action
-  int bad_chunks = 0;      ///< chunks refused (wrong client, episode, shape or values)
-  int chunks = 0;          ///< chunks accepted (answers for this client and episode)
-};
 
 /// A simulator client. Not thread-safe except Stop(); run it on one thread.
 class SimNode {
@@ -92,7 +45,8 @@ class SimNode {
   SimNode(const SimNode&) = delete;
   SimNode& operator=(const SimNode&) = delete;
 
-  /// Runs one episode from `seed` with the current config; returns how it ended.
+  /// Runs one episode from `seed` with the current config; returns how it ended (as its
+  /// END event reports it).
   EpisodeOutcome RunEpisode(int64_t seed);
   /// Runs config.episodes episodes, or (episodes == 0) waits for RESET commands and runs
   /// an episode for each until SHUTDOWN or Stop(). Returns the outcomes.
@@ -112,14 +66,17 @@ class SimNode {
     Eigen::MatrixXd actions;  // A x H
   };
 
-  /// Keeps `chunk` as the freshest if it is valid for the current episode.
-  void AcceptChunk(Chunk chunk, const std::string& client_id, int64_t episode_id);
+  /// Keeps `m` as the freshest chunk if it is valid for the current episode; counts and
+  /// logs a refusal otherwise. `arrival_utime` is when it was received.
+  void AcceptChunk(const ActionChunk& m, int64_t arrival_utime);
+  /// Counts a refused chunk and logs `reason` (once per episode and reason).
+  void RefuseChunk(const std::string& reason);
   void PublishObservation(int step, const StepResult& last, const Eigen::VectorXd* action,
                           bool held, bool wants_chunk);
   /// Publishes the last observation again, unchanged but for its utime (a lost message
   /// or a restarted policy then still gets answered).
   void ResendObservation();
-  void PublishEvent(int8_t event, const EpisodeOutcome& o);
+  void PublishEvent(EpisodeEventKind kind, const EpisodeOutcome& o);
   void PublishConfig();
   /// Applies a RESET command's overrides; returns false (logged) if they are invalid.
   bool Reconfigure(const std::vector<std::string>& overrides);
@@ -137,21 +94,18 @@ class SimNode {
   std::mt19937_64 noise_rng_;
   SubscriptionId chunk_sub_ = 0, command_sub_ = 0;
   std::optional<Chunk> latest_;          // newest valid chunk of the current episode
-  std::unique_ptr<observation_t> last_obs_;  // the last observation published
+  std::optional<Observation> last_obs_;  // the last observation published
   int64_t episode_id_ = -1;
   int64_t episode_seed_ = 0;
   int64_t obs_seq_ = 0, event_seq_ = 0, config_seq_ = 0;
   int64_t last_obs_seq_ = -1;            // seq of the last observation that wanted a chunk
+  int64_t refused_answer_seq_ = -1;      // lockstep: seq of an observation whose answer was refused
+  std::set<std::string> refusals_logged_;  // reasons logged in this episode
   int bad_chunks_ = 0;
   int chunks_ = 0;
   int late_chunks_ = 0;
   Eigen::Vector2d drift_origin_ = Eigen::Vector2d::Zero();
-  struct Command {
-    int8_t command;
-    int64_t seed;
-    std::vector<std::string> overrides;
-  };
-  std::deque<Command> commands_;
+  std::deque<SimCommand> commands_;
   int64_t last_command_seq_ = -1, last_command_utime_ = 0;  // the last command taken
   std::atomic<bool> stop_{false};
 };

@@ -96,6 +96,8 @@ void Fill(episode_event_t& m) {
   m.success = true;
   m.late_chunks = 4;
   m.held_steps = 2;
+  m.chunks_accepted = 30;
+  m.chunks_refused = 1;
 }
 
 void Fill(sim_command_t& m) {
@@ -179,7 +181,8 @@ bool Equal(const episode_event_t& a, const episode_event_t& b) {
   return a.utime == b.utime && a.seq == b.seq && a.client_id == b.client_id &&
          a.task == b.task && a.episode_id == b.episode_id && a.event == b.event &&
          a.seed == b.seed && a.num_steps == b.num_steps && a.score == b.score &&
-         a.success == b.success && a.late_chunks == b.late_chunks && a.held_steps == b.held_steps;
+         a.success == b.success && a.late_chunks == b.late_chunks && a.held_steps == b.held_steps &&
+         a.chunks_accepted == b.chunks_accepted && a.chunks_refused == b.chunks_refused;
 }
 
 bool Equal(const sim_command_t& a, const sim_command_t& b) {

@@ -5,8 +5,8 @@
 namespace sgad {
 namespace {
 
-ObservationRecord Obs(int step, bool done = false) {
-  ObservationRecord o;
+Observation Obs(int step, bool done = false) {
+  Observation o;
   o.step = step;
   o.seq = 100 + step;
   o.obs = {1.0 * step, 10.0 * step, -1.0 * step};
@@ -22,12 +22,12 @@ ObservationRecord Obs(int step, bool done = false) {
 TEST_CASE("observations pair up into robomimic samples", "[logger]") {
   EpisodeLog log("sim0", 2, "push_t");
   for (int s = 0; s <= 3; ++s) log.AddObservation(Obs(s, s == 3));
-  ObservationRecord resent = Obs(1);
+  Observation resent = Obs(1);
   resent.obs = {99, 99, 99};
   log.AddObservation(resent);  // a retransmission: the first copy stays
-  EpisodeOutcomeRecord outcome;
+  EpisodeOutcome outcome;
   outcome.seed = 7;
-  outcome.num_steps = 3;
+  outcome.steps = 3;
   outcome.score = 0.5;
   log.SetOutcome(outcome);
   CHECK(log.has_final_observation());
@@ -60,21 +60,50 @@ TEST_CASE("chunks are recorded once each, beside the samples", "[logger]") {
   EpisodeLog log("sim0", 0, "push_t");
   log.AddObservation(Obs(0));
   log.AddObservation(Obs(1));
-  ChunkRecord c;
+  ActionChunk c;
   c.obs_seq = 100;
   c.horizon = 2;
   c.action_dim = 2;
   c.actions = {1, 2, 3, 4};
   c.latency_us = 1500;
-  c.sampler = "selfgad";
-  c.beta = 30;
+  c.sampler.name = "selfgad";
+  c.sampler.beta = 30;
+  c.sampler.action_horizon = 1;
   log.AddChunk(c);
   log.AddChunk(c);  // re-sent answer
   const RobomimicEpisode e = log.ToRobomimic({});
   REQUIRE(e.extras.at("chunks").at("actions").rows() == 1);
   CHECK(e.extras.at("chunks").at("actions")(0, 3) == 4.0);
   CHECK(e.extras.at("chunks").at("latency_us")(0, 0) == 1500.0);
+  CHECK(e.extras.at("chunks").at("action_horizon")(0, 0) == 1.0);
   CHECK(e.attributes.at("sampler") == "selfgad");
+}
+
+TEST_CASE("the observations' own named keys split obs", "[logger]") {
+  EpisodeLog log("robot7", 0, "a_real_robot");
+  for (int s = 0; s <= 2; ++s) {
+    Observation o = Obs(s);
+    o.obs_keys = {"joint_pos", "gripper"};
+    o.obs_key_sizes = {2, 1};
+    log.AddObservation(o);
+  }
+  const RobomimicEpisode e = log.ToRobomimic();
+  REQUIRE(e.obs.size() == 2);
+  CHECK(e.obs.at("joint_pos").cols() == 2);
+  CHECK(e.obs.at("gripper")(1, 0) == -1.0);
+  CHECK(e.next_obs.at("joint_pos")(1, 1) == 20.0);
+}
+
+TEST_CASE("keys that change within an episode are refused", "[logger]") {
+  EpisodeLog log("sim0", 0, "push_t");
+  Observation a = Obs(0), b = Obs(1);
+  a.obs_keys = {"x"};
+  a.obs_key_sizes = {3};
+  b.obs_keys = {"y"};
+  b.obs_key_sizes = {3};
+  log.AddObservation(a);
+  log.AddObservation(b);
+  CHECK_THROWS_WITH(log.ToRobomimic(), Catch::Contains("keys change at step 1"));
 }
 
 TEST_CASE("an episode of one observation is not a demo", "[logger]") {

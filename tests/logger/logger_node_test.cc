@@ -28,6 +28,9 @@ observation_t PushTObs(int step, bool done) {
   m.sim_utime = 0;
   m.obs_dim = 20;
   m.obs.assign(20, 1.0 * step);
+  m.num_obs_keys = 2;
+  m.obs_keys = {"keypoint", "agent_pos"};
+  m.obs_key_sizes = {18, 2};
   m.reward = 0.1 * step;
   m.success = false;
   m.done = done;
@@ -100,7 +103,7 @@ TEST_CASE("finished episodes land in the HDF5 file with configs and status", "[l
   CHECK(reader.Total() == 4);
   const RobomimicEpisode e = reader.ReadEpisode("demo_0");
   CHECK(e.NumSamples() == 4);
-  CHECK(e.obs.count("keypoint") == 1);  // split by the push_t task's observation keys
+  CHECK(e.obs.count("keypoint") == 1);  // split by the keys the observations carry
   CHECK(e.obs.at("agent_pos").cols() == 2);
   CHECK(e.actions(0, 0) == 101.0);
   CHECK(e.attributes.at("seed") == "42");
@@ -110,6 +113,93 @@ TEST_CASE("finished episodes land in the HDF5 file with configs and status", "[l
   CHECK(reader.DataAttribute("config:sgad-logger:" + path) == "out: here\n");
   CHECK(reader.ReadTable("status", "policy").rows() == 1);
   CHECK(reader.EnvArgs().find("push_t") != std::string::npos);
+  std::remove(path.c_str());
+}
+
+}  // namespace sgad
+
+namespace sgad {
+
+// A real robot publishing observation_t: a task no simulator knows, with its own keys.
+TEST_CASE("observations of an unknown task are recorded with their named keys", "[logger]") {
+  const std::string path = "/tmp/sgad_logger_robot_" + std::to_string(getpid()) + ".hdf5";
+  LcmConfig lcm;
+  lcm.url = "memq://";
+  Transport transport(lcm);
+  LoggerConfig config;
+  config.out = path;
+  const std::vector<std::string> keys = {"joint_pos", "joint_vel", "gripper_width", "wrist_rgb_feat"};
+  const std::vector<int32_t> sizes = {7, 7, 1, 5};
+  {
+    LoggerNode node(config, transport, "out: here\n");
+    for (int s = 0; s <= 3; ++s) {
+      observation_t m = PushTObs(s, s == 3);
+      m.client_id = "franka0";
+      m.task = "franka_drawer_real";
+      m.obs_dim = 20;
+      for (int i = 0; i < 20; ++i) m.obs[static_cast<size_t>(i)] = 100.0 * s + i;
+      m.num_obs_keys = 4;
+      m.obs_keys = keys;
+      m.obs_key_sizes = sizes;
+      m.action_dim = s > 0 ? 7 : 0;
+      m.action.assign(static_cast<size_t>(m.action_dim), 0.5);
+      transport.Publish("SGAD_OBS_franka0", m);
+    }
+    episode_event_t end{};
+    end.utime = NowUtime();
+    end.client_id = "franka0";
+    end.task = "franka_drawer_real";
+    end.episode_id = 0;
+    end.event = episode_event_t::END;
+    end.seed = 5;
+    end.num_steps = 3;
+    transport.Publish("SGAD_EPISODE", end);
+    for (int i = 0; i < 20 && node.episodes_written() == 0; ++i) node.SpinOnce(std::chrono::milliseconds(10));
+    CHECK(node.episodes_written() == 1);
+    CHECK(node.errors() == 0);
+  }
+  const RobomimicReader reader(path);
+  const RobomimicEpisode e = reader.ReadEpisode("demo_0");
+  REQUIRE(e.obs.size() == keys.size());
+  int offset = 0;
+  for (size_t k = 0; k < keys.size(); ++k) {
+    INFO("obs/" << keys[k]);
+    REQUIRE(e.obs.count(keys[k]) == 1);
+    CHECK(e.obs.at(keys[k]).cols() == sizes[k]);
+    CHECK(e.obs.at(keys[k])(1, 0) == 100.0 + offset);  // step 1, first entry of the slice
+    CHECK(e.next_obs.at(keys[k])(2, 0) == 300.0 + offset);
+    offset += sizes[k];
+  }
+  CHECK(e.actions.cols() == 7);
+  CHECK(e.attributes.at("task") == "franka_drawer_real");
+  CHECK(reader.EnvArgs().find("franka_drawer_real") != std::string::npos);
+  std::remove(path.c_str());
+}
+
+TEST_CASE("observations whose key sizes do not add up are not recorded", "[logger]") {
+  const std::string path = "/tmp/sgad_logger_badkeys_" + std::to_string(getpid()) + ".hdf5";
+  LcmConfig lcm;
+  lcm.url = "memq://";
+  Transport transport(lcm);
+  LoggerConfig config;
+  config.out = path;
+  {
+    LoggerNode node(config, transport, "out: here\n");
+    for (int s = 0; s <= 2; ++s) {
+      observation_t m = PushTObs(s, s == 2);
+      m.obs_key_sizes = {18, 3};  // 21 != obs_dim 20
+      transport.Publish("SGAD_OBS_sim0", m);
+    }
+    episode_event_t end{};
+    end.utime = NowUtime();
+    end.client_id = "sim0";
+    end.task = "push_t";
+    end.event = episode_event_t::END;
+    end.num_steps = 2;
+    transport.Publish("SGAD_EPISODE", end);
+    for (int i = 0; i < 5; ++i) node.SpinOnce(std::chrono::milliseconds(10));
+    CHECK(node.episodes_written() == 0);  // no observation reached the episode
+  }
   std::remove(path.c_str());
 }
 

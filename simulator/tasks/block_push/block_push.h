@@ -47,7 +47,6 @@ class BlockPush : public Task {
   Eigen::VectorXd HoldAction() const override { return Eigen::Vector2d::Zero(); }
   double Reward() const override { return 0.5 * BlocksInTargets(); }
   bool Success() const override { return BlocksInTargets() == 2; }
-  std::vector<std::string> DriftTargets() const override { return {}; }
   Eigen::Vector2d DriftTargetPosition(const std::string& target) const override;
 
   /// Number of blocks in distinct targets (0, 1 or 2): p1 is >= 1, p2 is 2.

@@ -44,7 +44,6 @@ class Lift : public Task {
   Eigen::VectorXd HoldAction() const override;
   double Reward() const override { return Success() ? 1.0 : 0.0; }
   bool Success() const override;
-  std::vector<std::string> DriftTargets() const override { return {}; }
   Eigen::Vector2d DriftTargetPosition(const std::string& target) const override;
 
   /// Grip point (between the fingertips) position (m).

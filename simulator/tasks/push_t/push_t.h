@@ -61,7 +61,6 @@ class PushT : public Task {
   double Reward() const override;
   /// coverage > 0.95.
   bool Success() const override;
-  std::vector<std::string> DriftTargets() const override { return {"goal", "block"}; }
   Eigen::Vector2d DriftTargetPosition(const std::string& target) const override;
 
   /// Block pose (mm, rad).

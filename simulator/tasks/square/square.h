@@ -72,7 +72,6 @@ class Square : public Task {
   double Reward() const override { return Success() ? 1.0 : 0.0; }
   /// NutOnPeg() and NutReleased().
   bool Success() const override;
-  std::vector<std::string> DriftTargets() const override { return {"peg"}; }
   /// (x, y) of the peg axis (m) for target "peg"; throws std::invalid_argument otherwise.
   Eigen::Vector2d DriftTargetPosition(const std::string& target) const override;
 

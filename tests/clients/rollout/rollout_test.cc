@@ -8,9 +8,9 @@
 namespace sgad {
 namespace {
 
-EpisodeResult Episode(int64_t seed, double score, bool success = false) {
-  EpisodeResult e;
-  e.client = "sim0";
+EpisodeOutcome Episode(int64_t seed, double score, bool success = false) {
+  EpisodeOutcome e;
+  e.client_id = "sim0";
   e.seed = seed;
   e.score = score;
   e.success = success;

@@ -83,7 +83,7 @@ TEST_CASE("lockstep episodes execute h actions of each answered chunk", "[sim_no
   CHECK(out[0].episode_id == 0);
   CHECK(out[1].episode_id == 1);
   CHECK(out[0].held_steps == 0);
-  CHECK(out[0].bad_chunks == 0);
+  CHECK(out[0].chunks_refused == 0);
   // One request per h = 4 steps: steps 0, 4, 8.
   CHECK(responder.requests == 6);
   // Each episode: 13 observations (steps 0..12), the last one done.
@@ -235,7 +235,83 @@ TEST_CASE("chunks for other clients, old episodes or wrong shapes are refused", 
   SimNode node(config, transport, "yaml\n");
   const EpisodeOutcome o = node.Run().at(0);
   CHECK(o.held_steps == 8);
-  CHECK(o.bad_chunks == requests);
+  CHECK(o.chunks_refused == requests);
+}
+
+}  // namespace sgad
+
+namespace sgad {
+
+TEST_CASE("lockstep refuses a chunk with fewer usable actions than h, and holds at once", "[sim_node]") {
+  SimNodeConfig config = Config(6);
+  config.episodes = 1;
+  config.chunk_timeout_s = 30.0;  // a refused answer must not wait for this
+  Transport transport(config.lcm);
+  int requests = 0;
+  std::vector<episode_event_t> ends;
+  transport.Subscribe<observation_t>("SGAD_OBS_sim0", [&](const observation_t& m, const MessageInfo&) {
+    if (!m.wants_chunk) return;
+    ++requests;
+    action_chunk_t c = ChunkFor(m, {m.obs[18], m.obs[19]}, requests);
+    c.horizon = 4;  // start index 1: 3 usable actions, h is 4
+    c.actions.resize(4);
+    transport.Publish("SGAD_ACT_sim0", c);
+  });
+  transport.Subscribe<episode_event_t>("SGAD_EPISODE", [&](const episode_event_t& e, const MessageInfo&) {
+    if (e.event == episode_event_t::END) ends.push_back(e);
+  });
+  SimNode node(config, transport, "yaml\n");
+  const auto t0 = std::chrono::steady_clock::now();
+  const EpisodeOutcome o = node.Run().at(0);
+  CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10));
+  CHECK(o.steps == 6);
+  CHECK(o.held_steps == 6);  // never 3 of the 4 actions: every step holds and asks again
+  CHECK(requests == 6);
+  CHECK(o.chunks_refused == 6);
+  CHECK(o.chunks_accepted == 0);
+  transport.Handle(std::chrono::milliseconds(10));
+  REQUIRE(ends.size() == 1);
+  CHECK(ends[0].chunks_refused == 6);
+  CHECK(ends[0].chunks_accepted == 0);
+}
+
+TEST_CASE("lockstep takes a chunk with exactly h usable actions", "[sim_node]") {
+  SimNodeConfig config = Config(8);
+  config.episodes = 1;
+  Transport transport(config.lcm);
+  int requests = 0;
+  transport.Subscribe<observation_t>("SGAD_OBS_sim0", [&](const observation_t& m, const MessageInfo&) {
+    if (!m.wants_chunk) return;
+    ++requests;
+    action_chunk_t c = ChunkFor(m, {m.obs[18], m.obs[19]}, requests);
+    c.horizon = 5;  // start index 1: 4 usable actions = h
+    c.actions.resize(5);
+    transport.Publish("SGAD_ACT_sim0", c);
+  });
+  SimNode node(config, transport, "yaml\n");
+  const EpisodeOutcome o = node.Run().at(0);
+  CHECK(o.held_steps == 0);
+  CHECK(requests == 2);
+  CHECK(o.chunks_accepted == 2);
+  CHECK(o.chunks_refused == 0);
+}
+
+TEST_CASE("an inconsistent chunk message is refused and counted", "[sim_node]") {
+  SimNodeConfig config = Config(4);
+  config.episodes = 1;
+  Transport transport(config.lcm);
+  int requests = 0;
+  transport.Subscribe<observation_t>("SGAD_OBS_sim0", [&](const observation_t& m, const MessageInfo&) {
+    if (!m.wants_chunk) return;
+    ++requests;
+    action_chunk_t c = ChunkFor(m, {m.obs[18], m.obs[19]}, requests);
+    c.start_index = c.horizon;  // outside [0, H)
+    transport.Publish("SGAD_ACT_sim0", c);
+  });
+  SimNode node(config, transport, "yaml\n");
+  const EpisodeOutcome o = node.Run().at(0);
+  CHECK(o.held_steps == 4);
+  CHECK(o.chunks_refused == requests);
 }
 
 }  // namespace sgad

@@ -1,0 +1,314 @@
+#include "common/messages/translate.h"
+
+#include <algorithm>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "common/check/check.h"
+
+namespace sgad {
+namespace {
+
+/// "observation_t from 'sim0'": names a message in errors.
+std::string Named(const char* type, const std::string& client) {
+  return fmt::format("{} for client '{}'", type, client);
+}
+
+/// Throws unless a length field equals the length of its array.
+void CheckLength(const std::string& what, const char* field, int64_t value, size_t size) {
+  SGAD_THROW_UNLESS(value >= 0 && static_cast<size_t>(value) == size,
+                    fmt::format("{}: {} is {} but its array has {} entries", what, field, value, size));
+}
+
+/// Throws unless a counter is not negative.
+void CheckCount(const std::string& what, const char* field, int64_t value) {
+  SGAD_THROW_UNLESS(value >= 0, fmt::format("{}: {} is {}, must be >= 0", what, field, value));
+}
+
+void Check(const Observation& o) {
+  const std::string what = Named("observation_t", o.client_id);
+  SGAD_THROW_UNLESS(o.obs_keys.size() == o.obs_key_sizes.size(),
+                    fmt::format("{}: {} obs_keys but {} obs_key_sizes", what, o.obs_keys.size(),
+                                o.obs_key_sizes.size()));
+  int64_t total = 0;
+  std::set<std::string> seen;
+  for (size_t i = 0; i < o.obs_keys.size(); ++i) {
+    const std::string& key = o.obs_keys[i];
+    SGAD_THROW_UNLESS(!key.empty(), fmt::format("{}: obs_keys[{}] is empty", what, i));
+    SGAD_THROW_UNLESS(seen.insert(key).second, fmt::format("{}: obs key '{}' appears twice", what, key));
+    SGAD_THROW_UNLESS(o.obs_key_sizes[i] >= 1, fmt::format("{}: obs key '{}' has size {}, must be >= 1",
+                                                           what, key, o.obs_key_sizes[i]));
+    total += o.obs_key_sizes[i];
+  }
+  SGAD_THROW_UNLESS(o.obs_keys.empty() || total == static_cast<int64_t>(o.obs.size()),
+                    fmt::format("{}: obs_key_sizes add up to {} but obs_dim is {}", what, total,
+                                o.obs.size()));
+  SGAD_THROW_UNLESS(o.drift_offset.size() == o.drift_velocity.size(),
+                    fmt::format("{}: drift_offset has {} entries, drift_velocity {}", what,
+                                o.drift_offset.size(), o.drift_velocity.size()));
+  CheckCount(what, "action_horizon", o.action_horizon);
+}
+
+void Check(const ActionChunk& c) {
+  const std::string what = Named("action_chunk_t", c.client_id);
+  SGAD_THROW_UNLESS(c.horizon >= 1, fmt::format("{}: horizon is {}, must be >= 1", what, c.horizon));
+  SGAD_THROW_UNLESS(c.action_dim >= 1, fmt::format("{}: action_dim is {}, must be >= 1", what, c.action_dim));
+  SGAD_THROW_UNLESS(c.actions.size() == static_cast<size_t>(c.horizon) * static_cast<size_t>(c.action_dim),
+                    fmt::format("{}: {} action entries for horizon {} x action_dim {}", what,
+                                c.actions.size(), c.horizon, c.action_dim));
+  SGAD_THROW_UNLESS(c.start_index >= 0 && c.start_index < c.horizon,
+                    fmt::format("{}: start_index {} is outside [0, {})", what, c.start_index, c.horizon));
+  SGAD_THROW_UNLESS(c.chosen_index >= -1 &&
+                        c.chosen_index < static_cast<int64_t>(c.candidate_distance.size()),
+                    fmt::format("{}: chosen_index {} is outside [-1, {})", what, c.chosen_index,
+                                c.candidate_distance.size()));
+}
+
+void Check(const EpisodeOutcome& o, const std::string& what) {
+  CheckCount(what, "num_steps", o.steps);
+  CheckCount(what, "late_chunks", o.late_chunks);
+  CheckCount(what, "held_steps", o.held_steps);
+  CheckCount(what, "chunks_accepted", o.chunks_accepted);
+  CheckCount(what, "chunks_refused", o.chunks_refused);
+}
+
+}  // namespace
+
+Observation FromMessage(const observation_t& m) {
+  const std::string what = Named("observation_t", m.client_id);
+  CheckLength(what, "obs_dim", m.obs_dim, m.obs.size());
+  CheckLength(what, "num_obs_keys", m.num_obs_keys, m.obs_keys.size());
+  CheckLength(what, "num_obs_keys", m.num_obs_keys, m.obs_key_sizes.size());
+  CheckLength(what, "action_dim", m.action_dim, m.action.size());
+  CheckLength(what, "state_dim", m.state_dim, m.state.size());
+  CheckLength(what, "drift_dim", m.drift_dim, m.drift_offset.size());
+  CheckLength(what, "drift_dim", m.drift_dim, m.drift_velocity.size());
+  Observation o;
+  o.utime = m.utime;
+  o.seq = m.seq;
+  o.client_id = m.client_id;
+  o.task = m.task;
+  o.episode_id = m.episode_id;
+  o.episode_seed = m.episode_seed;
+  o.step = m.step;
+  o.sim_utime = m.sim_utime;
+  o.obs = m.obs;
+  o.obs_keys = m.obs_keys;
+  o.obs_key_sizes.assign(m.obs_key_sizes.begin(), m.obs_key_sizes.end());
+  o.reward = m.reward;
+  o.success = m.success;
+  o.done = m.done;
+  o.wants_chunk = m.wants_chunk;
+  o.action_horizon = m.action_horizon;
+  o.action = m.action;
+  o.held = m.held;
+  o.state = m.state;
+  o.drift_offset = m.drift_offset;
+  o.drift_velocity = m.drift_velocity;
+  Check(o);
+  return o;
+}
+
+observation_t ToMessage(const Observation& o) {
+  Check(o);
+  observation_t m{};
+  m.utime = o.utime;
+  m.seq = o.seq;
+  m.client_id = o.client_id;
+  m.task = o.task;
+  m.episode_id = o.episode_id;
+  m.episode_seed = o.episode_seed;
+  m.step = o.step;
+  m.sim_utime = o.sim_utime;
+  m.obs_dim = static_cast<int32_t>(o.obs.size());
+  m.obs = o.obs;
+  m.num_obs_keys = static_cast<int32_t>(o.obs_keys.size());
+  m.obs_keys = o.obs_keys;
+  m.obs_key_sizes.assign(o.obs_key_sizes.begin(), o.obs_key_sizes.end());
+  m.reward = o.reward;
+  m.success = o.success;
+  m.done = o.done;
+  m.wants_chunk = o.wants_chunk;
+  m.action_horizon = o.action_horizon;
+  m.action_dim = static_cast<int32_t>(o.action.size());
+  m.action = o.action;
+  m.held = o.held;
+  m.state_dim = static_cast<int32_t>(o.state.size());
+  m.state = o.state;
+  m.drift_dim = static_cast<int32_t>(o.drift_offset.size());
+  m.drift_offset = o.drift_offset;
+  m.drift_velocity = o.drift_velocity;
+  return m;
+}
+
+SamplerSettings FromMessage(const sampler_settings_t& m) {
+  SamplerSettings s;
+  s.name = m.name;
+  s.scheduler = m.scheduler;
+  s.inference_steps = m.inference_steps;
+  s.num_samples = m.num_samples;
+  s.beta = m.beta;
+  s.ema_lambda = m.ema_lambda;
+  s.decay = m.decay;
+  s.action_horizon = m.action_horizon;
+  return s;
+}
+
+sampler_settings_t ToMessage(const SamplerSettings& s) {
+  sampler_settings_t m{};
+  m.name = s.name;
+  m.scheduler = s.scheduler;
+  m.inference_steps = s.inference_steps;
+  m.num_samples = s.num_samples;
+  m.beta = s.beta;
+  m.ema_lambda = s.ema_lambda;
+  m.decay = s.decay;
+  m.action_horizon = s.action_horizon;
+  return m;
+}
+
+ActionChunk FromMessage(const action_chunk_t& m) {
+  const std::string what = Named("action_chunk_t", m.client_id);
+  CheckLength(what, "horizon", m.horizon, m.actions.size());
+  for (size_t k = 0; k < m.actions.size(); ++k) {
+    CheckLength(what, fmt::format("action_dim (row {})", k).c_str(), m.action_dim, m.actions[k].size());
+  }
+  CheckLength(what, "num_candidates", m.num_candidates, m.candidate_distance.size());
+  ActionChunk c;
+  c.utime = m.utime;
+  c.seq = m.seq;
+  c.client_id = m.client_id;
+  c.episode_id = m.episode_id;
+  c.obs_seq = m.obs_seq;
+  c.obs_step = m.obs_step;
+  c.horizon = m.horizon;
+  c.action_dim = m.action_dim;
+  c.start_index = m.start_index;
+  c.actions.reserve(static_cast<size_t>(m.horizon) * static_cast<size_t>(std::max(0, m.action_dim)));
+  for (const std::vector<double>& row : m.actions) c.actions.insert(c.actions.end(), row.begin(), row.end());
+  c.sampler = FromMessage(m.sampler);
+  c.candidate_distance = m.candidate_distance;
+  c.chosen_index = m.chosen_index;
+  c.latency_us = m.latency_us;
+  Check(c);
+  return c;
+}
+
+action_chunk_t ToMessage(const ActionChunk& c) {
+  Check(c);
+  action_chunk_t m{};
+  m.utime = c.utime;
+  m.seq = c.seq;
+  m.client_id = c.client_id;
+  m.episode_id = c.episode_id;
+  m.obs_seq = c.obs_seq;
+  m.obs_step = c.obs_step;
+  m.horizon = c.horizon;
+  m.action_dim = c.action_dim;
+  m.start_index = c.start_index;
+  m.actions.resize(static_cast<size_t>(c.horizon));
+  for (int k = 0; k < c.horizon; ++k) {
+    const auto row = c.actions.begin() + static_cast<std::ptrdiff_t>(k) * c.action_dim;
+    m.actions[static_cast<size_t>(k)].assign(row, row + c.action_dim);
+  }
+  m.sampler = ToMessage(c.sampler);
+  m.num_candidates = static_cast<int32_t>(c.candidate_distance.size());
+  m.candidate_distance = c.candidate_distance;
+  m.chosen_index = c.chosen_index;
+  m.latency_us = c.latency_us;
+  return m;
+}
+
+EpisodeEvent FromMessage(const episode_event_t& m) {
+  const std::string what = Named("episode_event_t", m.client_id);
+  EpisodeEvent e;
+  switch (m.event) {
+    case episode_event_t::RESET: e.kind = EpisodeEventKind::kReset; break;
+    case episode_event_t::START: e.kind = EpisodeEventKind::kStart; break;
+    case episode_event_t::END: e.kind = EpisodeEventKind::kEnd; break;
+    default:
+      SGAD_THROW_UNLESS(false, fmt::format("{}: event {} is not RESET (0), START (1) or END (2)", what,
+                                           static_cast<int>(m.event)));
+  }
+  e.utime = m.utime;
+  e.seq = m.seq;
+  EpisodeOutcome& o = e.outcome;
+  o.client_id = m.client_id;
+  o.task = m.task;
+  o.episode_id = m.episode_id;
+  o.seed = m.seed;
+  o.steps = m.num_steps;
+  o.score = m.score;
+  o.success = m.success;
+  o.late_chunks = m.late_chunks;
+  o.held_steps = m.held_steps;
+  o.chunks_accepted = m.chunks_accepted;
+  o.chunks_refused = m.chunks_refused;
+  Check(o, what);
+  return e;
+}
+
+episode_event_t ToMessage(const EpisodeEvent& e) {
+  const EpisodeOutcome& o = e.outcome;
+  Check(o, Named("episode_event_t", o.client_id));
+  episode_event_t m{};
+  m.utime = e.utime;
+  m.seq = e.seq;
+  m.client_id = o.client_id;
+  m.task = o.task;
+  m.episode_id = o.episode_id;
+  switch (e.kind) {
+    case EpisodeEventKind::kReset: m.event = episode_event_t::RESET; break;
+    case EpisodeEventKind::kStart: m.event = episode_event_t::START; break;
+    case EpisodeEventKind::kEnd: m.event = episode_event_t::END; break;
+  }
+  m.seed = o.seed;
+  m.num_steps = o.steps;
+  m.score = o.score;
+  m.success = o.success;
+  m.late_chunks = o.late_chunks;
+  m.held_steps = o.held_steps;
+  m.chunks_accepted = o.chunks_accepted;
+  m.chunks_refused = o.chunks_refused;
+  return m;
+}
+
+SimCommand FromMessage(const sim_command_t& m) {
+  const std::string what = Named("sim_command_t", m.client_id);
+  SGAD_THROW_UNLESS(!m.client_id.empty(), what + ": client_id is empty (use \"*\" for every client)");
+  CheckLength(what, "num_overrides", m.num_overrides, m.overrides.size());
+  SimCommand c;
+  switch (m.command) {
+    case sim_command_t::RESET: c.kind = SimCommandKind::kReset; break;
+    case sim_command_t::SHUTDOWN: c.kind = SimCommandKind::kShutdown; break;
+    default:
+      SGAD_THROW_UNLESS(false, fmt::format("{}: command {} is not RESET (0) or SHUTDOWN (1)", what,
+                                           static_cast<int>(m.command)));
+  }
+  c.utime = m.utime;
+  c.seq = m.seq;
+  c.client_id = m.client_id;
+  c.seed = m.seed;
+  c.overrides = m.overrides;
+  return c;
+}
+
+sim_command_t ToMessage(const SimCommand& c) {
+  SGAD_THROW_UNLESS(!c.client_id.empty(),
+                    "sim_command_t: client_id is empty (use \"*\" for every client)");
+  sim_command_t m{};
+  m.utime = c.utime;
+  m.seq = c.seq;
+  m.client_id = c.client_id;
+  switch (c.kind) {
+    case SimCommandKind::kReset: m.command = sim_command_t::RESET; break;
+    case SimCommandKind::kShutdown: m.command = sim_command_t::SHUTDOWN; break;
+  }
+  m.seed = c.seed;
+  m.num_overrides = static_cast<int32_t>(c.overrides.size());
+  m.overrides = c.overrides;
+  return m;
+}
+
+}  // namespace sgad

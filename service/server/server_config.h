@@ -1,0 +1,36 @@
+#pragma once
+
+// The settings of the policy service core, with no dependency on the policy, Eigen or
+// LCM: programs that only write service configs include this alone.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/config/config.h"
+#include "service/samplers/sampler_config.h"
+
+namespace sgad {
+
+/// Settings of one policy service. Plain data; thread-safe to read.
+struct ServerConfig {
+  std::string service_id = "policy0";  ///< name in status messages
+  std::vector<std::string> clients;    ///< client ids served; empty: every client
+  double max_obs_age_s = 1.0;          ///< observations older than this are stale (0: no check), s
+  int max_batch = 64;                  ///< decisions evaluated in one batch, at most
+  int64_t seed = 0;                    ///< base of every decision's seed
+  SamplerConfig sampler;               ///< the sampler that chooses chunks
+
+  /// Lists the fields for config loading.
+  template <typename Archive>
+  void Visit(Archive& a) {
+    a.Field("service_id", service_id);
+    a.Field("clients", clients);
+    a.Field("max_obs_age_s", max_obs_age_s, AtLeast(0.0));
+    a.Field("max_batch", max_batch, InRange(1, 4096));
+    a.Field("seed", seed);
+    a.Field("sampler", sampler);
+  }
+};
+
+}  // namespace sgad

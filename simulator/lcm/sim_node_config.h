@@ -1,0 +1,51 @@
+#pragma once
+
+// The configuration of one sgad-sim process, with no dependency on MuJoCo or LCM: a
+// runner that writes simulator configs includes this alone.
+
+#include <cstdint>
+#include <string>
+
+#include "common/config/config.h"
+#include "common/transport/channels.h"
+#include "common/transport/lcm_config.h"
+#include "simulator/task_config.h"
+
+namespace sgad {
+
+/// The configuration of one sgad-sim process.
+struct SimNodeConfig {
+  LcmConfig lcm;                    ///< the LCM connection
+  Channels channels;                ///< channel names
+  std::string client_id = "sim0";   ///< this client's id (channel suffix)
+  std::string task = "push_t";      ///< registry name of the task
+  TaskConfig task_config;           ///< drift and horizon of the task
+  ActionNoiseConfig action_noise;   ///< inference-time action noise
+  std::string clock = "lockstep";   ///< "lockstep" or "realtime"
+  int action_horizon = 8;           ///< h: actions executed per chunk
+  double chunk_timeout_s = 5.0;     ///< lockstep: hold after waiting this long for a chunk, s
+  double resend_period_s = 0.25;    ///< lockstep: re-send an unanswered observation this often, s
+  double realtime_factor = 1.0;     ///< realtime: simulated seconds per wall second
+  int64_t seed = 0;                 ///< seed of the first episode; episode i uses seed + i
+  int episodes = 1;                 ///< episodes to run, then exit; 0: run episodes on commands
+
+  /// Lists the fields for config loading.
+  template <typename Archive>
+  void Visit(Archive& a) {
+    a.Field("lcm", lcm);
+    a.Field("channels", channels);
+    a.Field("client_id", client_id);
+    a.Field("task", task);
+    a.Field("task_config", task_config);
+    a.Field("action_noise", action_noise);
+    a.Field("clock", clock, OneOf({"lockstep", "realtime"}));
+    a.Field("action_horizon", action_horizon, InRange(1, 1024));
+    a.Field("chunk_timeout_s", chunk_timeout_s, AtLeast(0.001));
+    a.Field("resend_period_s", resend_period_s, AtLeast(0.001));
+    a.Field("realtime_factor", realtime_factor, AtLeast(0.01));
+    a.Field("seed", seed);
+    a.Field("episodes", episodes, AtLeast(0));
+  }
+};
+
+}  // namespace sgad

@@ -1,0 +1,1 @@
+sgad_add_catch_test(messages_test SOURCES translate_test.cc LIBS sgad_messages)
