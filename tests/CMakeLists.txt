@@ -35,3 +35,43 @@ add_subdirectory(training)
 add_subdirectory(service)
 add_subdirectory(simulator)
 add_subdirectory(logger)
+
+# ---- What light programs link: the logger and the rollout runner stay free of the
+# simulator (and MuJoCo), the policy and its LCM node. The dependency closure of a target
+# is computed here, at configure time, and a test fails if a forbidden library is in it.
+function(sgad_link_closure target out_var)
+  set(_seen ${${out_var}})
+  foreach(_prop LINK_LIBRARIES INTERFACE_LINK_LIBRARIES)
+    get_target_property(_libs ${target} ${_prop})
+    if(NOT _libs)
+      continue()
+    endif()
+    foreach(_lib IN LISTS _libs)
+      string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" _lib "${_lib}")
+      if(_lib IN_LIST _seen)
+        continue()
+      endif()
+      list(APPEND _seen ${_lib})
+      if(TARGET ${_lib})
+        sgad_link_closure(${_lib} _seen)
+      endif()
+    endforeach()
+  endforeach()
+  set(${out_var} ${_seen} PARENT_SCOPE)
+endfunction()
+
+function(sgad_add_link_check target forbidden_regex)
+  set(_closure)
+  sgad_link_closure(${target} _closure)
+  add_test(NAME "links: ${target} links no ${forbidden_regex}"
+           COMMAND ${CMAKE_COMMAND} -E echo "${target} links: ${_closure}")
+  set_tests_properties("links: ${target} links no ${forbidden_regex}" PROPERTIES LABELS unit
+                       FAIL_REGULAR_EXPRESSION "[: ;](${forbidden_regex})(;|$)")
+endfunction()
+
+sgad_add_link_check(sgad-logger "sgad_simulator|sgad_sim_lcm|mujoco::mujoco|sgad_model|sgad_policy_lcm")
+sgad_add_link_check(sgad-rollout "sgad_simulator|sgad_sim_lcm|mujoco::mujoco|sgad_policy_lcm")
+add_test(NAME "links: no logger/ file includes a simulator/ header"
+         COMMAND grep -rn "include \"simulator/" ${PROJECT_SOURCE_DIR}/logger)
+set_tests_properties("links: no logger/ file includes a simulator/ header" PROPERTIES LABELS unit
+                     WILL_FAIL TRUE)
