@@ -84,6 +84,34 @@ TEST_CASE("a sweep over spawned processes reproduces with any number of simulato
   std::remove(ckpt.c_str());
 }
 
+// One source of truth for h: the simulator's executed h travels with its observations,
+// and every chunk the policy answers reports that h (not the checkpoint's training value).
+TEST_CASE("a short recorded rollout at h=1 shows action_horizon 1 in every recorded chunk", "[netns]") {
+  const std::string ckpt = testing::WriteTinyCheckpoint("sgad_rollout_h1");
+  NetLab lab;
+  lab.AddHost("host");
+  const std::string dir = TempDir("h1");
+  std::string out;
+  const int rc = lab.Run("host",
+                         {kBin + "sgad-rollout", "--checkpoint", ckpt, "--set", kUrl, "--sampler", "random",
+                          "--horizon", "1", "--episodes", "2", "--sims", "1", "--json", "--out-dir", dir,
+                          "--set", "record=true", "--set", "sim_overrides=[task_config.horizon=6]"},
+                         &out);
+  INFO(out);
+  REQUIRE(rc == 0);
+  const RobomimicReader reader(dir + "/random_n1_h1_d0.hdf5");
+  REQUIRE(reader.DemoNames().size() == 2);
+  for (const std::string& demo : reader.DemoNames()) {
+    INFO(demo);
+    const RobomimicEpisode e = reader.ReadEpisode(demo);
+    const RowMatrix& h = e.extras.at("chunks").at("action_horizon");
+    CHECK(h.rows() == 6);  // h = 1: one chunk per step
+    for (Eigen::Index i = 0; i < h.rows(); ++i) CHECK(h(i, 0) == 1.0);
+  }
+  std::filesystem::remove_all(dir);
+  std::remove(ckpt.c_str());
+}
+
 TEST_CASE("a sweep drives simulators and a policy that are already running", "[netns]") {
   const std::string ckpt = testing::WriteTinyCheckpoint("sgad_rollout_attach");
   NetLab lab;
