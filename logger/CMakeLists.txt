@@ -8,7 +8,7 @@ add_library(sgad_logger episode_log.cc logger_node.cc)
 target_include_directories(sgad_logger PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sgad_logger PUBLIC sgad_robomimic sgad_transport sgad_config sgad_logger_config
                       sgad_message_types
-                      PRIVATE sgad_messages sgad_lcmtypes nlohmann_json::nlohmann_json fmt::fmt
+                      PRIVATE sgad_messages sgad_check sgad_lcmtypes nlohmann_json::nlohmann_json fmt::fmt
                       spdlog::spdlog)
 
 sgad_add_executable(sgad-logger main.cc)

@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "common/check/check.h"
+
 namespace sgad {
 
 EpisodeLog::EpisodeLog(std::string client_id, int64_t episode_id, std::string task)
@@ -31,10 +33,8 @@ RobomimicEpisode EpisodeLog::ToRobomimic() const {
   std::vector<std::pair<std::string, int>> keys;
   if (!observations_.empty()) keys = observations_.begin()->second.Keys();
   for (const auto& [step, o] : observations_) {
-    if (o.Keys() != keys) {
-      throw std::runtime_error(fmt::format("episode {} of '{}': observation keys change at step {}",
-                                           episode_id_, client_id_, step));
-    }
+    SGAD_THROW_UNLESS(o.Keys() == keys, fmt::format("episode {} of '{}': observation keys change at step {}",
+                                                    episode_id_, client_id_, step));
   }
   return ToRobomimic(keys);
 }

@@ -46,8 +46,8 @@ class EpisodeLog {
   /// Throws std::runtime_error if fewer than two observations arrived.
   RobomimicEpisode ToRobomimic(const std::vector<std::pair<std::string, int>>& keys) const;
   /// The robomimic demo with obs split by the named keys the observations carry (one key
-  /// "obs" when they are unnamed). Throws std::runtime_error as above, or if the keys
-  /// change within the episode.
+  /// "obs" when they are unnamed). Throws std::runtime_error as above, and
+  /// std::invalid_argument if the keys change within the episode.
   RobomimicEpisode ToRobomimic() const;
 
   const std::string& client_id() const { return client_id_; }

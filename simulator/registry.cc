@@ -30,9 +30,7 @@ TaskEntry Entry() {
       [](const TaskConfig& c) -> std::unique_ptr<Task> { return std::make_unique<TaskT>(c); },
       [](Task& t, const ExpertConfig& c) -> std::unique_ptr<Expert> {
         auto* typed = dynamic_cast<TaskT*>(&t);
-        if (typed == nullptr) {
-          throw std::invalid_argument("expert for '" + t.Name() + "' got a task of another type");
-        }
+        SGAD_THROW_UNLESS(typed != nullptr, "expert for '" + t.Name() + "' got a task of another type");
         return std::make_unique<ExpertT>(*typed, c);
       }};
 }

@@ -56,14 +56,19 @@ ActionChunk SomeChunk() {
   return c;
 }
 
-/// Encodes `m` to LCM bytes and decodes them again, as the transport does.
-template <typename Msg>
-Msg ThroughBytes(const Msg& m) {
-  std::vector<uint8_t> bytes(static_cast<size_t>(m.getEncodedSize()));
-  REQUIRE(m.encode(bytes.data(), 0, static_cast<int>(bytes.size())) == static_cast<int>(bytes.size()));
-  Msg out;
-  REQUIRE(out.decode(bytes.data(), 0, static_cast<int>(bytes.size())) == static_cast<int>(bytes.size()));
-  return out;
+/// Sends `message` through an in-process LCM transport (ToMessage, encode, decode,
+/// FromMessage) and returns what a subscriber got.
+template <typename Plain>
+Plain ThroughLcm(const Plain& message) {
+  LcmConfig lcm;
+  lcm.url = "memq://";
+  Transport transport(lcm);
+  std::vector<Plain> got;
+  SubscribeMessages<Plain>(transport, "SGAD_TEST", [&](const Plain& m, const MessageInfo&) { got.push_back(m); });
+  REQUIRE(PublishMessage(transport, "SGAD_TEST", message));
+  transport.Handle(std::chrono::milliseconds(50));
+  REQUIRE(got.size() == 1);
+  return got[0];
 }
 
 bool Same(const Observation& a, const Observation& b) {
@@ -98,7 +103,7 @@ TEST_CASE("an observation round-trips with its named keys", "[messages]") {
   CHECK(m.action_dim == 2);
   CHECK(m.state_dim == 3);
   CHECK(m.drift_dim == 2);
-  const Observation back = FromMessage(ThroughBytes(m));
+  const Observation back = ThroughLcm(o);
   CHECK(Same(o, back));
   CHECK(back.Keys() == std::vector<std::pair<std::string, int>>{{"keypoint", 3}, {"agent_pos", 2}});
 
@@ -108,7 +113,7 @@ TEST_CASE("an observation round-trips with its named keys", "[messages]") {
   unnamed.action.clear();
   unnamed.drift_offset.clear();
   unnamed.drift_velocity.clear();
-  CHECK(Same(unnamed, FromMessage(ThroughBytes(ToMessage(unnamed)))));
+  CHECK(Same(unnamed, ThroughLcm(unnamed)));
 }
 
 TEST_CASE("inconsistent observations are refused, naming what is wrong", "[messages]") {
@@ -171,7 +176,7 @@ TEST_CASE("an action chunk round-trips step-major with its sampler settings", "[
   CHECK(m.num_candidates == 4);
   CHECK(m.sampler.name == "selfgad");
   CHECK(m.sampler.action_horizon == 1);
-  const ActionChunk back = FromMessage(ThroughBytes(m));
+  const ActionChunk back = ThroughLcm(c);
   CHECK(Same(c, back));
   CHECK(back.action(2, 1) == 6.0);
   CHECK(back.usable() == 2);
@@ -179,7 +184,7 @@ TEST_CASE("an action chunk round-trips step-major with its sampler settings", "[
   ActionChunk first = SomeChunk();  // an episode's first decision: no prior, no distances
   first.candidate_distance.clear();
   first.chosen_index = -1;
-  CHECK(Same(first, FromMessage(ThroughBytes(ToMessage(first)))));
+  CHECK(Same(first, ThroughLcm(first)));
 }
 
 TEST_CASE("inconsistent action chunks are refused, naming what is wrong", "[messages]") {
@@ -230,7 +235,7 @@ TEST_CASE("episode events round-trip with one outcome struct", "[messages]") {
   const episode_event_t m = ToMessage(e);
   CHECK(m.event == episode_event_t::END);
   CHECK(m.num_steps == 400);
-  const EpisodeEvent back = FromMessage(ThroughBytes(m));
+  const EpisodeEvent back = ThroughLcm(e);
   const EpisodeOutcome& o = back.outcome;
   CHECK(back.utime == 99);
   CHECK(back.seq == 4);
@@ -275,7 +280,7 @@ TEST_CASE("sim commands round-trip, and bad ones are refused", "[messages]") {
   const sim_command_t m = ToMessage(c);
   CHECK(m.command == sim_command_t::RESET);
   CHECK(m.num_overrides == 2);
-  const SimCommand back = FromMessage(ThroughBytes(m));
+  const SimCommand back = ThroughLcm(c);
   CHECK(back.utime == 5);
   CHECK(back.seq == 6);
   CHECK(back.client_id == "*");
