@@ -44,7 +44,16 @@ add_test(NAME "rollout: a missing checkpoint is named"
 add_test(NAME "rollout: an unknown task lists the valid ones"
          COMMAND ${_expect} "unknown task 'pushy'; valid tasks: block_push, lift, push_t, square"
                  ${PROJECT_BINARY_DIR}/bin/sgad-rollout --checkpoint ${CMAKE_CURRENT_SOURCE_DIR}/unknown_key.yaml --task pushy)
+add_test(NAME "rollout: an unknown drift target lists the task's ones"
+         COMMAND ${_expect} "rollout.drift_target: 'moon' is not a drift target of push_t; valid: goal, block"
+                 ${PROJECT_BINARY_DIR}/bin/sgad-rollout --checkpoint ${CMAKE_CURRENT_SOURCE_DIR}/unknown_key.yaml
+                 --drift 1 --set drift_target=moon)
+add_test(NAME "rollout: a task without drift targets runs static sweeps"
+         COMMAND ${_expect} "no checkpoint file /nonexistent/strong.h5"
+                 ${PROJECT_BINARY_DIR}/bin/sgad-rollout --checkpoint /nonexistent/strong.h5 --task lift)
 set_tests_properties("rollout: an unknown sampler is named with the valid ones"
+                     "rollout: an unknown drift target lists the task's ones"
+                     "rollout: a task without drift targets runs static sweeps"
                      "rollout: a misspelt sampler setting lists the valid keys"
                      "rollout: a missing checkpoint is named"
                      "rollout: an unknown task lists the valid ones" PROPERTIES LABELS unit)

@@ -25,6 +25,28 @@ TEST_CASE("The registry lists its tasks and rejects unknown names", "[registry]"
   }
 }
 
+TEST_CASE("The registry builds exactly the tasks of the catalog, with its drift targets", "[registry]") {
+  const std::vector<TaskInfo>& catalog = TaskCatalog();
+  REQUIRE(catalog.size() == TaskNames().size());
+  for (const TaskInfo& info : catalog) {
+    INFO(info.name);
+    const std::unique_ptr<Task> task = MakeTask(info.name);
+    CHECK(task->Name() == info.name);
+    CHECK(task->DriftTargets() == info.drift_targets);
+    CHECK(&FindTaskInfo(info.name) == &info);
+  }
+  CHECK_THROWS_WITH(FindTaskInfo("pushy"),
+                    "unknown task 'pushy'; valid tasks: block_push, lift, push_t, square");
+}
+
+TEST_CASE("A drift target resolves to the task's default or is refused with the valid ones", "[registry]") {
+  CHECK(ResolveDriftTarget(FindTaskInfo("push_t"), "") == "goal");
+  CHECK(ResolveDriftTarget(FindTaskInfo("push_t"), "block") == "block");
+  CHECK_THROWS_WITH(ResolveDriftTarget(FindTaskInfo("push_t"), "moon"),
+                    "'moon' is not a drift target of push_t; valid: goal, block");
+  CHECK_THROWS_WITH(ResolveDriftTarget(FindTaskInfo("lift"), ""), "task 'lift' has no drift targets");
+}
+
 TEST_CASE("Every task rejects an unknown drift target, listing the valid ones", "[registry]") {
   for (const std::string& name : TaskNames()) {
     TaskConfig config;
