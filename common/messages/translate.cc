@@ -73,6 +73,79 @@ void Check(const EpisodeOutcome& o, const std::string& what) {
   CheckCount(what, "chunks_refused", o.chunks_refused);
 }
 
+/// Copies the fields an observation_t and an Observation share by name (either way).
+template <typename From, typename To>
+void CopyObservationFields(const From& f, To& t) {
+  t.utime = f.utime;
+  t.seq = f.seq;
+  t.client_id = f.client_id;
+  t.task = f.task;
+  t.episode_id = f.episode_id;
+  t.episode_seed = f.episode_seed;
+  t.step = f.step;
+  t.sim_utime = f.sim_utime;
+  t.obs = f.obs;
+  t.obs_keys = f.obs_keys;
+  t.obs_key_sizes.assign(f.obs_key_sizes.begin(), f.obs_key_sizes.end());
+  t.reward = f.reward;
+  t.success = f.success;
+  t.done = f.done;
+  t.wants_chunk = f.wants_chunk;
+  t.action_horizon = f.action_horizon;
+  t.action = f.action;
+  t.held = f.held;
+  t.state = f.state;
+  t.drift_offset = f.drift_offset;
+  t.drift_velocity = f.drift_velocity;
+}
+
+/// Copies the fields an action_chunk_t and an ActionChunk share by name (either way; the
+/// actions' layouts differ and are not copied).
+template <typename From, typename To>
+void CopyChunkFields(const From& f, To& t) {
+  t.utime = f.utime;
+  t.seq = f.seq;
+  t.client_id = f.client_id;
+  t.episode_id = f.episode_id;
+  t.obs_seq = f.obs_seq;
+  t.obs_step = f.obs_step;
+  t.horizon = f.horizon;
+  t.action_dim = f.action_dim;
+  t.start_index = f.start_index;
+  t.candidate_distance = f.candidate_distance;
+  t.chosen_index = f.chosen_index;
+  t.latency_us = f.latency_us;
+}
+
+/// Copies sampler settings (sampler_settings_t and SamplerSettings, either way).
+template <typename From, typename To>
+void CopySamplerFields(const From& f, To& t) {
+  t.name = f.name;
+  t.scheduler = f.scheduler;
+  t.inference_steps = f.inference_steps;
+  t.num_samples = f.num_samples;
+  t.beta = f.beta;
+  t.ema_lambda = f.ema_lambda;
+  t.decay = f.decay;
+  t.action_horizon = f.action_horizon;
+}
+
+/// Copies the fields an episode_event_t and an EpisodeOutcome share by name (either way;
+/// num_steps / steps is copied by the caller).
+template <typename From, typename To>
+void CopyOutcomeFields(const From& f, To& t) {
+  t.client_id = f.client_id;
+  t.task = f.task;
+  t.episode_id = f.episode_id;
+  t.seed = f.seed;
+  t.score = f.score;
+  t.success = f.success;
+  t.late_chunks = f.late_chunks;
+  t.held_steps = f.held_steps;
+  t.chunks_accepted = f.chunks_accepted;
+  t.chunks_refused = f.chunks_refused;
+}
+
 }  // namespace
 
 Observation FromMessage(const observation_t& m) {
@@ -85,27 +158,7 @@ Observation FromMessage(const observation_t& m) {
   CheckLength(what, "drift_dim", m.drift_dim, m.drift_offset.size());
   CheckLength(what, "drift_dim", m.drift_dim, m.drift_velocity.size());
   Observation o;
-  o.utime = m.utime;
-  o.seq = m.seq;
-  o.client_id = m.client_id;
-  o.task = m.task;
-  o.episode_id = m.episode_id;
-  o.episode_seed = m.episode_seed;
-  o.step = m.step;
-  o.sim_utime = m.sim_utime;
-  o.obs = m.obs;
-  o.obs_keys = m.obs_keys;
-  o.obs_key_sizes.assign(m.obs_key_sizes.begin(), m.obs_key_sizes.end());
-  o.reward = m.reward;
-  o.success = m.success;
-  o.done = m.done;
-  o.wants_chunk = m.wants_chunk;
-  o.action_horizon = m.action_horizon;
-  o.action = m.action;
-  o.held = m.held;
-  o.state = m.state;
-  o.drift_offset = m.drift_offset;
-  o.drift_velocity = m.drift_velocity;
+  CopyObservationFields(m, o);
   Check(o);
   return o;
 }
@@ -113,58 +166,24 @@ Observation FromMessage(const observation_t& m) {
 observation_t ToMessage(const Observation& o) {
   Check(o);
   observation_t m{};
-  m.utime = o.utime;
-  m.seq = o.seq;
-  m.client_id = o.client_id;
-  m.task = o.task;
-  m.episode_id = o.episode_id;
-  m.episode_seed = o.episode_seed;
-  m.step = o.step;
-  m.sim_utime = o.sim_utime;
+  CopyObservationFields(o, m);
   m.obs_dim = static_cast<int32_t>(o.obs.size());
-  m.obs = o.obs;
   m.num_obs_keys = static_cast<int32_t>(o.obs_keys.size());
-  m.obs_keys = o.obs_keys;
-  m.obs_key_sizes.assign(o.obs_key_sizes.begin(), o.obs_key_sizes.end());
-  m.reward = o.reward;
-  m.success = o.success;
-  m.done = o.done;
-  m.wants_chunk = o.wants_chunk;
-  m.action_horizon = o.action_horizon;
   m.action_dim = static_cast<int32_t>(o.action.size());
-  m.action = o.action;
-  m.held = o.held;
   m.state_dim = static_cast<int32_t>(o.state.size());
-  m.state = o.state;
   m.drift_dim = static_cast<int32_t>(o.drift_offset.size());
-  m.drift_offset = o.drift_offset;
-  m.drift_velocity = o.drift_velocity;
   return m;
 }
 
 SamplerSettings FromMessage(const sampler_settings_t& m) {
   SamplerSettings s;
-  s.name = m.name;
-  s.scheduler = m.scheduler;
-  s.inference_steps = m.inference_steps;
-  s.num_samples = m.num_samples;
-  s.beta = m.beta;
-  s.ema_lambda = m.ema_lambda;
-  s.decay = m.decay;
-  s.action_horizon = m.action_horizon;
+  CopySamplerFields(m, s);
   return s;
 }
 
 sampler_settings_t ToMessage(const SamplerSettings& s) {
   sampler_settings_t m{};
-  m.name = s.name;
-  m.scheduler = s.scheduler;
-  m.inference_steps = s.inference_steps;
-  m.num_samples = s.num_samples;
-  m.beta = s.beta;
-  m.ema_lambda = s.ema_lambda;
-  m.decay = s.decay;
-  m.action_horizon = s.action_horizon;
+  CopySamplerFields(s, m);
   return m;
 }
 
@@ -176,21 +195,10 @@ ActionChunk FromMessage(const action_chunk_t& m) {
   }
   CheckLength(what, "num_candidates", m.num_candidates, m.candidate_distance.size());
   ActionChunk c;
-  c.utime = m.utime;
-  c.seq = m.seq;
-  c.client_id = m.client_id;
-  c.episode_id = m.episode_id;
-  c.obs_seq = m.obs_seq;
-  c.obs_step = m.obs_step;
-  c.horizon = m.horizon;
-  c.action_dim = m.action_dim;
-  c.start_index = m.start_index;
+  CopyChunkFields(m, c);
   c.actions.reserve(static_cast<size_t>(m.horizon) * static_cast<size_t>(std::max(0, m.action_dim)));
   for (const std::vector<double>& row : m.actions) c.actions.insert(c.actions.end(), row.begin(), row.end());
   c.sampler = FromMessage(m.sampler);
-  c.candidate_distance = m.candidate_distance;
-  c.chosen_index = m.chosen_index;
-  c.latency_us = m.latency_us;
   Check(c);
   return c;
 }
@@ -198,15 +206,7 @@ ActionChunk FromMessage(const action_chunk_t& m) {
 action_chunk_t ToMessage(const ActionChunk& c) {
   Check(c);
   action_chunk_t m{};
-  m.utime = c.utime;
-  m.seq = c.seq;
-  m.client_id = c.client_id;
-  m.episode_id = c.episode_id;
-  m.obs_seq = c.obs_seq;
-  m.obs_step = c.obs_step;
-  m.horizon = c.horizon;
-  m.action_dim = c.action_dim;
-  m.start_index = c.start_index;
+  CopyChunkFields(c, m);
   m.actions.resize(static_cast<size_t>(c.horizon));
   for (int k = 0; k < c.horizon; ++k) {
     const auto row = c.actions.begin() + static_cast<std::ptrdiff_t>(k) * c.action_dim;
@@ -214,9 +214,6 @@ action_chunk_t ToMessage(const ActionChunk& c) {
   }
   m.sampler = ToMessage(c.sampler);
   m.num_candidates = static_cast<int32_t>(c.candidate_distance.size());
-  m.candidate_distance = c.candidate_distance;
-  m.chosen_index = c.chosen_index;
-  m.latency_us = c.latency_us;
   return m;
 }
 
@@ -234,17 +231,8 @@ EpisodeEvent FromMessage(const episode_event_t& m) {
   e.utime = m.utime;
   e.seq = m.seq;
   EpisodeOutcome& o = e.outcome;
-  o.client_id = m.client_id;
-  o.task = m.task;
-  o.episode_id = m.episode_id;
-  o.seed = m.seed;
+  CopyOutcomeFields(m, o);
   o.steps = m.num_steps;
-  o.score = m.score;
-  o.success = m.success;
-  o.late_chunks = m.late_chunks;
-  o.held_steps = m.held_steps;
-  o.chunks_accepted = m.chunks_accepted;
-  o.chunks_refused = m.chunks_refused;
   Check(o, what);
   return e;
 }
@@ -255,22 +243,13 @@ episode_event_t ToMessage(const EpisodeEvent& e) {
   episode_event_t m{};
   m.utime = e.utime;
   m.seq = e.seq;
-  m.client_id = o.client_id;
-  m.task = o.task;
-  m.episode_id = o.episode_id;
+  CopyOutcomeFields(o, m);
+  m.num_steps = o.steps;
   switch (e.kind) {
     case EpisodeEventKind::kReset: m.event = episode_event_t::RESET; break;
     case EpisodeEventKind::kStart: m.event = episode_event_t::START; break;
     case EpisodeEventKind::kEnd: m.event = episode_event_t::END; break;
   }
-  m.seed = o.seed;
-  m.num_steps = o.steps;
-  m.score = o.score;
-  m.success = o.success;
-  m.late_chunks = o.late_chunks;
-  m.held_steps = o.held_steps;
-  m.chunks_accepted = o.chunks_accepted;
-  m.chunks_refused = o.chunks_refused;
   return m;
 }
 

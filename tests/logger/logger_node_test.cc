@@ -44,6 +44,38 @@ observation_t PushTObs(int step, bool done) {
   return m;
 }
 
+/// A logger's output path, an in-process transport and the logger's config. Removes the
+/// output at the end.
+struct LoggerSetup {
+  explicit LoggerSetup(const std::string& name)
+      : path("/tmp/sgad_logger_" + name + "_" + std::to_string(getpid()) + ".hdf5"),
+        transport(Memq()) {
+    config.out = path;
+  }
+  ~LoggerSetup() { std::remove(path.c_str()); }
+  static LcmConfig Memq() {
+    LcmConfig lcm;
+    lcm.url = "memq://";
+    return lcm;
+  }
+  std::string path;
+  Transport transport;
+  LoggerConfig config;
+};
+
+/// An END event of episode 0 of `client`.
+episode_event_t End(const std::string& client, const std::string& task, int steps, int64_t seed) {
+  episode_event_t end{};
+  end.utime = NowUtime();
+  end.client_id = client;
+  end.task = task;
+  end.episode_id = 0;
+  end.event = episode_event_t::END;
+  end.seed = seed;
+  end.num_steps = steps;
+  return end;
+}
+
 }  // namespace
 
 TEST_CASE("finished episodes land in the HDF5 file with configs and status", "[logger]") {
@@ -122,16 +154,12 @@ namespace sgad {
 
 // A real robot publishing observation_t: a task no simulator knows, with its own keys.
 TEST_CASE("observations of an unknown task are recorded with their named keys", "[logger]") {
-  const std::string path = "/tmp/sgad_logger_robot_" + std::to_string(getpid()) + ".hdf5";
-  LcmConfig lcm;
-  lcm.url = "memq://";
-  Transport transport(lcm);
-  LoggerConfig config;
-  config.out = path;
+  LoggerSetup setup("robot");
+  Transport& transport = setup.transport;
   const std::vector<std::string> keys = {"joint_pos", "joint_vel", "gripper_width", "wrist_rgb_feat"};
   const std::vector<int32_t> sizes = {7, 7, 1, 5};
   {
-    LoggerNode node(config, transport, "out: here\n");
+    LoggerNode node(setup.config, transport, "out: here\n");
     for (int s = 0; s <= 3; ++s) {
       observation_t m = PushTObs(s, s == 3);
       m.client_id = "franka0";
@@ -145,20 +173,12 @@ TEST_CASE("observations of an unknown task are recorded with their named keys", 
       m.action.assign(static_cast<size_t>(m.action_dim), 0.5);
       transport.Publish("SGAD_OBS_franka0", m);
     }
-    episode_event_t end{};
-    end.utime = NowUtime();
-    end.client_id = "franka0";
-    end.task = "franka_drawer_real";
-    end.episode_id = 0;
-    end.event = episode_event_t::END;
-    end.seed = 5;
-    end.num_steps = 3;
-    transport.Publish("SGAD_EPISODE", end);
+    transport.Publish("SGAD_EPISODE", End("franka0", "franka_drawer_real", 3, 5));
     for (int i = 0; i < 20 && node.episodes_written() == 0; ++i) node.SpinOnce(std::chrono::milliseconds(10));
     CHECK(node.episodes_written() == 1);
     CHECK(node.errors() == 0);
   }
-  const RobomimicReader reader(path);
+  const RobomimicReader reader(setup.path);
   const RobomimicEpisode e = reader.ReadEpisode("demo_0");
   REQUIRE(e.obs.size() == keys.size());
   int offset = 0;
@@ -173,34 +193,22 @@ TEST_CASE("observations of an unknown task are recorded with their named keys", 
   CHECK(e.actions.cols() == 7);
   CHECK(e.attributes.at("task") == "franka_drawer_real");
   CHECK(reader.EnvArgs().find("franka_drawer_real") != std::string::npos);
-  std::remove(path.c_str());
 }
 
 TEST_CASE("observations whose key sizes do not add up are not recorded", "[logger]") {
-  const std::string path = "/tmp/sgad_logger_badkeys_" + std::to_string(getpid()) + ".hdf5";
-  LcmConfig lcm;
-  lcm.url = "memq://";
-  Transport transport(lcm);
-  LoggerConfig config;
-  config.out = path;
+  LoggerSetup setup("badkeys");
+  Transport& transport = setup.transport;
   {
-    LoggerNode node(config, transport, "out: here\n");
+    LoggerNode node(setup.config, transport, "out: here\n");
     for (int s = 0; s <= 2; ++s) {
       observation_t m = PushTObs(s, s == 2);
       m.obs_key_sizes = {18, 3};  // 21 != obs_dim 20
       transport.Publish("SGAD_OBS_sim0", m);
     }
-    episode_event_t end{};
-    end.utime = NowUtime();
-    end.client_id = "sim0";
-    end.task = "push_t";
-    end.event = episode_event_t::END;
-    end.num_steps = 2;
-    transport.Publish("SGAD_EPISODE", end);
+    transport.Publish("SGAD_EPISODE", End("sim0", "push_t", 2, 0));
     for (int i = 0; i < 5; ++i) node.SpinOnce(std::chrono::milliseconds(10));
     CHECK(node.episodes_written() == 0);  // no observation reached the episode
   }
-  std::remove(path.c_str());
 }
 
 }  // namespace sgad

@@ -71,6 +71,14 @@ Plain ThroughLcm(const Plain& message) {
   return got[0];
 }
 
+/// Checks that FromMessage refuses `m` with a message naming the client and `what`.
+template <typename Msg>
+void Refused(const Msg& m, const std::string& what) {
+  INFO(what);
+  CHECK_THROWS_AS(FromMessage(m), std::invalid_argument);
+  CHECK_THROWS_WITH(FromMessage(m), Catch::Contains(what) && Catch::Contains("sim3"));
+}
+
 bool Same(const Observation& a, const Observation& b) {
   return a.utime == b.utime && a.seq == b.seq && a.client_id == b.client_id && a.task == b.task &&
          a.episode_id == b.episode_id && a.episode_seed == b.episode_seed && a.step == b.step &&
@@ -117,45 +125,40 @@ TEST_CASE("an observation round-trips with its named keys", "[messages]") {
 }
 
 TEST_CASE("inconsistent observations are refused, naming what is wrong", "[messages]") {
-  const auto refused = [](observation_t m, const std::string& what) {
-    INFO(what);
-    CHECK_THROWS_AS(FromMessage(m), std::invalid_argument);
-    CHECK_THROWS_WITH(FromMessage(m), Catch::Contains(what) && Catch::Contains("sim3"));
-  };
   const observation_t good = ToMessage(SomeObservation());
   observation_t m = good;
   m.obs_key_sizes = {3, 3};
-  refused(m, "obs_key_sizes add up to 6 but obs_dim is 5");
+  Refused(m, "obs_key_sizes add up to 6 but obs_dim is 5");
   m = good;
   m.obs_key_sizes = {5, 0};
-  refused(m, "obs key 'agent_pos' has size 0");
+  Refused(m, "obs key 'agent_pos' has size 0");
   m = good;
   m.obs_keys = {"keypoint", "keypoint"};
-  refused(m, "obs key 'keypoint' appears twice");
+  Refused(m, "obs key 'keypoint' appears twice");
   m = good;
   m.obs_keys = {"keypoint", ""};
-  refused(m, "obs_keys[1] is empty");
+  Refused(m, "obs_keys[1] is empty");
   m = good;
   m.obs_dim = 4;
-  refused(m, "obs_dim is 4 but its array has 5 entries");
+  Refused(m, "obs_dim is 4 but its array has 5 entries");
   m = good;
   m.num_obs_keys = 1;
-  refused(m, "num_obs_keys is 1");
+  Refused(m, "num_obs_keys is 1");
   m = good;
   m.obs_key_sizes.pop_back();
-  refused(m, "num_obs_keys is 2 but its array has 1 entries");
+  Refused(m, "num_obs_keys is 2 but its array has 1 entries");
   m = good;
   m.action_dim = 3;
-  refused(m, "action_dim is 3");
+  Refused(m, "action_dim is 3");
   m = good;
   m.state_dim = -1;
-  refused(m, "state_dim is -1");
+  Refused(m, "state_dim is -1");
   m = good;
   m.drift_velocity.pop_back();
-  refused(m, "drift_dim is 2 but its array has 1 entries");
+  Refused(m, "drift_dim is 2 but its array has 1 entries");
   m = good;
   m.action_horizon = -2;
-  refused(m, "action_horizon is -2");
+  Refused(m, "action_horizon is -2");
 
   Observation o = SomeObservation();  // the same checks guard what is sent
   o.obs_key_sizes = {4, 2};
@@ -188,38 +191,33 @@ TEST_CASE("an action chunk round-trips step-major with its sampler settings", "[
 }
 
 TEST_CASE("inconsistent action chunks are refused, naming what is wrong", "[messages]") {
-  const auto refused = [](action_chunk_t m, const std::string& what) {
-    INFO(what);
-    CHECK_THROWS_AS(FromMessage(m), std::invalid_argument);
-    CHECK_THROWS_WITH(FromMessage(m), Catch::Contains(what) && Catch::Contains("sim3"));
-  };
   const action_chunk_t good = ToMessage(SomeChunk());
   action_chunk_t m = good;
   m.horizon = 4;
-  refused(m, "horizon is 4 but its array has 3 entries");
+  Refused(m, "horizon is 4 but its array has 3 entries");
   m = good;
   m.actions[2].push_back(7.0);
-  refused(m, "action_dim (row 2) is 2 but its array has 3 entries");
+  Refused(m, "action_dim (row 2) is 2 but its array has 3 entries");
   m = good;
   m.horizon = 0;
   m.actions.clear();
-  refused(m, "horizon is 0, must be >= 1");
+  Refused(m, "horizon is 0, must be >= 1");
   m = good;
   m.action_dim = 0;
   for (auto& row : m.actions) row.clear();
-  refused(m, "action_dim is 0, must be >= 1");
+  Refused(m, "action_dim is 0, must be >= 1");
   m = good;
   m.start_index = 3;
-  refused(m, "start_index 3 is outside [0, 3)");
+  Refused(m, "start_index 3 is outside [0, 3)");
   m = good;
   m.start_index = -1;
-  refused(m, "start_index -1 is outside [0, 3)");
+  Refused(m, "start_index -1 is outside [0, 3)");
   m = good;
   m.num_candidates = 3;
-  refused(m, "num_candidates is 3 but its array has 4 entries");
+  Refused(m, "num_candidates is 3 but its array has 4 entries");
   m = good;
   m.chosen_index = 4;
-  refused(m, "chosen_index 4 is outside [-1, 4)");
+  Refused(m, "chosen_index 4 is outside [-1, 4)");
 
   ActionChunk c = SomeChunk();
   c.actions.pop_back();

@@ -2,6 +2,8 @@
 
 #include "simulator/lcm/sim_node.h"
 
+#include <functional>
+
 #include <catch2/catch.hpp>
 
 #include "sgad/action_chunk_t.hpp"
@@ -56,6 +58,19 @@ struct Responder {
   std::vector<observation_t> observations;
   std::vector<episode_event_t> events;
 };
+
+/// Answers every observation that wants a chunk with a stay-put chunk changed by `edit`,
+/// and counts the requests.
+void AnswerEdited(Transport& transport, int* requests, std::function<void(action_chunk_t&)> edit) {
+  transport.Subscribe<observation_t>("SGAD_OBS_sim0", [&transport, requests, edit](const observation_t& m,
+                                                                                   const MessageInfo&) {
+    if (!m.wants_chunk) return;
+    ++*requests;
+    action_chunk_t c = ChunkFor(m, {m.obs[18], m.obs[19]}, *requests);
+    edit(c);
+    transport.Publish("SGAD_ACT_sim0", c);
+  });
+}
 
 SimNodeConfig Config(int horizon) {
   SimNodeConfig c;
@@ -249,13 +264,9 @@ TEST_CASE("lockstep refuses a chunk with fewer usable actions than h, and holds 
   Transport transport(config.lcm);
   int requests = 0;
   std::vector<episode_event_t> ends;
-  transport.Subscribe<observation_t>("SGAD_OBS_sim0", [&](const observation_t& m, const MessageInfo&) {
-    if (!m.wants_chunk) return;
-    ++requests;
-    action_chunk_t c = ChunkFor(m, {m.obs[18], m.obs[19]}, requests);
+  AnswerEdited(transport, &requests, [](action_chunk_t& c) {
     c.horizon = 4;  // start index 1: 3 usable actions, h is 4
     c.actions.resize(4);
-    transport.Publish("SGAD_ACT_sim0", c);
   });
   transport.Subscribe<episode_event_t>("SGAD_EPISODE", [&](const episode_event_t& e, const MessageInfo&) {
     if (e.event == episode_event_t::END) ends.push_back(e);
@@ -280,13 +291,9 @@ TEST_CASE("lockstep takes a chunk with exactly h usable actions", "[sim_node]") 
   config.episodes = 1;
   Transport transport(config.lcm);
   int requests = 0;
-  transport.Subscribe<observation_t>("SGAD_OBS_sim0", [&](const observation_t& m, const MessageInfo&) {
-    if (!m.wants_chunk) return;
-    ++requests;
-    action_chunk_t c = ChunkFor(m, {m.obs[18], m.obs[19]}, requests);
+  AnswerEdited(transport, &requests, [](action_chunk_t& c) {
     c.horizon = 5;  // start index 1: 4 usable actions = h
     c.actions.resize(5);
-    transport.Publish("SGAD_ACT_sim0", c);
   });
   SimNode node(config, transport, "yaml\n");
   const EpisodeOutcome o = node.Run().at(0);
@@ -301,13 +308,7 @@ TEST_CASE("an inconsistent chunk message is refused and counted", "[sim_node]") 
   config.episodes = 1;
   Transport transport(config.lcm);
   int requests = 0;
-  transport.Subscribe<observation_t>("SGAD_OBS_sim0", [&](const observation_t& m, const MessageInfo&) {
-    if (!m.wants_chunk) return;
-    ++requests;
-    action_chunk_t c = ChunkFor(m, {m.obs[18], m.obs[19]}, requests);
-    c.start_index = c.horizon;  // outside [0, H)
-    transport.Publish("SGAD_ACT_sim0", c);
-  });
+  AnswerEdited(transport, &requests, [](action_chunk_t& c) { c.start_index = c.horizon; });  // outside [0, H)
   SimNode node(config, transport, "yaml\n");
   const EpisodeOutcome o = node.Run().at(0);
   CHECK(o.held_steps == 4);
