@@ -5,10 +5,9 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "common/messages/translate.h"
 #include "common/transport/process_config.h"
 
-#include "sgad/action_chunk_t.hpp"
-#include "sgad/observation_t.hpp"
 #include "sgad/policy_status_t.hpp"
 
 namespace sgad {
@@ -23,21 +22,9 @@ PolicyNode::PolicyNode(const PolicyNodeConfig& config, Transport& transport,
   const std::string prefix = config_.channels.observation_prefix;
   SubscribeOptions options;
   options.regex = true;  // one subscription for every client
-  subscription_ = transport_.Subscribe<observation_t>(
-      prefix + ".*",
-      [this, prefix](const observation_t& m, const MessageInfo& info) {
-        ObservationInput in;
-        in.client_id = m.client_id;
-        in.episode_id = m.episode_id;
-        in.episode_seed = m.episode_seed;
-        in.step = m.step;
-        in.seq = m.seq;
-        in.utime = m.utime;
-        in.obs = m.obs;
-        in.obs_keys = m.obs_keys;
-        in.obs_key_sizes.assign(m.obs_key_sizes.begin(), m.obs_key_sizes.end());
-        in.wants_chunk = m.wants_chunk;
-        in.action_horizon = m.action_horizon;
+  subscription_ = SubscribeMessages<Observation>(
+      transport_, prefix + ".*",
+      [this, prefix](const Observation& in, const MessageInfo& info) {
         Accept(in, info.channel.substr(std::min(prefix.size(), info.channel.size())));
       },
       options);
@@ -79,7 +66,7 @@ void PolicyNode::Accept(const ObservationInput& in, const std::string& channel_c
 }
 
 bool PolicyNode::Publish(const ChunkOutput& o) {
-  action_chunk_t m{};
+  ActionChunk m;
   m.utime = NowUtime();
   m.seq = chunk_seq_++;
   m.client_id = o.client_id;
@@ -89,11 +76,9 @@ bool PolicyNode::Publish(const ChunkOutput& o) {
   m.action_dim = static_cast<int32_t>(o.result.chunk.rows());
   m.horizon = static_cast<int32_t>(o.result.chunk.cols());
   m.start_index = o.start_index;
-  m.actions.assign(static_cast<size_t>(m.horizon), std::vector<double>(static_cast<size_t>(m.action_dim)));
+  m.actions.reserve(static_cast<size_t>(m.horizon) * static_cast<size_t>(m.action_dim));
   for (int k = 0; k < m.horizon; ++k) {
-    for (int a = 0; a < m.action_dim; ++a) {
-      m.actions[static_cast<size_t>(k)][static_cast<size_t>(a)] = o.result.chunk(a, k);
-    }
+    for (int a = 0; a < m.action_dim; ++a) m.actions.push_back(o.result.chunk(a, k));
   }
   const SamplerConfig& sc = server_.config().sampler;
   const SamplerReport& report = server_.sampler_report();
@@ -105,13 +90,13 @@ bool PolicyNode::Publish(const ChunkOutput& o) {
   m.sampler.ema_lambda = report.ema_lambda;
   m.sampler.decay = report.decay;
   m.sampler.action_horizon = o.action_horizon;
-  m.num_candidates = o.result.num_candidates;
-  // Without a prior (an episode's first decision) every distance is 0.
+  // One distance per candidate (num_candidates on the wire); without a prior (an
+  // episode's first decision) every distance is 0.
   m.candidate_distance = o.result.prior_distances;
-  m.candidate_distance.resize(static_cast<size_t>(m.num_candidates), 0.0);
+  m.candidate_distance.resize(static_cast<size_t>(o.result.num_candidates), 0.0);
   m.chosen_index = o.result.chosen;
   m.latency_us = o.latency_us;
-  if (transport_.Publish(config_.channels.action_prefix + o.client_id, m)) return true;
+  if (PublishMessage(transport_, config_.channels.action_prefix + o.client_id, m)) return true;
   server_.CountError();
   return false;
 }

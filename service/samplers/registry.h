@@ -40,7 +40,7 @@ SamplerInfo MakeSamplerInfo(std::string name, std::string summary, SamplerTraits
   info.summary = std::move(summary);
   info.traits = traits;
   info.make_settings = [] {
-    return std::unique_ptr<SamplerSettingsBase>(std::make_unique<SamplerSettings<Settings>>());
+    return std::unique_ptr<SamplerSettingsBase>(std::make_unique<SamplerSettingsHolder<Settings>>());
   };
   info.make = [](const SamplerConfig& config) {
     return std::unique_ptr<SamplerPlugin>(std::make_unique<Plugin>(config));

@@ -51,12 +51,12 @@ class SamplerSettingsBase {
 /// The settings struct `T` behind SamplerSettingsBase. `T` has Visit(Archive&) and
 /// `SamplerReport Report() const`.
 template <typename T>
-class SamplerSettings final : public SamplerSettingsBase {
+class SamplerSettingsHolder final : public SamplerSettingsBase {
  public:
   /// Holds a copy of `value`.
-  explicit SamplerSettings(T value = T()) : value_(std::move(value)) {}
+  explicit SamplerSettingsHolder(T value = T()) : value_(std::move(value)) {}
   std::unique_ptr<SamplerSettingsBase> Clone() const override {
-    return std::make_unique<SamplerSettings<T>>(value_);
+    return std::make_unique<SamplerSettingsHolder<T>>(value_);
   }
   void Visit(ConfigValidator& a) override { value_.Visit(a); }
   void Visit(internal::YamlReadArchive& a) override { value_.Visit(a); }
@@ -108,7 +108,7 @@ struct SamplerConfig {
       settings_ = MakeSamplerSettings(name);
       settings_of_ = name;
     }
-    auto* held = dynamic_cast<SamplerSettings<T>*>(settings_.get());
+    auto* held = dynamic_cast<SamplerSettingsHolder<T>*>(settings_.get());
     SGAD_THROW_UNLESS(held, "sampler '" + name + "' has no settings of type " + typeid(T).name());
     return held->value();
   }
@@ -117,7 +117,7 @@ struct SamplerConfig {
   template <typename T>
   T settings() const {
     if (settings_ && settings_of_ == name) {
-      auto* held = dynamic_cast<const SamplerSettings<T>*>(settings_.get());
+      auto* held = dynamic_cast<const SamplerSettingsHolder<T>*>(settings_.get());
       SGAD_THROW_UNLESS(held, "sampler '" + name + "' has no settings of type " + typeid(T).name());
       return held->value();
     }

@@ -159,12 +159,12 @@ TEST_CASE("an action horizon outside 1..H-To+1 is refused and counted", "[policy
   Fixture f;
   f.transport.Publish("SGAD_OBS_sim0", Obs("sim0", 0, 0, 0));  // unset
   f.transport.Publish("SGAD_OBS_sim0", Obs("sim0", 1, 1, 8));  // > H - To + 1 = 7
-  f.transport.Publish("SGAD_OBS_sim0", Obs("sim0", 2, 2, -3));
+  f.transport.Publish("SGAD_OBS_sim0", Obs("sim0", 2, 2, -3));  // refused by the message layer
   f.Spin();
   CHECK(f.chunks.empty());
   const ServerStats s = f.node->stats();
-  CHECK(s.bad_action_horizon == 3);
-  CHECK(s.malformed == 3);
+  CHECK(s.bad_action_horizon == 2);
+  CHECK(s.malformed == 3);  // both of those, and the undecodable negative one
   f.transport.Publish("SGAD_OBS_sim0", Obs("sim0", 3, 3, 4));
   f.Spin();
   CHECK(f.chunks.size() == 1);
