@@ -1,11 +1,15 @@
 # Infrastructure shared by every component, one library per folder:
 #   check/      sgad_check      SGAD_THROW_UNLESS and SGAD_DEMAND (header only)
 #   config/     sgad_config     strict layered YAML configs and their command-line options
+#   hdf5/       sgad_hdf5       RAII handles over HDF5: typed attributes and datasets
+#   json/       sgad_json       JSON lines through nlohmann-json (header only)
 #   transport/  sgad_transport  the only code that talks to LCM
 #   robomimic/  sgad_robomimic  robomimic-format HDF5 datasets and logs
 #   stats/      sgad_stats      means and rates of repeated trials with 95% intervals
 add_subdirectory(check)
 add_subdirectory(config)
+add_subdirectory(hdf5)
+add_subdirectory(json)
 add_subdirectory(transport)
 add_subdirectory(robomimic)
 add_subdirectory(stats)

@@ -1,8 +1,9 @@
 # sgad_logger: records every sgad channel into robomimic-style HDF5 (and an LCM event log).
-add_library(sgad_logger episode_log.cc logger_node.cc)
+add_library(sgad_logger episode_log.cc env_args.cc logger_node.cc)
 target_include_directories(sgad_logger PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sgad_logger PUBLIC sgad_robomimic sgad_transport sgad_config
-                      PRIVATE sgad_sim_lcm sgad_simulator sgad_lcmtypes fmt::fmt spdlog::spdlog)
+                      PRIVATE sgad_sim_lcm sgad_simulator sgad_lcmtypes sgad_json sgad_check yaml-cpp
+                      fmt::fmt spdlog::spdlog)
 
 sgad_add_executable(sgad-logger main.cc)
 target_link_libraries(sgad-logger PRIVATE sgad_logger sgad_config CLI11::CLI11 spdlog::spdlog)

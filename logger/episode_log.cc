@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "logger/env_args.h"
+
 namespace sgad {
 
 EpisodeLog::EpisodeLog(std::string client_id, int64_t episode_id, std::string task)
@@ -113,21 +115,34 @@ RobomimicEpisode EpisodeLog::ToRobomimic(const std::vector<std::pair<std::string
     e.extras["chunks"]["chosen_index"] = meta.col(4);
     e.extras["chunks"]["num_candidates"] = meta.col(5);
     e.attributes["sampler"] = first.sampler;
-    e.attributes["sampler_beta"] = fmt::format("{}", first.beta);
-    e.attributes["sampler_num_samples"] = std::to_string(first.num_samples);
+    e.attributes["sampler_beta"] = first.beta;
+    e.attributes["sampler_num_samples"] = static_cast<int64_t>(first.num_samples);
     e.attributes["chunk_shape"] = fmt::format("{}x{}", first.horizon, first.action_dim);
   }
   e.attributes["client_id"] = client_id_;
-  e.attributes["episode_id"] = std::to_string(episode_id_);
+  e.attributes["episode_id"] = episode_id_;
   e.attributes["task"] = task_;
-  e.attributes["seed"] = std::to_string(outcome_.seed);
-  e.attributes["score"] = fmt::format("{}", outcome_.score);
-  e.attributes["success"] = outcome_.success ? "true" : "false";
-  e.attributes["late_chunks"] = std::to_string(outcome_.late_chunks);
-  e.attributes["held_steps"] = std::to_string(outcome_.held_steps);
+  e.attributes["seed"] = outcome_.seed;
+  e.attributes["score"] = outcome_.score;
+  e.attributes["success"] = outcome_.success;
+  e.attributes["late_chunks"] = static_cast<int64_t>(outcome_.late_chunks);
+  e.attributes["held_steps"] = static_cast<int64_t>(outcome_.held_steps);
   e.attributes["missing_observations"] =
-      std::to_string(obs.back()->step - obs.front()->step + 1 - static_cast<int>(obs.size()));
+      static_cast<int64_t>(obs.back()->step - obs.front()->step + 1 - static_cast<int>(obs.size()));
   return e;
+}
+
+std::string EpisodeLog::EnvArgs() const {
+  if (!sim_config_.empty()) {
+    try {
+      return EnvArgsFromSimConfig(task_, sim_config_);
+    } catch (const std::invalid_argument&) {
+      // A config we cannot read says nothing; fall back to the observations.
+    }
+  }
+  std::vector<double> velocity;
+  if (!observations_.empty()) velocity = observations_.begin()->second.drift_velocity;
+  return EnvArgsFromObservations(task_, velocity);
 }
 
 }  // namespace sgad

@@ -72,6 +72,14 @@ class EpisodeLog {
   }
   /// Records the END event.
   void SetOutcome(const EpisodeOutcomeRecord& outcome);
+  /// Sets the YAML config the client's simulator published last before this episode
+  /// (its effective task config); empty: not heard.
+  void SetSimConfig(std::string yaml) { sim_config_ = std::move(yaml); }
+
+  /// robomimic env_args JSON true to this episode's run: from the simulator's config
+  /// (horizon, drift target and velocity, action noise) when it was heard and parses,
+  /// else from what the observations carried (the drift velocity).
+  std::string EnvArgs() const;
 
   /// True once the END event arrived.
   bool ended() const { return ended_; }
@@ -83,7 +91,9 @@ class EpisodeLog {
   /// The robomimic demo: N = (observations - 1) samples pairing each observation with the
   /// next one; obs split by `keys` (name, size), or one key "obs" when they do not add up
   /// to the observation size. Extras: chunks/*, sim/* (step, held), drift/* when present.
-  /// Attributes: client_id, episode_id, task, seed, score, success, sampler and counters.
+  /// Typed attributes: client_id, task, sampler, chunk_shape (strings); episode_id, seed,
+  /// late_chunks, held_steps, missing_observations, sampler_num_samples (int64); score,
+  /// sampler_beta (float64); success (bool).
   /// Throws std::runtime_error if fewer than two observations arrived.
   RobomimicEpisode ToRobomimic(const std::vector<std::pair<std::string, int>>& keys) const;
 
@@ -99,6 +109,7 @@ class EpisodeLog {
   std::map<int64_t, ChunkRecord> chunks_;          // by obs_seq
   EpisodeOutcomeRecord outcome_;
   bool ended_ = false;
+  std::string sim_config_;
 };
 
 }  // namespace sgad

@@ -122,24 +122,31 @@ LoggerNode::~LoggerNode() {
 EpisodeLog& LoggerNode::Episode(const std::string& client, int64_t episode,
                                 const std::string& task) {
   std::unique_ptr<EpisodeLog>& e = open_[{client, episode}];
-  if (!e) e = std::make_unique<EpisodeLog>(client, episode, task);
+  if (!e) {
+    e = std::make_unique<EpisodeLog>(client, episode, task);
+    // A simulator publishes its config as each episode starts, before its observations.
+    const auto config = sim_configs_.find(client);
+    if (config != sim_configs_.end()) e->SetSimConfig(config->second);
+  }
   e->NameTask(task);
   return *e;
 }
 
-RobomimicWriter& LoggerNode::Writer(const std::string& task) {
+RobomimicWriter& LoggerNode::Writer(const std::string& env_args) {
   if (!writer_) {
-    std::string env_args = "{}";
-    try {
-      env_args = MakeTask(task)->EnvArgsJson();
-    } catch (const std::exception& e) {
-      spdlog::warn("sgad-logger: no env_args for task '{}': {}", task, e.what());
-    }
     writer_ = std::make_unique<RobomimicWriter>(config_.out, env_args);
-    writer_->SetDataAttribute("status_columns", kStatusColumns);
+    env_args_ = env_args;
+    writer_->SetDataAttribute("status_columns", std::string(kStatusColumns));
     for (const auto& [key, yaml] : configs_) writer_->SetDataAttribute("config:" + key, yaml);
   }
   return *writer_;
+}
+
+void LoggerNode::WriteMasks() {
+  std::mt19937_64 rng(static_cast<uint64_t>(config_.split_seed));
+  for (const auto& [name, demos] : TrainValidSplit(writer_->DemoNames(), config_.valid_fraction, rng)) {
+    writer_->WriteMask(name, demos);
+  }
 }
 
 std::vector<std::pair<std::string, int>> LoggerNode::ObservationKeys(const std::string& client,
@@ -170,7 +177,13 @@ void LoggerNode::WriteFinished(bool shutting_down) {
       continue;
     }
     try {
-      const std::string demo = Writer(e.task()).Append(e.ToRobomimic(ObservationKeys(e.client_id(), e.task())));
+      RobomimicEpisode episode = e.ToRobomimic(ObservationKeys(e.client_id(), e.task()));
+      const std::string env_args = e.EnvArgs();
+      RobomimicWriter& writer = Writer(env_args);
+      // data/env_args is the first episode's; an episode run otherwise says so itself.
+      if (env_args != env_args_) episode.attributes["env_args"] = env_args;
+      const std::string demo = writer.Append(episode);
+      WriteMasks();
       written_.push_back(demo);
       spdlog::info("sgad-logger: {} <- episode {} of {} ({} observations)", demo, e.episode_id(),
                    e.client_id(), e.num_observations());

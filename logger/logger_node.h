@@ -1,8 +1,9 @@
 #pragma once
 
 // sgad-logger's node: subscribes to every sgad channel and records the session into a
-// robomimic-style HDF5 file (one data/demo_<i> per finished episode of each client, the
-// service status over time, and the effective config of every process), optionally
+// robomimic-style HDF5 file (one data/demo_<i> per finished episode of each client,
+// mask/train and mask/valid over them, env_args from the simulator's published config,
+// the service status over time, and the effective config of every process), optionally
 // beside an LCM event log that lcm-logplayer can replay.
 
 #include <atomic>
@@ -29,6 +30,8 @@ struct LoggerConfig {
   std::string out = "sgad_log.hdf5";  ///< HDF5 output (created, or truncated)
   std::string lcm_log;         ///< also write an LCM event log here (empty: none)
   double end_grace_s = 0.5;    ///< wait this long after END for late observations, s
+  double valid_fraction = 0.1;  ///< share of the recorded demos listed in mask/valid
+  int64_t split_seed = 1;       ///< seed of the train/valid shuffle (rewritten per episode)
 
   /// Lists the fields for config loading.
   template <typename Archive>
@@ -38,6 +41,8 @@ struct LoggerConfig {
     a.Field("out", out);
     a.Field("lcm_log", lcm_log);
     a.Field("end_grace_s", end_grace_s, AtLeast(0.0));
+    a.Field("valid_fraction", valid_fraction, InRange(0.0, 0.9));
+    a.Field("split_seed", split_seed);
   }
 };
 
@@ -73,13 +78,17 @@ class LoggerNode {
   /// passed, or all ended ones when shutting down).
   void WriteFinished(bool shutting_down);
   void WriteStatus();
-  RobomimicWriter& Writer(const std::string& task);
+  /// The output, created on the first episode with that episode's env_args.
+  RobomimicWriter& Writer(const std::string& env_args);
+  /// Rewrites mask/train and mask/valid over every demo written so far.
+  void WriteMasks();
   std::vector<std::pair<std::string, int>> ObservationKeys(const std::string& client,
                                                            const std::string& task);
 
   LoggerConfig config_;
   Transport& transport_;
   std::unique_ptr<RobomimicWriter> writer_;
+  std::string env_args_;  // data/env_args of writer_
   std::unique_ptr<EventLogWriter> event_log_;
   std::map<EpisodeKey, std::unique_ptr<EpisodeLog>> open_;
   std::map<EpisodeKey, int64_t> ended_at_;  // utime the END event arrived

@@ -50,8 +50,8 @@ add_library(sgad_simulator
   tasks/square/square_expert.cc
   ${_embedded_sources})
 target_include_directories(sgad_simulator PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sgad_simulator PUBLIC mujoco::mujoco Eigen3::Eigen sgad_config sgad_robomimic
-                      PRIVATE sgad_stats fmt::fmt)
+target_link_libraries(sgad_simulator PUBLIC mujoco::mujoco Eigen3::Eigen sgad_config sgad_json
+                      sgad_robomimic PRIVATE sgad_stats fmt::fmt)
 
 # The LCM process around the library.
 add_subdirectory(lcm)

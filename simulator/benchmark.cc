@@ -4,17 +4,17 @@
 #include <random>
 #include <stdexcept>
 
-#include <fmt/format.h>
-
+#include "common/json/json.h"
 #include "simulator/registry.h"
 
 namespace sgad {
 
 std::string SimBenchmarkResult::Json() const {
-  return fmt::format(
-      "{{\"bench\": \"sim\", \"task\": {}, \"steps_per_s\": {:.1f}, \"realtime_factor\": {:.2f}, "
-      "\"control_steps\": {}}}",
-      JsonQuote(task), steps_per_s, realtime_factor, control_steps);
+  return JsonLine(sgad::Json{{"bench", "sim"},
+                             {"task", task},
+                             {"steps_per_s", RoundTo(steps_per_s, 1)},
+                             {"realtime_factor", RoundTo(realtime_factor, 2)},
+                             {"control_steps", control_steps}});
 }
 
 SimBenchmarkResult BenchmarkTask(const std::string& task_name, int64_t control_steps, uint64_t seed) {

@@ -6,8 +6,6 @@
 #include <memory>
 #include <random>
 
-#include <fmt/format.h>
-
 #include "common/robomimic/robomimic.h"
 #include "common/stats/stats.h"
 #include "simulator/registry.h"
@@ -62,7 +60,7 @@ bool RollOut(Task& task, Expert& expert, uint64_t task_seed, uint64_t expert_see
     offset += k.size;
   }
   episode.attributes["mode"] = expert.Mode();
-  episode.attributes["seed"] = std::to_string(task_seed);
+  episode.attributes["seed"] = static_cast<uint64_t>(task_seed);
   return success;
 }
 
@@ -74,20 +72,22 @@ uint64_t DeriveSeed(uint64_t base, uint64_t index, uint64_t stream) {
 
 std::string DemosSummary::Json() const {
   const RateInterval ci = WilsonCi95(succeeded, attempted);
-  const double lo = ci.low, hi = ci.high;
-  std::string modes_json;
+  sgad::Json modes_json = sgad::Json::object();
   int min_count = succeeded > 0 ? std::numeric_limits<int>::max() : 0;
   for (const auto& [mode, count] : modes) {
-    modes_json += fmt::format("{}{}: {}", modes_json.empty() ? "" : ", ", JsonQuote(mode), count);
+    modes_json[mode] = count;
     min_count = std::min(min_count, count);
   }
   const double min_share = (succeeded > 0 && modes.size() >= 2) ? double(min_count) / succeeded : 0.0;
-  return fmt::format(
-      "{{\"task\": {}, \"attempted\": {}, \"succeeded\": {}, \"success_rate\": {:.4f}, "
-      "\"success_ci95\": [{:.4f}, {:.4f}], \"mean_score\": {:.4f}, \"mean_length\": {:.1f}, "
-      "\"modes\": {{{}}}, \"min_mode_share\": {:.4f}}}",
-      JsonQuote(task), attempted, succeeded, SuccessRate(), lo, hi, mean_score, mean_length,
-      modes_json, min_share);
+  return JsonLine(sgad::Json{{"task", task},
+                             {"attempted", attempted},
+                             {"succeeded", succeeded},
+                             {"success_rate", SuccessRate()},
+                             {"success_ci95", {ci.low, ci.high}},
+                             {"mean_score", mean_score},
+                             {"mean_length", mean_length},
+                             {"modes", modes_json},
+                             {"min_mode_share", min_share}});
 }
 
 DemosSummary GenerateDemos(const DemosConfig& config, const DemosProgress& progress) {
@@ -97,8 +97,8 @@ DemosSummary GenerateDemos(const DemosConfig& config, const DemosProgress& progr
   std::unique_ptr<RobomimicWriter> writer;
   if (!config.out.empty()) {
     writer = std::make_unique<RobomimicWriter>(config.out, task->EnvArgsJson());
-    writer->SetDataAttribute("generator", "sgad-demos");
-    writer->SetDataAttribute("expert_variance", config.expert.variance);
+    writer->SetDataAttribute("generator", std::string("sgad-demos"));
+    if (expert->UsesVariance()) writer->SetDataAttribute("expert_variance", config.expert.variance);
   }
   DemosSummary summary;
   summary.task = config.task;

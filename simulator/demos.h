@@ -60,8 +60,10 @@ using DemosProgress = std::function<void(int, int, int)>;
 uint64_t DeriveSeed(uint64_t base, uint64_t index, uint64_t stream);
 
 /// Runs the demo generation described by `config`, writing `config.out` (if set) with
-/// the kept episodes, env_args, mask/train and mask/valid, and a string attribute
-/// "mode" per demo. Throws on bad config or I/O errors. Not thread-safe.
+/// the kept episodes, env_args, mask/train and mask/valid, the attributes "mode"
+/// (string) and "seed" (uint64, the task seed) per demo, and on `data` "generator" and,
+/// for experts with a variance knob only, "expert_variance". Throws on bad config or I/O
+/// errors. Not thread-safe.
 DemosSummary GenerateDemos(const DemosConfig& config, const DemosProgress& progress = {});
 
 }  // namespace sgad

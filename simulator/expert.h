@@ -40,6 +40,9 @@ class Expert {
   virtual Eigen::VectorXd Act() = 0;
   /// The behaviour mode this episode realised so far (e.g. "left"/"right"); "" if none yet.
   virtual std::string Mode() const = 0;
+  /// True if ExpertConfig::variance changes this expert (Lift, Square); datasets record
+  /// the level only then.
+  virtual bool UsesVariance() const { return false; }
 };
 
 }  // namespace sgad

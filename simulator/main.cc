@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/config/cli.h"
+#include "common/json/json.h"
 #include "simulator/lcm/sim_node.h"
 #include "simulator/registry.h"
 
@@ -42,12 +43,16 @@ int main(int argc, char** argv) {
     spdlog::info("sgad-sim {}: task '{}', {} clock, at {}", config.client_id, config.task,
                  config.clock, transport.url());
     for (const sgad::EpisodeOutcome& o : node.Run()) {
-      std::cout << fmt::format(
-                       "{{\"client\":\"{}\",\"episode\":{},\"seed\":{},\"steps\":{},\"score\":{:.4f},"
-                       "\"success\":{},\"held_steps\":{},\"late_chunks\":{},\"chunks\":{},\"bad_chunks\":{}}}",
-                       config.client_id, o.episode_id, o.seed, o.steps, o.score,
-                       o.success ? "true" : "false", o.held_steps, o.late_chunks, o.chunks,
-                       o.bad_chunks)
+      std::cout << sgad::JsonLine(sgad::Json{{"client", config.client_id},
+                                             {"episode", o.episode_id},
+                                             {"seed", o.seed},
+                                             {"steps", o.steps},
+                                             {"score", o.score},
+                                             {"success", o.success},
+                                             {"held_steps", o.held_steps},
+                                             {"late_chunks", o.late_chunks},
+                                             {"chunks", o.chunks},
+                                             {"bad_chunks", o.bad_chunks}})
                 << std::endl;
     }
     g_node = nullptr;

@@ -128,35 +128,16 @@ void Task::SetState(const Eigen::VectorXd& state) {
 }
 
 std::string Task::EnvArgsJson() const {
-  std::string kwargs = fmt::format(
-      "\"control_hz\": {}, \"physics_hz\": {}, \"horizon\": {}, \"drift\": {{\"target\": {}, "
-      "\"velocity_x\": {}, \"velocity_y\": {}}}",
-      ControlHz(), PhysicsHz(), Horizon(), JsonQuote(config_.drift.target),
-      config_.drift.velocity_x, config_.drift.velocity_y);
-  const std::string extra = EnvKwargsJson();
-  if (!extra.empty()) kwargs += ", " + extra;
+  Json kwargs = {{"control_hz", ControlHz()},
+                 {"physics_hz", PhysicsHz()},
+                 {"horizon", Horizon()},
+                 {"drift",
+                  {{"target", config_.drift.target},
+                   {"velocity_x", config_.drift.velocity_x},
+                   {"velocity_y", config_.drift.velocity_y}}}};
+  AddEnvKwargs(kwargs);
   // robomimic EnvType 2 (GYM_TYPE): the environment is not a robosuite one.
-  return fmt::format("{{\"env_name\": {}, \"type\": 2, \"env_kwargs\": {{{}}}}}", JsonQuote(Name()),
-                     kwargs);
-}
-
-std::string JsonQuote(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          out += fmt::format("\\u{:04x}", static_cast<int>(c));
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
+  return JsonLine(Json{{"env_name", Name()}, {"type", 2}, {"env_kwargs", kwargs}});
 }
 
 }  // namespace sgad

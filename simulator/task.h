@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "common/config/config.h"
+#include "common/json/json.h"
 #include "simulator/mujoco_model.h"
 #include "simulator/perturbation.h"
 
@@ -118,8 +119,10 @@ class Task {
   /// Throws std::invalid_argument on a wrong size.
   void SetState(const Eigen::VectorXd& state);
 
-  /// robomimic `env_args` JSON: {"env_name", "type", "env_kwargs": {...}}.
-  virtual std::string EnvArgsJson() const;
+  /// robomimic `env_args` JSON: {"env_name", "type", "env_kwargs": {...}}, with the
+  /// control and physics rates, the effective horizon, the drift and the task's own
+  /// constants (EnvKwargs()).
+  std::string EnvArgsJson() const;
 
   /// The model (read-only view, owned by this task).
   const mjModel& model() const { return *model_; }
@@ -147,8 +150,8 @@ class Task {
   virtual Eigen::VectorXd ExtraState() const { return Eigen::VectorXd(); }
   /// Restores ExtraState(); `extra` has the size ExtraState() returns.
   virtual void SetExtraState(const Eigen::VectorXd& extra) { (void)extra; }
-  /// Extra key/values (JSON fragments without braces) for env_kwargs.
-  virtual std::string EnvKwargsJson() const { return ""; }
+  /// Adds the task's own constants (units, sizes, success thresholds) to env_kwargs.
+  virtual void AddEnvKwargs(Json& kwargs) const { (void)kwargs; }
 
   /// One mj_step; throws std::runtime_error on any MuJoCo warning.
   void PhysicsStep();
@@ -163,8 +166,5 @@ class Task {
   bool done_ = false;
   double max_reward_ = 0.0;
 };
-
-/// Quotes and escapes `s` as a JSON string literal. Thread-safe.
-std::string JsonQuote(const std::string& s);
 
 }  // namespace sgad

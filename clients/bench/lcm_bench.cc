@@ -15,6 +15,7 @@
 
 #include "clients/bench/sampler_bench.h"
 #include "common/config/config.h"
+#include "common/json/json.h"
 #include "service/lcm/policy_node.h"
 #include "service/samplers/sampler.h"
 #include "sgad/action_chunk_t.hpp"
@@ -56,10 +57,15 @@ observation_t Observation(const BenchClient& c, int step) {
 }  // namespace
 
 std::string LcmBenchRow::ToJson(const std::string& url) const {
-  return fmt::format(
-      "{{\"bench\":\"lcm\",\"clients\":{},\"median_us\":{:.1f},\"p99_us\":{:.1f},\"chunks_per_s\":{:.1f},"
-      "\"sampler_us\":{:.1f},\"transport_us\":{:.1f},\"batch_mean\":{:.2f},\"url\":\"{}\"}}",
-      clients, median_us, p99_us, chunks_per_s, sampler_us, median_us - sampler_us, batch_mean, url);
+  return JsonLine(Json{{"bench", "lcm"},
+                       {"clients", clients},
+                       {"median_us", RoundTo(median_us, 1)},
+                       {"p99_us", RoundTo(p99_us, 1)},
+                       {"chunks_per_s", RoundTo(chunks_per_s, 1)},
+                       {"sampler_us", RoundTo(sampler_us, 1)},
+                       {"transport_us", RoundTo(median_us - sampler_us, 1)},
+                       {"batch_mean", RoundTo(batch_mean, 2)},
+                       {"url", url}});
 }
 
 void EnterPrivateNetwork() {

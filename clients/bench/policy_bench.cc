@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "common/json/json.h"
+
 #include "training/learner.h"
 #include "model/scheduler.h"
 
@@ -20,17 +22,22 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 }  // namespace
 
 std::string SamplingBench::ToJson() const {
-  return fmt::format(
-      R"({{"bench": "policy", "scheduler": "{}", "steps": {}, "evaluations": {}, "batch": {}, )"
-      R"("median_us": {:.1f}, "p99_us": {:.1f}, "gflops": {:.3f}}})",
-      scheduler, steps, evaluations, batch, median_us, p99_us, gflops);
+  return JsonLine(Json{{"bench", "policy"},
+                       {"scheduler", scheduler},
+                       {"steps", steps},
+                       {"evaluations", evaluations},
+                       {"batch", batch},
+                       {"median_us", RoundTo(median_us, 1)},
+                       {"p99_us", RoundTo(p99_us, 1)},
+                       {"gflops", RoundTo(gflops, 3)}});
 }
 
 std::string TrainingBench::ToJson() const {
-  return fmt::format(
-      R"({{"bench": "policy_train", "batch": {}, "steps_per_s": {:.2f}, )"
-      R"("train_samples_per_s": {:.1f}, "gflops": {:.3f}}})",
-      batch, steps_per_s, train_samples_per_s, gflops);
+  return JsonLine(Json{{"bench", "policy_train"},
+                       {"batch", batch},
+                       {"steps_per_s", RoundTo(steps_per_s, 2)},
+                       {"train_samples_per_s", RoundTo(train_samples_per_s, 1)},
+                       {"gflops", RoundTo(gflops, 3)}});
 }
 
 SamplingBench BenchmarkSampling(const Policy& policy, int batch, int repetitions, uint64_t seed) {

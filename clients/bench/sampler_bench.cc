@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "common/json/json.h"
+
 #include "training/learner.h"
 #include "model/policy.h"
 #include "service/samplers/sampler.h"
@@ -42,10 +44,13 @@ double Quantile(std::vector<double> v, double q) {
 }
 
 std::string SamplerBenchRow::ToJson() const {
-  return fmt::format(
-      "{{\"bench\":\"sampler\",\"method\":\"{}\",\"samples\":{},\"scheduler\":\"{}\","
-      "\"steps\":{},\"median_us\":{:.1f},\"p99_us\":{:.1f}}}",
-      method, samples, scheduler, steps, median_us, p99_us);
+  return JsonLine(Json{{"bench", "sampler"},
+                       {"method", method},
+                       {"samples", samples},
+                       {"scheduler", scheduler},
+                       {"steps", steps},
+                       {"median_us", RoundTo(median_us, 1)},
+                       {"p99_us", RoundTo(p99_us, 1)}});
 }
 
 std::vector<SamplerBenchRow> RunSamplerBench(const SamplerBenchOptions& options) {
@@ -127,10 +132,10 @@ void PrintSamplerBench(const std::vector<SamplerBenchRow>& rows, bool json, std:
     const double guided = selfgad->median_us / random->median_us;
     const double batched = c16->median_us / (16.0 * random->median_us);
     if (json) {
-      out << fmt::format(
-          "{{\"bench\":\"sampler_ratios\",\"selfgad1_over_random1\":{:.3f},"
-          "\"coherence16_over_16x_random1\":{:.3f}}}\n",
-          guided, batched);
+      out << JsonLine(Json{{"bench", "sampler_ratios"},
+                           {"selfgad1_over_random1", RoundTo(guided, 3)},
+                           {"coherence16_over_16x_random1", RoundTo(batched, 3)}})
+          << "\n";
     } else {
       out << fmt::format("selfgad(1) / random(1) = {:.3f}; coherence(16) / (16 x random(1)) = {:.3f}\n",
                          guided, batched);

@@ -12,6 +12,7 @@
 #include <spdlog/spdlog.h>
 
 #include "clients/rollout/child_process.h"
+#include "common/json/json.h"
 #include "sgad/action_chunk_t.hpp"
 #include "sgad/episode_event_t.hpp"
 #include "sgad/policy_status_t.hpp"
@@ -102,14 +103,23 @@ RunSummary Summarize(const std::string& task, const RunSpec& spec, std::vector<E
 }
 
 std::string RunSummary::Json() const {
-  return fmt::format(
-      "{{\"task\":\"{}\",\"sampler\":\"{}\",\"samples\":{},\"beta\":{},\"horizon\":{},\"drift\":{},"
-      "\"episodes\":{},\"score\":{:.4f},\"success_rate\":{:.4f},\"ci95\":{:.4f},"
-      "\"success_ci95\":[{:.4f},{:.4f}],\"held_steps\":{},\"late_chunks\":{},\"wall_s\":{:.1f}{}}}",
-      task, spec.sampler.name, spec.sampler.num_samples, Guided(spec.sampler) ? spec.sampler.beta : 0.0,
-      spec.action_horizon, spec.drift, episodes.size(), score.mean, success.rate, score.ci95,
-      success.low, success.high, held_steps, late_chunks, wall_s,
-      record_path.empty() ? std::string() : fmt::format(",\"record\":\"{}\"", record_path));
+  // Settings print as they were given (beta 40, drift 1.5); statistics at full precision.
+  sgad::Json j = {{"task", task},
+                  {"sampler", spec.sampler.name},
+                  {"samples", spec.sampler.num_samples},
+                  {"beta", JsonNumber(Guided(spec.sampler) ? spec.sampler.beta : 0.0)},
+                  {"horizon", spec.action_horizon},
+                  {"drift", JsonNumber(spec.drift)},
+                  {"episodes", episodes.size()},
+                  {"score", score.mean},
+                  {"success_rate", success.rate},
+                  {"ci95", score.ci95},
+                  {"success_ci95", {success.low, success.high}},
+                  {"held_steps", held_steps},
+                  {"late_chunks", late_chunks},
+                  {"wall_s", RoundTo(wall_s, 1)}};
+  if (!record_path.empty()) j["record"] = record_path;
+  return JsonLine(j);
 }
 
 std::string FormatTable(const std::vector<RunSummary>& runs) {
@@ -465,11 +475,14 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
           procs.Check();
         },
         [&](const EpisodeResult& r, int done, int total) {
-          episodes_log << fmt::format(
-                              "{{\"run\":\"{}\",\"client\":\"{}\",\"seed\":{},\"steps\":{},\"score\":{:.4f},"
-                              "\"success\":{},\"held_steps\":{},\"late_chunks\":{}}}",
-                              label, r.client, r.seed, r.steps, r.score, r.success ? "true" : "false",
-                              r.held_steps, r.late_chunks)
+          episodes_log << JsonLine(sgad::Json{{"run", label},
+                                              {"client", r.client},
+                                              {"seed", r.seed},
+                                              {"steps", r.steps},
+                                              {"score", r.score},
+                                              {"success", r.success},
+                                              {"held_steps", r.held_steps},
+                                              {"late_chunks", r.late_chunks}})
                        << std::endl;
           if (progress) progress(spec, r, done, total);
         });

@@ -1,10 +1,11 @@
 #pragma once
 
-// robomimic-format HDF5 datasets (DESIGN §4), shared by the demo generator, the logger
-// and the trainer:
+// robomimic-format HDF5 datasets, shared by the demo generator, the logger and the
+// trainer:
 //
 //   data                      attrs: total (int64, sum of num_samples), env_args (JSON)
-//   data/demo_<i>             attrs: num_samples (int64), plus optional string attrs
+//   data/demo_<i>             attrs: num_samples (int64), plus optional typed attrs
+//                             (string, int64, float64 or bool, as h5py reads them)
 //     actions   (N, A) f64    rewards (N) f64    dones (N) int64    states (N, S) f64
 //     obs/<key> (N, d) f64    next_obs/<key> (N, d) f64
 //     <extra group>/<name> (rows, cols) f64       (ours: chunks, latencies, drift, ...)
@@ -18,18 +19,24 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include <Eigen/Core>
 
-namespace H5 {
-class H5File;
-}  // namespace H5
-
 namespace sgad {
+
+namespace hdf5 {
+class File;
+}  // namespace hdf5
 
 /// A row-major double matrix: one row per sample.
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// A typed attribute value: stored as an HDF5 string, int64, uint64 (e.g. a full 64-bit
+/// seed), float64 or boolean, so h5py reads a str, numpy.int64, numpy.uint64,
+/// numpy.float64 or numpy.bool_.
+using AttributeValue = std::variant<std::string, int64_t, uint64_t, double, bool>;
 
 /// One robomimic episode (demo) in memory. N = actions.rows() samples. Plain data.
 struct RobomimicEpisode {
@@ -42,8 +49,8 @@ struct RobomimicEpisode {
   /// Extra groups of ours beside the standard ones: group -> dataset -> matrix (any
   /// row count). Names must not clash with obs, next_obs or the standard datasets.
   std::map<std::string, std::map<std::string, RowMatrix>> extras;
-  /// String attributes of the demo group (e.g. the expert's behaviour mode).
-  std::map<std::string, std::string> attributes;
+  /// Typed attributes of the demo group (e.g. the expert's behaviour mode, the seed).
+  std::map<std::string, AttributeValue> attributes;
 
   /// Number of samples N.
   int64_t NumSamples() const { return actions.rows(); }
@@ -70,8 +77,10 @@ class RobomimicWriter {
   /// Writes mask/<name> listing `demos` (each must have been appended). Replaces an
   /// existing mask of that name. Flushes.
   void WriteMask(const std::string& name, const std::vector<std::string>& demos);
-  /// Sets a string attribute on the `data` group (besides total and env_args). Flushes.
-  void SetDataAttribute(const std::string& name, const std::string& value);
+  /// Sets a typed attribute on the `data` group (besides total and env_args). Flushes.
+  void SetDataAttribute(const std::string& name, const AttributeValue& value);
+  /// Replaces data/env_args (JSON text), e.g. once the run's settings are known. Flushes.
+  void SetEnvArgs(const std::string& env_args_json);
   /// Writes (or replaces) the top-level dataset `<group>/<name>` beside `data`, e.g. a
   /// log's service status over time. `group` must not be "data" or "mask". Flushes.
   void WriteTable(const std::string& group, const std::string& name, const RowMatrix& rows);
@@ -84,7 +93,7 @@ class RobomimicWriter {
 
  private:
   std::string path_;
-  std::unique_ptr<H5::H5File> file_;
+  std::unique_ptr<hdf5::File> file_;
   std::vector<std::string> demos_;
   int64_t total_ = 0;
 };
@@ -110,9 +119,12 @@ class RobomimicReader {
   RobomimicEpisode ReadEpisode(const std::string& demo) const;
   /// num_samples attribute of a demo.
   int64_t NumSamples(const std::string& demo) const;
-  /// A string attribute of the `data` group; throws std::runtime_error if it is absent.
+  /// A string attribute of the `data` group; throws std::runtime_error if it is absent
+  /// or not a string.
   std::string DataAttribute(const std::string& name) const;
-  /// Names of the string attributes of the `data` group.
+  /// A typed attribute of the `data` group; throws std::runtime_error if it is absent.
+  AttributeValue TypedDataAttribute(const std::string& name) const;
+  /// Names of the attributes of the `data` group (every type, total and env_args too).
   std::vector<std::string> DataAttributeNames() const;
   /// The top-level dataset `<group>/<name>` written by RobomimicWriter::WriteTable.
   /// Throws std::runtime_error if it does not exist.
@@ -124,8 +136,12 @@ class RobomimicReader {
 
  private:
   std::string path_;
-  std::unique_ptr<H5::H5File> file_;
+  std::unique_ptr<hdf5::File> file_;
 };
+
+/// The attribute's value as text: strings as they are, numbers in their shortest exact
+/// form, booleans "true"/"false". Thread-safe.
+std::string AttributeText(const AttributeValue& value);
 
 /// Splits demo names into {"train", "valid"} masks: a seeded shuffle, then the first
 /// round(valid_fraction * n) names (at least 1 when n >= 2 and the fraction is > 0) are

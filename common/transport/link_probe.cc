@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "common/json/json.h"
 #include "sgad/ping_t.hpp"
 
 namespace sgad {
@@ -25,11 +26,15 @@ PingEcho::PingEcho(Transport& transport, std::string responder_id)
 PingEcho::~PingEcho() { transport_.Unsubscribe(subscription_); }
 
 std::string ProbeReport::ToJson() const {
-  return fmt::format(
-      "{{\"connected\":{},\"sent\":{},\"received\":{},\"lost\":{},\"duplicates\":{},"
-      "\"out_of_order\":{},\"rtt_p50_us\":{},\"rtt_p99_us\":{},\"rtt_max_us\":{}}}",
-      connected ? "true" : "false", sent, received, lost, duplicates, out_of_order, rtt_p50_us,
-      rtt_p99_us, rtt_max_us);
+  return JsonLine(Json{{"connected", connected},
+                       {"sent", sent},
+                       {"received", received},
+                       {"lost", lost},
+                       {"duplicates", duplicates},
+                       {"out_of_order", out_of_order},
+                       {"rtt_p50_us", rtt_p50_us},
+                       {"rtt_p99_us", rtt_p99_us},
+                       {"rtt_max_us", rtt_max_us}});
 }
 
 namespace {

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include <spdlog/spdlog.h>
+#include <yaml-cpp/yaml.h>
 
 #include "common/transport/process_config.h"
 
@@ -165,8 +166,21 @@ void SimNode::PublishEvent(int8_t event, const EpisodeOutcome& o) {
 }
 
 void SimNode::PublishConfig() {
-  PublishProcessConfig(transport_, config_.channels.config, "sgad-sim", config_.client_id,
-                       config_yaml_, config_seq_++);
+  // The published config is the effective one: a horizon of 0 (the task's default) is
+  // replaced by the horizon it resolves to, so a recorder knows how long episodes run.
+  std::string yaml = config_yaml_;
+  try {
+    YAML::Node root = YAML::Load(config_yaml_);
+    if (root.IsMap() && root["task_config"].IsMap() && root["task_config"]["horizon"] &&
+        root["task_config"]["horizon"].as<int>() == 0) {
+      root["task_config"]["horizon"] = task_->Horizon();
+      yaml = internal::EmitYaml(root);
+    }
+  } catch (const YAML::Exception&) {
+    // Not ours to judge: publish the text as given.
+  }
+  PublishProcessConfig(transport_, config_.channels.config, "sgad-sim", config_.client_id, yaml,
+                       config_seq_++);
 }
 
 EpisodeOutcome SimNode::RunEpisode(int64_t seed) {

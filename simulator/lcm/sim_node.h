@@ -85,7 +85,8 @@ struct EpisodeOutcome {
 class SimNode {
  public:
   /// Builds the task and subscribes on `transport` (which must outlive the node).
-  /// `config_yaml` is the effective config, published on the config channel.
+  /// `config_yaml` is the effective config, published on the config channel (with a
+  /// task_config.horizon of 0 replaced by the task's resolved horizon).
   /// Throws std::invalid_argument / ConfigError for a bad task or config.
   SimNode(SimNodeConfig config, Transport& transport, std::string config_yaml);
   ~SimNode();

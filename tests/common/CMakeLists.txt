@@ -1,4 +1,5 @@
 add_subdirectory(config)
+add_subdirectory(hdf5)
 add_subdirectory(transport)
 add_subdirectory(robomimic)
 add_subdirectory(stats)

@@ -76,8 +76,8 @@ TEST_CASE("policy, two simulators and the logger on three hosts of a LAN", "[net
     const RobomimicEpisode e = reader.ReadEpisode(demo);
     CHECK(e.NumSamples() == 30);
     CHECK(e.extras.at("chunks").at("actions").rows() == 8);
-    arm1 += e.attributes.at("client_id") == "arm1";
-    arm2 += e.attributes.at("client_id") == "arm2";
+    arm1 += AttributeText(e.attributes.at("client_id")) == "arm1";
+    arm2 += AttributeText(e.attributes.at("client_id")) == "arm2";
   }
   CHECK(arm1 == 3);
   CHECK(arm2 == 3);

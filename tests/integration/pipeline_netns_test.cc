@@ -127,9 +127,9 @@ TEST_CASE("the logger records exactly the episodes of a session, and an LCM log"
       CHECK(e.obs.at("keypoint").rows() == 25);
       CHECK(e.states.rows() == 25);
       CHECK(e.extras.at("chunks").at("actions").rows() == 4);  // steps 0, 8, 16, 24
-      CHECK(e.attributes.at("sampler") == "random");
+      CHECK(AttributeText(e.attributes.at("sampler")) == "random");
     }
-    CHECK(reader.ReadEpisode("demo_2").attributes.at("seed") == "7");
+    CHECK(reader.ReadEpisode("demo_2").attributes.at("seed") == AttributeValue(int64_t{7}));
     CHECK(reader.DataAttribute("config:sgad-sim:sim0").find("push_t") != std::string::npos);
   }
   std::ifstream log(lcmlog, std::ios::binary | std::ios::ate);

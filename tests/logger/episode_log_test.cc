@@ -41,8 +41,10 @@ TEST_CASE("observations pair up into robomimic samples", "[logger]") {
   CHECK(e.rewards[2] == Approx(0.3));
   CHECK(e.dones == std::vector<int64_t>{0, 0, 1});
   CHECK(e.states(1, 0) == 1.0);
-  CHECK(e.attributes.at("seed") == "7");
-  CHECK(e.attributes.at("missing_observations") == "0");
+  CHECK(e.attributes.at("seed") == AttributeValue(int64_t{7}));
+  CHECK(e.attributes.at("missing_observations") == AttributeValue(int64_t{0}));
+  CHECK(e.attributes.at("score") == AttributeValue(0.5));
+  CHECK(e.attributes.at("success") == AttributeValue(false));
   CHECK(e.extras.at("sim").at("step")(2, 0) == 2.0);
   CHECK_NOTHROW(e.Validate());
 }
@@ -74,7 +76,7 @@ TEST_CASE("chunks are recorded once each, beside the samples", "[logger]") {
   REQUIRE(e.extras.at("chunks").at("actions").rows() == 1);
   CHECK(e.extras.at("chunks").at("actions")(0, 3) == 4.0);
   CHECK(e.extras.at("chunks").at("latency_us")(0, 0) == 1500.0);
-  CHECK(e.attributes.at("sampler") == "selfgad");
+  CHECK(e.attributes.at("sampler") == AttributeValue(std::string("selfgad")));
 }
 
 TEST_CASE("an episode of one observation is not a demo", "[logger]") {

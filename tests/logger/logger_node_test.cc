@@ -103,8 +103,8 @@ TEST_CASE("finished episodes land in the HDF5 file with configs and status", "[l
   CHECK(e.obs.count("keypoint") == 1);  // split by the push_t task's observation keys
   CHECK(e.obs.at("agent_pos").cols() == 2);
   CHECK(e.actions(0, 0) == 101.0);
-  CHECK(e.attributes.at("seed") == "42");
-  CHECK(e.attributes.at("sampler") == "random");
+  CHECK(e.attributes.at("seed") == AttributeValue(int64_t{42}));
+  CHECK(e.attributes.at("sampler") == AttributeValue(std::string("random")));
   CHECK(e.extras.at("chunks").at("latency_us")(0, 0) == 800.0);
   CHECK(reader.DataAttribute("config:sgad-policy:policy0") == "sampler: x\n");
   CHECK(reader.DataAttribute("config:sgad-logger:" + path) == "out: here\n");

@@ -17,7 +17,10 @@ TEST_CASE("BenchmarkTask reports every task's throughput", "[benchmark]") {
     CHECK(r.control_steps == 20);
     CHECK(r.steps_per_s > 0.0);
     CHECK(r.realtime_factor == Approx(r.steps_per_s / MakeTask(name)->ControlHz()));
-    CHECK_THAT(r.Json(), Catch::StartsWith("{\"bench\": \"sim\", \"task\": \"" + name + "\""));
+    const Json json = ParseJsonLine(r.Json(), "sim bench");
+    CHECK(json.at("bench") == "sim");
+    CHECK(json.at("task") == name);
+    CHECK(json.at("control_steps") == r.control_steps);
   }
   CHECK_THROWS_AS(BenchmarkTask("push_t", 0), std::invalid_argument);
   CHECK_THROWS_AS(BenchmarkTask("nope", 5), std::invalid_argument);

@@ -1,5 +1,6 @@
 #include "simulator/demos.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <set>
 #include <string>
@@ -40,11 +41,16 @@ TEST_CASE("The demo file layout is robomimic's", "[demos][robomimic]") {
   CHECK(calls == 6);
   CHECK(summary.attempted == 6);
   REQUIRE(summary.succeeded >= 1);
-  CHECK_THAT(summary.Json(), Catch::StartsWith("{\"task\": \"push_t\", \"attempted\": 6, \"succeeded\": "));
+  const Json line = ParseJsonLine(summary.Json(), "demos summary");
+  CHECK(line.at("task") == "push_t");
+  CHECK(line.at("attempted") == 6);
+  CHECK(line.at("succeeded") == summary.succeeded);
+  CHECK(line.at("mean_score").get<double>() == summary.mean_score);
 
   RobomimicReader reader(path);
-  CHECK_THAT(reader.EnvArgs(), Catch::Contains("\"env_name\": \"push_t\""));
-  CHECK_THAT(reader.EnvArgs(), Catch::Contains("\"env_kwargs\""));
+  const Json env_args = ParseJsonLine(reader.EnvArgs(), "env_args");
+  CHECK(env_args.at("env_name") == "push_t");
+  CHECK(env_args.at("env_kwargs").at("horizon") == 300);
   const std::vector<std::string> demos = reader.DemoNames();
   REQUIRE(static_cast<int>(demos.size()) == summary.succeeded);
   int64_t total = 0;
@@ -69,8 +75,13 @@ TEST_CASE("The demo file layout is robomimic's", "[demos][robomimic]") {
     for (const auto& [key, m] : e.obs) {
       CHECK(e.next_obs.at(key).topRows(n - 1) == m.bottomRows(n - 1));
     }
-    ++modes[e.attributes.at("mode")];
+    ++modes[std::get<std::string>(e.attributes.at("mode"))];
+    CHECK(std::holds_alternative<uint64_t>(e.attributes.at("seed")));  // the task seed, typed
   }
+  // PushT's expert has no variance knob, so the file does not claim a level.
+  const std::vector<std::string> data_attrs = reader.DataAttributeNames();
+  CHECK(std::count(data_attrs.begin(), data_attrs.end(), "expert_variance") == 0);
+  CHECK(reader.DataAttribute("generator") == "sgad-demos");
   CHECK(reader.Total() == total);
   CHECK(modes == summary.modes);
   // Masks: train and valid partition the demos.
@@ -80,6 +91,20 @@ TEST_CASE("The demo file layout is robomimic's", "[demos][robomimic]") {
   all.insert(valid.begin(), valid.end());
   CHECK(all == std::set<std::string>(demos.begin(), demos.end()));
   if (demos.size() >= 2) CHECK(valid.size() >= 1);
+  std::remove(path.c_str());
+}
+
+TEST_CASE("Demos of an expert with a variance knob record its level", "[demos][robomimic]") {
+  const std::string path = std::string(SGAD_BINARY_DIR) + "/demos_test_lift.h5";
+  DemosConfig config;
+  config.task = "lift";
+  config.episodes = 1;
+  config.seed = 2;
+  config.out = path;
+  config.expert.variance = "medium";
+  GenerateDemos(config);
+  const RobomimicReader reader(path);
+  CHECK(reader.DataAttribute("expert_variance") == "medium");
   std::remove(path.c_str());
 }
 

@@ -158,9 +158,10 @@ void BlockPush::SetExtraState(const Eigen::VectorXd& extra) {
   SyncTargetMocaps();
 }
 
-std::string BlockPush::EnvKwargsJson() const {
-  return fmt::format("\"units\": \"m\", \"tolerance\": {}, \"max_step\": {}", kBlockPushTolerance,
-                     kBlockPushMaxStep);
+void BlockPush::AddEnvKwargs(Json& kwargs) const {
+  kwargs["units"] = "m";
+  kwargs["tolerance"] = kBlockPushTolerance;
+  kwargs["max_step"] = kBlockPushMaxStep;
 }
 
 void BlockPush::SyncTargetMocaps() {

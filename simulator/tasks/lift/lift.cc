@@ -124,10 +124,11 @@ Eigen::VectorXd Lift::ExtraState() const { return Eigen::VectorXd::Constant(1, c
 
 void Lift::SetExtraState(const Eigen::VectorXd& extra) { SetCubeHalfSize(extra[0]); }
 
-std::string Lift::EnvKwargsJson() const {
-  return fmt::format("\"units\": \"m\", \"controller\": \"OSC_POSE-like floating gripper\", "
-                     "\"table_top\": {}, \"success_height\": {}",
-                     kLiftTableTop, kLiftSuccessHeight);
+void Lift::AddEnvKwargs(Json& kwargs) const {
+  kwargs["units"] = "m";
+  kwargs["controller"] = "OSC_POSE-like floating gripper";
+  kwargs["table_top"] = kLiftTableTop;
+  kwargs["success_height"] = kLiftSuccessHeight;
 }
 
 }  // namespace sgad

@@ -26,6 +26,7 @@ class LiftExpert : public Expert {
   void Reset(uint64_t seed) override;
   Eigen::VectorXd Act() override;
   std::string Mode() const override { return mode_; }
+  bool UsesVariance() const override { return true; }
 
  private:
   enum class Phase { kAbove, kDescend, kClose, kLift };

@@ -237,9 +237,10 @@ void PushT::SetExtraState(const Eigen::VectorXd& extra) {
   SyncGoalMocap();
 }
 
-std::string PushT::EnvKwargsJson() const {
-  return fmt::format("\"units\": \"mm\", \"agent_radius\": {}, \"success_coverage\": {}",
-                     kPushTAgentRadius, kPushTSuccessCoverage);
+void PushT::AddEnvKwargs(Json& kwargs) const {
+  kwargs["units"] = "mm";
+  kwargs["agent_radius"] = kPushTAgentRadius;
+  kwargs["success_coverage"] = kPushTSuccessCoverage;
 }
 
 void PushT::SyncGoalMocap() {

@@ -87,7 +87,7 @@ class PushT : public Task {
   void ApplyDrift(const std::string& target, double dx, double dy) override;
   Eigen::VectorXd ExtraState() const override;
   void SetExtraState(const Eigen::VectorXd& extra) override;
-  std::string EnvKwargsJson() const override;
+  void AddEnvKwargs(Json& kwargs) const override;
 
  private:
   void SyncGoalMocap();

@@ -194,13 +194,15 @@ void Square::SetExtraState(const Eigen::VectorXd& extra) {
   SyncPegMocap();
 }
 
-std::string Square::EnvKwargsJson() const {
-  return fmt::format(
-      "\"units\": \"m\", \"controller\": \"OSC_POSE-like floating gripper\", \"table_top\": {}, "
-      "\"peg_xy\": [{}, {}], \"peg_half_size\": [{}, {}, 0.1], \"success_xy\": {}, "
-      "\"success_height\": {}, \"success_requires_release\": true",
-      kSquareTableTop, kSquarePegX, kSquarePegY, kSquarePegHalfSize, kSquarePegHalfSize,
-      kSquareSuccessXY, kSquareSuccessHeight);
+void Square::AddEnvKwargs(Json& kwargs) const {
+  kwargs["units"] = "m";
+  kwargs["controller"] = "OSC_POSE-like floating gripper";
+  kwargs["table_top"] = kSquareTableTop;
+  kwargs["peg_xy"] = {kSquarePegX, kSquarePegY};
+  kwargs["peg_half_size"] = {kSquarePegHalfSize, kSquarePegHalfSize, 0.1};
+  kwargs["success_xy"] = kSquareSuccessXY;
+  kwargs["success_height"] = kSquareSuccessHeight;
+  kwargs["success_requires_release"] = true;
 }
 
 }  // namespace sgad

@@ -52,6 +52,7 @@ class SquareExpert : public Expert {
   void Reset(uint64_t seed) override;
   Eigen::VectorXd Act() override;
   std::string Mode() const override { return mode_; }
+  bool UsesVariance() const override { return true; }
 
  private:
   enum class Phase { kApproach, kDescend, kClose, kLift, kCarry, kLower, kRelease, kRetreat };

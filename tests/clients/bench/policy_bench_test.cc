@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "common/json/json.h"
 #include "training/learner.h"
 
 namespace sgad {
@@ -35,10 +36,13 @@ TEST_CASE("Sampling bench reports the scheduler's steps and a JSON line") {
   CHECK(b.median_us > 0);
   CHECK(b.p99_us >= b.median_us);
   CHECK(b.gflops > 0);
-  const std::string json = b.ToJson();
-  CHECK_THAT(json, Catch::StartsWith("{\"bench\": \"policy\", \"scheduler\": \"edm\", \"steps\": 18"));
-  CHECK_THAT(json, Catch::Contains("\"median_us\": ") && Catch::Contains("\"p99_us\": ") &&
-                       Catch::Contains("\"gflops\": ") && Catch::EndsWith("}"));
+  const Json json = ParseJsonLine(b.ToJson(), "sampling bench");
+  CHECK(json.at("bench") == "policy");
+  CHECK(json.at("scheduler") == "edm");
+  CHECK(json.at("steps") == 18);
+  CHECK(json.at("median_us").get<double>() == Approx(b.median_us).margin(0.05));
+  CHECK(json.at("p99_us").get<double>() >= json.at("median_us").get<double>());
+  CHECK(json.at("gflops").get<double>() > 0);
 }
 
 TEST_CASE("Training bench reports samples per second") {
@@ -47,7 +51,9 @@ TEST_CASE("Training bench reports samples per second") {
   const TrainingBench b = BenchmarkTraining(Small(), t, 3);
   CHECK(b.batch == 8);
   CHECK(b.train_samples_per_s == Approx(8 * b.steps_per_s));
-  CHECK_THAT(b.ToJson(), Catch::Contains("\"train_samples_per_s\": "));
+  const Json json = ParseJsonLine(b.ToJson(), "training bench");
+  CHECK(json.at("bench") == "policy_train");
+  CHECK(json.at("train_samples_per_s").get<double>() == Approx(b.train_samples_per_s).margin(0.05));
 }
 
 }  // namespace

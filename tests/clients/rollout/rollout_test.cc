@@ -3,6 +3,8 @@
 
 #include "clients/rollout/rollout.h"
 
+#include "common/json/json.h"
+
 #include <catch2/catch.hpp>
 
 namespace sgad {
@@ -52,8 +54,14 @@ TEST_CASE("a summary has the mean score, its interval and the success rate", "[r
   CHECK(s.score.ci95 == Approx(4.3027 * 0.3 / std::sqrt(3.0)).epsilon(1e-3));
   CHECK(s.success.rate == Approx(1.0 / 3));
   const std::string json = s.Json();
+  // Settings as given, in this order; statistics at full precision.
   CHECK(json.find("{\"task\":\"push_t\",\"sampler\":\"selfgad\",\"samples\":1,\"beta\":40,\"horizon\":1,"
-                  "\"drift\":1,\"episodes\":3,\"score\":0.7000,\"success_rate\":0.3333,\"ci95\":0.7452") == 0);
+                  "\"drift\":1,\"episodes\":3,\"score\":") == 0);
+  const Json parsed = ParseJsonLine(json, "summary");
+  CHECK(parsed.at("score").get<double>() == s.score.mean);
+  CHECK(parsed.at("success_rate").get<double>() == s.success.rate);
+  CHECK(parsed.at("ci95").get<double>() == s.score.ci95);
+  CHECK(parsed.at("success_ci95") == Json::array({s.success.low, s.success.high}));
   // beta means nothing to the unguided samplers and is reported as 0.
   CHECK(Summarize("push_t", Spec("random", 1, 1.0), {Episode(1, 0.5)}).Json().find("\"beta\":0,") !=
         std::string::npos);

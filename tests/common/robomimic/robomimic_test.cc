@@ -11,6 +11,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "tests/support/h5py_check.h"
+
 namespace sgad {
 namespace {
 
@@ -205,6 +207,70 @@ TEST_CASE("tables and data attributes sit beside the demos", "[robomimic]") {
   CHECK(std::find(names.begin(), names.end(), "env_args") != names.end());
   CHECK_THROWS_AS(reader.ReadTable("status", "missing"), std::runtime_error);
   CHECK(reader.DemoNames().size() == 1);
+  std::remove(path.c_str());
+}
+
+TEST_CASE("typed attributes and masks read as h5py and robomimic's readers take them",
+          "[robomimic]") {
+  const std::string path = TempPath("robomimic_typed_" + std::to_string(getpid()) + ".h5");
+  {
+    RobomimicWriter writer(path, "{\"env_name\": \"test\", \"type\": 2, \"env_kwargs\": {}}");
+    RobomimicEpisode e = MakeEpisode(4, 0.0);
+    e.attributes["seed"] = int64_t{42};
+    e.attributes["task_seed"] = uint64_t{18446744073709551615ULL};
+    e.attributes["score"] = 0.875;
+    e.attributes["success"] = false;
+    e.attributes["label"] = "a literal";
+    writer.Append(e);
+    e.attributes["success"] = true;
+    writer.Append(e);
+    writer.Append(e);
+    std::mt19937_64 rng(1);
+    for (const auto& [name, demos] : TrainValidSplit(writer.DemoNames(), 0.34, rng)) {
+      writer.WriteMask(name, demos);
+    }
+    writer.SetDataAttribute("episodes", int64_t{3});
+  }
+  // Read back in C++: the same types.
+  const RobomimicReader reader(path);
+  const RobomimicEpisode back = reader.ReadEpisode("demo_0");
+  CHECK(back.attributes.at("seed") == AttributeValue(int64_t{42}));
+  CHECK(back.attributes.at("task_seed") == AttributeValue(uint64_t{18446744073709551615ULL}));
+  CHECK(back.attributes.at("score") == AttributeValue(0.875));
+  CHECK(back.attributes.at("success") == AttributeValue(false));
+  CHECK(back.attributes.at("label") == AttributeValue(std::string("a literal")));
+  CHECK(reader.TypedDataAttribute("episodes") == AttributeValue(int64_t{3}));
+  CHECK(AttributeText(back.attributes.at("score")) == "0.875");
+
+  if (!testing::HaveH5py()) {
+    WARN("python3 with h5py and numpy is not installed; skipping the h5py half");
+    std::remove(path.c_str());
+    return;
+  }
+  const testing::PythonRun run = testing::RunPython(R"(
+import sys, h5py, numpy
+f = h5py.File(sys.argv[1], "r")
+a = f["data/demo_0"].attrs
+assert isinstance(a["success"], numpy.bool_) and not a["success"], repr(a["success"])
+assert f["data/demo_1"].attrs["success"], "demo_1 succeeded"
+assert isinstance(a["seed"], numpy.int64) and a["seed"] == 42, repr(a["seed"])
+assert isinstance(a["task_seed"], numpy.uint64) and a["task_seed"] == 2**64 - 1, repr(a["task_seed"])
+assert isinstance(a["score"], numpy.float64) and a["score"] == 0.875, repr(a["score"])
+assert isinstance(a["num_samples"], numpy.int64) and a["num_samples"] == 4
+assert a["label"] == "a literal", repr(a["label"])
+# robomimic's SequenceDataset: demos = [elem.decode("utf-8") for elem in f["mask/train"][:]]
+train = [d.decode("utf-8") for d in f["mask/train"][:]]
+valid = [d.decode("utf-8") for d in f["mask/valid"][:]]
+assert all(isinstance(d, bytes) for d in f["mask/train"][:])
+assert sorted(train + valid) == ["demo_0", "demo_1", "demo_2"], (train, valid)
+assert len(valid) == 1, valid
+assert f["data"].attrs["total"] == 12
+print("ok")
+)",
+                                                    path);
+  INFO(run.output);
+  CHECK(run.status == 0);
+  CHECK(run.output == "ok\n");
   std::remove(path.c_str());
 }
 

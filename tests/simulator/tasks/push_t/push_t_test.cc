@@ -68,7 +68,11 @@ TEST_CASE_METHOD(MujocoWarningFixture, "PushT interface", "[push_t]") {
   }
   CHECK(task.HoldAction().isApprox(task.AgentPosition()));
   CHECK(task.State().size() == 1 + 5 + 5 + 5);
-  CHECK_THAT(task.EnvArgsJson(), Catch::Contains("\"env_name\": \"push_t\""));
+  const Json env_args = ParseJsonLine(task.EnvArgsJson(), "env_args");
+  CHECK(env_args.at("env_name") == "push_t");
+  CHECK(env_args.at("type") == 2);
+  CHECK(env_args.at("env_kwargs").at("units") == "mm");
+  CHECK(env_args.at("env_kwargs").at("drift").at("target") == "none");
   CHECK_THROWS_AS(task.Step(Eigen::Vector3d::Zero()), std::invalid_argument);
   CHECK_THROWS_AS(task.Step(Eigen::Vector2d(NAN, 1.0)), std::invalid_argument);
 }

@@ -39,7 +39,10 @@ TEST_CASE_METHOD(MujocoWarningFixture, "Square interface", "[square]") {
   CHECK(obs.at("object").segment<4>(3).norm() == Approx(1.0));
   CHECK(obs.at("object").tail<3>().isApprox(task.NutPosition() - task.GripPosition()));
   CHECK(task.HoldAction() == (Eigen::VectorXd(7) << 0, 0, 0, 0, 0, 0, -1).finished());
-  CHECK_THAT(task.EnvArgsJson(), Catch::Contains("\"env_name\": \"square\""));
+  const Json env_args = ParseJsonLine(task.EnvArgsJson(), "env_args");
+  CHECK(env_args.at("env_name") == "square");
+  CHECK(env_args.at("env_kwargs").at("peg_half_size").size() == 3);
+  CHECK(env_args.at("env_kwargs").at("success_requires_release") == true);
   // The handle sticks out of the ring's +x bar; the centre of mass leans towards it.
   const Eigen::Vector3d handle_local =
       task.NutOrientation().conjugate() * (task.HandlePosition() - task.NutPosition());

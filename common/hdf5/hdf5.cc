@@ -1,0 +1,566 @@
+#include "common/hdf5/hdf5.h"
+
+#include <algorithm>
+#include <cstring>
+#include <functional>
+#include <utility>
+
+namespace sgad::hdf5 {
+namespace {
+
+/// Switches HDF5's automatic error printing off for its lifetime and restores it after.
+/// Scoped per call, so nested uses restore in order.
+class Quiet {
+ public:
+  Quiet() {
+    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~Quiet() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+  Quiet(const Quiet&) = delete;
+  Quiet& operator=(const Quiet&) = delete;
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+};
+
+herr_t InnermostCause(unsigned n, const H5E_error2_t* err, void* out) {
+  if (n == 0 && err != nullptr && err->desc != nullptr) *static_cast<std::string*>(out) = err->desc;
+  return 0;
+}
+
+/// Throws Error(`where` + what failed), with HDF5's innermost reason when it has one.
+[[noreturn]] void Fail(const std::string& where, const std::string& what) {
+  std::string cause;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, InnermostCause, &cause);
+  H5Eclear2(H5E_DEFAULT);
+  std::string message = where + ": " + what;
+  if (!cause.empty()) message += " (HDF5: " + cause + ")";
+  throw Error(message);
+}
+
+/// A link-creation property list that creates missing parent groups.
+Id ParentsCreatingLcpl() {
+  Id lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
+  if (lcpl.valid()) H5Pset_create_intermediate_group(lcpl.get(), 1);
+  return lcpl;
+}
+
+/// The h5py boolean type: enum {FALSE = 0, TRUE = 1} over int8.
+Id BoolType() {
+  Id type(H5Tenum_create(H5T_NATIVE_INT8), H5Tclose);
+  const int8_t f = 0, t = 1;
+  H5Tenum_insert(type.get(), "FALSE", &f);
+  H5Tenum_insert(type.get(), "TRUE", &t);
+  return type;
+}
+
+std::string JoinPath(const std::string& parent, const std::string& name) {
+  if (!name.empty() && name[0] == '/') return name;
+  if (parent.empty() || parent == "/") return "/" + name;
+  return parent + "/" + name;
+}
+
+size_t Elements(const std::vector<hsize_t>& shape) {
+  size_t n = 1;
+  for (hsize_t d : shape) n *= static_cast<size_t>(d);
+  return n;
+}
+
+}  // namespace
+
+Id& Id::operator=(Id&& other) noexcept {
+  if (this != &other) {
+    reset();
+    id_ = other.id_;
+    close_ = other.close_;
+    other.id_ = -1;
+  }
+  return *this;
+}
+
+void Id::reset() {
+  if (id_ >= 0 && close_ != nullptr) {
+    Quiet quiet;
+    close_(id_);
+  }
+  id_ = -1;
+}
+
+// ---- Group: structure ----
+
+std::string Group::Where(const std::string& name) const {
+  return file_ + ": " + (name.empty() ? path_ : JoinPath(path_, name));
+}
+
+bool Group::Exists(const std::string& name) const {
+  Quiet quiet;
+  if (name.empty() || name == "/") return true;
+  // Each prefix: H5Lexists fails on a missing intermediate group.
+  const size_t first = name[0] == '/' ? 1 : 0;
+  for (size_t pos = name.find('/', first);; pos = name.find('/', pos + 1)) {
+    const std::string prefix = name.substr(0, pos);
+    if (H5Lexists(id(), prefix.c_str(), H5P_DEFAULT) <= 0) {
+      H5Eclear2(H5E_DEFAULT);
+      return false;
+    }
+    if (pos == std::string::npos) return true;
+  }
+}
+
+static bool IsType(const Group& g, const std::string& name, H5O_type_t type) {
+  if (!g.Exists(name)) return false;
+  Quiet quiet;
+  H5O_info_t info;
+  if (H5Oget_info_by_name(g.id(), name.c_str(), &info, H5P_DEFAULT) < 0) {
+    H5Eclear2(H5E_DEFAULT);
+    return false;
+  }
+  return info.type == type;
+}
+
+bool Group::IsGroup(const std::string& name) const { return IsType(*this, name, H5O_TYPE_GROUP); }
+
+bool Group::IsDataset(const std::string& name) const { return IsType(*this, name, H5O_TYPE_DATASET); }
+
+Group Group::OpenGroup(const std::string& name) const {
+  if (!IsGroup(name)) Fail(Where(name), "no such group");
+  Quiet quiet;
+  Id g(H5Gopen2(id(), name.c_str(), H5P_DEFAULT), H5Gclose);
+  if (!g.valid()) Fail(Where(name), "cannot open group");
+  return Group(file_, JoinPath(path_, name), std::move(g));
+}
+
+Group Group::CreateGroup(const std::string& name) {
+  Quiet quiet;
+  Id lcpl = ParentsCreatingLcpl();
+  Id g(H5Gcreate2(id(), name.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  if (!g.valid()) Fail(Where(name), "cannot create group");
+  return Group(file_, JoinPath(path_, name), std::move(g));
+}
+
+Group Group::OpenOrCreateGroup(const std::string& name) {
+  return Exists(name) ? OpenGroup(name) : CreateGroup(name);
+}
+
+std::vector<std::string> Group::ChildNames(H5O_type_t type) const {
+  Quiet quiet;
+  H5G_info_t info;
+  if (H5Gget_info(id(), &info) < 0) Fail(Where(""), "cannot list members");
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t size = H5Lget_name_by_idx(id(), ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0,
+                                            H5P_DEFAULT);
+    if (size < 0) Fail(Where(""), "cannot read a member name");
+    std::string name(static_cast<size_t>(size), '\0');
+    H5Lget_name_by_idx(id(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(),
+                       static_cast<size_t>(size) + 1, H5P_DEFAULT);
+    H5O_info_t oinfo;
+    if (H5Oget_info_by_name(id(), name.c_str(), &oinfo, H5P_DEFAULT) < 0) {
+      H5Eclear2(H5E_DEFAULT);  // e.g. a dangling soft link: not a child of either kind
+      continue;
+    }
+    if (oinfo.type == type) names.push_back(std::move(name));
+  }
+  return names;
+}
+
+std::vector<std::string> Group::GroupNames() const { return ChildNames(H5O_TYPE_GROUP); }
+
+std::vector<std::string> Group::DatasetNames() const { return ChildNames(H5O_TYPE_DATASET); }
+
+void Group::Unlink(const std::string& name) {
+  if (!Exists(name)) Fail(Where(name), "cannot remove: no such object");
+  Quiet quiet;
+  if (H5Ldelete(id(), name.c_str(), H5P_DEFAULT) < 0) Fail(Where(name), "cannot remove");
+}
+
+// ---- Group: attributes ----
+
+bool Group::HasAttribute(const std::string& name) const {
+  Quiet quiet;
+  const htri_t exists = H5Aexists(id(), name.c_str());
+  if (exists < 0) Fail(Where(""), "cannot look up attribute '" + name + "'");
+  return exists > 0;
+}
+
+std::vector<std::string> Group::AttributeNames() const {
+  Quiet quiet;
+  H5O_info_t info;
+  if (H5Oget_info(id(), &info) < 0) Fail(Where(""), "cannot list attributes");
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < info.num_attrs; ++i) {
+    const Id a(H5Aopen_by_idx(id(), ".", H5_INDEX_NAME, H5_ITER_INC, i, H5P_DEFAULT, H5P_DEFAULT),
+               H5Aclose);
+    if (!a.valid()) Fail(Where(""), "cannot open attribute " + std::to_string(i));
+    const ssize_t size = H5Aget_name(a.get(), 0, nullptr);
+    std::string name(static_cast<size_t>(std::max<ssize_t>(size, 0)), '\0');
+    H5Aget_name(a.get(), name.size() + 1, name.data());
+    names.push_back(std::move(name));
+  }
+  return names;
+}
+
+/// Opens attribute `name` of `g` and its type, or throws naming it.
+static std::pair<Id, Id> OpenAttribute(const Group& g, const std::string& name,
+                                       const std::string& where) {
+  if (!g.HasAttribute(name)) Fail(where, "missing attribute '" + name + "'");
+  Id a(H5Aopen(g.id(), name.c_str(), H5P_DEFAULT), H5Aclose);
+  if (!a.valid()) Fail(where, "cannot open attribute '" + name + "'");
+  Id type(H5Aget_type(a.get()), H5Tclose);
+  if (!type.valid()) Fail(where, "cannot read the type of attribute '" + name + "'");
+  return {std::move(a), std::move(type)};
+}
+
+static bool IsBoolEnum(hid_t type) {
+  if (H5Tget_class(type) != H5T_ENUM || H5Tget_nmembers(type) != 2) return false;
+  char* a = H5Tget_member_name(type, 0);
+  char* b = H5Tget_member_name(type, 1);
+  const bool is_bool = a && b && std::strcmp(a, "FALSE") == 0 && std::strcmp(b, "TRUE") == 0;
+  H5free_memory(a);
+  H5free_memory(b);
+  return is_bool;
+}
+
+AttributeKind Group::AttributeType(const std::string& name) const {
+  Quiet quiet;
+  const auto [a, type] = OpenAttribute(*this, name, Where(""));
+  switch (H5Tget_class(type.get())) {
+    case H5T_STRING: return AttributeKind::kString;
+    case H5T_INTEGER:
+      return H5Tget_sign(type.get()) == H5T_SGN_NONE ? AttributeKind::kUnsigned : AttributeKind::kInteger;
+    case H5T_FLOAT: return AttributeKind::kFloat;
+    case H5T_ENUM: return IsBoolEnum(type.get()) ? AttributeKind::kBool : AttributeKind::kOther;
+    default: return AttributeKind::kOther;
+  }
+}
+
+/// Replaces attribute `name` of `g` with a scalar of `file_type` holding `value` (of
+/// `mem_type`).
+static void WriteScalarAttribute(Group& g, const std::string& name, hid_t file_type, hid_t mem_type,
+                                 const void* value, const std::string& where) {
+  if (g.HasAttribute(name) && H5Adelete(g.id(), name.c_str()) < 0) {
+    Fail(where, "cannot replace attribute '" + name + "'");
+  }
+  Id space(H5Screate(H5S_SCALAR), H5Sclose);
+  Id a(H5Acreate2(g.id(), name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!a.valid() || H5Awrite(a.get(), mem_type, value) < 0) {
+    Fail(where, "cannot write attribute '" + name + "'");
+  }
+}
+
+void Group::SetStringAttribute(const std::string& name, const std::string& value,
+                               StringStorage storage) {
+  Quiet quiet;
+  Id type(H5Tcopy(H5T_C_S1), H5Tclose);
+  if (storage == StringStorage::kVariableUtf8) {
+    H5Tset_size(type.get(), H5T_VARIABLE);
+    H5Tset_cset(type.get(), H5T_CSET_UTF8);
+    const char* text = value.c_str();
+    WriteScalarAttribute(*this, name, type.get(), type.get(), &text, Where(""));
+  } else {
+    H5Tset_size(type.get(), value.size() + 1);
+    H5Tset_strpad(type.get(), H5T_STR_NULLTERM);
+    WriteScalarAttribute(*this, name, type.get(), type.get(), value.c_str(), Where(""));
+  }
+}
+
+void Group::SetIntAttribute(const std::string& name, int64_t value) {
+  Quiet quiet;
+  WriteScalarAttribute(*this, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &value, Where(""));
+}
+
+void Group::SetUintAttribute(const std::string& name, uint64_t value) {
+  Quiet quiet;
+  WriteScalarAttribute(*this, name, H5T_STD_U64LE, H5T_NATIVE_UINT64, &value, Where(""));
+}
+
+void Group::SetFloatAttribute(const std::string& name, double value) {
+  Quiet quiet;
+  WriteScalarAttribute(*this, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value, Where(""));
+}
+
+void Group::SetBoolAttribute(const std::string& name, bool value) {
+  Quiet quiet;
+  const Id type = BoolType();
+  const int8_t v = value ? 1 : 0;
+  WriteScalarAttribute(*this, name, type.get(), type.get(), &v, Where(""));
+}
+
+std::string Group::ReadStringAttribute(const std::string& name) const {
+  Quiet quiet;
+  const auto [a, type] = OpenAttribute(*this, name, Where(""));
+  if (H5Tget_class(type.get()) != H5T_STRING) Fail(Where(""), "attribute '" + name + "' is not a string");
+  std::string out;
+  if (H5Tis_variable_str(type.get()) > 0) {
+    Id mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem.get(), H5T_VARIABLE);
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
+    char* s = nullptr;
+    if (H5Aread(a.get(), mem.get(), &s) < 0) Fail(Where(""), "cannot read attribute '" + name + "'");
+    if (s != nullptr) out = s;
+    H5free_memory(s);
+  } else {
+    const size_t size = H5Tget_size(type.get());
+    std::vector<char> buf(size + 1, '\0');
+    if (H5Aread(a.get(), type.get(), buf.data()) < 0) {
+      Fail(Where(""), "cannot read attribute '" + name + "'");
+    }
+    out.assign(buf.data(), strnlen(buf.data(), size));
+  }
+  return out;
+}
+
+int64_t Group::ReadIntAttribute(const std::string& name) const {
+  Quiet quiet;
+  const auto [a, type] = OpenAttribute(*this, name, Where(""));
+  if (H5Tget_class(type.get()) != H5T_INTEGER) {
+    Fail(Where(""), "attribute '" + name + "' is not an integer");
+  }
+  int64_t v = 0;
+  if (H5Aread(a.get(), H5T_NATIVE_INT64, &v) < 0) Fail(Where(""), "cannot read attribute '" + name + "'");
+  return v;
+}
+
+uint64_t Group::ReadUintAttribute(const std::string& name) const {
+  Quiet quiet;
+  const auto [a, type] = OpenAttribute(*this, name, Where(""));
+  if (H5Tget_class(type.get()) != H5T_INTEGER) {
+    Fail(Where(""), "attribute '" + name + "' is not an integer");
+  }
+  if (H5Tget_sign(type.get()) != H5T_SGN_NONE) {
+    int64_t v = 0;
+    if (H5Aread(a.get(), H5T_NATIVE_INT64, &v) < 0) Fail(Where(""), "cannot read attribute '" + name + "'");
+    if (v < 0) Fail(Where(""), "attribute '" + name + "' is negative");
+    return static_cast<uint64_t>(v);
+  }
+  uint64_t v = 0;
+  if (H5Aread(a.get(), H5T_NATIVE_UINT64, &v) < 0) Fail(Where(""), "cannot read attribute '" + name + "'");
+  return v;
+}
+
+double Group::ReadFloatAttribute(const std::string& name) const {
+  Quiet quiet;
+  const auto [a, type] = OpenAttribute(*this, name, Where(""));
+  const H5T_class_t c = H5Tget_class(type.get());
+  if (c != H5T_FLOAT && c != H5T_INTEGER) Fail(Where(""), "attribute '" + name + "' is not a number");
+  double v = 0;
+  if (H5Aread(a.get(), H5T_NATIVE_DOUBLE, &v) < 0) Fail(Where(""), "cannot read attribute '" + name + "'");
+  return v;
+}
+
+bool Group::ReadBoolAttribute(const std::string& name) const {
+  Quiet quiet;
+  const auto [a, type] = OpenAttribute(*this, name, Where(""));
+  if (IsBoolEnum(type.get())) {
+    const Id mem = BoolType();
+    int8_t v = 0;
+    if (H5Aread(a.get(), mem.get(), &v) < 0) Fail(Where(""), "cannot read attribute '" + name + "'");
+    return v != 0;
+  }
+  if (H5Tget_class(type.get()) == H5T_INTEGER) {
+    int64_t v = 0;
+    if (H5Aread(a.get(), H5T_NATIVE_INT64, &v) < 0) Fail(Where(""), "cannot read attribute '" + name + "'");
+    return v != 0;
+  }
+  Fail(Where(""), "attribute '" + name + "' is not a boolean");
+}
+
+// ---- Group: datasets ----
+
+void Group::WriteNumeric(const std::string& name, const std::vector<hsize_t>& shape, hid_t file_type,
+                         hid_t mem_type, const void* data) {
+  Quiet quiet;
+  Id lcpl = ParentsCreatingLcpl();
+  Id space(H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr), H5Sclose);
+  Id ds(H5Dcreate2(id(), name.c_str(), file_type, space.get(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT),
+        H5Dclose);
+  if (!ds.valid()) Fail(Where(name), "cannot create dataset");
+  if (Elements(shape) > 0 && H5Dwrite(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
+    Fail(Where(name), "cannot write dataset");
+  }
+}
+
+void Group::WriteDataset(const std::string& name, const std::vector<hsize_t>& shape, const double* data) {
+  WriteNumeric(name, shape, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, data);
+}
+
+void Group::WriteDataset(const std::string& name, const std::vector<hsize_t>& shape, const float* data) {
+  WriteNumeric(name, shape, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, data);
+}
+
+void Group::WriteDataset(const std::string& name, const std::vector<hsize_t>& shape, const int64_t* data) {
+  WriteNumeric(name, shape, H5T_STD_I64LE, H5T_NATIVE_INT64, data);
+}
+
+void Group::WriteStrings(const std::string& name, const std::vector<std::string>& values) {
+  Quiet quiet;
+  size_t width = 1;
+  for (const std::string& v : values) width = std::max(width, v.size());
+  Id type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), width);
+  H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
+  std::vector<char> buf(width * values.size(), '\0');
+  for (size_t i = 0; i < values.size(); ++i) {
+    std::copy(values[i].begin(), values[i].end(), buf.begin() + static_cast<std::ptrdiff_t>(i * width));
+  }
+  const hsize_t n = values.size();
+  Id lcpl = ParentsCreatingLcpl();
+  Id space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  Id ds(H5Dcreate2(id(), name.c_str(), type.get(), space.get(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT),
+        H5Dclose);
+  if (!ds.valid()) Fail(Where(name), "cannot create dataset");
+  if (n > 0 && H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0) {
+    Fail(Where(name), "cannot write dataset");
+  }
+}
+
+/// Opens dataset `name` of `g`, or throws naming it.
+static Id OpenDataset(const Group& g, const std::string& name, const std::string& where) {
+  if (!g.IsDataset(name)) Fail(where, g.Exists(name) ? "is not a dataset" : "no such dataset");
+  Id ds(H5Dopen2(g.id(), name.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!ds.valid()) Fail(where, "cannot open dataset");
+  return ds;
+}
+
+std::vector<hsize_t> Group::DatasetShape(const std::string& name) const {
+  Quiet quiet;
+  const Id ds = OpenDataset(*this, name, Where(name));
+  const Id space(H5Dget_space(ds.get()), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 0) Fail(Where(name), "cannot read the dataset's shape");
+  std::vector<hsize_t> dims(static_cast<size_t>(rank));
+  if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return dims;
+}
+
+void Group::ReadNumeric(const std::string& name, hid_t mem_type, void* out) const {
+  Quiet quiet;
+  const Id ds = OpenDataset(*this, name, Where(name));
+  const Id type(H5Dget_type(ds.get()), H5Tclose);
+  const H5T_class_t c = H5Tget_class(type.get());
+  if (c != H5T_INTEGER && c != H5T_FLOAT && !IsBoolEnum(type.get())) {
+    Fail(Where(name), "is not a numeric dataset");
+  }
+  const Id space(H5Dget_space(ds.get()), H5Sclose);
+  if (H5Sget_simple_extent_npoints(space.get()) == 0) return;
+  if (H5Dread(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0) {
+    Fail(Where(name), "cannot read dataset (truncated or corrupt file?)");
+  }
+}
+
+void Group::ReadDataset(const std::string& name, double* out) const {
+  ReadNumeric(name, H5T_NATIVE_DOUBLE, out);
+}
+
+void Group::ReadDataset(const std::string& name, float* out) const {
+  ReadNumeric(name, H5T_NATIVE_FLOAT, out);
+}
+
+void Group::ReadDataset(const std::string& name, int64_t* out) const {
+  ReadNumeric(name, H5T_NATIVE_INT64, out);
+}
+
+std::vector<std::string> Group::ReadStrings(const std::string& name) const {
+  Quiet quiet;
+  const Id ds = OpenDataset(*this, name, Where(name));
+  const Id type(H5Dget_type(ds.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_STRING) Fail(Where(name), "is not a string dataset");
+  const Id space(H5Dget_space(ds.get()), H5Sclose);
+  if (H5Sget_simple_extent_ndims(space.get()) != 1) Fail(Where(name), "is not 1-D");
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+  std::vector<std::string> out;
+  if (n == 0) return out;
+  if (H5Tis_variable_str(type.get()) > 0) {
+    Id mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem.get(), H5T_VARIABLE);
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
+    std::vector<char*> ptrs(n, nullptr);
+    if (H5Dread(ds.get(), mem.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) < 0) {
+      Fail(Where(name), "cannot read dataset");
+    }
+    for (char* p : ptrs) out.emplace_back(p != nullptr ? p : "");
+    H5Dvlen_reclaim(mem.get(), space.get(), H5P_DEFAULT, ptrs.data());
+  } else {
+    const size_t width = H5Tget_size(type.get());
+    std::vector<char> buf(width * n + 1, '\0');
+    if (H5Dread(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0) {
+      Fail(Where(name), "cannot read dataset");
+    }
+    for (hsize_t i = 0; i < n; ++i) {
+      const char* s = buf.data() + i * width;
+      out.emplace_back(s, strnlen(s, width));
+    }
+  }
+  return out;
+}
+
+// ---- File ----
+
+File File::Create(const std::string& path) {
+  Quiet quiet;
+  Id id(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  if (!id.valid()) Fail(path, "cannot create file");
+  return File(path, std::move(id));
+}
+
+File File::Open(const std::string& path, bool writable) {
+  Quiet quiet;
+  if (std::FILE* probe = std::fopen(path.c_str(), "rb")) {
+    std::fclose(probe);
+  } else {
+    Fail(path, "cannot open file");
+  }
+  if (H5Fis_hdf5(path.c_str()) <= 0) Fail(path, "not an HDF5 file");
+  Id id(H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!id.valid()) Fail(path, "cannot open as HDF5 (truncated?)");
+  return File(path, std::move(id));
+}
+
+bool File::IsHdf5(const std::string& path) {
+  Quiet quiet;
+  if (std::FILE* probe = std::fopen(path.c_str(), "rb")) {
+    std::fclose(probe);
+  } else {
+    return false;
+  }
+  const htri_t is = H5Fis_hdf5(path.c_str());
+  H5Eclear2(H5E_DEFAULT);
+  return is > 0;
+}
+
+File::~File() {
+  try {
+    Close();
+  } catch (const Error&) {
+    // Destructors must not throw; callers that care call Close().
+  }
+}
+
+Group File::Root() const {
+  if (!is_open()) throw Error(path_ + ": file is closed");
+  Quiet quiet;
+  Id g(H5Gopen2(id_.get(), "/", H5P_DEFAULT), H5Gclose);
+  if (!g.valid()) Fail(path_, "cannot open the root group");
+  return Group(path_, "/", std::move(g));
+}
+
+void File::Flush() {
+  if (!is_open()) throw Error(path_ + ": file is closed");
+  Quiet quiet;
+  if (H5Fflush(id_.get(), H5F_SCOPE_GLOBAL) < 0) Fail(path_, "cannot flush");
+}
+
+void File::Close() {
+  if (!is_open()) return;
+  Quiet quiet;
+  // The identifier is gone either way; it must not be closed twice.
+  const hid_t id = id_.release();
+  const herr_t flushed = H5Fflush(id, H5F_SCOPE_GLOBAL);
+  const herr_t closed = H5Fclose(id);
+  if (flushed < 0 || closed < 0) Fail(path_, "cannot flush and close");
+}
+
+}  // namespace sgad::hdf5
