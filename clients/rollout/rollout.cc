@@ -102,6 +102,17 @@ RunSummary Summarize(const std::string& task, const RunSpec& spec, std::vector<E
   return s;
 }
 
+std::string EpisodeResult::Json(const std::string& run) const {
+  return JsonLine(sgad::Json{{"run", run},
+                             {"client", client},
+                             {"seed", seed},
+                             {"steps", steps},
+                             {"score", score},
+                             {"success", success},
+                             {"held_steps", held_steps},
+                             {"late_chunks", late_chunks}});
+}
+
 std::string RunSummary::Json() const {
   // Settings print as they were given (beta 40, drift 1.5); statistics at full precision.
   sgad::Json j = {{"task", task},
@@ -475,15 +486,7 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
           procs.Check();
         },
         [&](const EpisodeResult& r, int done, int total) {
-          episodes_log << JsonLine(sgad::Json{{"run", label},
-                                              {"client", r.client},
-                                              {"seed", r.seed},
-                                              {"steps", r.steps},
-                                              {"score", r.score},
-                                              {"success", r.success},
-                                              {"held_steps", r.held_steps},
-                                              {"late_chunks", r.late_chunks}})
-                       << std::endl;
+          episodes_log << r.Json(label) << std::endl;
           if (progress) progress(spec, r, done, total);
         });
     if (config.spawn) {

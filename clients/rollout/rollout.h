@@ -117,6 +117,10 @@ struct EpisodeResult {
   bool success = false; ///< success reached
   int held_steps = 0;   ///< steps that held the safe action for lack of a chunk
   int late_chunks = 0;  ///< realtime: chunks after their first action was due
+
+  /// One-line JSON of the episode of configuration `run` (episodes.jsonl): run, client,
+  /// seed, steps, score (full precision), success, held_steps, late_chunks. Thread-safe.
+  std::string Json(const std::string& run) const;
 };
 
 /// The summary of one configuration.
@@ -133,7 +137,8 @@ struct RunSummary {
   /// The sampler as the chunks reported it (name, num_samples, beta), empty if none seen.
   std::string served_sampler;
   /// One-line JSON: task, sampler, samples, beta, horizon, drift, episodes, score,
-  /// success_rate, ci95 (score half-width), success_ci95, held_steps, late_chunks, wall_s.
+  /// success_rate, ci95 (score half-width), success_ci95, held_steps, late_chunks, wall_s,
+  /// and record (the HDF5 recording's path) when there is one. Strings are escaped.
   std::string Json() const;
 };
 

@@ -4,15 +4,18 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include <catch2/catch.hpp>
 
+#include "common/json/json.h"
 #include "common/transport/process_config.h"
 #include "sgad/action_chunk_t.hpp"
 #include "sgad/episode_event_t.hpp"
 #include "sgad/observation_t.hpp"
 #include "sgad/policy_status_t.hpp"
+#include "tests/support/h5py_check.h"
 
 namespace sgad {
 namespace {
@@ -110,6 +113,121 @@ TEST_CASE("finished episodes land in the HDF5 file with configs and status", "[l
   CHECK(reader.DataAttribute("config:sgad-logger:" + path) == "out: here\n");
   CHECK(reader.ReadTable("status", "policy").rows() == 1);
   CHECK(reader.EnvArgs().find("push_t") != std::string::npos);
+  std::remove(path.c_str());
+}
+
+namespace {
+
+/// What a simulator publishes about itself as an episode starts (parts of its config).
+std::string SimConfigYaml(int horizon) {
+  return "client_id: sim0\ntask: push_t\ntask_config:\n  drift:\n    target: block\n"
+         "    velocity_x: 1.5\n    velocity_y: -0.5\n  horizon: " +
+         std::to_string(horizon) +
+         "\naction_noise:\n  type: gaussian\n  sigma: 0.1\n  correlation: 0.9\n"
+         "clock: lockstep\naction_horizon: 1\n";
+}
+
+/// Publishes one episode of sim0: its config, 4 steps of observations and the END event.
+void PublishEpisode(Transport& transport, int64_t episode, int64_t seed, bool success, int horizon) {
+  PublishProcessConfig(transport, "SGAD_CONFIG", "sgad-sim", "sim0", SimConfigYaml(horizon), episode);
+  for (int s = 0; s <= 4; ++s) {
+    observation_t o = PushTObs(s, s == 4);
+    o.seq = episode * 10 + s;
+    o.episode_id = episode;
+    transport.Publish("SGAD_OBS_sim0", o);
+  }
+  episode_event_t end{};
+  end.utime = NowUtime();
+  end.client_id = "sim0";
+  end.task = "push_t";
+  end.episode_id = episode;
+  end.event = episode_event_t::END;
+  end.seed = seed;
+  end.num_steps = 4;
+  end.score = 0.125 * static_cast<double>(episode + 1);
+  end.success = success;
+  transport.Publish("SGAD_EPISODE", end);
+}
+
+}  // namespace
+
+TEST_CASE("the logger's file is typed, masked and true to the run for robomimic's readers",
+          "[logger]") {
+  const std::string path = "/tmp/sgad_logger_typed_" + std::to_string(getpid()) + ".hdf5";
+  LcmConfig lcm;
+  lcm.url = "memq://";
+  Transport transport(lcm);
+  LoggerConfig config;
+  config.out = path;
+  {
+    LoggerNode node(config, transport, "out: here\n");
+    PublishEpisode(transport, 0, 100000, false, 250);
+    PublishEpisode(transport, 1, 100001, true, 250);
+    PublishEpisode(transport, 2, 100002, false, 120);  // reconfigured between episodes
+    for (int i = 0; i < 50 && node.episodes_written() < 3; ++i) {
+      node.SpinOnce(std::chrono::milliseconds(10));
+    }
+    REQUIRE(node.episodes_written() == 3);
+    CHECK(node.errors() == 0);
+  }
+  const RobomimicReader reader(path);
+  const Json env_args = ParseJsonLine(reader.EnvArgs(), "env_args");
+  CHECK(env_args.at("env_name") == "push_t");
+  CHECK(env_args.at("env_kwargs").at("horizon") == 250);
+  CHECK(env_args.at("env_kwargs").at("drift").at("target") == "block");
+  CHECK(env_args.at("env_kwargs").at("drift").at("velocity_x") == 1.5);
+  CHECK(env_args.at("env_kwargs").at("drift").at("velocity_y") == -0.5);
+  CHECK(env_args.at("env_kwargs").at("action_noise").at("type") == "gaussian");
+  const RobomimicEpisode first = reader.ReadEpisode("demo_0");
+  CHECK(first.attributes.count("env_args") == 0);  // the file's env_args describe it
+  CHECK(first.attributes.at("success") == AttributeValue(false));
+  CHECK(first.attributes.at("episode_id") == AttributeValue(int64_t{0}));
+  const RobomimicEpisode third = reader.ReadEpisode("demo_2");
+  CHECK(ParseJsonLine(AttributeText(third.attributes.at("env_args")), "demo_2 env_args")
+            .at("env_kwargs")
+            .at("horizon") == 120);
+  std::vector<std::string> masked = reader.Mask("train");
+  const std::vector<std::string> valid = reader.Mask("valid");
+  CHECK(valid.size() == 1);
+  masked.insert(masked.end(), valid.begin(), valid.end());
+  std::sort(masked.begin(), masked.end());
+  CHECK(masked == std::vector<std::string>{"demo_0", "demo_1", "demo_2"});
+
+  if (!testing::HaveH5py()) {
+    WARN("python3 with h5py and numpy is not installed; skipping the h5py half");
+    std::remove(path.c_str());
+    return;
+  }
+  const testing::PythonRun run = testing::RunPython(R"(
+import json, sys, h5py, numpy
+f = h5py.File(sys.argv[1], "r")
+d0, d1 = f["data/demo_0"].attrs, f["data/demo_1"].attrs
+for k in ("success",):
+    assert isinstance(d0[k], numpy.bool_), (k, repr(d0[k]))
+assert not d0["success"] and d1["success"], (d0["success"], d1["success"])
+for k in ("seed", "episode_id", "held_steps", "late_chunks", "num_samples"):
+    assert isinstance(d0[k], numpy.integer), (k, repr(d0[k]))
+assert d1["seed"] == 100001 and d1["episode_id"] == 1
+assert isinstance(d0["score"], numpy.float64) and d1["score"] == 0.25, repr(d1["score"])
+assert d0["client_id"] == "sim0"
+# robomimic's SequenceDataset and get_dataset_info.py --filter_key train:
+train = [elem.decode("utf-8") for elem in numpy.array(f["mask/train"][:])]
+valid = [elem.decode("utf-8") for elem in numpy.array(f["mask/valid"][:])]
+assert sorted(train + valid) == ["demo_0", "demo_1", "demo_2"], (train, valid)
+assert all(isinstance(elem, bytes) for elem in f["mask/train"][:])
+env = json.loads(f["data"].attrs["env_args"])
+assert env["env_name"] == "push_t" and env["type"] == 2, env
+kw = env["env_kwargs"]
+assert kw["horizon"] == 250 and kw["drift"] == {"target": "block", "velocity_x": 1.5, "velocity_y": -0.5}, kw
+assert kw["action_noise"] == {"type": "gaussian", "sigma": 0.1, "correlation": 0.9}, kw
+assert json.loads(f["data/demo_2"].attrs["env_args"])["env_kwargs"]["horizon"] == 120
+assert f["data"].attrs["total"] == 12
+print("ok")
+)",
+                                                    path);
+  INFO(run.output);
+  CHECK(run.status == 0);
+  CHECK(run.output == "ok\n");
   std::remove(path.c_str());
 }
 

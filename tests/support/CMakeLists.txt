@@ -2,9 +2,9 @@
 # a tiny policy checkpoint), and sgad_test_flood, a misbehaving publisher.
 add_library(sgad_test_support STATIC netns_lab.cc tiny_checkpoint.cc)
 target_include_directories(sgad_test_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sgad_test_support PUBLIC fmt::fmt PRIVATE sgad_model)
+target_link_libraries(sgad_test_support PUBLIC fmt::fmt sgad_json PRIVATE sgad_model)
 
 add_executable(sgad_test_flood flooder.cc)
 set_target_properties(sgad_test_flood PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-target_link_libraries(sgad_test_flood PRIVATE sgad_transport sgad_lcmtypes CLI11::CLI11 fmt::fmt)
+target_link_libraries(sgad_test_flood PRIVATE sgad_transport sgad_lcmtypes sgad_json CLI11::CLI11 fmt::fmt)
 target_compile_definitions(sgad_test_support PUBLIC SGAD_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -18,6 +18,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "common/json/json.h"
 #include "common/transport/transport.h"
 #include "sgad/observation_t.hpp"
 #include "sgad/policy_status_t.hpp"
@@ -134,10 +135,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sgad_test_flood: no policy heartbeat\n");
     return 1;
   }
-  std::printf("%s\n", fmt::format("{{\"sent\":{},\"malformed\":{},\"stale\":{},\"out_of_order\":{},"
-                                  "\"unknown_client\":{},\"errors\":{},\"chunks_served\":{}}}",
-                                  sends.size(), status.malformed, status.stale, status.out_of_order,
-                                  status.unknown_client, status.errors, status.chunks_served)
+  std::printf("%s\n", sgad::JsonLine(sgad::Json{{"sent", sends.size()},
+                                                {"malformed", status.malformed},
+                                                {"stale", status.stale},
+                                                {"out_of_order", status.out_of_order},
+                                                {"unknown_client", status.unknown_client},
+                                                {"errors", status.errors},
+                                                {"chunks_served", status.chunks_served}})
                           .c_str());
   return 0;
 }

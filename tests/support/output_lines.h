@@ -1,12 +1,14 @@
 #pragma once
 
 // Reading the JSON lines that executables print (sgad-sim, sgad-rollout, sgad_test_flood)
-// out of a process's combined output. Header-only, test code only.
+// out of a process's combined output, with nlohmann-json. Header-only, test code only.
 
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "common/json/json.h"
 
 namespace sgad {
 namespace testing {
@@ -21,29 +23,22 @@ inline std::vector<std::string> LinesStartingWith(const std::string& output, con
   return lines;
 }
 
-/// The integer value of `"name":<int>` in `json`; throws std::runtime_error if absent.
+/// The integer value of field `name` of the JSON line `json`; throws std::runtime_error
+/// if the line does not parse or has no such integer field.
 inline int IntField(const std::string& json, const std::string& name) {
-  const std::string key = "\"" + name + "\":";
-  const size_t at = json.find(key);
-  size_t used = 0;
-  int value = 0;
-  try {
-    if (at != std::string::npos) value = std::stoi(json.substr(at + key.size()), &used);
-  } catch (const std::exception&) {
-    used = 0;
+  const Json j = Json::parse(json, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object() || !j.contains(name) || !j.at(name).is_number_integer()) {
+    throw std::runtime_error("no integer field '" + name + "' in: " + json);
   }
-  if (used == 0) throw std::runtime_error("no integer field '" + name + "' in: " + json);
-  return value;
+  return j.at(name).get<int>();
 }
 
-/// `json` without the field `"name":<value>` (a number or a string) and its comma.
+/// The JSON line `json` without field `name` (unchanged if it has none or does not parse).
 inline std::string WithoutField(const std::string& json, const std::string& name) {
-  const size_t at = json.find(",\"" + name + "\":");
-  if (at == std::string::npos) return json;
-  size_t end = at + name.size() + 4;
-  if (end < json.size() && json[end] == '"') end = json.find('"', end + 1) + 1;
-  while (end < json.size() && json[end] != ',' && json[end] != '}') ++end;
-  return json.substr(0, at) + json.substr(end);
+  Json j = Json::parse(json, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object() || !j.contains(name)) return json;
+  j.erase(name);
+  return JsonLine(j);
 }
 
 }  // namespace testing

@@ -46,6 +46,24 @@ TEST_CASE("a sweep is samplers x horizons x drifts, with unique labels", "[rollo
   CHECK_THROWS_AS(ExpandRuns(c), ConfigError);
 }
 
+TEST_CASE("client ids and record paths with quotes and backslashes round-trip through the JSON lines",
+          "[rollout]") {
+  const std::string odd = "sim \"0\"\\a\\\"b\n\t\x01";
+  EpisodeResult e = Episode(7, 0.1 + 0.2);  // a score with all 17 digits
+  e.client = odd;
+  const Json episode = ParseJsonLine(e.Json("run \"x\\y\""), "episode line");
+  CHECK(episode.at("client") == odd);
+  CHECK(episode.at("run") == "run \"x\\y\"");
+  CHECK(episode.at("score").get<double>() == 0.1 + 0.2);  // full precision
+  CHECK(episode.at("success") == false);
+  RunSummary s = Summarize("push_t", Spec("selfgad", 1, 1.5), {e});
+  s.record_path = "/tmp/a \"b\"\\c.hdf5";
+  const Json summary = ParseJsonLine(s.Json(), "summary line");
+  CHECK(summary.at("record") == "/tmp/a \"b\"\\c.hdf5");
+  CHECK(summary.at("drift") == 1.5);
+  CHECK(summary.at("score").get<double>() == 0.1 + 0.2);
+}
+
 TEST_CASE("a summary has the mean score, its interval and the success rate", "[rollout]") {
   const RunSummary s = Summarize("push_t", Spec("selfgad", 1, 1.0),
                                  {Episode(3, 0.4), Episode(1, 1.0, true), Episode(2, 0.7)});
