@@ -7,6 +7,7 @@
 #include "sgad/action_chunk_t.hpp"
 #include "sgad/episode_event_t.hpp"
 #include "sgad/observation_t.hpp"
+#include "sgad/process_config_t.hpp"
 #include "sgad/sim_command_t.hpp"
 
 namespace sgad {
@@ -180,6 +181,35 @@ TEST_CASE("commands reset with a seed and overrides, and shut down", "[sim_node]
   CHECK(out[0].steps == 4);
   CHECK(out[1].seed == 6);
   CHECK(out[1].steps == 4);  // the override stays in effect
+}
+
+TEST_CASE("the published config is the effective one: a default horizon is resolved", "[sim_node]") {
+  std::vector<std::string> published;
+  SimNodeConfig config = Config(0);  // 0: the task's default
+  config.episodes = 1;
+  config.task_config.drift.target = "block";
+  config.task_config.drift.velocity_x = 1.0;
+  Transport transport(config.lcm);
+  transport.Subscribe<process_config_t>("SGAD_CONFIG", [&](const process_config_t& m, const MessageInfo&) {
+    published.push_back(m.yaml);
+  });
+  SimNode node(config, transport, ConfigToYaml(config));
+  transport.Handle(std::chrono::milliseconds(10));
+  REQUIRE(published.size() == 1);
+  const SimNodeConfig effective = ParseConfig<SimNodeConfig>(published[0]);
+  CHECK(effective.task_config.horizon == 400);  // PushT under drift
+  CHECK(effective.task_config.drift.target == "block");
+  CHECK(effective.action_horizon == config.action_horizon);
+  // A given horizon is published as it is, and a text that is not a config passes.
+  SimNodeConfig fixed = Config(6);
+  fixed.client_id = "sim1";
+  SimNode other(fixed, transport, ConfigToYaml(fixed));
+  SimNode opaque(fixed, transport, "not: [a config\n");
+  transport.Handle(std::chrono::milliseconds(10));
+  transport.Handle(std::chrono::milliseconds(10));
+  REQUIRE(published.size() == 3);
+  CHECK(ParseConfig<SimNodeConfig>(published[1]).task_config.horizon == 6);
+  CHECK(published[2] == "not: [a config\n");
 }
 
 TEST_CASE("a re-sent command is taken once", "[sim_node]") {
