@@ -210,7 +210,7 @@ for k in ("seed", "episode_id", "held_steps", "late_chunks", "num_samples"):
 assert d1["seed"] == 100001 and d1["episode_id"] == 1
 assert isinstance(d0["score"], numpy.float64) and d1["score"] == 0.25, repr(d1["score"])
 assert d0["client_id"] == "sim0"
-# robomimic's SequenceDataset and get_dataset_info.py --filter_key train:
+# A robomimic-format reader with filter key "train" decodes each byte string of the mask:
 train = [elem.decode("utf-8") for elem in numpy.array(f["mask/train"][:])]
 valid = [elem.decode("utf-8") for elem in numpy.array(f["mask/valid"][:])]
 assert sorted(train + valid) == ["demo_0", "demo_1", "demo_2"], (train, valid)

@@ -258,7 +258,7 @@ assert isinstance(a["task_seed"], numpy.uint64) and a["task_seed"] == 2**64 - 1,
 assert isinstance(a["score"], numpy.float64) and a["score"] == 0.875, repr(a["score"])
 assert isinstance(a["num_samples"], numpy.int64) and a["num_samples"] == 4
 assert a["label"] == "a literal", repr(a["label"])
-# robomimic's SequenceDataset: demos = [elem.decode("utf-8") for elem in f["mask/train"][:]]
+# A robomimic-format reader selects demos by filter key: decode each byte string of the mask.
 train = [d.decode("utf-8") for d in f["mask/train"][:]]
 valid = [d.decode("utf-8") for d in f["mask/valid"][:]]
 assert all(isinstance(d, bytes) for d in f["mask/train"][:])
