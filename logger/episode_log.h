@@ -28,8 +28,16 @@ class EpisodeLog {
   void NameTask(const std::string& task) {
     if (task_.empty()) task_ = task;
   }
-  /// Records the outcome of the END event.
+  /// Records the END event.
   void SetOutcome(const EpisodeOutcome& outcome);
+  /// Sets the YAML config the client's simulator published last before this episode
+  /// (its effective task config); empty: not heard.
+  void SetSimConfig(std::string yaml) { sim_config_ = std::move(yaml); }
+
+  /// robomimic env_args JSON true to this episode's run: from the simulator's config
+  /// (horizon, drift target and velocity, action noise) when it was heard and parses,
+  /// else from what the observations carried (the drift velocity).
+  std::string EnvArgs() const;
 
   /// True once the END event arrived.
   bool ended() const { return ended_; }
@@ -42,7 +50,9 @@ class EpisodeLog {
   /// next one; obs split by `keys` (name, size), or one key "obs" when they do not add up
   /// to the observation size. Extras: chunks/*, sim/* (step, held), drift/* when present.
   /// chunks/* holds every chunk's actions, timing, candidates and the h it reports.
-  /// Attributes: client_id, episode_id, task, seed, score, success, sampler and counters.
+  /// Typed attributes: client_id, task, sampler, chunk_shape (strings); episode_id, seed,
+  /// late_chunks, held_steps, missing_observations, sampler_num_samples (int64); score,
+  /// sampler_beta (float64); success (bool).
   /// Throws std::runtime_error if fewer than two observations arrived.
   RobomimicEpisode ToRobomimic(const std::vector<std::pair<std::string, int>>& keys) const;
   /// The robomimic demo with obs split by the named keys the observations carry (one key
@@ -62,6 +72,7 @@ class EpisodeLog {
   std::map<int64_t, ActionChunk> chunks_;    // by obs_seq
   EpisodeOutcome outcome_;
   bool ended_ = false;
+  std::string sim_config_;
 };
 
 }  // namespace sgad

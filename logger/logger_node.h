@@ -1,8 +1,9 @@
 #pragma once
 
 // sgad-logger's node: subscribes to every sgad channel and records the session into a
-// robomimic-style HDF5 file (one data/demo_<i> per finished episode of each client, the
-// service status over time, and the effective config of every process), optionally
+// robomimic-style HDF5 file (one data/demo_<i> per finished episode of each client,
+// mask/train and mask/valid over them, env_args from the simulator's published config,
+// the service status over time, and the effective config of every process), optionally
 // beside an LCM event log that lcm-logplayer can replay.
 
 #include <atomic>
@@ -55,11 +56,15 @@ class LoggerNode {
   /// passed, or all ended ones when shutting down).
   void WriteFinished(bool shutting_down);
   void WriteStatus();
-  RobomimicWriter& Writer(const std::string& task);
+  /// The output, created on the first episode with that episode's env_args.
+  RobomimicWriter& Writer(const std::string& env_args);
+  /// Rewrites mask/train and mask/valid over every demo written so far.
+  void WriteMasks();
 
   LoggerConfig config_;
   Transport& transport_;
   std::unique_ptr<RobomimicWriter> writer_;
+  std::string env_args_;  // data/env_args of writer_
   std::unique_ptr<EventLogWriter> event_log_;
   std::map<EpisodeKey, std::unique_ptr<EpisodeLog>> open_;
   std::map<EpisodeKey, int64_t> ended_at_;  // utime the END event arrived

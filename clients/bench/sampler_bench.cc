@@ -9,6 +9,8 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "common/json/json.h"
+
 #include "training/learner.h"
 #include "model/policy.h"
 #include "common/stats/stats.h"
@@ -38,10 +40,13 @@ Policy BenchPolicy(const std::string& path, uint64_t seed, const std::string& sc
 }
 
 std::string SamplerBenchRow::ToJson() const {
-  return fmt::format(
-      "{{\"bench\":\"sampler\",\"method\":\"{}\",\"samples\":{},\"scheduler\":\"{}\","
-      "\"steps\":{},\"median_us\":{:.1f},\"p99_us\":{:.1f}}}",
-      method, samples, scheduler, steps, median_us, p99_us);
+  return JsonLine(Json{{"bench", "sampler"},
+                       {"method", method},
+                       {"samples", samples},
+                       {"scheduler", scheduler},
+                       {"steps", steps},
+                       {"median_us", RoundTo(median_us, 1)},
+                       {"p99_us", RoundTo(p99_us, 1)}});
 }
 
 std::vector<SamplerBenchRow> RunSamplerBench(const SamplerBenchOptions& options) {
@@ -146,13 +151,15 @@ void PrintSamplerBench(const std::vector<SamplerBenchRow>& rows, bool json, std:
                       r->median_us / (n * base->median_us)});
   }
   if (ratios.empty()) return;
-  std::vector<std::string> parts;
-  for (const Ratio& r : ratios) {
-    parts.push_back(json ? fmt::format("\"{}\":{:.3f}", r.key, r.value)
-                         : fmt::format("{} = {:.3f}", r.label, r.value));
+  if (json) {
+    Json line{{"bench", "sampler_ratios"}};
+    for (const Ratio& r : ratios) line[r.key] = RoundTo(r.value, 3);
+    out << JsonLine(line) << "\n";
+    return;
   }
-  out << (json ? fmt::format("{{\"bench\":\"sampler_ratios\",{}}}\n", fmt::join(parts, ","))
-               : fmt::format("{}\n", fmt::join(parts, "; ")));
+  std::vector<std::string> parts;
+  for (const Ratio& r : ratios) parts.push_back(fmt::format("{} = {:.3f}", r.label, r.value));
+  out << fmt::format("{}\n", fmt::join(parts, "; "));
 }
 
 }  // namespace sgad

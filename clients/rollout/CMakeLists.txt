@@ -8,6 +8,6 @@ target_include_directories(sgad_rollout PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sgad_rollout
   PUBLIC sgad_transport sgad_stats sgad_config sgad_service_config sgad_message_types
          sgad_samplers
-  PRIVATE sgad_messages sgad_sim_config sgad_task_catalog sgad_lcmtypes fmt::fmt spdlog::spdlog)
+  PRIVATE sgad_messages sgad_sim_config sgad_task_catalog sgad_lcmtypes sgad_json fmt::fmt spdlog::spdlog)
 sgad_add_executable(sgad-rollout main.cc)
 target_link_libraries(sgad-rollout PRIVATE sgad_rollout sgad_config CLI11::CLI11 fmt::fmt)

@@ -110,6 +110,10 @@ struct RunSpec {
 /// nesting order. Throws ConfigError if a list is empty.
 std::vector<RunSpec> ExpandRuns(const RolloutConfig& config);
 
+/// One-line JSON of an episode of configuration `run` (episodes.jsonl): run, client, seed,
+/// steps, score (full precision), success, held_steps, late_chunks. Thread-safe.
+std::string EpisodeJson(const EpisodeOutcome& episode, const std::string& run);
+
 /// The summary of one configuration.
 struct RunSummary {
   std::string task;
@@ -124,7 +128,8 @@ struct RunSummary {
   /// The sampler as the chunks reported it (name, num_samples, beta), empty if none seen.
   std::string served_sampler;
   /// One-line JSON: task, sampler, samples, beta, horizon, drift, episodes, score,
-  /// success_rate, ci95 (score half-width), success_ci95, held_steps, late_chunks, wall_s.
+  /// success_rate, ci95 (score half-width), success_ci95, held_steps, late_chunks, wall_s,
+  /// and record (the HDF5 recording's path) when there is one. Strings are escaped.
   std::string Json() const;
 };
 

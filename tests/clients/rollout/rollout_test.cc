@@ -4,6 +4,8 @@
 #include "clients/rollout/rollout.h"
 #include "service/samplers/selfgad_sampler.h"
 
+#include "common/json/json.h"
+
 #include <catch2/catch.hpp>
 
 namespace sgad {
@@ -45,6 +47,24 @@ TEST_CASE("a sweep is samplers x horizons x drifts, with unique labels", "[rollo
   CHECK_THROWS_AS(ExpandRuns(c), ConfigError);
 }
 
+TEST_CASE("client ids and record paths with quotes and backslashes round-trip through the JSON lines",
+          "[rollout]") {
+  const std::string odd = "sim \"0\"\\a\\\"b\n\t\x01";
+  EpisodeOutcome e = Episode(7, 0.1 + 0.2);  // a score with all 17 digits
+  e.client_id = odd;
+  const Json episode = ParseJsonLine(EpisodeJson(e, "run \"x\\y\""), "episode line");
+  CHECK(episode.at("client") == odd);
+  CHECK(episode.at("run") == "run \"x\\y\"");
+  CHECK(episode.at("score").get<double>() == 0.1 + 0.2);  // full precision
+  CHECK(episode.at("success") == false);
+  RunSummary s = Summarize("push_t", Spec("selfgad", 1, 1.5), {e});
+  s.record_path = "/tmp/a \"b\"\\c.hdf5";
+  const Json summary = ParseJsonLine(s.Json(), "summary line");
+  CHECK(summary.at("record") == "/tmp/a \"b\"\\c.hdf5");
+  CHECK(summary.at("drift") == 1.5);
+  CHECK(summary.at("score").get<double>() == 0.1 + 0.2);
+}
+
 TEST_CASE("a summary has the mean score, its interval and the success rate", "[rollout]") {
   const RunSummary s = Summarize("push_t", Spec("selfgad", 1, 1.0),
                                  {Episode(3, 0.4), Episode(1, 1.0, true), Episode(2, 0.7)});
@@ -53,8 +73,14 @@ TEST_CASE("a summary has the mean score, its interval and the success rate", "[r
   CHECK(s.score.ci95 == Approx(4.3027 * 0.3 / std::sqrt(3.0)).epsilon(1e-3));
   CHECK(s.success.rate == Approx(1.0 / 3));
   const std::string json = s.Json();
+  // Settings as given, in this order; statistics at full precision.
   CHECK(json.find("{\"task\":\"push_t\",\"sampler\":\"selfgad\",\"samples\":1,\"beta\":40,\"horizon\":1,"
-                  "\"drift\":1,\"episodes\":3,\"score\":0.7000,\"success_rate\":0.3333,\"ci95\":0.7452") == 0);
+                  "\"drift\":1,\"episodes\":3,\"score\":") == 0);
+  const Json parsed = ParseJsonLine(json, "summary");
+  CHECK(parsed.at("score").get<double>() == s.score.mean);
+  CHECK(parsed.at("success_rate").get<double>() == s.success.rate);
+  CHECK(parsed.at("ci95").get<double>() == s.score.ci95);
+  CHECK(parsed.at("success_ci95") == Json::array({s.success.low, s.success.high}));
   // beta means nothing to the unguided samplers and is reported as 0.
   CHECK(Summarize("push_t", Spec("random", 1, 1.0), {Episode(1, 0.5)}).Json().find("\"beta\":0,") !=
         std::string::npos);
