@@ -19,6 +19,7 @@ set(_embedded_models
   kBlockPushModelXml tasks/block_push/block_push.xml
   kFloatingGripperActuatorsXml models/floating_gripper_actuators.xml
   kFloatingGripperBodyXml models/floating_gripper_body.xml
+  kKitchenModelXml tasks/kitchen/kitchen.xml
   kLiftModelXml tasks/lift/lift.xml
   kPushTModelXml tasks/push_t/push_t.xml
   kSquareModelXml tasks/square/square.xml)
@@ -42,6 +43,8 @@ add_library(sgad_simulator
   task.cc
   tasks/block_push/block_push.cc
   tasks/block_push/block_push_expert.cc
+  tasks/kitchen/kitchen.cc
+  tasks/kitchen/kitchen_expert.cc
   tasks/lift/lift.cc
   tasks/lift/lift_expert.cc
   tasks/push_t/push_t.cc

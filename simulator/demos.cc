@@ -66,6 +66,17 @@ bool RollOut(Task& task, Expert& expert, uint64_t task_seed, uint64_t expert_see
   return success;
 }
 
+/// The p1..pN fields of DemosSummary::Json() (each with a leading ", "); "" when the
+/// task has no stages.
+std::string StagesJson(const DemosSummary& s) {
+  std::string out;
+  for (size_t k = 0; k < s.stages_at_least.size(); ++k) {
+    out += fmt::format(", \"p{}\": {:.4f}", k + 1,
+                       s.attempted > 0 ? double(s.stages_at_least[k]) / s.attempted : 0.0);
+  }
+  return out;
+}
+
 }  // namespace
 
 uint64_t DeriveSeed(uint64_t base, uint64_t index, uint64_t stream) {
@@ -85,9 +96,9 @@ std::string DemosSummary::Json() const {
   return fmt::format(
       "{{\"task\": {}, \"attempted\": {}, \"succeeded\": {}, \"success_rate\": {:.4f}, "
       "\"success_ci95\": [{:.4f}, {:.4f}], \"mean_score\": {:.4f}, \"mean_length\": {:.1f}, "
-      "\"modes\": {{{}}}, \"min_mode_share\": {:.4f}}}",
+      "\"modes\": {{{}}}, \"min_mode_share\": {:.4f}{}}}",
       JsonQuote(task), attempted, succeeded, SuccessRate(), lo, hi, mean_score, mean_length,
-      modes_json, min_share);
+      modes_json, min_share, StagesJson(*this));
 }
 
 DemosSummary GenerateDemos(const DemosConfig& config, const DemosProgress& progress) {
@@ -109,6 +120,8 @@ DemosSummary GenerateDemos(const DemosConfig& config, const DemosProgress& progr
     const bool ok = RollOut(*task, *expert, DeriveSeed(base, i, 0), DeriveSeed(base, i, 1), episode);
     ++summary.attempted;
     score_sum += task->Score();
+    summary.stages_at_least.resize(task->NumStages(), 0);
+    for (int k = 0; k < task->NumStages(); ++k) summary.stages_at_least[k] += task->StagesCompleted() > k;
     if (ok) {
       ++summary.succeeded;
       ++summary.modes[expert->Mode()];

@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "common/config/config.h"
 #include "simulator/expert.h"
@@ -44,11 +45,15 @@ struct DemosSummary {
   double mean_score = 0.0;             ///< mean Task::Score() over all attempted episodes
   std::map<std::string, int> modes;    ///< behaviour mode -> count, over kept episodes
   double mean_length = 0.0;            ///< mean control steps of the kept episodes
+  /// For staged tasks (Task::NumStages() > 0): entry k-1 counts the attempted episodes
+  /// that completed at least k stages; empty otherwise.
+  std::vector<int> stages_at_least;
 
   /// succeeded / attempted.
   double SuccessRate() const { return attempted > 0 ? double(succeeded) / attempted : 0.0; }
   /// One-line JSON: task, attempted, succeeded, success_rate, its 95% Wilson interval,
-  /// mean_score, mean_length, modes and min_mode_share.
+  /// mean_score, mean_length, modes and min_mode_share, and for staged tasks p1..pN (the
+  /// share of attempted episodes completing at least k stages).
   std::string Json() const;
 };
 

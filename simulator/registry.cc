@@ -7,6 +7,8 @@
 
 #include "simulator/tasks/block_push/block_push.h"
 #include "simulator/tasks/block_push/block_push_expert.h"
+#include "simulator/tasks/kitchen/kitchen.h"
+#include "simulator/tasks/kitchen/kitchen_expert.h"
 #include "simulator/tasks/lift/lift.h"
 #include "simulator/tasks/lift/lift_expert.h"
 #include "simulator/tasks/push_t/push_t.h"
@@ -43,7 +45,8 @@ const std::vector<TaskEntry>& Entries() {
     std::vector<TaskEntry> e = {Entry<PushT, PushTExpert>("push_t"),
                                  Entry<Lift, LiftExpert>("lift"),
                                  Entry<BlockPush, BlockPushExpert>("block_push"),
-                                 Entry<Square, SquareExpert>("square")};
+                                 Entry<Square, SquareExpert>("square"),
+                                 Entry<Kitchen, KitchenExpert>("kitchen")};
     std::sort(e.begin(), e.end(),
               [](const TaskEntry& a, const TaskEntry& b) { return a.name < b.name; });
     return e;

@@ -99,6 +99,11 @@ class Task {
   virtual bool Success() const = 0;
   /// Whether the episode ends as soon as Success() holds (PushT does).
   virtual bool EndsOnSuccess() const { return true; }
+  /// Number of sub-tasks a staged task counts (its metric p_k is the share of episodes
+  /// completing at least k of them, k = 1..NumStages()); 0 for a task without stages.
+  virtual int NumStages() const { return 0; }
+  /// Sub-tasks completed so far in this episode (0 for a task without stages).
+  virtual int StagesCompleted() const { return 0; }
   /// Control steps taken since Reset().
   int StepCount() const { return step_; }
   /// True once the episode is over.
