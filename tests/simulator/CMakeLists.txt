@@ -11,6 +11,8 @@ sgad_add_catch_test(sgad_simulator_test
     demos_test.cc
     tasks/block_push/block_push_test.cc
     tasks/block_push/block_push_expert_test.cc
+    tasks/kitchen/kitchen_test.cc
+    tasks/kitchen/kitchen_expert_test.cc
     tasks/lift/lift_test.cc
     tasks/lift/lift_expert_test.cc
     tasks/push_t/push_t_test.cc

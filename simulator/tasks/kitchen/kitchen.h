@@ -39,11 +39,12 @@ inline constexpr double kKitchenBonusThresh = 0.3;    ///< the original's BONUS_
 inline constexpr double kKitchenCounterTop = 1.56;    ///< counter surface height
 inline constexpr double kKitchenMinGripHeight = 1.578;  ///< lowest grip point (fingertips clear the counter)
 /// Kettle goal drift keeps the goal inside [low, high] in x and y (reflecting at the
-/// bounds), on the counter and clear of the microwave.
+/// bounds): on the counter, clear of the microwave, and more than the threshold away
+/// from where the kettle starts.
 inline constexpr double kKitchenGoalDriftLowX = -0.36;
 inline constexpr double kKitchenGoalDriftHighX = -0.10;  ///< see kKitchenGoalDriftLowX
-inline constexpr double kKitchenGoalDriftLowY = 0.50;    ///< see kKitchenGoalDriftLowX
-inline constexpr double kKitchenGoalDriftHighY = 0.85;   ///< see kKitchenGoalDriftLowX
+inline constexpr double kKitchenGoalDriftLowY = 0.70;    ///< see kKitchenGoalDriftLowX
+inline constexpr double kKitchenGoalDriftHighY = 0.90;   ///< see kKitchenGoalDriftLowX
 
 /// Registry-style name of sub-task `i` in [0, 7): "bottom_burner", "top_burner",
 /// "light_switch", "slide_cabinet", "hinge_cabinet", "microwave", "kettle". Throws
