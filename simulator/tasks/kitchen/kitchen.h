@@ -81,8 +81,8 @@ KitchenSubtask KitchenSubtaskFromName(const std::string& name);
 /// Metric: p_k = share of episodes completing at least k sub-tasks (k = 1..4). Reward and
 /// score: sub-tasks completed / 4, capped at 1 (so the max reward is the score); success
 /// and the episode's end: 4 completed. Horizon 280 control steps at 12.5 Hz (22.4 s), as
-/// the original; physics 250 Hz (the original runs 500 Hz; a 4 ms step keeps the contacts
-/// stable and the simulation fast).
+/// the original; physics 200 Hz, 16 steps per control step (the original runs 500 Hz, 40
+/// steps; a 5 ms step keeps these box contacts stable at over 2,000 control steps/s).
 ///
 /// Action (7, in [-1, 1]): the Lift action, i.e. grip-point delta position (x 0.05 m),
 /// world-frame axis-angle delta (x 0.5 rad), gripper (-1 open, +1 close); the floating

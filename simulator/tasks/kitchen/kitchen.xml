@@ -14,18 +14,20 @@
      only the gripper's contacts move them. -->
 <mujoco model="kitchen">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.004" gravity="0 0 -9.81" iterations="30" tolerance="1e-8"/>
+  <option timestep="0.005" gravity="0 0 -9.81" iterations="30" tolerance="1e-8"/>
   <default>
     <geom condim="3" friction="1 0.005 0.0001" solref="0.01 1" solimp="0.95 0.99 0.001" density="500"/>
     <joint damping="0" armature="0"/>
+    <!-- Collision filter: fixtures (contype 2) and articulated parts (contype 4) touch
+         the gripper and the kettle (contype 1), never each other. -->
     <default class="fixture">
-      <geom type="box" rgba="0.85 0.85 0.82 1"/>
+      <geom type="box" contype="2" conaffinity="1" rgba="0.85 0.85 0.82 1"/>
     </default>
     <default class="part">
-      <geom type="box" rgba="0.55 0.6 0.7 1"/>
+      <geom type="box" contype="4" conaffinity="1" rgba="0.55 0.6 0.7 1"/>
     </default>
     <default class="handle">
-      <geom type="box" friction="1.2 0.01 0.0001" rgba="0.15 0.15 0.15 1"/>
+      <geom type="box" contype="4" conaffinity="1" friction="1.2 0.01 0.0001" rgba="0.15 0.15 0.15 1"/>
     </default>
     <default class="visual">
       <geom contype="0" conaffinity="0" density="0"/>
@@ -103,11 +105,11 @@
          bar along x on two posts. -->
     <body name="kettle" pos="-0.269 0.35 1.62">
       <freejoint name="kettle"/>
-      <geom name="kettle_body" class="part" size="0.07 0.07 0.06" density="200"
+      <geom name="kettle_body" class="part" contype="1" size="0.07 0.07 0.06" density="200"
             friction="0.25 0.005 0.0001" rgba="0.7 0.2 0.2 1"/>
-      <geom name="kettle_post_a" class="handle" pos="-0.04 0 0.0875" size="0.0075 0.0075 0.0275"/>
-      <geom name="kettle_post_b" class="handle" pos="0.04 0 0.0875" size="0.0075 0.0075 0.0275"/>
-      <geom name="kettle_handle" class="handle" pos="0 0 0.1225" size="0.05 0.0075 0.0075"/>
+      <geom name="kettle_post_a" class="handle" contype="1" pos="-0.04 0 0.0875" size="0.0075 0.0075 0.0275"/>
+      <geom name="kettle_post_b" class="handle" contype="1" pos="0.04 0 0.0875" size="0.0075 0.0075 0.0275"/>
+      <geom name="kettle_handle" class="handle" contype="1" pos="0 0 0.1225" size="0.05 0.0075 0.0075"/>
       <site name="kettle_grasp" pos="0 0 0.1225" size="0.003"/>
     </body>
 

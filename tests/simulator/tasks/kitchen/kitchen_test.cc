@@ -21,8 +21,8 @@ TEST_CASE_METHOD(MujocoWarningFixture, "Kitchen interface", "[kitchen]") {
   Kitchen task;
   CHECK(task.Name() == "kitchen");
   CHECK(task.ControlHz() == 12.5);
-  CHECK(task.PhysicsHz() == Approx(250.0));
-  CHECK(task.Substeps() == 20);
+  CHECK(task.PhysicsHz() == Approx(200.0));
+  CHECK(task.Substeps() == 16);
   CHECK(task.Horizon() == 280);
   CHECK(task.ActionSize() == 7);
   CHECK(task.ObservationSize() == 22);
