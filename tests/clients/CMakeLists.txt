@@ -51,7 +51,7 @@ add_test(NAME "rollout: a missing checkpoint is named"
          COMMAND ${_expect} "no checkpoint file /nonexistent/strong.h5"
                  ${PROJECT_BINARY_DIR}/bin/sgad-rollout --checkpoint /nonexistent/strong.h5)
 add_test(NAME "rollout: an unknown task lists the valid ones"
-         COMMAND ${_expect} "unknown task 'pushy'; valid tasks: block_push, lift, push_t, square"
+         COMMAND ${_expect} "unknown task 'pushy'; valid tasks: block_push, kitchen, lift, push_t, square"
                  ${PROJECT_BINARY_DIR}/bin/sgad-rollout --checkpoint ${CMAKE_CURRENT_SOURCE_DIR}/unknown_key.yaml --task pushy)
 set_tests_properties("rollout: an unknown sampler is named with the valid ones"
                      "rollout: a misspelt sampler setting lists the valid keys"

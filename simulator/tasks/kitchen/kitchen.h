@@ -1,6 +1,6 @@
 #pragma once
 
-// Kitchen (the relay-policy-learning / D4RL Franka Kitchen multitask scene) with a floating
+// Kitchen (the Franka Kitchen multitask benchmark scene) with a floating
 // parallel gripper instead of a Franka arm, in metres: seven articulated objects, and
 // sub-tasks done in any order.
 

@@ -1,4 +1,4 @@
-<!-- Kitchen for selfgad (the relay-policy-learning / D4RL Franka Kitchen scene, simplified to
+<!-- Kitchen for selfgad (the Franka Kitchen benchmark scene, simplified to
      boxes, with a floating parallel gripper instead of a Franka arm), in metres. The
      gripper is models/floating_gripper_*.xml. The counter top is at z = 1.56, so the
      kettle's body origin rests at z = 1.62 as in the original scene, and the kettle's
