@@ -64,6 +64,8 @@ bool RollOut(Task& task, Expert& expert, uint64_t task_seed, uint64_t expert_see
   return success;
 }
 
+/// The p1..pN fields of DemosSummary::Json() (each with a leading ", "); "" when the
+/// task has no stages.
 }  // namespace
 
 uint64_t DeriveSeed(uint64_t base, uint64_t index, uint64_t stream) {
@@ -79,15 +81,21 @@ std::string DemosSummary::Json() const {
     min_count = std::min(min_count, count);
   }
   const double min_share = (succeeded > 0 && modes.size() >= 2) ? double(min_count) / succeeded : 0.0;
-  return JsonLine(sgad::Json{{"task", task},
-                             {"attempted", attempted},
-                             {"succeeded", succeeded},
-                             {"success_rate", SuccessRate()},
-                             {"success_ci95", {ci.low, ci.high}},
-                             {"mean_score", mean_score},
-                             {"mean_length", mean_length},
-                             {"modes", modes_json},
-                             {"min_mode_share", min_share}});
+  sgad::Json line{{"task", task},
+                  {"attempted", attempted},
+                  {"succeeded", succeeded},
+                  {"success_rate", SuccessRate()},
+                  {"success_ci95", {ci.low, ci.high}},
+                  {"mean_score", mean_score},
+                  {"mean_length", mean_length},
+                  {"modes", modes_json},
+                  {"min_mode_share", min_share}};
+  // Staged tasks: p_k, the share of attempted episodes completing at least k stages.
+  for (size_t k = 0; k < stages_at_least.size(); ++k) {
+    line["p" + std::to_string(k + 1)] =
+        attempted > 0 ? double(stages_at_least[k]) / attempted : 0.0;
+  }
+  return JsonLine(line);
 }
 
 DemosSummary GenerateDemos(const DemosConfig& config, const DemosProgress& progress) {
@@ -109,6 +117,8 @@ DemosSummary GenerateDemos(const DemosConfig& config, const DemosProgress& progr
     const bool ok = RollOut(*task, *expert, DeriveSeed(base, i, 0), DeriveSeed(base, i, 1), episode);
     ++summary.attempted;
     score_sum += task->Score();
+    summary.stages_at_least.resize(task->NumStages(), 0);
+    for (int k = 0; k < task->NumStages(); ++k) summary.stages_at_least[k] += task->StagesCompleted() > k;
     if (ok) {
       ++summary.succeeded;
       ++summary.modes[expert->Mode()];

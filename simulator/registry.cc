@@ -8,6 +8,8 @@
 #include "common/check/check.h"
 #include "simulator/tasks/block_push/block_push.h"
 #include "simulator/tasks/block_push/block_push_expert.h"
+#include "simulator/tasks/kitchen/kitchen.h"
+#include "simulator/tasks/kitchen/kitchen_expert.h"
 #include "simulator/tasks/lift/lift.h"
 #include "simulator/tasks/lift/lift_expert.h"
 #include "simulator/tasks/push_t/push_t.h"
@@ -41,7 +43,8 @@ const std::map<std::string, TaskEntry>& Entries() {
     std::map<std::string, TaskEntry> e = {{"block_push", Entry<BlockPush, BlockPushExpert>()},
                                           {"lift", Entry<Lift, LiftExpert>()},
                                           {"push_t", Entry<PushT, PushTExpert>()},
-                                          {"square", Entry<Square, SquareExpert>()}};
+                                          {"square", Entry<Square, SquareExpert>()},
+                                          {"kitchen", Entry<Kitchen, KitchenExpert>()}};
     SGAD_DEMAND(e.size() == TaskCatalog().size());
     for (const TaskInfo& t : TaskCatalog()) SGAD_DEMAND(e.count(t.name) == 1);
     return e;

@@ -12,6 +12,7 @@ const std::vector<TaskInfo>& TaskCatalog() {
   static const std::vector<TaskInfo> catalog = [] {
     std::vector<TaskInfo> c = {
         {"block_push", {}},
+        {"kitchen", {"kettle_goal"}},
         {"lift", {}},
         {"push_t", {"goal", "block"}},
         {"square", {"peg"}},

@@ -36,7 +36,7 @@ TEST_CASE("The registry builds exactly the tasks of the catalog, with its drift 
     CHECK(&FindTaskInfo(info.name) == &info);
   }
   CHECK_THROWS_WITH(FindTaskInfo("pushy"),
-                    "unknown task 'pushy'; valid tasks: block_push, lift, push_t, square");
+                    "unknown task 'pushy'; valid tasks: block_push, kitchen, lift, push_t, square");
 }
 
 TEST_CASE("A drift target resolves to the task's default or is refused with the valid ones", "[registry]") {
