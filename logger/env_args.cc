@@ -18,7 +18,7 @@ T Scalar(const YAML::Node& node, const std::string& path) {
   try {
     return node.as<T>();
   } catch (const YAML::Exception&) {
-    SGAD_THROW_UNLESS(false, "simulator config: '" + path + "' has the wrong type: " +
+    SGAD_THROW("simulator config: '" + path + "' has the wrong type: " +
                                  node.as<std::string>());
   }
   return T();
@@ -31,7 +31,7 @@ std::string EnvArgsFromSimConfig(const std::string& task, const std::string& sim
   try {
     root = YAML::Load(sim_yaml);
   } catch (const YAML::Exception& e) {
-    SGAD_THROW_UNLESS(false, std::string("simulator config is not YAML: ") + e.what());
+    SGAD_THROW(std::string("simulator config is not YAML: ") + e.what());
   }
   SGAD_THROW_UNLESS(root.IsMap(), "simulator config is not a YAML mapping");
   Json kwargs = Json::object();

@@ -4,6 +4,8 @@
 //   SGAD_THROW_UNLESS(cond, message)  bad input from a caller, a file or the network:
 //                                     throws std::invalid_argument(message), so the caller
 //                                     can report it and go on.
+//   SGAD_THROW(message)               the same, unconditionally (an unknown name, a bad
+//                                     enum value: the branch where input is known bad).
 //   SGAD_DEMAND(cond)                 an invariant of our own code: a failure is a bug, so
 //                                     it prints the condition and its place and aborts.
 // `message` is any expression convertible to std::string. Both are thread-safe.
@@ -33,6 +35,9 @@ namespace sgad::internal {
   do {                                                                        \
     if (!(cond)) ::sgad::internal::ThrowInvalid(std::string(message));        \
   } while (0)
+
+/// Throws std::invalid_argument(message) (bad input), unconditionally.
+#define SGAD_THROW(message) ::sgad::internal::ThrowInvalid(std::string(message))
 
 /// Aborts with the condition and its place unless `cond` holds (a bug).
 #define SGAD_DEMAND(cond)                                                     \

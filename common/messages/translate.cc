@@ -225,7 +225,7 @@ EpisodeEvent FromMessage(const episode_event_t& m) {
     case episode_event_t::START: e.kind = EpisodeEventKind::kStart; break;
     case episode_event_t::END: e.kind = EpisodeEventKind::kEnd; break;
     default:
-      SGAD_THROW_UNLESS(false, fmt::format("{}: event {} is not RESET (0), START (1) or END (2)", what,
+      SGAD_THROW(fmt::format("{}: event {} is not RESET (0), START (1) or END (2)", what,
                                            static_cast<int>(m.event)));
   }
   e.utime = m.utime;
@@ -262,7 +262,7 @@ SimCommand FromMessage(const sim_command_t& m) {
     case sim_command_t::RESET: c.kind = SimCommandKind::kReset; break;
     case sim_command_t::SHUTDOWN: c.kind = SimCommandKind::kShutdown; break;
     default:
-      SGAD_THROW_UNLESS(false, fmt::format("{}: command {} is not RESET (0) or SHUTDOWN (1)", what,
+      SGAD_THROW(fmt::format("{}: command {} is not RESET (0) or SHUTDOWN (1)", what,
                                            static_cast<int>(m.command)));
   }
   c.utime = m.utime;

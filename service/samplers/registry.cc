@@ -1,5 +1,7 @@
 #include "service/samplers/registry.h"
 
+#include <stdexcept>
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -34,10 +36,8 @@ const SamplerInfo& FindSampler(const std::string& name) {
   for (const SamplerInfo& info : SamplerRegistry()) {
     if (info.name == name) return info;
   }
-  SGAD_THROW_UNLESS(false, fmt::format("unknown sampler '{}' (valid: {})", name,
-                                       fmt::join(SamplerNames(), ", ")));
-  SGAD_DEMAND(false);
-  std::abort();
+  throw std::invalid_argument(
+      fmt::format("unknown sampler '{}' (valid: {})", name, fmt::join(SamplerNames(), ", ")));
 }
 
 std::unique_ptr<SamplerSettingsBase> MakeSamplerSettings(const std::string& name) {

@@ -70,7 +70,7 @@ KitchenSubtask KitchenSubtaskFromName(const std::string& name) {
     if (name == kNames[i]) return static_cast<KitchenSubtask>(i);
     valid += (i ? ", " : "") + std::string(kNames[i]);
   }
-  SGAD_THROW_UNLESS(false, "kitchen: unknown sub-task '" + name + "'; valid sub-tasks: " + valid);
+  SGAD_THROW("kitchen: unknown sub-task '" + name + "'; valid sub-tasks: " + valid);
   return KitchenSubtask::kKettle;
 }
 

@@ -43,7 +43,7 @@ std::vector<KitchenSubtask> Candidates(const std::string& level) {
     return {S::kBottomBurner, S::kTopBurner, S::kLightSwitch, S::kSlideCabinet,
             S::kHingeCabinet, S::kMicrowave, S::kKettle};
   }
-  SGAD_THROW_UNLESS(false, "kitchen expert: unknown variance level '" + level +
+  SGAD_THROW("kitchen expert: unknown variance level '" + level +
                                "'; valid levels: low, medium, high");
   return {};
 }
