@@ -2,6 +2,7 @@
 # the noise schedulers, the normalizer, checkpoints and the batched sampling of chunks.
 # It knows nothing of LCM or of training.
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+add_subdirectory(kernels)
 
 add_library(sgad_model
   checkpoint.cc
@@ -20,5 +21,5 @@ target_include_directories(sgad_model PUBLIC ${PROJECT_SOURCE_DIR})
 # would nest inside it and stalls badly when the cores are shared.
 target_compile_definitions(sgad_model PUBLIC EIGEN_DONT_PARALLELIZE)
 target_link_libraries(sgad_model
-  PUBLIC sgad_config Eigen3::Eigen OpenMP::OpenMP_CXX
+  PUBLIC sgad_config sgad_kernels Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE HDF5::HDF5 fmt::fmt)

@@ -12,6 +12,7 @@ packages=(
   iproute2 util-linux procps
   python3 python3-h5py python3-numpy
   gnuplot-nox nlohmann-json3-dev
+  libhwy-dev python3-torch libopenblas0-pthread
 )
 
 missing=()

@@ -15,3 +15,4 @@ foreach(_t ${_model_tests})
   sgad_add_catch_test(sgad_model_${_t} SOURCES ${_t}.cc
                       LIBS sgad_model sgad_training sgad_robomimic HDF5::HDF5)
 endforeach()
+add_subdirectory(kernels)
