@@ -3,19 +3,36 @@
 // Building blocks of the denoisers, each with a forward pass and a hand-written
 // backward pass. Activations are matrices with one column per sample, so every layer
 // runs as whole-batch matrix operations. Templated on the scalar so the gradient checks
-// run in double precision; training and inference use float.
+// run in double precision; training and inference use float, whose matrix products and
+// Mish run on the batch-invariant kernels of model/kernels/kernels.h (float32 products
+// accumulated in float32, as before): a sample's result has the same bits in any batch.
+// The other elementwise steps are single IEEE operations per element, exact whatever the
+// vectorization, and the sinusoidal embedding is evaluated one element at a time.
 //
 // All functions here are pure (no hidden state) and thread-safe for distinct outputs.
 
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include <Eigen/Core>
 
+#include "common/check/check.h"
+#include "model/kernels/kernels.h"
 #include "model/parameters.h"
 #include "model/rng.h"
 
 namespace sgad {
+
+/// A column-major float matrix (or a block of columns of one) as a kernels operand.
+inline kernels::StridedMatrix KernelOperand(const Eigen::Ref<const MatrixT<float>>& m) {
+  return kernels::StridedMatrix{m.data(), m.rows(), m.cols(), 1, m.outerStride()};
+}
+
+/// The transpose of KernelOperand(m).
+inline kernels::StridedMatrix KernelOperandTransposed(const Eigen::Ref<const MatrixT<float>>& m) {
+  return kernels::StridedMatrix{m.data(), m.cols(), m.rows(), m.outerStride(), 1};
+}
 
 /// Fully connected layer y = W x + b with W (out x in), b (out). Holds only the indices
 /// of its tensors in a ParameterLayout; the values live in a flat parameter vector.
@@ -47,27 +64,56 @@ class Linear {
     }
   }
 
-  /// y = W x + b for a batch x (in x B).
+  /// y = W x + b for a batch x (in x B); y must not be x. For float, every column of y
+  /// is computed as in a batch of one (kernels::MatMul).
   void Forward(const ParameterLayout& layout, const VectorT<S>& params,
                const Eigen::Ref<const MatrixT<S>>& x, MatrixT<S>* y) const {
     const auto w = TensorView(params, layout.tensor(weight_));
     const auto b = TensorView(params, layout.tensor(bias_));
-    y->noalias() = w * x;
-    y->colwise() += b.col(0);
+    if constexpr (std::is_same_v<S, float>) {
+      SGAD_THROW_UNLESS(x.rows() == in_, "Linear: input has " + std::to_string(x.rows()) +
+                                             " rows, expected " + std::to_string(in_));
+      y->resize(out_, x.cols());
+      kernels::MatMul(w.data(), out_, out_, in_, KernelOperand(x), b.data(), false, y->data(),
+                      out_);
+    } else {
+      y->noalias() = w * x;
+      y->colwise() += b.col(0);
+    }
   }
 
   /// Accumulates dL/dW and dL/db into `grad` (a flat vector of the layout) and, when
-  /// `dx` is not null, writes dL/dx = W^T dy.
+  /// `dx` is not null, writes dL/dx = W^T dy. For float, dL/dW sums over the batch's
+  /// columns in order and dL/dx takes the transposed weights (kept per thread).
   void Backward(const ParameterLayout& layout, const VectorT<S>& params,
                 const Eigen::Ref<const MatrixT<S>>& x, const Eigen::Ref<const MatrixT<S>>& dy,
                 VectorT<S>* grad, MatrixT<S>* dx) const {
     auto gw = TensorView(*grad, layout.tensor(weight_));
     auto gb = TensorView(*grad, layout.tensor(bias_));
-    gw.noalias() += dy * x.transpose();
-    gb.col(0) += dy.rowwise().sum();
-    if (dx) {
-      const auto w = TensorView(params, layout.tensor(weight_));
-      dx->noalias() = w.transpose() * dy;
+    if constexpr (std::is_same_v<S, float>) {
+      SGAD_THROW_UNLESS(x.rows() == in_ && dy.rows() == out_ && x.cols() == dy.cols(),
+                        "Linear::Backward: expected x (" + std::to_string(in_) + " x B) and dy (" +
+                            std::to_string(out_) + " x B), got " + std::to_string(x.rows()) +
+                            " x " + std::to_string(x.cols()) + " and " +
+                            std::to_string(dy.rows()) + " x " + std::to_string(dy.cols()));
+      // gw (out x in) += dy (out x B) x^T (B x in).
+      kernels::MatMul(dy.data(), dy.outerStride(), out_, dy.cols(), KernelOperandTransposed(x),
+                      nullptr, true, gw.data(), out_);
+      gb.col(0) += dy.rowwise().sum();
+      if (dx) {
+        thread_local MatrixT<float> wt;
+        wt = TensorView(params, layout.tensor(weight_)).transpose();
+        dx->resize(in_, dy.cols());
+        kernels::MatMul(wt.data(), in_, in_, out_, KernelOperand(dy), nullptr, false, dx->data(),
+                        in_);
+      }
+    } else {
+      gw.noalias() += dy * x.transpose();
+      gb.col(0) += dy.rowwise().sum();
+      if (dx) {
+        const auto w = TensorView(params, layout.tensor(weight_));
+        dx->noalias() = w.transpose() * dy;
+      }
     }
   }
 
@@ -77,27 +123,49 @@ class Linear {
 };
 
 /// Mish activation y = x * tanh(softplus(x)), elementwise. Uses
-/// tanh(softplus(x)) = n(n+2) / (n(n+2)+2) with n = e^x (x capped at 20, where the
-/// ratio is 1 to working precision), so no log or tanh is evaluated.
+/// tanh(softplus(x)) = t / (t + 2) with t = n(n+2), n = e^x (x capped at 20, where the
+/// ratio is 1 to working precision), so no log or tanh is evaluated. y must not be x.
 template <typename S>
 void MishForward(const Eigen::Ref<const MatrixT<S>>& x, MatrixT<S>* y) {
-  // Two coefficient-wise passes through y's own storage: no temporaries.
   y->resize(x.rows(), x.cols());
-  y->array() = x.array().min(S(20)).exp();
-  const auto n = y->array();
-  y->array() = x.array() * (n * (n + S(2))) / (n * (n + S(2)) + S(2));
+  if constexpr (std::is_same_v<S, float>) {
+    if (x.outerStride() == x.rows()) {
+      kernels::MishForward(x.data(), y->data(), x.size());
+    } else {
+      for (Eigen::Index j = 0; j < x.cols(); ++j) {
+        kernels::MishForward(x.col(j).data(), y->col(j).data(), x.rows());
+      }
+    }
+  } else {
+    // Two coefficient-wise passes through y's own storage: no temporaries.
+    y->array() = x.array().min(S(20)).exp();
+    const auto n = y->array();
+    const auto t = n * (n + S(2));
+    y->array() = x.array() * (t / (t + S(2)));
+  }
 }
 
 /// dL/dx of Mish given x and dL/dy: tanh(sp) + x * sigmoid(x) * (1 - tanh(sp)^2).
+/// dx must not be x or dy.
 template <typename S>
 void MishBackward(const Eigen::Ref<const MatrixT<S>>& x, const Eigen::Ref<const MatrixT<S>>& dy,
                   MatrixT<S>* dx) {
-  // dx first holds n = e^min(x, 20); every later read of an element precedes its write.
   dx->resize(x.rows(), x.cols());
-  dx->array() = x.array().min(S(20)).exp();
-  const auto n = dx->array();
-  const auto tsp = (n * (n + S(2))) / (n * (n + S(2)) + S(2));
-  dx->array() = dy.array() * (tsp + x.array() * (n / (n + S(1))) * (S(1) - tsp.square()));
+  if constexpr (std::is_same_v<S, float>) {
+    if (x.outerStride() == x.rows() && dy.outerStride() == dy.rows()) {
+      kernels::MishBackward(x.data(), dy.data(), dx->data(), x.size());
+    } else {
+      for (Eigen::Index j = 0; j < x.cols(); ++j) {
+        kernels::MishBackward(x.col(j).data(), dy.col(j).data(), dx->col(j).data(), x.rows());
+      }
+    }
+  } else {
+    // dx first holds n = e^min(x, 20); every later read of an element precedes its write.
+    dx->array() = x.array().min(S(20)).exp();
+    const auto n = dx->array();
+    const auto tsp = (n * (n + S(2))) / (n * (n + S(2)) + S(2));
+    dx->array() = dy.array() * (tsp + x.array() * (n / (n + S(1))) * (S(1) - tsp.square()));
+  }
 }
 
 /// FiLM modulation y = (1 + scale) .* h + shift, where `film` (2W x B) stacks scale
@@ -131,9 +199,12 @@ void SinusoidalEmbedding(const Eigen::Ref<const VectorT<S>>& level, int dim, Mat
   out->resize(dim, level.size());
   for (int i = 0; i < half; ++i) {
     const S freq = static_cast<S>(std::exp(-step * i));
-    const auto arg = (level.array() * freq).transpose();
-    out->row(i) = arg.sin();
-    out->row(half + i) = arg.cos();
+    // One scalar sin and cos per element: no vectorized path that depends on the batch.
+    for (Eigen::Index j = 0; j < level.size(); ++j) {
+      const S arg = level[j] * freq;
+      (*out)(i, j) = std::sin(arg);
+      (*out)(half + i, j) = std::cos(arg);
+    }
   }
 }
 

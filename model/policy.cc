@@ -31,15 +31,15 @@ Matrix FlattenNormalized(const std::vector<Eigen::MatrixXd>& items, const Normal
 }
 
 /// Columns per thread below which a forward pass is not split (splitting costs more).
-constexpr Eigen::Index kMinShardColumns = 16;
+constexpr Eigen::Index kMinShardColumns = 8;
 
 /// net.Forward on column shards of the batch, one per thread (OpenMP), each with its
-/// own tape so repeated calls reuse buffers. Batch-invariant passes evaluate one column at
-/// a time, so every column's result is independent of the split and of the batch.
+/// own tape so repeated calls reuse buffers. The network's float kernels compute every
+/// column as in a batch of one, so a column's result is independent of the split and of
+/// the batch; a batch is split by columns only, never inside a reduction.
 class ShardedForward {
  public:
-  ShardedForward(const Denoiser& net, const Matrix& obs, bool batch_invariant)
-      : net_(net), obs_(obs), batch_invariant_(batch_invariant) {
+  ShardedForward(const Denoiser& net, const Matrix& obs) : net_(net), obs_(obs) {
     const Eigen::Index batch = obs.cols();
     shards_ = static_cast<int>(std::clamp<Eigen::Index>(
         batch / kMinShardColumns, 1, static_cast<Eigen::Index>(omp_get_max_threads())));
@@ -50,37 +50,25 @@ class ShardedForward {
   }
 
   void operator()(const Matrix& x, const Vector& level, Matrix* out) {
-    if (shards_ == 1 && !batch_invariant_) {
+    if (shards_ == 1) {
       net_.Forward(x, obs_, level, out, tapes_[0].get());
       return;
     }
     const Eigen::Index batch = x.cols();
     out->resize(x.rows(), batch);
-#pragma omp parallel for num_threads(shards_) schedule(static, 1) if (shards_ > 1)
+#pragma omp parallel for num_threads(shards_) schedule(static, 1)
     for (int s = 0; s < shards_; ++s) {
       const Eigen::Index begin = batch * s / shards_, n = batch * (s + 1) / shards_ - begin;
       Matrix& part = parts_[static_cast<size_t>(s)];
-      Denoiser::Tape* tape = tapes_[static_cast<size_t>(s)].get();
-      if (batch_invariant_) {
-        // One column per pass: every sample then takes exactly the arithmetic of a batch
-        // of one (matrix-vector products, and no vector/scalar split of the elementwise
-        // functions that depends on its position in the batch).
-        for (Eigen::Index j = begin; j < begin + n; ++j) {
-          net_.Forward(x.col(j), obs_.col(j), level.segment(j, 1), &part, tape);
-          out->col(j) = part.col(0);
-        }
-      } else {
-        net_.Forward(x.middleCols(begin, n), obs_.middleCols(begin, n), level.segment(begin, n),
-                     &part, tape);
-        out->middleCols(begin, n) = part;
-      }
+      net_.Forward(x.middleCols(begin, n), obs_.middleCols(begin, n), level.segment(begin, n),
+                   &part, tapes_[static_cast<size_t>(s)].get());
+      out->middleCols(begin, n) = part;
     }
   }
 
  private:
   const Denoiser& net_;
   const Matrix& obs_;
-  bool batch_invariant_;
   int shards_ = 1;
   std::vector<std::unique_ptr<Denoiser::Tape>> tapes_;
   std::vector<Matrix> parts_;
@@ -153,7 +141,7 @@ Matrix Policy::SampleNormalized(const Matrix& obs, const std::vector<uint64_t>& 
   std::vector<Rng> rngs;
   rngs.reserve(seeds.size());
   for (uint64_t s : seeds) rngs.emplace_back(s);
-  ShardedForward forward(*network_, obs, options.batch_invariant);
+  ShardedForward forward(*network_, obs);
   const ModelFn model = [&forward](const Matrix& x, const Vector& level, Matrix* out) {
     forward(x, level, out);
   };

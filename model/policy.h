@@ -36,8 +36,9 @@ class Policy {
 
   /// Samples one chunk per request. obs[b] is an (O x To) observation history, oldest
   /// first; seeds[b] seeds request b's noise alone, so equal (obs, seed) pairs give
-  /// bit-identical chunks in any batch (with options.batch_invariant, the default;
-  /// otherwise equal up to the float rounding of the matrix kernels).
+  /// bit-identical chunks in any batch, at any position in it and with any number of
+  /// threads (the network's kernels compute each column as in a batch of one, and a
+  /// batch is split across threads by columns).
   /// Returns B chunks (A x H). `options.initial` (if any) is normalized (A*H x B), see
   /// NormalizeChunks. Throws std::invalid_argument on bad shapes.
   std::vector<Eigen::MatrixXd> Sample(const std::vector<Eigen::MatrixXd>& obs,

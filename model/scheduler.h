@@ -77,11 +77,6 @@ struct SampleOptions {
   /// With `initial`: treat it as clean and noise it to the level of `first_step`
   /// (x = signal*initial + noise*eps, one draw per sample); otherwise use it as is.
   bool noise_initial = false;
-  /// Policy::Sample: evaluate the network one column at a time, so a sample's chunk is
-  /// bit-identical whatever else is in its batch (which clients' requests arrived
-  /// together). Off: one matrix-matrix product per layer, slightly faster for large
-  /// batches, with results that differ in the last bits with the batch composition.
-  bool batch_invariant = true;
 };
 
 /// A training target and sampling loop. Implementations are immutable after

@@ -2,6 +2,8 @@
 
 #include "model/policy.h"
 
+#include <omp.h>
+
 #include <catch2/catch.hpp>
 
 #include "training/learner.h"
@@ -72,7 +74,7 @@ TEST_CASE("Candidates of many clients run as one batch and match single requests
   const auto batched = policy.Sample(obs, seeds);
   for (size_t i : {0u, 7u, 14u}) {
     const auto single = policy.Sample({obs[i]}, {seeds[i]});
-    CHECK((single[0] - batched[i]).cwiseAbs().maxCoeff() < 1e-3);
+    CHECK(single[0] == batched[i]);
   }
 }
 
@@ -85,21 +87,25 @@ TEST_CASE("A chunk is bit-identical whatever batch it is sampled in") {
     const Policy policy = MakePolicy(scheduler);
     const auto histories = Histories(40);
     const auto alone = policy.Sample({histories[0]}, {77});
-    for (size_t batch : {2u, 3u, 5u, 17u, 40u}) {
-      CAPTURE(batch);
-      std::vector<Eigen::MatrixXd> obs(histories.begin(), histories.begin() + static_cast<long>(batch));
-      std::vector<uint64_t> seeds(batch);
-      for (size_t i = 0; i < batch; ++i) seeds[i] = 1000 + i;
-      const size_t at = batch / 2;  // the request under test, mid-batch
-      obs[at] = histories[0];
-      seeds[at] = 77;
-      const auto batched = policy.Sample(obs, seeds);
-      CHECK(batched[at] == alone[0]);
+    for (size_t batch : {2u, 3u, 4u, 5u, 8u, 9u, 16u, 17u, 33u, 40u}) {
+      // First, mid-batch and last position; one thread and as many as OpenMP offers (a
+      // batch of 16 or more is split across threads by columns).
+      for (const size_t at : {size_t{0}, batch / 2, batch - 1}) {
+        for (const int threads : {1, 2}) {
+          CAPTURE(batch, at, threads);
+          std::vector<Eigen::MatrixXd> obs(histories.begin(),
+                                           histories.begin() + static_cast<long>(batch));
+          std::vector<uint64_t> seeds(batch);
+          for (size_t i = 0; i < batch; ++i) seeds[i] = 1000 + i;
+          obs[at] = histories[0];
+          seeds[at] = 77;
+          omp_set_num_threads(threads);
+          const auto batched = policy.Sample(obs, seeds);
+          omp_set_num_threads(omp_get_num_procs());
+          CHECK(batched[at] == alone[0]);
+        }
+      }
     }
-    SampleOptions fast;
-    fast.batch_invariant = false;
-    const auto fast_batch = policy.Sample({histories[1], histories[0]}, {5, 77}, fast);
-    CHECK((fast_batch[1] - alone[0]).cwiseAbs().maxCoeff() < 1e-3);
   }
 }
 
