@@ -1,6 +1,7 @@
 // sgad-bench: benchmarks, measured side by side in one run.
 //   sgad-bench sampler [--json] [--checkpoint M.h5] [--weak W.h5] [--scheduler S] [--reps N]
-//   sgad-bench policy  [--json] [--reps N]     sampling latency per scheduler, training speed
+//   sgad-bench policy  [--json] [--reps N] [--checkpoint M.h5] [--scheduler S]... [--batch B]...
+//                      [--threads T] [--skip-training]   FMA peak, sampling latency, training speed
 //   sgad-bench sim     [--json] [--steps N]    simulation throughput of every task
 //   sgad-bench lcm     [--json] [--url U] [--clients 1 8 64]   observation->chunk over LCM
 
@@ -42,12 +43,33 @@ int main(int argc, char** argv) {
   sampler->add_option("--seed", sampler_options.seed, "seed of the decisions")->capture_default_str();
 
   int policy_reps = 20;
+  std::string policy_checkpoint;
+  std::vector<std::string> policy_schedulers;
+  std::vector<int> policy_batches{1, 16};
+  int policy_threads = 1;
+  bool skip_training = false;
   CLI::App* policy = app.add_subcommand(
-      "policy", "sampling latency of each scheduler at batch 1 and 16, and training throughput");
+      "policy", "one core's FMA peak, sampling latency of each scheduler at batch 1 and 16 "
+                "(GFLOP/s and fraction of the peak), and training throughput");
   policy->add_flag("--json", json, "one JSON line per measurement");
   policy->add_option("--reps", policy_reps, "timed calls per measurement")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  policy->add_option("--checkpoint", policy_checkpoint,
+                     "sample this checkpoint (default: an untrained PushT-sized policy, the same "
+                     "network cost)")
+      ->check(CLI::ExistingFile);
+  policy->add_option("--scheduler", policy_schedulers,
+                     "schedulers to measure (default: ddpm ddim edm flow; ddpm ddim for a "
+                     "DDPM-trained checkpoint)")
+      ->check(CLI::IsMember({"ddpm", "ddim", "edm", "flow"}));
+  policy->add_option("--batch", policy_batches, "batch sizes")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  policy->add_option("--threads", policy_threads, "OpenMP threads for sampling")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  policy->add_flag("--skip-training", skip_training, "do not measure training throughput");
 
   int64_t sim_steps = 3000;
   CLI::App* sim = app.add_subcommand("sim", "control steps per second of every simulated task");
@@ -86,31 +108,59 @@ int main(int argc, char** argv) {
       sgad::PrintSamplerBench(sgad::RunSamplerBench(sampler_options), json, std::cout);
     }
     if (policy->parsed()) {
-      // The PushT-sized model of configs/policy/pusht_*.yaml (O=20, A=2, H=16, To=2).
-      for (const std::string scheduler : {"ddpm", "ddim", "edm", "flow"}) {
+      const sgad::PeakBench peak = sgad::BenchmarkFmaPeak();
+      std::cout << (json ? peak.ToJson()
+                         : fmt::format("FMA peak ({}, {} accumulators x {} lanes): {:.1f} GFLOP/s per core",
+                                       peak.isa, peak.accumulators, peak.lanes, peak.gflops))
+                << "\n";
+      const auto measure = [&](const sgad::Policy& p) {
+        for (int batch : policy_batches) {
+          const sgad::SamplingBench b =
+              sgad::BenchmarkSampling(p, batch, policy_reps, 1, policy_threads, peak.gflops);
+          std::cout << (json ? b.ToJson()
+                             : fmt::format("{:<5} steps {:>3} batch {:>3}: median {:>10.1f} us, p99 {:>10.1f} us, "
+                                           "{:.1f} GFLOP/s ({:.0f}% of {} thread(s) at peak)",
+                                           b.scheduler, b.steps, b.batch, b.median_us, b.p99_us, b.gflops,
+                                           100 * b.peak_fraction, b.threads))
+                    << "\n";
+        }
+      };
+      if (!policy_checkpoint.empty()) {
+        sgad::Policy p = sgad::Policy::Load(policy_checkpoint);
+        const std::vector<std::string> schedulers =
+            policy_schedulers.empty() ? std::vector<std::string>{"ddpm", "ddim"} : policy_schedulers;
+        for (const std::string& scheduler : schedulers) {
+          sgad::SchedulerConfig sc = p.config().scheduler;
+          sc.type = scheduler;
+          p.SetScheduler(sc);
+          measure(p);
+        }
+      } else {
+        const std::vector<std::string> schedulers =
+            policy_schedulers.empty() ? std::vector<std::string>{"ddpm", "ddim", "edm", "flow"}
+                                      : policy_schedulers;
+        // The PushT-sized model of configs/policy/pusht_*.yaml (O=20, A=2, H=16, To=2).
+        for (const std::string& scheduler : schedulers) {
+          sgad::PolicyConfig c;
+          c.obs_dim = 20;
+          c.action_dim = 2;
+          c.scheduler.type = scheduler;
+          const sgad::Policy p(c, sgad::Normalizer(Eigen::VectorXd::Zero(20), Eigen::VectorXd::Constant(20, 512)),
+                               sgad::Normalizer(Eigen::VectorXd::Zero(2), Eigen::VectorXd::Constant(2, 512)),
+                               sgad::MakeDenoiser<float>(c.network, sgad::ShapeOf(c), 1));
+          measure(p);
+        }
+      }
+      if (!skip_training) {
         sgad::PolicyConfig c;
         c.obs_dim = 20;
         c.action_dim = 2;
-        c.scheduler.type = scheduler;
-        const sgad::Policy p(c, sgad::Normalizer(Eigen::VectorXd::Zero(20), Eigen::VectorXd::Constant(20, 512)),
-                             sgad::Normalizer(Eigen::VectorXd::Zero(2), Eigen::VectorXd::Constant(2, 512)),
-                             sgad::MakeDenoiser<float>(c.network, sgad::ShapeOf(c), 1));
-        for (int batch : {1, 16}) {
-          const sgad::SamplingBench b = sgad::BenchmarkSampling(p, batch, policy_reps, 1);
-          std::cout << (json ? b.ToJson()
-                             : fmt::format("{:<5} steps {:>3} batch {:>3}: median {:>10.1f} us, p99 {:>10.1f} us, {:.1f} GFLOP/s",
-                                           b.scheduler, b.steps, b.batch, b.median_us, b.p99_us, b.gflops))
-                    << "\n";
-        }
+        const sgad::TrainingBench t = sgad::BenchmarkTraining(c, sgad::TrainConfig{}, policy_reps);
+        std::cout << (json ? t.ToJson()
+                           : fmt::format("training batch {}: {:.1f} steps/s, {:.0f} samples/s, {:.1f} GFLOP/s",
+                                         t.batch, t.steps_per_s, t.train_samples_per_s, t.gflops))
+                  << "\n";
       }
-      sgad::PolicyConfig c;
-      c.obs_dim = 20;
-      c.action_dim = 2;
-      const sgad::TrainingBench t = sgad::BenchmarkTraining(c, sgad::TrainConfig{}, policy_reps);
-      std::cout << (json ? t.ToJson()
-                         : fmt::format("training batch {}: {:.1f} steps/s, {:.0f} samples/s, {:.1f} GFLOP/s",
-                                       t.batch, t.steps_per_s, t.train_samples_per_s, t.gflops))
-                << "\n";
     }
     if (sim->parsed()) {
       for (const std::string& task : sgad::TaskNames()) {

@@ -5,10 +5,14 @@
 #include <stdexcept>
 #include <vector>
 
+#include <omp.h>
+
 #include <fmt/format.h>
 
-#include "training/learner.h"
+#include "common/check/check.h"
+#include "model/kernels/kernels.h"
 #include "model/scheduler.h"
+#include "training/learner.h"
 
 namespace sgad {
 namespace {
@@ -22,8 +26,25 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 std::string SamplingBench::ToJson() const {
   return fmt::format(
       R"({{"bench": "policy", "scheduler": "{}", "steps": {}, "evaluations": {}, "batch": {}, )"
-      R"("median_us": {:.1f}, "p99_us": {:.1f}, "gflops": {:.3f}}})",
-      scheduler, steps, evaluations, batch, median_us, p99_us, gflops);
+      R"("median_us": {:.1f}, "p99_us": {:.1f}, "gflops": {:.3f}, "peak_fraction": {:.4f}, )"
+      R"("isa": "{}", "threads": {}, "impl": "sgad"}})",
+      scheduler, steps, evaluations, batch, median_us, p99_us, gflops, peak_fraction, isa, threads);
+}
+
+std::string PeakBench::ToJson() const {
+  return fmt::format(
+      R"({{"bench": "fma_peak", "isa": "{}", "accumulators": {}, "lanes": {}, "gflops": {:.3f}}})",
+      isa, accumulators, lanes, gflops);
+}
+
+PeakBench BenchmarkFmaPeak() {
+  const kernels::FmaPeak p = kernels::MeasureFmaPeak(0.05, 5);
+  PeakBench out;
+  out.isa = p.target;
+  out.accumulators = p.accumulators;
+  out.lanes = p.lanes;
+  out.gflops = p.gflops;
+  return out;
 }
 
 std::string TrainingBench::ToJson() const {
@@ -33,8 +54,14 @@ std::string TrainingBench::ToJson() const {
       batch, steps_per_s, train_samples_per_s, gflops);
 }
 
-SamplingBench BenchmarkSampling(const Policy& policy, int batch, int repetitions, uint64_t seed) {
-  if (batch < 1 || repetitions < 1) throw std::invalid_argument("BenchmarkSampling: batch, reps >= 1");
+SamplingBench BenchmarkSampling(const Policy& policy, int batch, int repetitions, uint64_t seed,
+                                int threads, double peak_gflops) {
+  SGAD_THROW_UNLESS(batch >= 1 && repetitions >= 1 && threads >= 1,
+                    "BenchmarkSampling: batch, repetitions and threads must be >= 1 (got " +
+                        std::to_string(batch) + ", " + std::to_string(repetitions) + ", " +
+                        std::to_string(threads) + ")");
+  const int threads_before = omp_get_max_threads();
+  omp_set_num_threads(threads);
   const PolicyConfig& c = policy.config();
   const Eigen::MatrixXd mid = (policy.obs_normalizer().min() + policy.obs_normalizer().max()) / 2;
   const std::vector<Eigen::MatrixXd> obs(static_cast<size_t>(batch), mid.replicate(1, c.obs_horizon));
@@ -48,6 +75,7 @@ SamplingBench BenchmarkSampling(const Policy& policy, int batch, int repetitions
     policy.Sample(obs, seeds);
     if (r >= 0) times.push_back(Seconds(start) * 1e6);
   }
+  omp_set_num_threads(threads_before);
   std::sort(times.begin(), times.end());
   SamplingBench out;
   out.scheduler = policy.scheduler().name();
@@ -59,6 +87,9 @@ SamplingBench BenchmarkSampling(const Policy& policy, int batch, int repetitions
   const double flop = 2.0 * static_cast<double>(policy.network().MultiplyAddsPerSample()) *
                       out.evaluations * batch;
   out.gflops = flop / (out.median_us * 1e-6) / 1e9;
+  out.threads = threads;
+  out.isa = kernels::TargetName();
+  if (peak_gflops > 0) out.peak_fraction = out.gflops / (threads * peak_gflops);
   return out;
 }
 

@@ -41,6 +41,23 @@ TEST_CASE("Sampling bench reports the scheduler's steps and a JSON line") {
                        Catch::Contains("\"gflops\": ") && Catch::EndsWith("}"));
 }
 
+TEST_CASE("Sampling bench reports its fraction of the FMA peak measured in the same run") {
+  const PolicyConfig c = Small();
+  const Policy policy(c, Normalizer(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()),
+                      Normalizer(Eigen::Vector2d::Zero(), Eigen::Vector2d::Ones()),
+                      MakeDenoiser<float>(c.network, ShapeOf(c), 0));
+  const PeakBench peak = BenchmarkFmaPeak();
+  CHECK(peak.gflops > 0);
+  CHECK(peak.accumulators >= 16);
+  CHECK_THAT(peak.ToJson(), Catch::StartsWith("{\"bench\": \"fma_peak\", \"isa\": \"" + peak.isa + "\""));
+  const SamplingBench b = BenchmarkSampling(policy, 4, 3, 0, 2, peak.gflops);
+  CHECK(b.threads == 2);
+  CHECK(b.isa == peak.isa);
+  CHECK(b.peak_fraction == Approx(b.gflops / (2 * peak.gflops)));
+  CHECK_THAT(b.ToJson(), Catch::Contains("\"peak_fraction\": ") && Catch::Contains("\"impl\": \"sgad\""));
+  CHECK_THROWS_WITH(BenchmarkSampling(policy, 0, 3, 0), Catch::Contains("must be >= 1"));
+}
+
 TEST_CASE("Training bench reports samples per second") {
   TrainConfig t;
   t.batch_size = 8;
