@@ -340,8 +340,8 @@ void MatMul(const float* a, int64_t lda, int64_t m, int64_t k, const StridedMatr
     for (int64_t j = 0; j < b.cols; ++j) {
       for (int64_t i = 0; i < m; ++i) {
         float& cij = c[j * ldc + i];
-        const float base = bias ? 0.0f + bias[i] : 0.0f;
-        cij = accumulate ? cij + base : base;
+        const float sum = bias ? bias[i] : 0.0f;
+        cij = accumulate ? cij + sum : sum;
       }
     }
     return;
