@@ -12,6 +12,7 @@
 // All functions here are pure (no hidden state) and thread-safe for distinct outputs.
 
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <type_traits>
 
@@ -197,11 +198,17 @@ void SinusoidalEmbedding(const Eigen::Ref<const VectorT<S>>& level, int dim, Mat
   const int half = dim / 2;
   const double step = half > 1 ? std::log(10000.0) / (half - 1) : 0.0;
   out->resize(dim, level.size());
-  for (int i = 0; i < half; ++i) {
-    const S freq = static_cast<S>(std::exp(-step * i));
+  VectorT<S> freq(half);
+  for (int i = 0; i < half; ++i) freq[i] = static_cast<S>(std::exp(-step * i));
+  for (Eigen::Index j = 0; j < level.size(); ++j) {
+    if (j > 0 && std::memcmp(level.data() + j, level.data() + j - 1, sizeof(S)) == 0) {
+      // Sampling steps share one level across the batch: the same bits in, the same out.
+      out->col(j) = out->col(j - 1);
+      continue;
+    }
     // One scalar sin and cos per element: no vectorized path that depends on the batch.
-    for (Eigen::Index j = 0; j < level.size(); ++j) {
-      const S arg = level[j] * freq;
+    for (int i = 0; i < half; ++i) {
+      const S arg = level[j] * freq[i];
       (*out)(i, j) = std::sin(arg);
       (*out)(half + i, j) = std::cos(arg);
     }
