@@ -30,8 +30,10 @@ Matrix FlattenNormalized(const std::vector<Eigen::MatrixXd>& items, const Normal
   return out;
 }
 
-/// Columns per thread below which a forward pass is not split (splitting costs more).
-constexpr Eigen::Index kMinShardColumns = 8;
+/// Columns per thread below which a forward pass is not split: a parallel region per
+/// denoising step costs more than it saves on small batches, and far more when the other
+/// cores are busy (a thread waiting at the region's end for a descheduled peer).
+constexpr Eigen::Index kMinShardColumns = 16;
 
 /// net.Forward on column shards of the batch, one per thread (OpenMP), each with its
 /// own tape so repeated calls reuse buffers. The network's float kernels compute every

@@ -88,8 +88,8 @@ TEST_CASE("A chunk is bit-identical whatever batch it is sampled in") {
     const auto histories = Histories(40);
     const auto alone = policy.Sample({histories[0]}, {77});
     for (size_t batch : {2u, 3u, 4u, 5u, 8u, 9u, 16u, 17u, 33u, 40u}) {
-      // First, mid-batch and last position; one thread and as many as OpenMP offers (a
-      // batch of 16 or more is split across threads by columns).
+      // First, mid-batch and last position; one thread and two (a batch of 32 or more is
+      // split across threads by columns).
       for (const size_t at : {size_t{0}, batch / 2, batch - 1}) {
         for (const int threads : {1, 2}) {
           CAPTURE(batch, at, threads);
