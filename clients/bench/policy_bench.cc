@@ -5,10 +5,13 @@
 #include <stdexcept>
 #include <vector>
 
+#include <omp.h>
+
 #include <fmt/format.h>
 
+#include "common/check/check.h"
 #include "common/json/json.h"
-
+#include "model/kernels/kernels.h"
 #include "training/learner.h"
 #include "model/scheduler.h"
 
@@ -29,7 +32,29 @@ std::string SamplingBench::ToJson() const {
                        {"batch", batch},
                        {"median_us", RoundTo(median_us, 1)},
                        {"p99_us", RoundTo(p99_us, 1)},
+                       {"gflops", RoundTo(gflops, 3)},
+                       {"peak_fraction", RoundTo(peak_fraction, 4)},
+                       {"isa", isa},
+                       {"threads", threads},
+                       {"impl", "sgad"}});
+}
+
+std::string PeakBench::ToJson() const {
+  return JsonLine(Json{{"bench", "fma_peak"},
+                       {"isa", isa},
+                       {"accumulators", accumulators},
+                       {"lanes", lanes},
                        {"gflops", RoundTo(gflops, 3)}});
+}
+
+PeakBench BenchmarkFmaPeak() {
+  const kernels::FmaPeak p = kernels::MeasureFmaPeak(0.05, 5);
+  PeakBench out;
+  out.isa = p.target;
+  out.accumulators = p.accumulators;
+  out.lanes = p.lanes;
+  out.gflops = p.gflops;
+  return out;
 }
 
 std::string TrainingBench::ToJson() const {
@@ -40,8 +65,14 @@ std::string TrainingBench::ToJson() const {
                        {"gflops", RoundTo(gflops, 3)}});
 }
 
-SamplingBench BenchmarkSampling(const Policy& policy, int batch, int repetitions, uint64_t seed) {
-  if (batch < 1 || repetitions < 1) throw std::invalid_argument("BenchmarkSampling: batch, reps >= 1");
+SamplingBench BenchmarkSampling(const Policy& policy, int batch, int repetitions, uint64_t seed,
+                                int threads, double peak_gflops) {
+  SGAD_THROW_UNLESS(batch >= 1 && repetitions >= 1 && threads >= 1,
+                    "BenchmarkSampling: batch, repetitions and threads must be >= 1 (got " +
+                        std::to_string(batch) + ", " + std::to_string(repetitions) + ", " +
+                        std::to_string(threads) + ")");
+  const int threads_before = omp_get_max_threads();
+  omp_set_num_threads(threads);
   const PolicyConfig& c = policy.config();
   const Eigen::MatrixXd mid = (policy.obs_normalizer().min() + policy.obs_normalizer().max()) / 2;
   const std::vector<Eigen::MatrixXd> obs(static_cast<size_t>(batch), mid.replicate(1, c.obs_horizon));
@@ -55,6 +86,7 @@ SamplingBench BenchmarkSampling(const Policy& policy, int batch, int repetitions
     policy.Sample(obs, seeds);
     if (r >= 0) times.push_back(Seconds(start) * 1e6);
   }
+  omp_set_num_threads(threads_before);
   std::sort(times.begin(), times.end());
   SamplingBench out;
   out.scheduler = policy.scheduler().name();
@@ -66,6 +98,9 @@ SamplingBench BenchmarkSampling(const Policy& policy, int batch, int repetitions
   const double flop = 2.0 * static_cast<double>(policy.network().MultiplyAddsPerSample()) *
                       out.evaluations * batch;
   out.gflops = flop / (out.median_us * 1e-6) / 1e9;
+  out.threads = threads;
+  out.isa = kernels::TargetName();
+  if (peak_gflops > 0) out.peak_fraction = out.gflops / (threads * peak_gflops);
   return out;
 }
 

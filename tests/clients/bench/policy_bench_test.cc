@@ -45,6 +45,27 @@ TEST_CASE("Sampling bench reports the scheduler's steps and a JSON line") {
   CHECK(json.at("gflops").get<double>() > 0);
 }
 
+TEST_CASE("Sampling bench reports its fraction of the FMA peak measured in the same run") {
+  const PolicyConfig c = Small();
+  const Policy policy(c, Normalizer(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()),
+                      Normalizer(Eigen::Vector2d::Zero(), Eigen::Vector2d::Ones()),
+                      MakeDenoiser<float>(c.network, ShapeOf(c), 0));
+  const PeakBench peak = BenchmarkFmaPeak();
+  CHECK(peak.gflops > 0);
+  CHECK(peak.accumulators >= 16);
+  const Json peak_line = ParseJsonLine(peak.ToJson(), "fma_peak line");
+  CHECK(peak_line.at("bench") == "fma_peak");
+  CHECK(peak_line.at("isa") == peak.isa);
+  const SamplingBench b = BenchmarkSampling(policy, 4, 3, 0, 2, peak.gflops);
+  CHECK(b.threads == 2);
+  CHECK(b.isa == peak.isa);
+  CHECK(b.peak_fraction == Approx(b.gflops / (2 * peak.gflops)));
+  const Json line = ParseJsonLine(b.ToJson(), "policy line");
+  CHECK(line.at("peak_fraction").get<double>() == Approx(b.peak_fraction).margin(1e-4));
+  CHECK(line.at("impl") == "sgad");
+  CHECK_THROWS_WITH(BenchmarkSampling(policy, 0, 3, 0), Catch::Contains("must be >= 1"));
+}
+
 TEST_CASE("Training bench reports samples per second") {
   TrainConfig t;
   t.batch_size = 8;
