@@ -1,34 +1,29 @@
-#include "service/samplers/bid_sampler.h"
+// Bidirectional decoding (BID): N samples of a strong and of a weak policy, filtered by
+// coherence with the prior (backward), then chosen by contrast (forward).
 
+#include "service/samplers/registry.h"
 #include "service/samplers/selection.h"
 
 namespace sgad {
 namespace {
 
 /// Chooses by backward coherence, then forward contrast.
-class BidSampler final : public SamplerPlugin {
+class BidSampler final : public PluginWithSettings<BidSettings> {
  public:
-  explicit BidSampler(const SamplerConfig& config) : settings_(config.settings<BidSettings>()) {}
-  double DistanceDecay() const override { return settings_.coherence_decay; }
+  using PluginWithSettings::PluginWithSettings;
   int Choose(const Candidates& c) const override {
     return SelectBid(*c.strong, *c.weak, c.has_prior ? &c.state->prior : nullptr, c.overlap,
                      settings_.coherence_decay, settings_.num_modes)
         .index;
   }
-
- private:
-  BidSettings settings_;
 };
 
 }  // namespace
 
 SamplerInfo BidSamplerInfo() {
-  SamplerTraits traits;
-  traits.needs_weak = true;
-  SamplerInfo info = MakeSamplerInfo<BidSettings, BidSampler>(
-      "bid", "N strong and N weak samples; backward coherence, forward contrast", traits);
-  info.bench_samples = {15};
-  return info;
+  return MakeSamplerInfo<BidSettings, BidSampler>(
+      "bid", "N strong and N weak samples; backward coherence, forward contrast", kNeedsWeak,
+      {15});
 }
 
 }  // namespace sgad

@@ -1,13 +1,14 @@
-#include "service/samplers/ema_sampler.h"
+// Temporal ensembling: one sample per decision, blended with the shifted prior.
+
+#include "service/samplers/registry.h"
 
 namespace sgad {
 namespace {
 
 /// Blends its single candidate with the prior on the overlap.
-class EmaSampler final : public SamplerPlugin {
+class EmaSampler final : public PluginWithSettings<EmaSettings> {
  public:
-  explicit EmaSampler(const SamplerConfig& config)
-      : settings_(config.settings<EmaSettings>()) {}
+  using PluginWithSettings::PluginWithSettings;
   void Adjust(Eigen::MatrixXd& chunk, const Candidates& c) const override {
     if (!c.has_prior) return;
     // pred[0 : H-h] = lambda * prior[h : H] + (1 - lambda) * pred[0 : H-h]
@@ -19,20 +20,13 @@ class EmaSampler final : public SamplerPlugin {
                                     (1.0 - lam) * chunk.leftCols(overlap_len);
     }
   }
-
- private:
-  EmaSettings settings_;
 };
 
 }  // namespace
 
 SamplerInfo EmaSamplerInfo() {
-  SamplerTraits traits;
-  traits.single_sample = true;
-  SamplerInfo info = MakeSamplerInfo<EmaSettings, EmaSampler>(
-      "ema", "temporal ensembling with the prior", traits);
-  info.bench_samples = {1};
-  return info;
+  return MakeSamplerInfo<EmaSettings, EmaSampler>(
+      "ema", "temporal ensembling with the prior", kSingleSample, {1});
 }
 
 }  // namespace sgad

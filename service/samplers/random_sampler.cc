@@ -1,23 +1,21 @@
-#include "service/samplers/random_sampler.h"
+// The random sampler: one sample per decision, executed as drawn (no coherence).
+
+#include "service/samplers/registry.h"
 
 namespace sgad {
 namespace {
 
-/// Executes its single candidate.
-class RandomSampler final : public SamplerPlugin {
+/// Executes its single candidate (the default selection).
+class RandomSampler final : public PluginWithSettings<RandomSettings> {
  public:
-  explicit RandomSampler(const SamplerConfig&) {}
+  using PluginWithSettings::PluginWithSettings;
 };
 
 }  // namespace
 
 SamplerInfo RandomSamplerInfo() {
-  SamplerTraits traits;
-  traits.single_sample = true;
-  SamplerInfo info = MakeSamplerInfo<RandomSettings, RandomSampler>(
-      "random", "one fresh sample per decision", traits);
-  info.bench_samples = {1};
-  return info;
+  return MakeSamplerInfo<RandomSettings, RandomSampler>(
+      "random", "one fresh sample per decision", kSingleSample, {1});
 }
 
 }  // namespace sgad

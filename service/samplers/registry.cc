@@ -6,14 +6,6 @@
 #include <fmt/ranges.h>
 
 #include "common/check/check.h"
-#include "service/samplers/bid_sampler.h"
-#include "service/samplers/coherence_sampler.h"
-#include "service/samplers/contrast_sampler.h"
-#include "service/samplers/ema_sampler.h"
-#include "service/samplers/random_sampler.h"
-#include "service/samplers/selfgad_sampler.h"
-#include "service/samplers/warmstart_sampler.h"
-
 namespace sgad {
 
 const std::vector<SamplerInfo>& SamplerRegistry() {

@@ -68,7 +68,7 @@ struct Candidates {
 };
 
 /// One sampling method: how it draws (guided or warm-started) and how it chooses among
-/// its candidates. Implementations live one per file pair in service/samplers/ and are
+/// its candidates. Implementations live one per file in service/samplers/ and are
 /// listed in registry.cc. Const methods are thread-safe.
 class SamplerPlugin {
  public:

@@ -1,29 +1,23 @@
-#include "service/samplers/warmstart_sampler.h"
+// Warm start: one sample per decision, denoised from the noised, shifted prior.
+
+#include "service/samplers/registry.h"
 
 namespace sgad {
 namespace {
 
 /// Executes its single warm-started candidate.
-class WarmstartSampler final : public SamplerPlugin {
+class WarmstartSampler final : public PluginWithSettings<WarmstartSettings> {
  public:
-  explicit WarmstartSampler(const SamplerConfig& config)
-      : settings_(config.settings<WarmstartSettings>()) {}
+  using PluginWithSettings::PluginWithSettings;
   double WarmStartStrength() const override { return settings_.warmstart_strength; }
-
- private:
-  WarmstartSettings settings_;
 };
 
 }  // namespace
 
 SamplerInfo WarmstartSamplerInfo() {
-  SamplerTraits traits;
-  traits.single_sample = true;
-  traits.warm_starts = true;
-  SamplerInfo info = MakeSamplerInfo<WarmstartSettings, WarmstartSampler>(
-      "warmstart", "one sample denoised from the noised, shifted prior", traits);
-  info.bench_samples = {1};
-  return info;
+  return MakeSamplerInfo<WarmstartSettings, WarmstartSampler>(
+      "warmstart", "one sample denoised from the noised, shifted prior",
+      kSingleSample | kWarmStarts, {1});
 }
 
 }  // namespace sgad

@@ -2,7 +2,7 @@
 // covered by tests/integration/rollout_netns_test.cc).
 
 #include "clients/rollout/rollout.h"
-#include "service/samplers/selfgad_sampler.h"
+#include "service/samplers/sampler_settings.h"
 
 #include "common/json/json.h"
 

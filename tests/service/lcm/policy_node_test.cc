@@ -8,9 +8,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "service/samplers/coherence_sampler.h"
-#include "service/samplers/ema_sampler.h"
-#include "service/samplers/selfgad_sampler.h"
+#include "service/samplers/sampler_settings.h"
 #include "tests/support/test_policies.h"
 #include "sgad/action_chunk_t.hpp"
 #include "sgad/observation_t.hpp"
@@ -22,14 +20,7 @@ namespace {
 
 constexpr int kA = 2, kH = 8, kTo = 2, kO = 3;
 
-Policy MakePolicy() {
-  testing::SmallPolicySpec spec;
-  spec.horizon = kH;
-  spec.action_horizon = 4;
-  spec.hidden_dim = 16;
-  spec.seed = 5;
-  return testing::SmallUntrainedPolicy(spec);
-}
+Policy MakePolicy() { return testing::ServedTestPolicy(); }
 
 observation_t Obs(const std::string& client, int step, int64_t seq, int action_horizon = 4) {
   observation_t m{};

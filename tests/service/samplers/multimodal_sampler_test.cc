@@ -5,7 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include "service/samplers/sampler.h"
-#include "service/samplers/selfgad_sampler.h"
+#include "service/samplers/sampler_settings.h"
 #include "tests/support/test_policies.h"
 
 namespace sgad {

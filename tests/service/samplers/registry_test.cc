@@ -6,7 +6,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "service/samplers/selfgad_sampler.h"
+#include "service/samplers/sampler_settings.h"
 #include "tests/support/test_policies.h"
 
 namespace sgad {
@@ -14,17 +14,9 @@ namespace {
 
 constexpr int kA = 2, kH = 16, kTo = 2, kO = 3;
 
-Policy MakePolicy(uint64_t seed) {
-  testing::SmallPolicySpec spec;
-  spec.seed = seed;
-  return testing::SmallUntrainedPolicy(spec);
-}
+Policy MakePolicy(uint64_t seed) { return testing::SmallUntrainedPolicy("ddim", seed); }
 
-Eigen::MatrixXd Obs(double v) {
-  Eigen::MatrixXd o(kO, kTo);
-  o << v, 0.5 * v, -0.2, 0.1, v, 0.3;
-  return o;
-}
+Eigen::MatrixXd Obs(double v) { return testing::SmallObsHistory(v); }
 
 }  // namespace
 

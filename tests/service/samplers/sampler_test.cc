@@ -4,10 +4,8 @@
 
 #include "tests/support/test_policies.h"
 #include "service/samplers/guidance.h"
-#include "service/samplers/ema_sampler.h"
+#include "service/samplers/sampler_settings.h"
 #include "service/samplers/selection.h"
-#include "service/samplers/selfgad_sampler.h"
-#include "service/samplers/warmstart_sampler.h"
 
 namespace sgad {
 namespace {
@@ -15,17 +13,10 @@ namespace {
 constexpr int kA = 2, kH = 16, kTo = 2, kO = 3;
 
 Policy MakePolicy(const std::string& scheduler, uint64_t seed = 3) {
-  testing::SmallPolicySpec spec;
-  spec.scheduler = scheduler;
-  spec.seed = seed;
-  return testing::SmallUntrainedPolicy(spec);
+  return testing::SmallUntrainedPolicy(scheduler, seed);
 }
 
-Eigen::MatrixXd Obs(double v) {
-  Eigen::MatrixXd o(kO, kTo);
-  o << v, 0.5 * v, -0.2, 0.1, v, 0.3;
-  return o;
-}
+Eigen::MatrixXd Obs(double v) { return testing::SmallObsHistory(v); }
 
 /// A smooth prior inside the action range (task units).
 Eigen::MatrixXd Prior() {

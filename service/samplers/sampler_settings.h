@@ -1,0 +1,115 @@
+#pragma once
+
+// The settings struct of every registered sampler, and the pieces several of them share.
+// Each struct has Visit(Archive&) listing its keys (flat under server.sampler) and a
+// Report() of what the sampler states in every chunk; SamplerConfig::settings<T>() gives
+// access to the named sampler's. Plain values: not thread-safe to modify, const access is
+// thread-safe.
+
+#include "service/samplers/guidance.h"
+#include "service/samplers/sampler.h"
+
+namespace sgad {
+
+/// Settings of a sampler without any: it reads no key and reports nothing.
+struct NoSettings {
+  /// Lists the fields for config loading (none).
+  template <typename Archive>
+  void Visit(Archive&) {}
+  /// Reports nothing.
+  SamplerReport Report() const { return {}; }
+};
+
+/// The coherence decay of samplers that weigh candidates' prior distances by it.
+struct CoherenceDecaySetting {
+  /// Coherence weight decay: w_j = decay^j / sum_i decay^i over the overlap.
+  double coherence_decay = kDefaultCoherenceDecay;
+  /// Lists the fields for config loading.
+  template <typename Archive>
+  void Visit(Archive& a) {
+    a.Field("coherence_decay", coherence_decay, InRange(0.0, 1.0));
+  }
+  /// Reports the coherence decay.
+  SamplerReport Report() const {
+    SamplerReport r;
+    r.decay = coherence_decay;
+    return r;
+  }
+};
+
+/// The coherence decay and the mode count of samplers that compare strong candidates with
+/// weak ones in groups of N / num_modes.
+struct ModeSettings : CoherenceDecaySetting {
+  /// Candidates are grouped in modes of N / num_modes (contrast: compared with the
+  /// nearest N / num_modes of each policy).
+  int num_modes = 3;
+  /// Lists the fields for config loading: the coherence decay, then num_modes.
+  template <typename Archive>
+  void Visit(Archive& a) {
+    CoherenceDecaySetting::Visit(a);
+    a.Field("num_modes", num_modes, AtLeast(1));
+  }
+};
+
+/// Settings of the random sampler: none, it executes one fresh sample per decision.
+struct RandomSettings : NoSettings {};
+
+/// Settings of temporal ensembling.
+struct EmaSettings {
+  /// Weight of the prior on the overlap: pred = lambda*prior + (1-lambda)*pred.
+  double ema_lambda = 0.5;
+  /// Lists the fields for config loading.
+  template <typename Archive>
+  void Visit(Archive& a) {
+    a.Field("ema_lambda", ema_lambda, InRange(0.0, 1.0));
+  }
+  /// Reports ema_lambda.
+  SamplerReport Report() const {
+    SamplerReport r;
+    r.ema_lambda = ema_lambda;
+    return r;
+  }
+};
+
+/// Settings of coherence sampling: its coherence decay.
+struct CoherenceSettings : CoherenceDecaySetting {};
+
+/// Settings of contrastive selection: the decay of the candidates' reported prior
+/// distances, and its mode count.
+struct ContrastSettings : ModeSettings {};
+
+/// Settings of bidirectional decoding: the coherence decay of its backward criterion, and
+/// its mode count.
+struct BidSettings : ModeSettings {};
+
+/// Settings of warm starting. It reports nothing (NoSettings::Report): the strength is
+/// not part of the chunk message.
+struct WarmstartSettings : NoSettings {
+  /// Fraction of the schedule re-run from the noised, shifted prior (1: all).
+  double warmstart_strength = 0.5;
+  /// Lists the fields for config loading.
+  template <typename Archive>
+  void Visit(Archive& a) {
+    a.Field("warmstart_strength", warmstart_strength, InRange(0.0, 1.0));
+  }
+};
+
+/// Settings of Self-GAD: its guidance, and the coherence decay that chooses among N > 1
+/// guided samples.
+struct SelfGadSettings : GuidanceSettings, CoherenceDecaySetting {
+  /// Lists the fields for config loading: the guidance's, then the coherence decay.
+  template <typename Archive>
+  void Visit(Archive& a) {
+    GuidanceSettings::Visit(a);
+    CoherenceDecaySetting::Visit(a);
+  }
+  /// Reports beta and the guidance decay.
+  SamplerReport Report() const {
+    SamplerReport r;
+    r.beta = beta;
+    r.decay = guidance_decay;
+    return r;
+  }
+};
+
+}  // namespace sgad
