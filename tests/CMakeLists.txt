@@ -25,6 +25,16 @@ function(sgad_add_catch_test name)
   catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES LABELS ${ARG_LABELS})
 endfunction()
 
+# sgad_add_catch_tests(<prefix> TESTS <names...> LIBS <targets...>)
+# One unit test executable <prefix><name> per <name>.cc of the calling folder, each
+# linking LIBS.
+function(sgad_add_catch_tests prefix)
+  cmake_parse_arguments(ARG "" "" "TESTS;LIBS" ${ARGN})
+  foreach(_t ${ARG_TESTS})
+    sgad_add_catch_test(${prefix}${_t} SOURCES ${_t}.cc LIBS ${ARG_LIBS})
+  endforeach()
+endfunction()
+
 add_subdirectory(lcmtypes)
 add_subdirectory(common)
 add_subdirectory(support)

@@ -1,14 +1,11 @@
 # Tests of training (training/). Each training/foo.cc has foo_test.cc.
-set(_training_tests
-  adamw_test
-  dataset_test
-  ema_test
-  trainer_test
-)
-foreach(_t ${_training_tests})
-  sgad_add_catch_test(sgad_training_${_t} SOURCES ${_t}.cc
-                      LIBS sgad_training sgad_model sgad_robomimic HDF5::HDF5)
-endforeach()
+sgad_add_catch_tests(sgad_training_
+  TESTS
+    adamw_test
+    dataset_test
+    ema_test
+    trainer_test
+  LIBS sgad_training sgad_model sgad_robomimic HDF5::HDF5)
 # Trains four toy policies: tens of seconds, so labelled slow.
 sgad_add_catch_test(sgad_training_multimodal_test SOURCES multimodal_test.cc
                     LIBS sgad_training sgad_model LABELS slow)
