@@ -7,14 +7,13 @@
 #include <filesystem>
 #include <fstream>
 
-#include <unistd.h>
-
 #include <catch2/catch.hpp>
 #include <hdf5.h>
 
 #include "training/learner.h"
 #include "model/policy.h"
 #include "tests/support/gradcheck.h"
+#include "tests/support/temp_path.h"
 
 namespace sgad {
 namespace {
@@ -22,9 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path TempPath(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("sgad_checkpoint_test_" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  return dir / name;
+  return testing::TestTempPath("sgad_checkpoint_test", name);
 }
 
 Checkpoint MakeCheckpoint() {

@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "tests/support/test_policies.h"
 #include "training/learner.h"
 
 namespace sgad {
@@ -13,16 +14,7 @@ namespace {
 
 /// A small untrained policy with non-trivial normalizers (A=2, H=4, O=3, To=2).
 Policy MakePolicy(const std::string& scheduler = "ddim") {
-  PolicyConfig c;
-  c.horizon = 4;
-  c.obs_horizon = 2;
-  c.action_horizon = 2;
-  c.obs_dim = 3;
-  c.action_dim = 2;
-  c.network.hidden_dim = 16;
-  c.network.num_blocks = 1;
-  c.network.time_embed_dim = 8;
-  c.scheduler.type = scheduler;
+  const PolicyConfig c = testing::SmallPolicyConfig(testing::TinyPolicySpec(scheduler));
   Normalizer obs(Eigen::Vector3d(-1, 0, 5), Eigen::Vector3d(1, 10, 5));
   Normalizer act(Eigen::Vector2d(0, 100), Eigen::Vector2d(512, 200));
   return Policy(c, obs, act, MakeDenoiser<float>(c.network, ShapeOf(c), 3));

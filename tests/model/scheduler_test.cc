@@ -13,6 +13,13 @@ const std::vector<std::string> kTypes = {"ddpm", "ddim", "edm", "flow"};
 
 std::vector<Rng> Rngs(int n) { return testing::SeededRngs(n); }
 
+/// The default-configured scheduler of `type`.
+std::unique_ptr<Scheduler> MakeOfType(const std::string& type) {
+  SchedulerConfig c;
+  c.type = type;
+  return MakeScheduler(c);
+}
+
 /// Overrides every prediction with the one whose x0 is `target` (using the context's
 /// scales), and records the calls.
 class SteerHook : public StepHook {
@@ -44,9 +51,7 @@ class SteerHook : public StepHook {
 TEST_CASE("The step hook sees every evaluation and can steer each scheduler") {
   for (const std::string& type : kTypes) {
     SECTION(type) {
-      SchedulerConfig c;
-      c.type = type;
-      const auto s = MakeScheduler(c);
+      const auto s = MakeOfType(type);
       const ModelFn model = testing::ExactModel(*s, testing::TestGaussian());
       SteerHook hook(0.25f);
       std::vector<Rng> rngs = Rngs(16);
@@ -64,9 +69,7 @@ TEST_CASE("The step hook sees every evaluation and can steer each scheduler") {
 TEST_CASE("Sampling can warm-start from a given sample at a later step") {
   for (const std::string& type : kTypes) {
     SECTION(type) {
-      SchedulerConfig c;
-      c.type = type;
-      const auto s = MakeScheduler(c);
+      const auto s = MakeOfType(type);
       const testing::Gaussian g = testing::TestGaussian();
       const ModelFn model = testing::ExactModel(*s, g);
       const Matrix prior = Matrix::Constant(2, 500, -0.1f);
@@ -115,9 +118,7 @@ TEST_CASE("Sample options are checked") {
 TEST_CASE("Per-sample generators make a column independent of its batch") {
   for (const std::string& type : kTypes) {
     SECTION(type) {
-      SchedulerConfig c;
-      c.type = type;
-      const auto s = MakeScheduler(c);
+      const auto s = MakeOfType(type);
       const ModelFn model = testing::ExactModel(*s, testing::TestGaussian());
       std::vector<Rng> big = Rngs(8);
       const Matrix all = s->Sample(model, 2, &big);

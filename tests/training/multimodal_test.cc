@@ -29,24 +29,11 @@ struct ToyResult {
 };
 
 ToyResult TrainAndSample(const std::string& scheduler) {
-  PolicyConfig pc;
-  pc.horizon = 1;
-  pc.obs_horizon = 1;
-  pc.action_horizon = 1;
-  pc.obs_dim = 1;  // a constant observation: the distribution is unconditional
-  pc.action_dim = 2;
-  pc.network.hidden_dim = 64;
-  pc.network.num_blocks = 2;
-  pc.network.time_embed_dim = 16;
-  pc.scheduler.type = scheduler;
-  TrainConfig tc;
-  tc.seed = 1;
-  tc.optimizer.lr = 2e-3;
-  tc.warmup_steps = 100;
-  tc.num_steps = 2500;
-  const Normalizer identity_obs(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1));
-  const Normalizer identity_act(Eigen::VectorXd::Constant(2, -1), Eigen::VectorXd::Constant(2, 1));
-  const Policy policy = testing::TrainOnDraws(pc, tc, 256, DrawMixture, identity_obs, identity_act);
+  // A constant observation: the distribution is unconditional.
+  testing::ToyPolicySpec spec;
+  spec.scheduler = scheduler;
+  spec.action_dim = 2;
+  const Policy policy = testing::TrainToyPolicy(spec, DrawMixture);
 
   const int n = 2000;
   std::vector<uint64_t> seeds(n);

@@ -6,13 +6,12 @@
 #include <cmath>
 #include <filesystem>
 
-#include <unistd.h>
-
 #include <catch2/catch.hpp>
 
 #include "training/demo_loader.h"
 #include "model/policy.h"
 #include "tests/support/toy_demos.h"
+#include "tests/support/temp_path.h"
 
 namespace sgad {
 namespace {
@@ -20,9 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path TempPath(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("sgad_trainer_test_" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  return dir / name;
+  return testing::TestTempPath("sgad_trainer_test", name);
 }
 
 /// Each test case uses its own file name: ctest runs test cases in parallel.

@@ -5,29 +5,24 @@
 #include <catch2/catch.hpp>
 
 #include "common/json/json.h"
+#include "tests/support/test_policies.h"
 #include "training/learner.h"
 
 namespace sgad {
 namespace {
 
-PolicyConfig Small() {
-  PolicyConfig c;
-  c.horizon = 4;
-  c.action_horizon = 2;
-  c.obs_dim = 3;
-  c.action_dim = 2;
-  c.network.hidden_dim = 16;
-  c.network.num_blocks = 1;
-  c.network.time_embed_dim = 8;
-  c.scheduler.type = "edm";
-  return c;
+PolicyConfig Small() { return testing::SmallPolicyConfig(testing::TinyPolicySpec("edm")); }
+
+/// An untrained policy of Small() with unit normalizers.
+Policy SmallPolicy() {
+  const PolicyConfig c = Small();
+  return Policy(c, Normalizer(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()),
+                Normalizer(Eigen::Vector2d::Zero(), Eigen::Vector2d::Ones()),
+                MakeDenoiser<float>(c.network, ShapeOf(c), 0));
 }
 
 TEST_CASE("Sampling bench reports the scheduler's steps and a JSON line") {
-  const PolicyConfig c = Small();
-  const Policy policy(c, Normalizer(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()),
-                      Normalizer(Eigen::Vector2d::Zero(), Eigen::Vector2d::Ones()),
-                      MakeDenoiser<float>(c.network, ShapeOf(c), 0));
+  const Policy policy = SmallPolicy();
   const SamplingBench b = BenchmarkSampling(policy, 3, 5, 0);
   CHECK(b.scheduler == "edm");
   CHECK(b.steps == 18);
@@ -46,10 +41,7 @@ TEST_CASE("Sampling bench reports the scheduler's steps and a JSON line") {
 }
 
 TEST_CASE("Sampling bench reports its fraction of the FMA peak measured in the same run") {
-  const PolicyConfig c = Small();
-  const Policy policy(c, Normalizer(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()),
-                      Normalizer(Eigen::Vector2d::Zero(), Eigen::Vector2d::Ones()),
-                      MakeDenoiser<float>(c.network, ShapeOf(c), 0));
+  const Policy policy = SmallPolicy();
   const PeakBench peak = BenchmarkFmaPeak();
   CHECK(peak.gflops > 0);
   CHECK(peak.accumulators >= 16);

@@ -26,24 +26,15 @@ Matrix DrawChunks(int n, Rng& rng) {
 }
 
 Policy TrainToy(const std::string& scheduler) {
-  PolicyConfig pc;
-  pc.horizon = kH;
-  pc.obs_horizon = kTo;
-  pc.action_horizon = kExecuted;
-  pc.obs_dim = 1;
-  pc.action_dim = 1;
-  pc.network.hidden_dim = 128;
-  pc.network.num_blocks = 2;
-  pc.network.time_embed_dim = 16;
-  pc.scheduler.type = scheduler;
-  TrainConfig tc;
-  tc.seed = 1;
-  tc.optimizer.lr = 2e-3;
-  tc.warmup_steps = 100;
-  tc.num_steps = 3000;
-  const Normalizer obs_norm(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1));
-  const Normalizer act_norm(Eigen::VectorXd::Constant(1, -1), Eigen::VectorXd::Constant(1, 1));
-  return testing::TrainOnDraws(pc, tc, 128, DrawChunks, obs_norm, act_norm);
+  testing::ToyPolicySpec spec;
+  spec.scheduler = scheduler;
+  spec.horizon = kH;
+  spec.obs_horizon = kTo;
+  spec.action_horizon = kExecuted;
+  spec.hidden_dim = 128;
+  spec.num_steps = 3000;
+  spec.batch = 128;
+  return testing::TrainToyPolicy(spec, DrawChunks);
 }
 
 /// Runs `decisions` consecutive decisions of one client; returns the share of decisions

@@ -12,14 +12,7 @@ namespace {
 constexpr int kA = 2, kH = 8, kTo = 2, kO = 3;
 constexpr int64_t kNow = 1'700'000'000'000'000;
 
-Policy MakePolicy() {
-  testing::SmallPolicySpec spec;
-  spec.horizon = kH;
-  spec.action_horizon = 4;
-  spec.hidden_dim = 16;
-  spec.seed = 5;
-  return testing::SmallUntrainedPolicy(spec);
-}
+Policy MakePolicy() { return testing::ServedTestPolicy(); }
 
 ObservationInput Obs(const std::string& client, int64_t episode, int step, int64_t seq,
                      bool wants = true, double value = 0.1) {
