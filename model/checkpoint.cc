@@ -15,6 +15,17 @@ namespace {
 
 constexpr const char* kFormat = "sgad-policy-checkpoint";
 
+/// The file `open()` makes (an hdf5::File factory); a CheckpointError `message` if it
+/// fails with an hdf5::Error.
+template <typename Open>
+hdf5::File OpenOrFail(Open open, const std::string& message) {
+  try {
+    return open();
+  } catch (const hdf5::Error&) {
+    throw CheckpointError(message);
+  }
+}
+
 /// Reads and writes one checkpoint file, turning every HDF5 failure into a
 /// CheckpointError that names the file and the object.
 class File {
@@ -175,13 +186,8 @@ void SaveCheckpoint(const std::string& path, const Checkpoint& ckpt) {
 
   const std::string tmp = path + ".tmp";
   {
-    hdf5::File created = [&] {
-      try {
-        return hdf5::File::Create(tmp);
-      } catch (const hdf5::Error&) {
-        throw CheckpointError(fmt::format("checkpoint '{}': cannot create file", tmp));
-      }
-    }();
+    hdf5::File created = OpenOrFail([&] { return hdf5::File::Create(tmp); },
+                                    fmt::format("checkpoint '{}': cannot create file", tmp));
     File f(std::move(created));
     f.WriteStringAttr("format", kFormat);
     f.WriteStringAttr("config", ConfigToYaml(ckpt.config));
@@ -213,13 +219,9 @@ Checkpoint LoadCheckpoint(const std::string& path) {
   if (!hdf5::File::IsHdf5(path)) {
     throw CheckpointError(fmt::format("checkpoint '{}': not an HDF5 file", path));
   }
-  hdf5::File opened = [&] {
-    try {
-      return hdf5::File::Open(path);
-    } catch (const hdf5::Error&) {
-      throw CheckpointError(fmt::format("checkpoint '{}': cannot open as HDF5 (truncated?)", path));
-    }
-  }();
+  hdf5::File opened =
+      OpenOrFail([&] { return hdf5::File::Open(path); },
+                 fmt::format("checkpoint '{}': cannot open as HDF5 (truncated?)", path));
   File f(std::move(opened));
   if (!f.HasStringAttr("format") || f.ReadStringAttr("format") != kFormat) {
     f.Fail(fmt::format("not an sgad policy checkpoint (no format = \"{}\" attribute)", kFormat));

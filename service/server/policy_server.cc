@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <set>
 #include <stdexcept>
 
@@ -13,26 +14,20 @@ namespace {
 
 constexpr size_t kLatencyWindow = 1000;
 
+// The name of each Rejection, in the enum's order.
+constexpr const char* kRejectionNames[] = {
+    "accepted", "malformed", "out of order", "stale", "unknown client", "duplicate",
+    "action_horizon out of range",
+};
+static_assert(std::size(kRejectionNames) ==
+                  static_cast<size_t>(Rejection::kBadActionHorizon) + 1,
+              "one name per Rejection");
+
 }  // namespace
 
 const char* RejectionName(Rejection r) {
-  switch (r) {
-    case Rejection::kNone:
-      return "accepted";
-    case Rejection::kMalformed:
-      return "malformed";
-    case Rejection::kOutOfOrder:
-      return "out of order";
-    case Rejection::kStale:
-      return "stale";
-    case Rejection::kUnknownClient:
-      return "unknown client";
-    case Rejection::kDuplicate:
-      return "duplicate";
-    case Rejection::kBadActionHorizon:
-      return "action_horizon out of range";
-  }
-  return "unknown";
+  const auto i = static_cast<size_t>(r);
+  return i < std::size(kRejectionNames) ? kRejectionNames[i] : "unknown";
 }
 
 uint64_t PolicyServer::DecisionSeed(uint64_t base, int64_t episode_seed, int step) {
