@@ -35,8 +35,8 @@ struct SamplerInfo {
 
 /// Flags of SamplerTraits, combined with `|` in MakeSamplerInfo.
 enum SamplerTraitFlag : unsigned {
-  kNoTraits = 0,         ///< none of the below
-  kNeedsWeak = 1u << 0,  ///< SamplerTraits::needs_weak
+  kNoTraits = 0,            ///< none of the below
+  kNeedsWeak = 1u << 0,     ///< SamplerTraits::needs_weak
   kSingleSample = 1u << 1,  ///< SamplerTraits::single_sample
   kGuides = 1u << 2,        ///< SamplerTraits::guides
   kWarmStarts = 1u << 3,    ///< SamplerTraits::warm_starts
