@@ -4,6 +4,7 @@
 // seeded, configurable variety (multimodality).
 
 #include <cstdint>
+#include <random>
 #include <string>
 
 #include <Eigen/Core>
@@ -43,6 +44,26 @@ class Expert {
   /// True if ExpertConfig::variance changes this expert (Lift, Square); datasets record
   /// the level only then.
   virtual bool UsesVariance() const { return false; }
+};
+
+/// An Expert bound to one task of type `T` (which must outlive it): holds the task, the
+/// validated config, the episode's random engine (each Reset() seeds it) and the mode
+/// realised so far. Not thread-safe.
+template <typename T>
+class TaskExpert : public Expert {
+ public:
+  std::string Mode() const override { return mode_; }
+
+ protected:
+  /// Binds to `task`; throws std::invalid_argument naming a bad `config` field.
+  TaskExpert(const T& task, const ExpertConfig& config) : task_(task), config_(config) {
+    ValidateConfig(config_);
+  }
+
+  const T& task_;        ///< the task this expert drives
+  ExpertConfig config_;  ///< the validated settings
+  std::mt19937_64 rng_;  ///< the episode's randomness, seeded by Reset()
+  std::string mode_;     ///< the behaviour mode realised so far ("" if none yet)
 };
 
 }  // namespace sgad

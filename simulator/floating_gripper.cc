@@ -17,9 +17,7 @@ std::map<std::string, std::string> FloatingGripperModelFiles() {
 
 namespace {
 int Id(const mjModel& m, mjtObj type, const char* name) {
-  const int id = mj_name2id(&m, type, name);
-  if (id < 0) throw std::logic_error(std::string("floating gripper: model lacks ") + name);
-  return id;
+  return ModelObjectId(m, type, name, "floating gripper model");
 }
 }  // namespace
 
@@ -125,6 +123,84 @@ void FloatingGripper::ControlStep(const mjModel& model, mjData& data, const Eige
     }
   }
   for (int i = 0; i < 6; ++i) v[i] = 0.0;
+}
+
+Eigen::VectorXd GripperAction(const Eigen::Vector3d& delta, const Eigen::Vector3d& rotation,
+                              double grip) {
+  Eigen::VectorXd a = Eigen::VectorXd::Zero(7);
+  a.head<3>() = (delta / kGripperMaxDeltaPos).cwiseMax(-1.0).cwiseMin(1.0);
+  a.segment<3>(3) = (rotation / kGripperMaxDeltaRot).cwiseMax(-1.0).cwiseMin(1.0);
+  a[6] = grip;
+  return a;
+}
+
+Eigen::AngleAxisd TurnToYaw(const Eigen::Quaterniond& current, double yaw) {
+  const Eigen::Quaterniond desired(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+  const Eigen::AngleAxisd error(desired * current.conjugate());
+  double angle = error.angle();
+  Eigen::Vector3d axis = error.axis();
+  if (angle > M_PI) {
+    angle = 2.0 * M_PI - angle;
+    axis = -axis;
+  }
+  return Eigen::AngleAxisd(angle, axis);
+}
+
+Eigen::Quaterniond YawQuaternion(double yaw) {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+}
+
+void ReflectInto(double lo, double hi, double& v, double& sign) {
+  while (v > hi || v < lo) {
+    v = v > hi ? 2.0 * hi - v : 2.0 * lo - v;
+    sign = -sign;
+  }
+}
+
+GripperTask::GripperTask(const std::string& model_file, const char* model_xml,
+                         const TaskConfig& config, TaskTraits traits,
+                         const Eigen::Vector3d& grip_low, const Eigen::Vector3d& grip_high,
+                         double base_inertia)
+    : Task(LoadModelFromStrings(model_file,
+                                [&] {
+                                  std::map<std::string, std::string> files =
+                                      FloatingGripperModelFiles();
+                                  files[model_file] = model_xml;
+                                  return files;
+                                }()),
+           config, std::move(traits)),
+      gripper_(*model_),
+      grip_low_(grip_low),
+      grip_high_(grip_high) {
+  if (base_inertia > 0.0) gripper_.SetBaseInertia(*model_, *data_, base_inertia);
+}
+
+Eigen::VectorXd GripperTask::HoldAction() const {
+  Eigen::VectorXd a = Eigen::VectorXd::Zero(7);
+  a[6] = gripper_.Command(*data_);
+  return a;
+}
+
+std::vector<ObsKey> GripperTask::GripperObservationKeys() {
+  return {{"robot0_eef_pos", 3}, {"robot0_eef_quat", 4}, {"robot0_gripper_qpos", 2}};
+}
+
+Eigen::Matrix<double, 9, 1> GripperTask::GripperObservation() const {
+  const Eigen::Quaterniond q = GripOrientation();
+  Eigen::Matrix<double, 9, 1> obs;
+  obs << GripPosition(), q.x(), q.y(), q.z(), q.w(), FingerOpenings();
+  return obs;
+}
+
+void GripperTask::DoControlStep(const Eigen::VectorXd& action) {
+  gripper_.ControlStep(*model_, *data_, action, grip_low_, grip_high_, Substeps(),
+                       [this] { PhysicsStep(); });
+  mj_forward(model_.get(), data_.get());
+}
+
+void GripperTask::AddEnvKwargs(Json& kwargs) const {
+  kwargs["units"] = "m";
+  kwargs["controller"] = "OSC_POSE-like floating gripper";
 }
 
 }  // namespace sgad

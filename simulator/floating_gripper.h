@@ -1,15 +1,19 @@
 #pragma once
 
-// The kinematic floating parallel gripper of the robomimic-like tasks (Lift, Square):
-// models/floating_gripper_body.xml and models/floating_gripper_actuators.xml.
+// The kinematic floating parallel gripper of the robomimic-like tasks (Lift, Square,
+// Kitchen): models/floating_gripper_body.xml and models/floating_gripper_actuators.xml,
+// and GripperTask, the part those tasks share.
 
 #include <functional>
 #include <map>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <mujoco/mujoco.h>
+
+#include "simulator/task.h"
 
 namespace sgad {
 
@@ -72,6 +76,72 @@ class FloatingGripper {
   int dof_ = 0;
   int finger_qpos_[2] = {0, 0};
   int finger_ctrl_[2] = {0, 0};
+};
+
+/// The 7-D gripper action for a grip-point displacement `delta` (m), a world-frame
+/// rotation vector `rotation` (axis times angle, rad) and gripper command `grip`: the
+/// first two scaled by 1 / kGripperMaxDeltaPos and 1 / kGripperMaxDeltaRot and clipped to
+/// [-1, 1]. Thread-safe.
+Eigen::VectorXd GripperAction(const Eigen::Vector3d& delta, const Eigen::Vector3d& rotation,
+                              double grip);
+/// The world-frame rotation from orientation `current` to fingers down at yaw `yaw`
+/// (rad), with its angle in [0, pi]. Thread-safe.
+Eigen::AngleAxisd TurnToYaw(const Eigen::Quaterniond& current, double yaw);
+
+/// The quaternion of a rotation by `yaw` (rad) about the world z axis. Thread-safe.
+Eigen::Quaterniond YawQuaternion(double yaw);
+
+/// Reflects `v` into [lo, hi] like a point bouncing between the bounds, flipping `sign`
+/// at every bounce (any number of them, for displacements wider than the interval).
+/// Thread-safe.
+void ReflectInto(double lo, double hi, double& v, double& sign);
+
+/// A task whose robot is the floating gripper: loads the task's MJCF model together
+/// with the gripper's fragments, and implements what such tasks share: the 7-D
+/// OSC_POSE-like action in [-1, 1] (see FloatingGripper::ControlStep), the hold action,
+/// the gripper's observation keys, the control step inside the grip-point workspace and
+/// a sparse default reward. Not thread-safe (one instance per thread).
+class GripperTask : public Task {
+ public:
+  Eigen::VectorXd ActionLow() const override { return Eigen::VectorXd::Constant(7, -1.0); }
+  Eigen::VectorXd ActionHigh() const override { return Eigen::VectorXd::Constant(7, 1.0); }
+  /// No motion; keeps the gripper's current finger command.
+  Eigen::VectorXd HoldAction() const override;
+  /// Sparse: 1 on success, else 0.
+  double Reward() const override { return Success() ? 1.0 : 0.0; }
+
+  /// Grip point (between the fingertips) position (m).
+  Eigen::Vector3d GripPosition() const { return gripper_.Position(*data_); }
+  /// Gripper orientation.
+  Eigen::Quaterniond GripOrientation() const { return gripper_.Orientation(*data_); }
+  /// Finger openings (m, each side; 0 closed).
+  Eigen::Vector2d FingerOpenings() const { return gripper_.Fingers(*data_); }
+
+ protected:
+  /// Compiles `model_xml` (file name `model_file`, which may include the gripper's
+  /// fragments) and looks up the gripper. `grip_low`, `grip_high` bound the grip point
+  /// (m). A `base_inertia` > 0 is set as the gripper base's rotational inertia (kg m^2,
+  /// see FloatingGripper::SetBaseInertia). Throws on a bad config or model.
+  GripperTask(const std::string& model_file, const char* model_xml, const TaskConfig& config,
+              TaskTraits traits, const Eigen::Vector3d& grip_low,
+              const Eigen::Vector3d& grip_high, double base_inertia = 0.0);
+
+  /// The gripper's observation keys: "robot0_eef_pos" (3), "robot0_eef_quat" (4),
+  /// "robot0_gripper_qpos" (2); a task appends its own.
+  static std::vector<ObsKey> GripperObservationKeys();
+  /// The entries of GripperObservationKeys(): grip position (m), orientation (x y z w),
+  /// finger openings (m).
+  Eigen::Matrix<double, 9, 1> GripperObservation() const;
+  /// The gripper's control step (clipped to the workspace), then mj_forward.
+  void DoControlStep(const Eigen::VectorXd& action) override;
+  /// Adds the units and the controller to env_kwargs; a task adds its own constants.
+  void AddEnvKwargs(Json& kwargs) const override;
+
+  FloatingGripper gripper_;  ///< the model's gripper
+
+ private:
+  Eigen::Vector3d grip_low_;
+  Eigen::Vector3d grip_high_;
 };
 
 }  // namespace sgad

@@ -56,6 +56,13 @@ MjModelPtr LoadModelFromStrings(const std::string& main,
   return model;
 }
 
+int ModelObjectId(const mjModel& model, mjtObj type, const std::string& name,
+                  const std::string& what) {
+  const int id = mj_name2id(&model, type, name.c_str());
+  if (id < 0) throw std::logic_error(what + ": missing " + name);
+  return id;
+}
+
 MjModelPtr LoadModelFromFile(const std::string& path) {
   char error[1024] = "";
   MjModelPtr model(mj_loadXML(path.c_str(), nullptr, error, sizeof(error)));

@@ -41,6 +41,11 @@ MjModelPtr LoadModelFromStrings(const std::string& main,
 /// MuJoCo's message on failure. Thread-safe.
 MjModelPtr LoadModelFromFile(const std::string& path);
 
+/// Id of the object `name` of `type` in `model`. Throws std::logic_error
+/// "<what>: missing <name>" when the model has none (a broken embedded model). Thread-safe.
+int ModelObjectId(const mjModel& model, mjtObj type, const std::string& name,
+                  const std::string& what);
+
 /// Allocates simulation data for `model` (which must outlive it). Throws on failure.
 MjDataPtr MakeData(const mjModel& model);
 

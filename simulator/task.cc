@@ -6,15 +6,24 @@
 
 #include <fmt/format.h>
 
+#include "common/check/check.h"
 #include "simulator/task_catalog.h"
 
 namespace sgad {
 
-Task::Task(MjModelPtr model, TaskConfig config)
-    : model_(std::move(model)), config_(std::move(config)) {
+Task::Task(MjModelPtr model, TaskConfig config, TaskTraits traits)
+    : model_(std::move(model)), config_(std::move(config)), traits_(std::move(traits)) {
   if (!model_) throw std::invalid_argument("Task: null model");
   ValidateConfig(config_);
   data_ = MakeData(*model_);
+}
+
+Eigen::Vector2d Task::DriftTargetPosition(const std::string& target) const {
+  SGAD_THROW(Name() + ": unknown drift target '" + target + "'; " + Name() + " has none");
+}
+
+void Task::ApplyDrift(const std::string& target, double, double) {
+  SGAD_THROW(Name() + ": unknown drift target '" + target + "'");
 }
 
 std::vector<std::string> Task::DriftTargets() const { return FindTaskInfo(Name()).drift_targets; }

@@ -33,6 +33,13 @@ struct StepResult {
   bool done = false;     ///< episode over: success where the task ends on it, or horizon reached
 };
 
+/// What identifies a task and sets its clock: fixed per task type. Plain data.
+struct TaskTraits {
+  std::string name;        ///< registry name, e.g. "push_t"
+  double control_hz = 0.0;  ///< control steps per second (Hz)
+  int horizon = 0;          ///< default control steps per episode (DefaultHorizon())
+};
+
 /// A simulated task over one MuJoCo model. Lifecycle: construct, Reset(seed), then
 /// Step() until StepResult::done. Instances are independent; one instance is not
 /// thread-safe (use one per thread).
@@ -43,9 +50,9 @@ class Task {
   Task& operator=(const Task&) = delete;
 
   /// Registry name of the task, e.g. "push_t".
-  virtual std::string Name() const = 0;
+  const std::string& Name() const { return traits_.name; }
   /// Control steps per second (Hz).
-  virtual double ControlHz() const = 0;
+  double ControlHz() const { return traits_.control_hz; }
   /// Physics steps per second (Hz), from the model's timestep.
   double PhysicsHz() const { return 1.0 / model_->opt.timestep; }
   /// Physics steps per control step.
@@ -101,8 +108,9 @@ class Task {
   /// Names accepted as TaskConfig::drift.target (besides "none"); the first is the
   /// task's default drift target. They are the task catalog's (simulator/task_catalog.h).
   std::vector<std::string> DriftTargets() const;
-  /// Current (x, y) of a drift target, in the task's length units.
-  virtual Eigen::Vector2d DriftTargetPosition(const std::string& target) const = 0;
+  /// Current (x, y) of a drift target, in the task's length units. The default, for a
+  /// task without drift targets, throws std::invalid_argument naming `target`.
+  virtual Eigen::Vector2d DriftTargetPosition(const std::string& target) const;
   /// The configuration this task was built with.
   const TaskConfig& config() const { return config_; }
 
@@ -123,22 +131,25 @@ class Task {
   const mjData& data() const { return *data_; }
 
  protected:
-  /// Takes ownership of the compiled model; validates the drift target against
-  /// DriftTargets() only in CheckConfig(), which subclasses call at the end of their
-  /// constructor (virtual calls are not available here).
-  Task(MjModelPtr model, TaskConfig config);
+  /// Takes ownership of the compiled model; `traits` name the task and set its rates.
+  /// Validates the drift target against DriftTargets() only in CheckConfig(), which
+  /// subclasses call at the end of their constructor (virtual calls are not available
+  /// here).
+  Task(MjModelPtr model, TaskConfig config, TaskTraits traits);
   /// Validates the config against this task; throws std::invalid_argument listing the
   /// valid drift targets. Call from the most-derived constructor.
   void CheckConfig() const;
 
-  /// Default horizon in control steps (may depend on whether drift is active).
-  virtual int DefaultHorizon() const = 0;
+  /// Default horizon in control steps (may depend on whether drift is active); the
+  /// default is TaskTraits::horizon.
+  virtual int DefaultHorizon() const { return traits_.horizon; }
   /// Samples the initial state from `rng` into data_ (after mj_resetData).
   virtual void DoReset(std::mt19937_64& rng) = 0;
   /// Runs one control step of physics for an action already clipped to the bounds.
   virtual void DoControlStep(const Eigen::VectorXd& action) = 0;
-  /// Moves drift target `target` by (dx, dy).
-  virtual void ApplyDrift(const std::string& target, double dx, double dy) = 0;
+  /// Moves drift target `target` by (dx, dy). The default, for a task without drift
+  /// targets, throws std::invalid_argument naming `target`.
+  virtual void ApplyDrift(const std::string& target, double dx, double dy);
   /// Task state outside mjData (e.g. the goal pose), appended to State().
   virtual Eigen::VectorXd ExtraState() const { return Eigen::VectorXd(); }
   /// Restores ExtraState(); `extra` has the size ExtraState() returns.
@@ -146,6 +157,11 @@ class Task {
   /// Adds the task's own constants (units, sizes, success thresholds) to env_kwargs.
   virtual void AddEnvKwargs(Json& kwargs) const { (void)kwargs; }
 
+  /// Id of the model's object `name` of `type`; throws std::logic_error
+  /// "<Name()> model: missing <name>" when there is none.
+  int ObjectId(mjtObj type, const std::string& name) const {
+    return ModelObjectId(*model_, type, name, Name() + " model");
+  }
   /// One mj_step; throws std::runtime_error on any MuJoCo warning.
   void PhysicsStep();
 
@@ -154,6 +170,7 @@ class Task {
   TaskConfig config_;
 
  private:
+  TaskTraits traits_;
   int step_ = 0;
   bool reset_ = false;
   bool done_ = false;

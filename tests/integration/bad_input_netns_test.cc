@@ -14,28 +14,22 @@
 #include "tests/support/output_lines.h"
 #include "tests/support/tiny_checkpoint.h"
 
-namespace sgad {
+namespace sgad::testing {
 namespace {
 
-using testing::LabProcess;
-using testing::NetLab;
-
-const std::string& kBin = testing::kBinDir;
 const std::string kFlood = std::string(SGAD_BINARY_DIR) + "/tests/sgad_test_flood";
 constexpr const char* kRawUrl = "udpm://239.255.76.67:7667?ttl=0";
-
-using testing::IntField;
 
 }  // namespace
 
 TEST_CASE("a flood of bad observations is counted and survived", "[netns]") {
-  const std::string ckpt = testing::WriteTinyCheckpoint("sgad_flood");
+  const std::string ckpt = WriteTinyCheckpoint("sgad_flood");
   const std::string url = std::string("lcm.url=") + kRawUrl;
   NetLab lab;
   lab.AddHost("host");
-  lab.Spawn("host", {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", url, "--set",
+  lab.Spawn("host", {kBinDir + "sgad-policy", "--checkpoint", ckpt, "--set", url, "--set",
                      "server.clients=[sim0]", "--set", "server.max_obs_age_s=30"});
-  LabProcess& sim = lab.Spawn("host", {kBin + "sgad-sim", "--set", url, "--set", "episodes=4", "--set",
+  LabProcess& sim = lab.Spawn("host", {kBinDir + "sgad-sim", "--set", url, "--set", "episodes=4", "--set",
                                        "task_config.horizon=60", "--set", "action_horizon=2", "--set",
                                        "seed=3"});
   std::string flood;
@@ -55,7 +49,7 @@ TEST_CASE("a flood of bad observations is counted and survived", "[netns]") {
   CHECK(IntField(flood, "errors") == 0);
   // The simulator's episodes all completed, every decision answered in time.
   int episodes = 0;
-  for (const std::string& line : testing::LinesStartingWith(sim.Output(), "{\"client\":\"sim0\"")) {
+  for (const std::string& line : LinesStartingWith(sim.Output(), "{\"client\":\"sim0\"")) {
     ++episodes;
     CHECK(IntField(line, "steps") == 60);
     CHECK(IntField(line, "held_steps") == 0);
@@ -65,4 +59,4 @@ TEST_CASE("a flood of bad observations is counted and survived", "[netns]") {
   std::remove(ckpt.c_str());
 }
 
-}  // namespace sgad
+}  // namespace sgad::testing

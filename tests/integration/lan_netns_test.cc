@@ -16,36 +16,30 @@
 #include "tests/support/output_lines.h"
 #include "tests/support/tiny_checkpoint.h"
 
-namespace sgad {
+namespace sgad::testing {
 namespace {
 
-using testing::LabProcess;
-using testing::NetLab;
-
-const std::string& kBin = testing::kBinDir;
-constexpr const char* kUrl = testing::kSetUrlTtl1;
-
-using testing::IntField;
+constexpr const char* kUrl = kSetUrlTtl1;
 
 /// The sgad-sim JSON lines of `output` (one per episode).
 std::vector<std::string> EpisodeLines(const std::string& output) {
-  return testing::LinesStartingWith(output, "{\"client\":");
+  return LinesStartingWith(output, "{\"client\":");
 }
 
 }  // namespace
 
 TEST_CASE("policy, two simulators and the logger on three hosts of a LAN", "[netns]") {
-  const std::string ckpt = testing::WriteTinyCheckpoint("sgad_lan");
+  const std::string ckpt = WriteTinyCheckpoint("sgad_lan");
   const std::string h5 = "/tmp/sgad_lan_" + std::to_string(getpid()) + ".hdf5";
   NetLab lab;
   for (const char* host : {"server", "robot1", "robot2"}) lab.AddHost(host);
   lab.ConnectLan({"server", "robot1", "robot2"});
-  LabProcess& logger = lab.Spawn("robot2", {kBin + "sgad-logger", "--set", kUrl, "--out", h5});
+  LabProcess& logger = lab.Spawn("robot2", {kBinDir + "sgad-logger", "--set", kUrl, "--out", h5});
   // The logger prints this once it has subscribed; episodes must not start before.
   REQUIRE(logger.WaitForOutput("sgad-logger: recording", std::chrono::seconds(10)));
-  lab.Spawn("server", {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl});
+  lab.Spawn("server", {kBinDir + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl});
   const auto sim = [&](const std::string& id, int seed) {
-    return std::vector<std::string>{kBin + "sgad-sim", "--client", id, "--set", kUrl, "--set", "episodes=3",
+    return std::vector<std::string>{kBinDir + "sgad-sim", "--client", id, "--set", kUrl, "--set", "episodes=3",
                                     "--set", "task_config.horizon=30", "--set", "action_horizon=4",
                                     "--set", "seed=" + std::to_string(seed)};
   };
@@ -85,4 +79,4 @@ TEST_CASE("policy, two simulators and the logger on three hosts of a LAN", "[net
   std::remove(ckpt.c_str());
 }
 
-}  // namespace sgad
+}  // namespace sgad::testing

@@ -16,16 +16,12 @@
 #include "tests/support/netns_lab.h"
 #include "tests/support/tiny_checkpoint.h"
 
-namespace sgad {
+namespace sgad::testing {
 namespace {
 
-using testing::LabProcess;
-using testing::NetLab;
+constexpr const char* kUrl = kSetUrlTtl0;
 
-const std::string& kBin = testing::kBinDir;
-constexpr const char* kUrl = testing::kSetUrlTtl0;
-
-std::string WriteCheckpoint() { return testing::WriteTinyCheckpoint("sgad_pipeline"); }
+std::string WriteCheckpoint() { return WriteTinyCheckpoint("sgad_pipeline"); }
 
 /// The chunks of an LCM log file: obs_seq -> actions, for client `client`.
 std::map<int64_t, std::vector<std::vector<double>>> ChunksOf(const std::string& path,
@@ -55,9 +51,9 @@ TEST_CASE("policy and simulator processes run lockstep episodes over udpm", "[ne
   const std::string ckpt = WriteCheckpoint();
   NetLab lab;
   lab.AddHost("host");
-  lab.Spawn("host", {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl});
+  lab.Spawn("host", {kBinDir + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl});
   std::string out;
-  const int rc = lab.Run("host", {kBin + "sgad-sim", "--set", kUrl, "--set", "episodes=3",
+  const int rc = lab.Run("host", {kBinDir + "sgad-sim", "--set", kUrl, "--set", "episodes=3",
                                   "--set", "task_config.horizon=20", "--set", "seed=11"},
                          &out);
   std::remove(ckpt.c_str());
@@ -72,12 +68,12 @@ TEST_CASE("a killed and restarted policy: the sim holds, then recovers", "[netns
   const std::string ckpt = WriteCheckpoint();
   NetLab lab;
   lab.AddHost("host");
-  const std::vector<std::string> policy = {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl};
+  const std::vector<std::string> policy = {kBinDir + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl};
   LabProcess& first = lab.Spawn("host", policy);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   // Realtime at 10 Hz: 60 steps take 6 s; the policy is down from 2 s to 4.5 s, longer
   // than one chunk lasts (15 steps).
-  LabProcess& sim = lab.Spawn("host", {kBin + "sgad-sim", "--set", kUrl, "--set", "clock=realtime",
+  LabProcess& sim = lab.Spawn("host", {kBinDir + "sgad-sim", "--set", kUrl, "--set", "clock=realtime",
                                        "--set", "episodes=1", "--set", "task_config.horizon=60"});
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
   first.Signal(SIGKILL);
@@ -104,12 +100,12 @@ TEST_CASE("the logger records exactly the episodes of a session, and an LCM log"
   const std::string lcmlog = "/tmp/sgad_pipeline_log_" + std::to_string(getpid()) + ".lcmlog";
   NetLab lab;
   lab.AddHost("host");
-  LabProcess& logger = lab.Spawn("host", {kBin + "sgad-logger", "--set", kUrl, "--out", h5, "--lcm-log", lcmlog});
+  LabProcess& logger = lab.Spawn("host", {kBinDir + "sgad-logger", "--set", kUrl, "--out", h5, "--lcm-log", lcmlog});
   REQUIRE(logger.WaitForOutput("sgad-logger: recording", std::chrono::seconds(10)));
-  lab.Spawn("host", {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl});
+  lab.Spawn("host", {kBinDir + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl});
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   std::string out;
-  const int rc = lab.Run("host", {kBin + "sgad-sim", "--set", kUrl, "--set", "episodes=3",
+  const int rc = lab.Run("host", {kBinDir + "sgad-sim", "--set", kUrl, "--set", "episodes=3",
                                   "--set", "task_config.horizon=25", "--set", "seed=5"},
                          &out);
   CHECK(rc == 0);
@@ -144,12 +140,12 @@ TEST_CASE("a logger killed with SIGKILL keeps every episode it finished", "[netn
   const std::string h5 = "/tmp/sgad_pipeline_crash_" + std::to_string(getpid()) + ".hdf5";
   NetLab lab;
   lab.AddHost("host");
-  LabProcess& logger = lab.Spawn("host", {kBin + "sgad-logger", "--set", kUrl, "--out", h5});
+  LabProcess& logger = lab.Spawn("host", {kBinDir + "sgad-logger", "--set", kUrl, "--out", h5});
   REQUIRE(logger.WaitForOutput("sgad-logger: recording", std::chrono::seconds(10)));
-  lab.Spawn("host", {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl});
+  lab.Spawn("host", {kBinDir + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl});
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   // Realtime at 4x: 20 steps of 25 ms, half a second per episode.
-  LabProcess& sim = lab.Spawn("host", {kBin + "sgad-sim", "--set", kUrl, "--set", "episodes=8",
+  LabProcess& sim = lab.Spawn("host", {kBinDir + "sgad-sim", "--set", kUrl, "--set", "episodes=8",
                                        "--set", "clock=realtime", "--set", "realtime_factor=4",
                                        "--set", "task_config.horizon=20"});
   std::this_thread::sleep_for(std::chrono::milliseconds(2300));
@@ -177,7 +173,7 @@ TEST_CASE("observations replayed at full speed with the replay config give the s
   const std::string replay = "/tmp/sgad_replay_chunks_" + std::to_string(getpid()) + ".lcmlog";
   // lcm-logger 1.3.1 rejects its documented short option -l: use --lcm-url.
   const std::string url = "udpm://239.255.76.67:7667?ttl=0";
-  const std::vector<std::string> policy = {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl,
+  const std::vector<std::string> policy = {kBinDir + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl,
                                            "--config", std::string(SGAD_SOURCE_DIR) + "/configs/service/replay.yaml",
                                            "--set", "server.sampler.name=selfgad"};
   {
@@ -188,7 +184,7 @@ TEST_CASE("observations replayed at full speed with the replay config give the s
     std::this_thread::sleep_for(std::chrono::milliseconds(400));
     // Realtime at 4x (25 ms per step) keeps the traffic paced as a real session is: a
     // lockstep flood of thousands of messages per second can overflow lcm-logger's queue.
-    CHECK(lab.Run("host", {kBin + "sgad-sim", "--set", kUrl, "--set", "episodes=2",
+    CHECK(lab.Run("host", {kBinDir + "sgad-sim", "--set", kUrl, "--set", "episodes=2",
                            "--set", "clock=realtime", "--set", "realtime_factor=4",
                            "--set", "task_config.horizon=30"}) == 0);
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -222,4 +218,4 @@ TEST_CASE("observations replayed at full speed with the replay config give the s
   std::remove(replay.c_str());
 }
 
-}  // namespace sgad
+}  // namespace sgad::testing

@@ -18,20 +18,16 @@
 #include "tests/support/output_lines.h"
 #include "tests/support/tiny_checkpoint.h"
 
-namespace sgad {
+namespace sgad::testing {
 namespace {
 
-using testing::LabProcess;
-using testing::NetLab;
-
-const std::string& kBin = testing::kBinDir;
-constexpr const char* kUrl = testing::kSetUrlTtl0;
+constexpr const char* kUrl = kSetUrlTtl0;
 
 /// The JSON result lines of sgad-rollout's output, without the wall time and recording
 /// path (which differ between equal runs).
 std::vector<std::string> ResultLines(const std::string& output) {
-  std::vector<std::string> lines = testing::LinesStartingWith(output, "{\"task\":");
-  for (std::string& line : lines) line = testing::WithoutField(testing::WithoutField(line, "wall_s"), "record");
+  std::vector<std::string> lines = LinesStartingWith(output, "{\"task\":");
+  for (std::string& line : lines) line = WithoutField(WithoutField(line, "wall_s"), "record");
   return lines;
 }
 
@@ -41,14 +37,41 @@ std::string TempDir(const std::string& name) {
   return dir;
 }
 
+/// One test's lab: a network namespace with host "host", a tiny checkpoint and a scratch
+/// directory (TempDir), both removed when the scene ends. Not thread-safe.
+struct RolloutScene {
+  /// Writes the checkpoint and clears the directory, both named after `name`.
+  explicit RolloutScene(const std::string& name)
+      : ckpt(WriteTinyCheckpoint("sgad_rollout_" + name)), dir(TempDir(name)) {
+    lab.AddHost("host");
+  }
+  ~RolloutScene() {
+    std::filesystem::remove_all(dir);
+    std::remove(ckpt.c_str());
+  }
+  RolloutScene(const RolloutScene&) = delete;
+  RolloutScene& operator=(const RolloutScene&) = delete;
+
+  /// Runs sgad-rollout with `args` on the host, its output into `out`; returns its exit code.
+  int Rollout(const std::vector<std::string>& args, std::string* out) {
+    std::vector<std::string> argv = {kBinDir + "sgad-rollout"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return lab.Run("host", argv, out);
+  }
+  /// Starts sgad-policy serving the checkpoint on the host.
+  void SpawnPolicy() { lab.Spawn("host", {kBinDir + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl}); }
+
+  const std::string ckpt;  ///< the checkpoint file
+  const std::string dir;   ///< the scratch directory
+  NetLab lab;              ///< the namespace lab
+};
+
 }  // namespace
 
 TEST_CASE("a sweep over spawned processes reproduces with any number of simulators", "[netns]") {
-  const std::string ckpt = testing::WriteTinyCheckpoint("sgad_rollout");
-  NetLab lab;
-  lab.AddHost("host");
+  RolloutScene scene("two");
   const std::vector<std::string> sweep = {
-      kBin + "sgad-rollout", "--checkpoint", ckpt, "--sampler", "random", "--sampler",
+      "--checkpoint", scene.ckpt, "--sampler", "random", "--sampler",
       "selfgad:beta=10", "--horizon", "4", "--episodes", "4", "--json", "--set", kUrl,
       "--set", "sim_overrides=[task_config.horizon=25]"};
   auto with = [&](std::vector<std::string> extra) {
@@ -56,10 +79,11 @@ TEST_CASE("a sweep over spawned processes reproduces with any number of simulato
     argv.insert(argv.end(), extra.begin(), extra.end());
     return argv;
   };
-  const std::string two = TempDir("two"), one = TempDir("one");
+  const std::string& two = scene.dir;
+  const std::string one = TempDir("one");
   std::string out_two, out_one;
-  REQUIRE(lab.Run("host", with({"--sims", "2", "--out-dir", two, "--set", "record=true"}), &out_two) == 0);
-  REQUIRE(lab.Run("host", with({"--sims", "1", "--out-dir", one}), &out_one) == 0);
+  REQUIRE(scene.Rollout(with({"--sims", "2", "--out-dir", two, "--set", "record=true"}), &out_two) == 0);
+  REQUIRE(scene.Rollout(with({"--sims", "1", "--out-dir", one}), &out_one) == 0);
   INFO(out_two << out_one);
   const std::vector<std::string> a = ResultLines(out_two), b = ResultLines(out_one);
   REQUIRE(a.size() == 2);
@@ -79,27 +103,22 @@ TEST_CASE("a sweep over spawned processes reproduces with any number of simulato
     CHECK(reader.DemoNames().size() == 4);
     CHECK(reader.Total() == 100);
   }
-  std::filesystem::remove_all(two);
   std::filesystem::remove_all(one);
-  std::remove(ckpt.c_str());
 }
 
 // One source of truth for h: the simulator's executed h travels with its observations,
 // and every chunk the policy answers reports that h (not the checkpoint's training value).
 TEST_CASE("a short recorded rollout at h=1 shows action_horizon 1 in every recorded chunk", "[netns]") {
-  const std::string ckpt = testing::WriteTinyCheckpoint("sgad_rollout_h1");
-  NetLab lab;
-  lab.AddHost("host");
-  const std::string dir = TempDir("h1");
+  RolloutScene scene("h1");
   std::string out;
-  const int rc = lab.Run("host",
-                         {kBin + "sgad-rollout", "--checkpoint", ckpt, "--set", kUrl, "--sampler", "random",
-                          "--horizon", "1", "--episodes", "2", "--sims", "1", "--json", "--out-dir", dir,
-                          "--set", "record=true", "--set", "sim_overrides=[task_config.horizon=6]"},
-                         &out);
+  const int rc = scene.Rollout({"--checkpoint", scene.ckpt, "--set", kUrl, "--sampler", "random",
+                                "--horizon", "1", "--episodes", "2", "--sims", "1", "--json", "--out-dir",
+                                scene.dir, "--set", "record=true", "--set",
+                                "sim_overrides=[task_config.horizon=6]"},
+                               &out);
   INFO(out);
   REQUIRE(rc == 0);
-  const RobomimicReader reader(dir + "/random_n1_h1_d0.hdf5");
+  const RobomimicReader reader(scene.dir + "/random_n1_h1_d0.hdf5");
   REQUIRE(reader.DemoNames().size() == 2);
   for (const std::string& demo : reader.DemoNames()) {
     INFO(demo);
@@ -108,42 +127,33 @@ TEST_CASE("a short recorded rollout at h=1 shows action_horizon 1 in every recor
     CHECK(h.rows() == 6);  // h = 1: one chunk per step
     for (Eigen::Index i = 0; i < h.rows(); ++i) CHECK(h(i, 0) == 1.0);
   }
-  std::filesystem::remove_all(dir);
-  std::remove(ckpt.c_str());
 }
 
 TEST_CASE("a sweep drives simulators and a policy that are already running", "[netns]") {
-  const std::string ckpt = testing::WriteTinyCheckpoint("sgad_rollout_attach");
-  NetLab lab;
-  lab.AddHost("host");
-  lab.Spawn("host", {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl});
-  LabProcess& sim_a = lab.Spawn("host", {kBin + "sgad-sim", "--client", "a", "--set", kUrl, "--set", "episodes=0"});
-  lab.Spawn("host", {kBin + "sgad-sim", "--client", "b", "--set", kUrl, "--set", "episodes=0"});
-  const std::string dir = TempDir("attach");
+  RolloutScene scene("attach");
+  scene.SpawnPolicy();
+  NetLab& lab = scene.lab;
+  LabProcess& sim_a = lab.Spawn("host", {kBinDir + "sgad-sim", "--client", "a", "--set", kUrl, "--set", "episodes=0"});
+  lab.Spawn("host", {kBinDir + "sgad-sim", "--client", "b", "--set", kUrl, "--set", "episodes=0"});
   std::string out;
-  const int rc = lab.Run("host",
-                         {kBin + "sgad-rollout", "--set", kUrl, "--set", "spawn=false", "--set",
-                          "clients=[a, b]", "--episodes", "3", "--horizon", "5", "--json", "--out-dir",
-                          dir, "--set", "sim_overrides=[task_config.horizon=20]"},
-                         &out);
+  const int rc = scene.Rollout({"--set", kUrl, "--set", "spawn=false", "--set", "clients=[a, b]",
+                                "--episodes", "3", "--horizon", "5", "--json", "--out-dir", scene.dir,
+                                "--set", "sim_overrides=[task_config.horizon=20]"},
+                               &out);
   INFO(out);
   CHECK(rc == 0);
   const std::vector<std::string> lines = ResultLines(out);
   REQUIRE(lines.size() == 1);
   CHECK(lines[0].find("\"horizon\":5,\"drift\":0,\"episodes\":3,") != std::string::npos);
   CHECK(sim_a.running());  // addressed, not owned: the simulators keep running
-  std::filesystem::remove_all(dir);
-  std::remove(ckpt.c_str());
 }
 
 TEST_CASE("an interrupted sweep stops the processes it started and keeps its episodes", "[netns]") {
-  const std::string ckpt = testing::WriteTinyCheckpoint("sgad_rollout_interrupt");
-  NetLab lab;
-  lab.AddHost("host");
-  const std::string dir = TempDir("interrupt");
-  LabProcess& rollout = lab.Spawn(
-      "host", {kBin + "sgad-rollout", "--checkpoint", ckpt, "--set", kUrl, "--episodes", "1000", "--sims",
-               "2", "--horizon", "1", "--out-dir", dir, "--set", "sim_overrides=[task_config.horizon=10]"});
+  RolloutScene scene("interrupt");
+  LabProcess& rollout = scene.lab.Spawn(
+      "host", {kBinDir + "sgad-rollout", "--checkpoint", scene.ckpt, "--set", kUrl, "--episodes", "1000",
+               "--sims", "2", "--horizon", "1", "--out-dir", scene.dir, "--set",
+               "sim_overrides=[task_config.horizon=10]"});
   // Let some episodes finish first.
   for (int i = 0; i < 100 && rollout.Output().find("episode 10/") == std::string::npos; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -155,7 +165,7 @@ TEST_CASE("an interrupted sweep stops the processes it started and keeps its epi
   // No simulator or policy left behind: nothing runs in the host's namespace any more.
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   std::string pids;
-  for (const std::string& ns : lab.Namespaces()) {
+  for (const std::string& ns : scene.lab.Namespaces()) {
     std::FILE* p = ::popen(("ip netns pids " + ns).c_str(), "r");
     REQUIRE(p != nullptr);
     char buffer[256];
@@ -163,31 +173,22 @@ TEST_CASE("an interrupted sweep stops the processes it started and keeps its epi
     ::pclose(p);
   }
   CHECK(pids.empty());
-  std::ifstream episodes(dir + "/episodes.jsonl");
+  std::ifstream episodes(scene.dir + "/episodes.jsonl");
   int lines = 0;
   for (std::string line; std::getline(episodes, line);) ++lines;
   CHECK(lines >= 10);
-  std::filesystem::remove_all(dir);
-  std::remove(ckpt.c_str());
 }
 
 TEST_CASE("a sweep names a simulator that never answers", "[netns]") {
-  const std::string ckpt = testing::WriteTinyCheckpoint("sgad_rollout_missing");
-  NetLab lab;
-  lab.AddHost("host");
-  lab.Spawn("host", {kBin + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl});
-  const std::string dir = TempDir("missing");
+  RolloutScene scene("missing");
+  scene.SpawnPolicy();
   std::string out;
-  const int rc = lab.Run("host",
-                         {kBin + "sgad-rollout", "--set", kUrl, "--set", "spawn=false", "--set",
-                          "clients=[ghost]", "--episodes", "1", "--out-dir", dir, "--set",
-                          "episode_timeout_s=1.5"},
-                         &out);
+  const int rc = scene.Rollout({"--set", kUrl, "--set", "spawn=false", "--set", "clients=[ghost]",
+                                "--episodes", "1", "--out-dir", scene.dir, "--set", "episode_timeout_s=1.5"},
+                               &out);
   INFO(out);
   CHECK(rc == 1);
   CHECK(out.find("simulator 'ghost' did not acknowledge its RESET") != std::string::npos);
-  std::filesystem::remove_all(dir);
-  std::remove(ckpt.c_str());
 }
 
-}  // namespace sgad
+}  // namespace sgad::testing

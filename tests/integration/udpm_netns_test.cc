@@ -9,11 +9,8 @@
 
 #include "tests/support/netns_lab.h"
 
-namespace sgad {
+namespace sgad::testing {
 namespace {
-
-using testing::LabProcess;
-using testing::NetLab;
 
 const std::string kPing = std::string(SGAD_BINARY_DIR) + "/bin/sgad-ping";
 constexpr const char* kUrlTtl0 = "udpm://239.255.76.67:7667?ttl=0";
@@ -88,7 +85,7 @@ TEST_CASE("with ttl=0, multicast does not leave the host", "[netns]") {
 TEST_CASE("a host without a multicast route gets a clear error", "[netns]") {
   NetLab lab;
   const std::string ns = lab.AddHost("host");
-  REQUIRE(testing::RunCommand({"ip", "-n", ns, "route", "del", "224.0.0.0/4", "dev", "lo"}) == 0);
+  REQUIRE(RunCommand({"ip", "-n", ns, "route", "del", "224.0.0.0/4", "dev", "lo"}) == 0);
   std::string out;
   const int rc = lab.Run("host", Probe(kUrlTtl0, "p", "e", 1), &out);
   CHECK(rc == 2);
@@ -130,4 +127,4 @@ TEST_CASE("a lab removes its namespaces and processes even when a test fails", "
   CHECK(kill(pid, 0) != 0);
 }
 
-}  // namespace sgad
+}  // namespace sgad::testing

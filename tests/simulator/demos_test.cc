@@ -9,6 +9,7 @@
 
 #include "common/robomimic/robomimic.h"
 #include "simulator/registry.h"
+#include "tests/simulator/demos_test_support.h"
 
 namespace sgad {
 namespace {
@@ -25,12 +26,8 @@ TEST_CASE("DeriveSeed separates episodes and streams", "[demos]") {
 }
 
 TEST_CASE("The demo file layout is robomimic's", "[demos][robomimic]") {
-  const std::string path = std::string(SGAD_BINARY_DIR) + "/demos_test_push_t.h5";
-  DemosConfig config;
-  config.task = "push_t";
-  config.episodes = 6;
-  config.seed = 3;
-  config.out = path;
+  DemosConfig config = TestDemosConfig("push_t", 6, 3);
+  const std::string path = config.out;
   config.valid_fraction = 0.2;
   int calls = 0;
   const DemosSummary summary = GenerateDemos(config, [&](int done, int, int total) {
@@ -95,12 +92,8 @@ TEST_CASE("The demo file layout is robomimic's", "[demos][robomimic]") {
 }
 
 TEST_CASE("Demos of an expert with a variance knob record its level", "[demos][robomimic]") {
-  const std::string path = std::string(SGAD_BINARY_DIR) + "/demos_test_lift.h5";
-  DemosConfig config;
-  config.task = "lift";
-  config.episodes = 1;
-  config.seed = 2;
-  config.out = path;
+  DemosConfig config = TestDemosConfig("lift", 1, 2);
+  const std::string path = config.out;
   config.expert.variance = "medium";
   GenerateDemos(config);
   const RobomimicReader reader(path);

@@ -13,30 +13,25 @@ extern const char kBlockPushModelXml[];  // block_push.xml, embedded at build ti
 
 namespace {
 
-int Id(const mjModel& m, mjtObj type, const std::string& name) {
-  const int id = mj_name2id(&m, type, name.c_str());
-  if (id < 0) throw std::logic_error("block_push model: missing " + name);
-  return id;
-}
-
 const Eigen::Vector2d kLow(kBlockPushWorkspaceX0, kBlockPushWorkspaceY0);
 const Eigen::Vector2d kHigh(kBlockPushWorkspaceX1, kBlockPushWorkspaceY1);
 
 }  // namespace
 
 BlockPush::BlockPush(const TaskConfig& config)
-    : Task(LoadModelFromString(internal::kBlockPushModelXml, "block_push.xml"), config) {
+    : Task(LoadModelFromString(internal::kBlockPushModelXml, "block_push.xml"), config,
+           {"block_push", kBlockPushControlHz, kBlockPushHorizon}) {
   const char* blocks[2] = {"block_x", "block2_x"};
   const char* targets[2] = {"target", "target2"};
   for (int i = 0; i < 2; ++i) {
-    const int j = Id(*model_, mjOBJ_JOINT, blocks[i]);
+    const int j = ObjectId(mjOBJ_JOINT, blocks[i]);
     block_qpos_[i] = model_->jnt_qposadr[j];
     block_dof_[i] = model_->jnt_dofadr[j];
-    target_mocap_[i] = model_->body_mocapid[Id(*model_, mjOBJ_BODY, targets[i])];
+    target_mocap_[i] = model_->body_mocapid[ObjectId(mjOBJ_BODY, targets[i])];
     if (target_mocap_[i] < 0) throw std::logic_error("block_push model: target is not mocap");
     targets_[i] = Eigen::Vector2d(0.5, i == 0 ? -0.15 : 0.15);
   }
-  const int pusher = Id(*model_, mjOBJ_JOINT, "pusher_x");
+  const int pusher = ObjectId(mjOBJ_JOINT, "pusher_x");
   pusher_qpos_ = model_->jnt_qposadr[pusher];
   pusher_dof_ = model_->jnt_dofadr[pusher];
   CheckConfig();
@@ -59,10 +54,6 @@ Eigen::VectorXd BlockPush::Observation() const {
 
 Eigen::VectorXd BlockPush::ActionLow() const { return Eigen::Vector2d::Constant(-kBlockPushMaxStep); }
 Eigen::VectorXd BlockPush::ActionHigh() const { return Eigen::Vector2d::Constant(kBlockPushMaxStep); }
-
-Eigen::Vector2d BlockPush::DriftTargetPosition(const std::string& target) const {
-  throw std::invalid_argument("block_push: unknown drift target '" + target + "'; it has none");
-}
 
 int BlockPush::BlocksInTargets() const {
   // The best one-to-one assignment of blocks to targets.
@@ -137,10 +128,6 @@ void BlockPush::DoControlStep(const Eigen::VectorXd& action) {
   }
   mju_zero(data_->qvel, model_->nv);
   mj_forward(model_.get(), data_.get());
-}
-
-void BlockPush::ApplyDrift(const std::string& target, double, double) {
-  throw std::invalid_argument("block_push: unknown drift target '" + target + "'");
 }
 
 Eigen::VectorXd BlockPush::ExtraState() const {

@@ -37,8 +37,6 @@ class BlockPush : public Task {
   /// Builds the task from its embedded MJCF model. Throws on a bad config.
   explicit BlockPush(const TaskConfig& config = {});
 
-  std::string Name() const override { return "block_push"; }
-  double ControlHz() const override { return kBlockPushControlHz; }
   std::vector<ObsKey> ObservationKeys() const override;
   Eigen::VectorXd Observation() const override;
   Eigen::VectorXd ActionLow() const override;
@@ -47,7 +45,6 @@ class BlockPush : public Task {
   Eigen::VectorXd HoldAction() const override { return Eigen::Vector2d::Zero(); }
   double Reward() const override { return 0.5 * BlocksInTargets(); }
   bool Success() const override { return BlocksInTargets() == 2; }
-  Eigen::Vector2d DriftTargetPosition(const std::string& target) const override;
 
   /// Number of blocks in distinct targets (0, 1 or 2): p1 is >= 1, p2 is 2.
   int BlocksInTargets() const;
@@ -65,10 +62,8 @@ class BlockPush : public Task {
              const Eigen::Vector2d& target2);
 
  protected:
-  int DefaultHorizon() const override { return kBlockPushHorizon; }
   void DoReset(std::mt19937_64& rng) override;
   void DoControlStep(const Eigen::VectorXd& action) override;
-  void ApplyDrift(const std::string& target, double dx, double dy) override;
   Eigen::VectorXd ExtraState() const override;
   void SetExtraState(const Eigen::VectorXd& extra) override;
   void AddEnvKwargs(Json& kwargs) const override;

@@ -28,8 +28,7 @@ double SegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const
 }  // namespace
 
 BlockPushExpert::BlockPushExpert(const BlockPush& task, const ExpertConfig& config)
-    : task_(task), config_(config) {
-  ValidateConfig(config_);
+    : TaskExpert(task, config) {
 }
 
 void BlockPushExpert::Reset(uint64_t seed) {

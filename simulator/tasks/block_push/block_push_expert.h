@@ -19,14 +19,13 @@ namespace sgad {
 /// Seeded multimodality: which block goes first (Mode(): "block_first" or
 /// "block2_first"; ExpertConfig::mode_balance is the probability of the first), and
 /// which target each block goes to (straight or crossed, 50/50). Not thread-safe.
-class BlockPushExpert : public Expert {
+class BlockPushExpert : public TaskExpert<BlockPush> {
  public:
   /// Binds to `task` (must outlive the expert).
   BlockPushExpert(const BlockPush& task, const ExpertConfig& config);
 
   void Reset(uint64_t seed) override;
   Eigen::VectorXd Act() override;
-  std::string Mode() const override { return mode_; }
 
  private:
   enum class Phase { kApproach, kPush, kBackOff };
@@ -35,15 +34,11 @@ class BlockPushExpert : public Expert {
   /// `block` on a circle when the straight way would hit it.
   Eigen::Vector2d StepTowards(const Eigen::Vector2d& goal, bool avoid) const;
 
-  const BlockPush& task_;
-  ExpertConfig config_;
-  std::mt19937_64 rng_;
   int order_[2] = {0, 1};   // blocks in pushing order
   int target_of_[2] = {0, 1};
   int current_ = 0;         // index into order_
   Phase phase_ = Phase::kApproach;
   int back_off_steps_ = 0;
-  std::string mode_;
 };
 
 }  // namespace sgad

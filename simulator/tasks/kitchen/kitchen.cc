@@ -35,26 +35,7 @@ const Eigen::Vector3d kGripHigh(0.8, 1.0, 2.4);
 /// turn it within a physics step (see FloatingGripper::SetBaseInertia).
 constexpr double kGripperBaseInertia = 1.0;
 
-int Id(const mjModel& m, mjtObj type, const std::string& name) {
-  const int id = mj_name2id(&m, type, name.c_str());
-  if (id < 0) throw std::logic_error("kitchen model: missing " + name);
-  return id;
-}
-
 int Index(KitchenSubtask s) { return static_cast<int>(s); }
-
-/// Reflects `v` into [lo, hi] like a point bouncing between the bounds, flipping `sign`
-/// at every bounce.
-void Reflect(double lo, double hi, double& v, double& sign) {
-  while (v > hi || v < lo) {
-    v = v > hi ? 2.0 * hi - v : 2.0 * lo - v;
-    sign = -sign;
-  }
-}
-
-Eigen::Quaterniond YawQuaternion(double yaw) {
-  return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
-}
 
 }  // namespace
 
@@ -75,37 +56,30 @@ KitchenSubtask KitchenSubtaskFromName(const std::string& name) {
 }
 
 Kitchen::Kitchen(const TaskConfig& config)
-    : Task(LoadModelFromStrings("kitchen.xml", [] {
-             std::map<std::string, std::string> files = FloatingGripperModelFiles();
-             files["kitchen.xml"] = internal::kKitchenModelXml;
-             return files;
-           }()),
-           config),
-      gripper_(*model_) {
+    : GripperTask("kitchen.xml", internal::kKitchenModelXml, config,
+                  {"kitchen", kKitchenControlHz, kKitchenHorizon}, kGripLow, kGripHigh,
+                  kGripperBaseInertia) {
   for (int i = 0; i < kKitchenSubtaskCount; ++i) {
-    body_[i] = Id(*model_, mjOBJ_BODY, kNames[i]);
-    grasp_site_[i] = Id(*model_, mjOBJ_SITE, std::string(kNames[i]) + "_grasp");
+    body_[i] = ObjectId(mjOBJ_BODY, kNames[i]);
+    grasp_site_[i] = ObjectId(mjOBJ_SITE, std::string(kNames[i]) + "_grasp");
     if (i < kKitchenJointCount) {
-      joint_id_[i] = Id(*model_, mjOBJ_JOINT, kNames[i]);
+      joint_id_[i] = ObjectId(mjOBJ_JOINT, kNames[i]);
       joint_qpos_[i] = model_->jnt_qposadr[joint_id_[i]];
       joint_dof_[i] = model_->jnt_dofadr[joint_id_[i]];
     }
   }
-  const int kettle = Id(*model_, mjOBJ_JOINT, "kettle");
+  const int kettle = ObjectId(mjOBJ_JOINT, "kettle");
   kettle_qpos_ = model_->jnt_qposadr[kettle];
   kettle_dof_ = model_->jnt_dofadr[kettle];
-  goal_mocap_ = model_->body_mocapid[Id(*model_, mjOBJ_BODY, "kettle_goal")];
+  goal_mocap_ = model_->body_mocapid[ObjectId(mjOBJ_BODY, "kettle_goal")];
   if (goal_mocap_ < 0) throw std::logic_error("kitchen model: the kettle goal is not a mocap body");
-  gripper_.SetBaseInertia(*model_, *data_, kGripperBaseInertia);
   CheckConfig();
 }
 
 std::vector<ObsKey> Kitchen::ObservationKeys() const {
-  std::vector<ObsKey> keys = {{"robot0_eef_pos", 3},
-                              {"robot0_eef_quat", 4},
-                              {"robot0_gripper_qpos", 2},
-                              {"object_qpos", kKitchenJointCount},
-                              {"kettle_pose", 7}};
+  std::vector<ObsKey> keys = GripperObservationKeys();
+  keys.push_back({"object_qpos", kKitchenJointCount});
+  keys.push_back({"kettle_pose", 7});
   if (config_.drift.target == "kettle_goal") keys.push_back({"kettle_goal", 3});
   return keys;
 }
@@ -113,18 +87,12 @@ std::vector<ObsKey> Kitchen::ObservationKeys() const {
 Eigen::VectorXd Kitchen::Observation() const {
   const bool goal_observed = config_.drift.target == "kettle_goal";
   Eigen::VectorXd obs(goal_observed ? 25 : 22);
-  const Eigen::Quaterniond qg = GripOrientation(), qk = KettleOrientation();
-  obs.head<9>() << GripPosition(), qg.x(), qg.y(), qg.z(), qg.w(), FingerOpenings();
+  const Eigen::Quaterniond qk = KettleOrientation();
+  obs.head<9>() = GripperObservation();
   for (int i = 0; i < kKitchenJointCount; ++i) obs[9 + i] = data_->qpos[joint_qpos_[i]];
   obs.segment<7>(15) << KettlePosition(), qk.x(), qk.y(), qk.z(), qk.w();
   if (goal_observed) obs.tail<3>() = KettleGoal();
   return obs;
-}
-
-Eigen::VectorXd Kitchen::HoldAction() const {
-  Eigen::VectorXd a = Eigen::VectorXd::Zero(7);
-  a[6] = gripper_.Command(*data_);
-  return a;
 }
 
 double Kitchen::Reward() const {
@@ -253,9 +221,7 @@ void Kitchen::DoReset(std::mt19937_64& rng) {
 }
 
 void Kitchen::DoControlStep(const Eigen::VectorXd& action) {
-  gripper_.ControlStep(*model_, *data_, action, kGripLow, kGripHigh, Substeps(),
-                       [this] { PhysicsStep(); });
-  mj_forward(model_.get(), data_.get());
+  GripperTask::DoControlStep(action);
   UpdateCompleted();
 }
 
@@ -263,8 +229,8 @@ void Kitchen::ApplyDrift(const std::string& target, double dx, double dy) {
   SGAD_THROW_UNLESS(target == "kettle_goal", "kitchen: unknown drift target '" + target + "'");
   kettle_goal_.x() += goal_drift_sign_.x() * dx;
   kettle_goal_.y() += goal_drift_sign_.y() * dy;
-  Reflect(kKitchenGoalDriftLowX, kKitchenGoalDriftHighX, kettle_goal_.x(), goal_drift_sign_.x());
-  Reflect(kKitchenGoalDriftLowY, kKitchenGoalDriftHighY, kettle_goal_.y(), goal_drift_sign_.y());
+  ReflectInto(kKitchenGoalDriftLowX, kKitchenGoalDriftHighX, kettle_goal_.x(), goal_drift_sign_.x());
+  ReflectInto(kKitchenGoalDriftLowY, kKitchenGoalDriftHighY, kettle_goal_.y(), goal_drift_sign_.y());
   SyncGoalMocap();
 }
 
@@ -283,8 +249,7 @@ void Kitchen::SetExtraState(const Eigen::VectorXd& extra) {
 }
 
 void Kitchen::AddEnvKwargs(Json& kwargs) const {
-  kwargs["units"] = "m";
-  kwargs["controller"] = "OSC_POSE-like floating gripper";
+  GripperTask::AddEnvKwargs(kwargs);
   kwargs["counter_top"] = kKitchenCounterTop;
   kwargs["bonus_thresh"] = kKitchenBonusThresh;
   kwargs["tasks_for_success"] = kKitchenTasksForSuccess;

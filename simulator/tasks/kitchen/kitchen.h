@@ -96,19 +96,13 @@ KitchenSubtask KitchenSubtaskFromName(const std::string& name);
 /// velocity (m per control step) in x and y, reflecting inside the kKitchenGoalDrift*
 /// bounds; the kettle sub-task compares with the moved goal. State extras: completed
 /// flags (7), kettle goal x, y and the drift direction signs (4). Not thread-safe.
-class Kitchen : public Task {
+class Kitchen : public GripperTask {
  public:
   /// Builds the task from its embedded MJCF model. Throws on a bad config.
   explicit Kitchen(const TaskConfig& config = {});
 
-  std::string Name() const override { return "kitchen"; }
-  double ControlHz() const override { return kKitchenControlHz; }
   std::vector<ObsKey> ObservationKeys() const override;
   Eigen::VectorXd Observation() const override;
-  Eigen::VectorXd ActionLow() const override { return Eigen::VectorXd::Constant(7, -1.0); }
-  Eigen::VectorXd ActionHigh() const override { return Eigen::VectorXd::Constant(7, 1.0); }
-  /// No motion; keeps the gripper's current finger command.
-  Eigen::VectorXd HoldAction() const override;
   /// CompletedCount() / 4, capped at 1.
   double Reward() const override;
   /// At least 4 sub-tasks completed.
@@ -153,13 +147,6 @@ class Kitchen : public Task {
   /// Kettle goal position (m; z is the goal's 1.62).
   Eigen::Vector3d KettleGoal() const;
 
-  /// Grip point (between the fingertips) position (m).
-  Eigen::Vector3d GripPosition() const { return gripper_.Position(*data_); }
-  /// Gripper orientation.
-  Eigen::Quaterniond GripOrientation() const { return gripper_.Orientation(*data_); }
-  /// Finger openings (m, each side; 0 closed).
-  Eigen::Vector2d FingerOpenings() const { return gripper_.Fingers(*data_); }
-
   /// Sets articulated object `s`'s joint value (clamped to its range), velocity zero.
   /// For tests and resets; completion flags are not touched.
   void SetJointValue(KitchenSubtask s, double value);
@@ -172,8 +159,8 @@ class Kitchen : public Task {
   void PlaceKettleGoal(const Eigen::Vector2d& xy);
 
  protected:
-  int DefaultHorizon() const override { return kKitchenHorizon; }
   void DoReset(std::mt19937_64& rng) override;
+  /// The gripper's control step, then latches the sub-tasks it completed.
   void DoControlStep(const Eigen::VectorXd& action) override;
   void ApplyDrift(const std::string& target, double dx, double dy) override;
   Eigen::VectorXd ExtraState() const override;
@@ -185,7 +172,6 @@ class Kitchen : public Task {
   /// Latches every sub-task whose state passes its test now.
   void UpdateCompleted();
 
-  FloatingGripper gripper_;
   std::array<int, kKitchenJointCount> joint_qpos_{};
   std::array<int, kKitchenJointCount> joint_dof_{};
   std::array<int, kKitchenJointCount> joint_id_{};

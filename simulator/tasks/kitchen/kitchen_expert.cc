@@ -58,8 +58,7 @@ std::string KitchenVarianceDescription(const std::string& level) {
 }
 
 KitchenExpert::KitchenExpert(const Kitchen& task, const ExpertConfig& config)
-    : task_(task), config_(config) {
-  ValidateConfig(config_);
+    : TaskExpert(task, config) {
   Candidates(config_.variance);
 }
 
@@ -153,22 +152,11 @@ bool KitchenExpert::WorkTarget(Eigen::Vector3d& target, double& yaw) const {
 
 Eigen::VectorXd KitchenExpert::MoveTo(const Eigen::Vector3d& target, double yaw, double grip,
                                       double max_step, bool* reached) const {
-  Eigen::VectorXd a = Eigen::VectorXd::Zero(7);
   Eigen::Vector3d delta = target - task_.GripPosition();
-  const Eigen::Quaterniond desired(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
-  const Eigen::AngleAxisd error(desired * task_.GripOrientation().conjugate());
-  double angle = error.angle();
-  Eigen::Vector3d axis = error.axis();
-  if (angle > M_PI) {
-    angle = 2.0 * M_PI - angle;
-    axis = -axis;
-  }
-  if (reached != nullptr) *reached = delta.norm() < kPositionTolerance && angle < kYawTolerance;
+  const Eigen::AngleAxisd turn = TurnToYaw(task_.GripOrientation(), yaw);
+  if (reached != nullptr) *reached = delta.norm() < kPositionTolerance && turn.angle() < kYawTolerance;
   if (delta.norm() > max_step) delta *= max_step / delta.norm();
-  a.head<3>() = (delta / kGripperMaxDeltaPos).cwiseMax(-1.0).cwiseMin(1.0);
-  a.segment<3>(3) = (axis * std::min(angle, kMaxTurn) / kGripperMaxDeltaRot).cwiseMax(-1.0).cwiseMin(1.0);
-  a[6] = grip;
-  return a;
+  return GripperAction(delta, turn.axis() * std::min(turn.angle(), kMaxTurn), grip);
 }
 
 Eigen::VectorXd KitchenExpert::Act() {

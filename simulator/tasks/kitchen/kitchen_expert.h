@@ -35,7 +35,7 @@ std::string KitchenVarianceDescription(const std::string& level);
 /// its state is at the goal, open, lift (and back away from a cabinet door). A sub-task
 /// whose work phase stalls is given up after a time limit. It tracks a drifting kettle
 /// goal. Not thread-safe.
-class KitchenExpert : public Expert {
+class KitchenExpert : public TaskExpert<Kitchen> {
  public:
   /// Binds to `task` (must outlive the expert). Throws std::invalid_argument for an
   /// unknown variance level, ConfigError for another bad config.
@@ -43,7 +43,6 @@ class KitchenExpert : public Expert {
 
   void Reset(uint64_t seed) override;
   Eigen::VectorXd Act() override;
-  std::string Mode() const override { return mode_; }
   /// This episode's sub-tasks, in order.
   const std::vector<KitchenSubtask>& Plan() const { return plan_; }
 
@@ -68,14 +67,10 @@ class KitchenExpert : public Expert {
   /// Whether the current sub-task's object is a wall cabinet (approached from the front).
   bool HighObject() const;
 
-  const Kitchen& task_;
-  ExpertConfig config_;
-  std::mt19937_64 rng_;
   std::vector<KitchenSubtask> plan_;
   size_t next_ = 0;            // index in plan_ of the current sub-task
   Phase phase_ = Phase::kDone;
   int phase_steps_ = 0;        // control steps spent in the current phase
-  std::string mode_;
   double yaw_ = 0.0;           // grasp yaw of the current sub-task (rad)
   double work_z_ = 0.0;        // grip height while working (m)
   Eigen::Vector3d lift_target_{0.0, 0.0, 0.0};

@@ -13,12 +13,6 @@ extern const char kLiftModelXml[];  // lift.xml, embedded at build time
 
 namespace {
 
-int Id(const mjModel& m, mjtObj type, const char* name) {
-  const int id = mj_name2id(&m, type, name);
-  if (id < 0) throw std::logic_error(std::string("lift model: missing ") + name);
-  return id;
-}
-
 // Workspace of the grip point (m).
 const Eigen::Vector3d kGripLow(-0.35, -0.35, kLiftMinGripHeight);
 const Eigen::Vector3d kGripHigh(0.35, 0.35, 1.3);
@@ -26,45 +20,31 @@ const Eigen::Vector3d kGripHigh(0.35, 0.35, 1.3);
 }  // namespace
 
 Lift::Lift(const TaskConfig& config)
-    : Task(LoadModelFromStrings("lift.xml", [] {
-             std::map<std::string, std::string> files = FloatingGripperModelFiles();
-             files["lift.xml"] = internal::kLiftModelXml;
-             return files;
-           }()),
-           config),
-      gripper_(*model_) {
-  cube_body_ = Id(*model_, mjOBJ_BODY, "cube");
-  cube_geom_ = Id(*model_, mjOBJ_GEOM, "cube");
-  cube_qpos_ = model_->jnt_qposadr[Id(*model_, mjOBJ_JOINT, "cube")];
+    : GripperTask("lift.xml", internal::kLiftModelXml, config,
+                  {"lift", kLiftControlHz, kLiftHorizon}, kGripLow, kGripHigh) {
+  cube_body_ = ObjectId(mjOBJ_BODY, "cube");
+  cube_geom_ = ObjectId(mjOBJ_GEOM, "cube");
+  cube_qpos_ = model_->jnt_qposadr[ObjectId(mjOBJ_JOINT, "cube")];
   const double h = model_->geom_size[3 * cube_geom_];
   cube_density_ = model_->body_mass[cube_body_] / std::pow(2.0 * h, 3);
   CheckConfig();
 }
 
 std::vector<ObsKey> Lift::ObservationKeys() const {
-  return {{"robot0_eef_pos", 3}, {"robot0_eef_quat", 4}, {"robot0_gripper_qpos", 2}, {"object", 10}};
+  std::vector<ObsKey> keys = GripperObservationKeys();
+  keys.push_back({"object", 10});
+  return keys;
 }
 
 Eigen::VectorXd Lift::Observation() const {
   const Eigen::Vector3d grip = GripPosition(), cube = CubePosition();
-  const Eigen::Quaterniond qg = GripOrientation(), qc = CubeOrientation();
+  const Eigen::Quaterniond qc = CubeOrientation();
   Eigen::VectorXd obs(19);
-  obs << grip, qg.x(), qg.y(), qg.z(), qg.w(), FingerOpenings(), cube, qc.x(), qc.y(), qc.z(),
-      qc.w(), cube - grip;
+  obs << GripperObservation(), cube, qc.x(), qc.y(), qc.z(), qc.w(), cube - grip;
   return obs;
 }
 
-Eigen::VectorXd Lift::HoldAction() const {
-  Eigen::VectorXd a = Eigen::VectorXd::Zero(7);
-  a[6] = gripper_.Command(*data_);
-  return a;
-}
-
 bool Lift::Success() const { return CubePosition().z() > kLiftTableTop + kLiftSuccessHeight; }
-
-Eigen::Vector2d Lift::DriftTargetPosition(const std::string& target) const {
-  throw std::invalid_argument("lift: unknown drift target '" + target + "'; lift has none");
-}
 
 Eigen::Vector3d Lift::CubePosition() const {
   return Eigen::Map<const Eigen::Vector3d>(data_->qpos + cube_qpos_);
@@ -110,23 +90,12 @@ void Lift::DoReset(std::mt19937_64& rng) {
   Place(cube, cube_yaw, GripPosition());
 }
 
-void Lift::DoControlStep(const Eigen::VectorXd& action) {
-  gripper_.ControlStep(*model_, *data_, action, kGripLow, kGripHigh, Substeps(),
-                       [this] { PhysicsStep(); });
-  mj_forward(model_.get(), data_.get());
-}
-
-void Lift::ApplyDrift(const std::string& target, double, double) {
-  throw std::invalid_argument("lift: unknown drift target '" + target + "'");
-}
-
 Eigen::VectorXd Lift::ExtraState() const { return Eigen::VectorXd::Constant(1, cube_half_size_); }
 
 void Lift::SetExtraState(const Eigen::VectorXd& extra) { SetCubeHalfSize(extra[0]); }
 
 void Lift::AddEnvKwargs(Json& kwargs) const {
-  kwargs["units"] = "m";
-  kwargs["controller"] = "OSC_POSE-like floating gripper";
+  GripperTask::AddEnvKwargs(kwargs);
   kwargs["table_top"] = kLiftTableTop;
   kwargs["success_height"] = kLiftSuccessHeight;
 }

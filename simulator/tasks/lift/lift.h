@@ -29,43 +29,26 @@ inline constexpr double kLiftMinGripHeight = 0.818;   ///< lowest grip point (fi
 /// x y z w), "robot0_gripper_qpos" (2), "object" (cube pos 3, cube quat 4, gripper-to-
 /// cube 3). Sparse reward: 1 on success (cube centre 0.04 m above the table). No drift
 /// targets. State extras: the cube half size (1). Not thread-safe.
-class Lift : public Task {
+class Lift : public GripperTask {
  public:
   /// Builds the task from its embedded MJCF model. Throws on a bad config.
   explicit Lift(const TaskConfig& config = {});
 
-  std::string Name() const override { return "lift"; }
-  double ControlHz() const override { return kLiftControlHz; }
   std::vector<ObsKey> ObservationKeys() const override;
   Eigen::VectorXd Observation() const override;
-  Eigen::VectorXd ActionLow() const override { return Eigen::VectorXd::Constant(7, -1.0); }
-  Eigen::VectorXd ActionHigh() const override { return Eigen::VectorXd::Constant(7, 1.0); }
-  /// No motion; keeps the gripper's current open/close command.
-  Eigen::VectorXd HoldAction() const override;
-  double Reward() const override { return Success() ? 1.0 : 0.0; }
   bool Success() const override;
-  Eigen::Vector2d DriftTargetPosition(const std::string& target) const override;
 
-  /// Grip point (between the fingertips) position (m).
-  Eigen::Vector3d GripPosition() const { return gripper_.Position(*data_); }
-  /// Gripper orientation.
-  Eigen::Quaterniond GripOrientation() const { return gripper_.Orientation(*data_); }
   /// Cube centre (m).
   Eigen::Vector3d CubePosition() const;
   /// Cube orientation.
   Eigen::Quaterniond CubeOrientation() const;
   /// Cube half size of this episode (m).
   double CubeHalfSize() const { return cube_half_size_; }
-  /// Finger openings (m, each side; 0 closed).
-  Eigen::Vector2d FingerOpenings() const { return gripper_.Fingers(*data_); }
   /// Places the cube (resting orientation yaw, rad) and gripper, fingers open; for tests.
   void Place(const Eigen::Vector3d& cube, double cube_yaw, const Eigen::Vector3d& grip);
 
  protected:
-  int DefaultHorizon() const override { return kLiftHorizon; }
   void DoReset(std::mt19937_64& rng) override;
-  void DoControlStep(const Eigen::VectorXd& action) override;
-  void ApplyDrift(const std::string& target, double dx, double dy) override;
   Eigen::VectorXd ExtraState() const override;
   void SetExtraState(const Eigen::VectorXd& extra) override;
   void AddEnvKwargs(Json& kwargs) const override;
@@ -73,7 +56,6 @@ class Lift : public Task {
  private:
   void SetCubeHalfSize(double h);
 
-  FloatingGripper gripper_;
   int cube_qpos_ = 0;
   int cube_body_ = 0;
   int cube_geom_ = 0;

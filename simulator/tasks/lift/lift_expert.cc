@@ -32,8 +32,7 @@ double VarianceScale(const std::string& level) {
 
 }  // namespace
 
-LiftExpert::LiftExpert(const Lift& task, const ExpertConfig& config) : task_(task), config_(config) {
-  ValidateConfig(config_);
+LiftExpert::LiftExpert(const Lift& task, const ExpertConfig& config) : TaskExpert(task, config) {
 }
 
 void LiftExpert::Reset(uint64_t seed) {
@@ -51,22 +50,10 @@ void LiftExpert::Reset(uint64_t seed) {
 
 Eigen::VectorXd LiftExpert::MoveTo(const Eigen::Vector3d& target, double yaw, double grip,
                                    double max_step) const {
-  Eigen::VectorXd a = Eigen::VectorXd::Zero(7);
   Eigen::Vector3d delta = target - task_.GripPosition();
   if (delta.norm() > max_step) delta *= max_step / delta.norm();
-  a.head<3>() = (delta / kGripperMaxDeltaPos).cwiseMax(-1.0).cwiseMin(1.0);
-  // Rotation from the current orientation to fingers-down at `yaw`, as a world axis-angle.
-  const Eigen::Quaterniond desired(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
-  const Eigen::AngleAxisd error(desired * task_.GripOrientation().conjugate());
-  double angle = error.angle();
-  Eigen::Vector3d axis = error.axis();
-  if (angle > M_PI) {
-    angle = 2.0 * M_PI - angle;
-    axis = -axis;
-  }
-  a.segment<3>(3) = (axis * angle / kGripperMaxDeltaRot).cwiseMax(-1.0).cwiseMin(1.0);
-  a[6] = grip;
-  return a;
+  const Eigen::AngleAxisd turn = TurnToYaw(task_.GripOrientation(), yaw);
+  return GripperAction(delta, turn.axis() * turn.angle(), grip);
 }
 
 Eigen::VectorXd LiftExpert::Act() {

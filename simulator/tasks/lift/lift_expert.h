@@ -18,14 +18,13 @@ namespace sgad {
 /// yaw; ExpertConfig::mode_balance is the probability of "faces_a"), and the approach:
 /// the pre-grasp height and a lateral offset of the pre-grasp point, whose spread grows
 /// with the variance level. Not thread-safe.
-class LiftExpert : public Expert {
+class LiftExpert : public TaskExpert<Lift> {
  public:
   /// Binds to `task` (must outlive the expert).
   LiftExpert(const Lift& task, const ExpertConfig& config);
 
   void Reset(uint64_t seed) override;
   Eigen::VectorXd Act() override;
-  std::string Mode() const override { return mode_; }
   bool UsesVariance() const override { return true; }
 
  private:
@@ -36,11 +35,7 @@ class LiftExpert : public Expert {
   Eigen::VectorXd MoveTo(const Eigen::Vector3d& target, double yaw, double grip,
                          double max_step) const;
 
-  const Lift& task_;
-  ExpertConfig config_;
-  std::mt19937_64 rng_;
   Phase phase_ = Phase::kAbove;
-  std::string mode_;
   double yaw_offset_ = 0.0;       // 0 or pi/2: which faces are grasped
   double pre_height_ = 0.08;      // pre-grasp height above the cube (m)
   Eigen::Vector2d pre_offset_{0.0, 0.0};  // lateral offset of the pre-grasp point (m)

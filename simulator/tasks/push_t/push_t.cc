@@ -61,7 +61,8 @@ void Reflect(double lo, double hi, double& v, double& sign) {
 }  // namespace
 
 PushT::PushT(const TaskConfig& config)
-    : Task(LoadModelFromString(internal::kPushTModelXml, "push_t.xml"), config),
+    : Task(LoadModelFromString(internal::kPushTModelXml, "push_t.xml"), config,
+           {"push_t", kPushTControlHz, kPushTHorizon}),
       goal_(PushTDefaultGoal()) {
   block_qpos_ = JointQpos(*model_, "block_x");
   block_dof_ = JointDof(*model_, "block_x");

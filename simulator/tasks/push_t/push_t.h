@@ -49,8 +49,6 @@ class PushT : public Task {
   /// Builds the task from its embedded MJCF model. Throws on a bad config.
   explicit PushT(const TaskConfig& config = {});
 
-  std::string Name() const override { return "push_t"; }
-  double ControlHz() const override { return kPushTControlHz; }
   std::vector<ObsKey> ObservationKeys() const override;
   Eigen::VectorXd Observation() const override;
   Eigen::VectorXd ActionLow() const override;

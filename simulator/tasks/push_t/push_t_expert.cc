@@ -40,8 +40,7 @@ double MinDistance(const Eigen::Vector2d& p, const std::vector<ConvexPolygon>& p
 }  // namespace
 
 PushTExpert::PushTExpert(const PushT& task, const ExpertConfig& config)
-    : task_(task), config_(config) {
-  ValidateConfig(config_);
+    : TaskExpert(task, config) {
   // Mass properties of the uniform 1 kg T, from its pieces.
   double area = 0.0;
   Eigen::Vector2d moment = Eigen::Vector2d::Zero();

@@ -27,7 +27,7 @@ namespace sgad {
 /// number of drift steps and lets the drift carry it through the goal. It re-plans every
 /// step, and re-engages when the waiting block is disturbed or the interception missed.
 /// Mode(): "left" or "right", the side of the first contact. Not thread-safe.
-class PushTExpert : public Expert {
+class PushTExpert : public TaskExpert<PushT> {
  public:
   /// Binds to `task` (must outlive the expert). ExpertConfig::mode_balance is the
   /// probability of the "left" mode.
@@ -35,7 +35,6 @@ class PushTExpert : public Expert {
 
   void Reset(uint64_t seed) override;
   Eigen::VectorXd Act() override;
-  std::string Mode() const override { return mode_; }
 
  private:
   /// A contact point on the T's outline, in the T's local frame.
@@ -61,15 +60,12 @@ class PushTExpert : public Expert {
   /// The block's drift per control step (zero unless the block drifts).
   Eigen::Vector2d BlockDrift() const;
 
-  const PushT& task_;
-  ExpertConfig config_;
   std::vector<Contact> contacts_;
   Eigen::Vector2d com_local_;
   double inertia_ = 0.0;       // about the COM (kg mm^2)
   double gyration_ = 0.0;      // sqrt(I/m) (mm)
   double detour_radius_ = 0.0; // circle around the COM that clears the T (mm)
 
-  std::mt19937_64 rng_;
   bool prefer_left_ = true;
   double detour_sign_ = 1.0;  // preferred direction of the first detour, +1 counter-clockwise
   double detour_ = 0.0;       // direction of the detour in progress; 0: none
@@ -77,7 +73,6 @@ class PushTExpert : public Expert {
   int contact_ = -1;
   int retreat_steps_ = 0;
   bool pushed_ = false;
-  std::string mode_;
   int intercept_step_ = -1;  // goal drift: the step at which the goal reaches the block
   Pose2 settled_pose_;       // block pose when the expert stopped pushing to wait
   int settle_step_ = 0;

@@ -12,72 +12,41 @@ extern const char kSquareModelXml[];  // square.xml, embedded at build time
 
 namespace {
 
-int Id(const mjModel& m, mjtObj type, const char* name) {
-  const int id = mj_name2id(&m, type, name);
-  if (id < 0) throw std::logic_error(std::string("square model: missing ") + name);
-  return id;
-}
-
 // Workspace of the grip point (m).
 const Eigen::Vector3d kGripLow(-0.35, -0.35, kSquareMinGripHeight);
 const Eigen::Vector3d kGripHigh(0.35, 0.35, 1.3);
 
-/// Reflects `v` into [lo, hi] like a point bouncing between the bounds, flipping `sign`
-/// at every bounce (any number of them, for displacements wider than the interval).
-void Reflect(double lo, double hi, double& v, double& sign) {
-  while (v > hi || v < lo) {
-    v = v > hi ? 2.0 * hi - v : 2.0 * lo - v;
-    sign = -sign;
-  }
-}
-
-Eigen::Quaterniond YawQuaternion(double yaw) {
-  return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
-}
-
 }  // namespace
 
 Square::Square(const TaskConfig& config)
-    : Task(LoadModelFromStrings("square.xml", [] {
-             std::map<std::string, std::string> files = FloatingGripperModelFiles();
-             files["square.xml"] = internal::kSquareModelXml;
-             return files;
-           }()),
-           config),
-      gripper_(*model_) {
-  nut_body_ = Id(*model_, mjOBJ_BODY, "nut");
-  nut_qpos_ = model_->jnt_qposadr[Id(*model_, mjOBJ_JOINT, "nut")];
-  handle_site_ = Id(*model_, mjOBJ_SITE, "handle");
-  peg_mocap_ = model_->body_mocapid[Id(*model_, mjOBJ_BODY, "peg")];
+    : GripperTask("square.xml", internal::kSquareModelXml, config,
+                  {"square", kSquareControlHz, kSquareHorizon}, kGripLow, kGripHigh,
+                  kSquareGripperBaseInertia) {
+  nut_body_ = ObjectId(mjOBJ_BODY, "nut");
+  nut_qpos_ = model_->jnt_qposadr[ObjectId(mjOBJ_JOINT, "nut")];
+  handle_site_ = ObjectId(mjOBJ_SITE, "handle");
+  peg_mocap_ = model_->body_mocapid[ObjectId(mjOBJ_BODY, "peg")];
   if (peg_mocap_ < 0) throw std::logic_error("square model: the peg is not a mocap body");
   const char* gripper_bodies[3] = {"gripper", "finger_left", "finger_right"};
-  for (int i = 0; i < 3; ++i) gripper_bodies_[i] = Id(*model_, mjOBJ_BODY, gripper_bodies[i]);
-  gripper_.SetBaseInertia(*model_, *data_, kSquareGripperBaseInertia);
+  for (int i = 0; i < 3; ++i) gripper_bodies_[i] = ObjectId(mjOBJ_BODY, gripper_bodies[i]);
   CheckConfig();
 }
 
 std::vector<ObsKey> Square::ObservationKeys() const {
-  std::vector<ObsKey> keys = {
-      {"robot0_eef_pos", 3}, {"robot0_eef_quat", 4}, {"robot0_gripper_qpos", 2}, {"object", 10}};
+  std::vector<ObsKey> keys = GripperObservationKeys();
+  keys.push_back({"object", 10});
   if (config_.drift.target == "peg") keys.push_back({"peg_pos", 3});
   return keys;
 }
 
 Eigen::VectorXd Square::Observation() const {
   const Eigen::Vector3d grip = GripPosition(), nut = NutPosition();
-  const Eigen::Quaterniond qg = GripOrientation(), qn = NutOrientation();
+  const Eigen::Quaterniond qn = NutOrientation();
   const bool peg_observed = config_.drift.target == "peg";
   Eigen::VectorXd obs(peg_observed ? 22 : 19);
-  obs.head<19>() << grip, qg.x(), qg.y(), qg.z(), qg.w(), FingerOpenings(), nut, qn.x(), qn.y(),
-      qn.z(), qn.w(), nut - grip;
+  obs.head<19>() << GripperObservation(), nut, qn.x(), qn.y(), qn.z(), qn.w(), nut - grip;
   if (peg_observed) obs.tail<3>() << peg_, kSquareTableTop + kSquarePegTop;
   return obs;
-}
-
-Eigen::VectorXd Square::HoldAction() const {
-  Eigen::VectorXd a = Eigen::VectorXd::Zero(7);
-  a[6] = gripper_.Command(*data_);
-  return a;
 }
 
 bool Square::Success() const { return NutOnPeg() && NutReleased(); }
@@ -167,18 +136,12 @@ void Square::DoReset(std::mt19937_64& rng) {
   Place(nut, nut_yaw, grip);
 }
 
-void Square::DoControlStep(const Eigen::VectorXd& action) {
-  gripper_.ControlStep(*model_, *data_, action, kGripLow, kGripHigh, Substeps(),
-                       [this] { PhysicsStep(); });
-  mj_forward(model_.get(), data_.get());
-}
-
 void Square::ApplyDrift(const std::string& target, double dx, double dy) {
   if (target != "peg") throw std::invalid_argument("square: unknown drift target '" + target + "'");
   peg_.x() += peg_drift_sign_.x() * dx;
   peg_.y() += peg_drift_sign_.y() * dy;
-  Reflect(kSquarePegDriftLowX, kSquarePegDriftHighX, peg_.x(), peg_drift_sign_.x());
-  Reflect(kSquarePegDriftLowY, kSquarePegDriftHighY, peg_.y(), peg_drift_sign_.y());
+  ReflectInto(kSquarePegDriftLowX, kSquarePegDriftHighX, peg_.x(), peg_drift_sign_.x());
+  ReflectInto(kSquarePegDriftLowY, kSquarePegDriftHighY, peg_.y(), peg_drift_sign_.y());
   SyncPegMocap();
 }
 
@@ -195,8 +158,7 @@ void Square::SetExtraState(const Eigen::VectorXd& extra) {
 }
 
 void Square::AddEnvKwargs(Json& kwargs) const {
-  kwargs["units"] = "m";
-  kwargs["controller"] = "OSC_POSE-like floating gripper";
+  GripperTask::AddEnvKwargs(kwargs);
   kwargs["table_top"] = kSquareTableTop;
   kwargs["peg_xy"] = {kSquarePegX, kSquarePegY};
   kwargs["peg_half_size"] = {kSquarePegHalfSize, kSquarePegHalfSize, 0.1};

@@ -56,20 +56,13 @@ inline constexpr double kSquarePegDriftHighY = 0.25;    ///< see kSquarePegDrift
 /// the episode ends on success. Drift target "peg": the peg moves by the configured
 /// velocity per control step, reflecting inside the kSquarePegDrift* bounds. State
 /// extras: peg x, y and the drift direction signs (4). Not thread-safe.
-class Square : public Task {
+class Square : public GripperTask {
  public:
   /// Builds the task from its embedded MJCF model. Throws on a bad config.
   explicit Square(const TaskConfig& config = {});
 
-  std::string Name() const override { return "square"; }
-  double ControlHz() const override { return kSquareControlHz; }
   std::vector<ObsKey> ObservationKeys() const override;
   Eigen::VectorXd Observation() const override;
-  Eigen::VectorXd ActionLow() const override { return Eigen::VectorXd::Constant(7, -1.0); }
-  Eigen::VectorXd ActionHigh() const override { return Eigen::VectorXd::Constant(7, 1.0); }
-  /// No motion; keeps the gripper's current finger command.
-  Eigen::VectorXd HoldAction() const override;
-  double Reward() const override { return Success() ? 1.0 : 0.0; }
   /// NutOnPeg() and NutReleased().
   bool Success() const override;
   /// (x, y) of the peg axis (m) for target "peg"; throws std::invalid_argument otherwise.
@@ -82,12 +75,6 @@ class Square : public Task {
   /// the current mjData contact list.
   bool NutReleased() const;
 
-  /// Grip point (between the fingertips) position (m).
-  Eigen::Vector3d GripPosition() const { return gripper_.Position(*data_); }
-  /// Gripper orientation.
-  Eigen::Quaterniond GripOrientation() const { return gripper_.Orientation(*data_); }
-  /// Finger openings (m, each side; 0 closed).
-  Eigen::Vector2d FingerOpenings() const { return gripper_.Fingers(*data_); }
   /// Nut ring centre (m).
   Eigen::Vector3d NutPosition() const;
   /// Nut orientation.
@@ -108,9 +95,7 @@ class Square : public Task {
   void PlacePeg(const Eigen::Vector2d& xy);
 
  protected:
-  int DefaultHorizon() const override { return kSquareHorizon; }
   void DoReset(std::mt19937_64& rng) override;
-  void DoControlStep(const Eigen::VectorXd& action) override;
   void ApplyDrift(const std::string& target, double dx, double dy) override;
   Eigen::VectorXd ExtraState() const override;
   void SetExtraState(const Eigen::VectorXd& extra) override;
@@ -119,7 +104,6 @@ class Square : public Task {
  private:
   void SyncPegMocap();
 
-  FloatingGripper gripper_;
   int nut_qpos_ = 0;
   int nut_body_ = 0;
   int handle_site_ = 0;

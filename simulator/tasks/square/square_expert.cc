@@ -57,10 +57,17 @@ SquareVariance SquareVarianceLevel(const std::string& level) {
                               "'; valid levels: low, medium, high");
 }
 
-SquareExpert::SquareExpert(const Square& task, const ExpertConfig& config)
-    : task_(task), config_(config), variance_(SquareVarianceLevel(config.variance)) {
-  ValidateConfig(config_);
+namespace {
+/// `config`, once its variance level is one SquareVarianceLevel knows: its message, which
+/// lists the levels, comes before the generic validation's.
+const ExpertConfig& WithKnownVariance(const ExpertConfig& config) {
+  SquareVarianceLevel(config.variance);
+  return config;
 }
+}  // namespace
+
+SquareExpert::SquareExpert(const Square& task, const ExpertConfig& config)
+    : TaskExpert(task, WithKnownVariance(config)), variance_(SquareVarianceLevel(config.variance)) {}
 
 void SquareExpert::Reset(uint64_t seed) {
   rng_.seed(seed);
@@ -123,7 +130,6 @@ bool SquareExpert::NutSlipped() const {
 Eigen::VectorXd SquareExpert::MoveTo(const Eigen::Vector3d& target, double yaw, double grip,
                                      double max_step, double max_accel, double max_turn,
                                      const Eigen::Vector3d& target_step) {
-  Eigen::VectorXd a = Eigen::VectorXd::Zero(7);
   const Eigen::Vector3d error = target - task_.GripPosition();
   // Trapezoidal speed profile relative to the moving target: never faster than the step
   // that still allows braking.
@@ -132,19 +138,8 @@ Eigen::VectorXd SquareExpert::MoveTo(const Eigen::Vector3d& target, double yaw, 
   const Eigen::Vector3d wanted =
       target_step + (distance > 0.0 ? Eigen::Vector3d(error * (speed / distance)) : Eigen::Vector3d::Zero());
   last_step_ += Clamp<Eigen::Vector3d>(wanted - last_step_, max_accel);
-  a.head<3>() = (last_step_ / kGripperMaxDeltaPos).cwiseMax(-1.0).cwiseMin(1.0);
-  // Rotation from the current orientation to fingers-down at `yaw`, as a world axis-angle.
-  const Eigen::Quaterniond desired(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
-  const Eigen::AngleAxisd turn(desired * task_.GripOrientation().conjugate());
-  double angle = turn.angle();
-  Eigen::Vector3d axis = turn.axis();
-  if (angle > M_PI) {
-    angle = 2.0 * M_PI - angle;
-    axis = -axis;
-  }
-  a.segment<3>(3) = (axis * std::min(angle, max_turn) / kGripperMaxDeltaRot).cwiseMax(-1.0).cwiseMin(1.0);
-  a[6] = grip;
-  return a;
+  const Eigen::AngleAxisd turn = TurnToYaw(task_.GripOrientation(), yaw);
+  return GripperAction(last_step_, turn.axis() * std::min(turn.angle(), max_turn), grip);
 }
 
 Eigen::VectorXd SquareExpert::Act() {

@@ -43,7 +43,7 @@ SquareVariance SquareVarianceLevel(const std::string& level);
 /// fingers or misses the peg it grasps again. It tracks a drifting peg using the peg's
 /// velocity over the last control step. ExpertConfig::variance selects the Table 1
 /// level (SquareVarianceLevel). Not thread-safe.
-class SquareExpert : public Expert {
+class SquareExpert : public TaskExpert<Square> {
  public:
   /// Binds to `task` (must outlive the expert). Throws std::invalid_argument for an
   /// unknown variance level, ConfigError for another bad config.
@@ -51,7 +51,6 @@ class SquareExpert : public Expert {
 
   void Reset(uint64_t seed) override;
   Eigen::VectorXd Act() override;
-  std::string Mode() const override { return mode_; }
   bool UsesVariance() const override { return true; }
 
  private:
@@ -75,12 +74,8 @@ class SquareExpert : public Expert {
   /// Starts over from the approach (fingers half open).
   void Regrasp();
 
-  const Square& task_;
-  ExpertConfig config_;
   SquareVariance variance_;
-  std::mt19937_64 rng_;
   Phase phase_ = Phase::kApproach;
-  std::string mode_;
   double bar_side_ = 1.0;                  // +1: the nut's +y bar, -1: its -y bar
   double grasp_along_ = 0.0;               // grasp shift along the bar (m)
   double grasp_yaw_offset_ = 0.0;          // rad

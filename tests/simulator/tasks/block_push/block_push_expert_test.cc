@@ -16,11 +16,7 @@ TEST_CASE_METHOD(MujocoWarningFixture, "BlockPush expert pushes both blocks in e
   std::map<std::string, int> modes;
   int p2 = 0;
   for (int i = 0; i < 12; ++i) {
-    task.Reset(500 + i);
-    expert.Reset(600 + i);
-    bool success = false;
-    while (!task.Done()) success = task.Step(expert.Act()).success || success;
-    p2 += success ? 1 : 0;
+    p2 += RunExpertEpisode(task, expert, 500 + i, 600 + i) ? 1 : 0;
     ++modes[expert.Mode()];
   }
   CHECK(p2 >= 11);

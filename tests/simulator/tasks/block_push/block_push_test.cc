@@ -12,13 +12,7 @@ const Eigen::Vector2d kEffector(0.1, 0.0);
 
 TEST_CASE_METHOD(MujocoWarningFixture, "BlockPush interface", "[block_push]") {
   BlockPush task;
-  CHECK(task.Name() == "block_push");
-  CHECK(task.ControlHz() == 10.0);
-  CHECK(task.Substeps() == 10);
-  CHECK(task.Horizon() == 350);
-  CHECK(task.ObservationSize() == 16);
-  CHECK(task.ActionSize() == 2);
-  CHECK(task.DriftTargets().empty());
+  CheckTaskShape(task, {"block_push", 10.0, 100.0, 10, 350, 2, 16, {}});
   task.Reset(4);
   const auto obs = task.ObservationByKey();
   CHECK(obs.at("block_translation") == task.BlockPose(0).head<2>());

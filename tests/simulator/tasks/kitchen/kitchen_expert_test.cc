@@ -12,6 +12,7 @@
 
 #include "common/robomimic/robomimic.h"
 #include "simulator/demos.h"
+#include "tests/simulator/demos_test_support.h"
 #include "tests/simulator/mujoco_test_support.h"
 
 namespace sgad {
@@ -112,12 +113,8 @@ TEST_CASE_METHOD(MujocoWarningFixture, "Kitchen expert episodes repeat exactly p
 }
 
 TEST_CASE("Kitchen demos: robomimic layout and p1..p4", "[kitchen][demos][robomimic]") {
-  const std::string path = std::string(SGAD_BINARY_DIR) + "/demos_test_kitchen.h5";
-  DemosConfig config;
-  config.task = "kitchen";
-  config.episodes = 3;
-  config.seed = 2;
-  config.out = path;
+  DemosConfig config = TestDemosConfig("kitchen", 3, 2);
+  const std::string path = config.out;
   config.valid_fraction = 0.34;
   const DemosSummary summary = GenerateDemos(config);
   CHECK(summary.succeeded == 3);

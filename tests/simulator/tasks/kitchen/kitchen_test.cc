@@ -19,16 +19,9 @@ double Goal(const Kitchen& task, S s) { return task.SubtaskGoal(s)[0]; }
 
 TEST_CASE_METHOD(MujocoWarningFixture, "Kitchen interface", "[kitchen]") {
   Kitchen task;
-  CHECK(task.Name() == "kitchen");
-  CHECK(task.ControlHz() == 12.5);
-  CHECK(task.PhysicsHz() == Approx(200.0));
-  CHECK(task.Substeps() == 16);
-  CHECK(task.Horizon() == 280);
-  CHECK(task.ActionSize() == 7);
-  CHECK(task.ObservationSize() == 22);
+  CheckTaskShape(task, {"kitchen", 12.5, 200.0, 16, 280, 7, 22, {"kettle_goal"}});
   CHECK(task.NumStages() == 4);
   CHECK(task.EndsOnSuccess());
-  CHECK(task.DriftTargets() == std::vector<std::string>{"kettle_goal"});
   TaskConfig bad;
   bad.drift.target = "kettle";
   CHECK_THROWS_WITH(Kitchen(bad), Catch::Contains("valid targets: none, kettle_goal"));

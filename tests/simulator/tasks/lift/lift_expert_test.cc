@@ -19,11 +19,7 @@ TEST_CASE_METHOD(MujocoWarningFixture, "Lift expert lifts the cube with both gra
     std::map<std::string, int> modes;
     int successes = 0;
     for (int i = 0; i < 12; ++i) {
-      task.Reset(300 + i);
-      expert.Reset(400 + i);
-      bool success = false;
-      while (!task.Done()) success = task.Step(expert.Act()).success || success;
-      successes += success ? 1 : 0;
+      successes += RunExpertEpisode(task, expert, 300 + i, 400 + i) ? 1 : 0;
       ++modes[expert.Mode()];
     }
     CHECK(successes >= 11);

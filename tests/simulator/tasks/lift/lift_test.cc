@@ -11,14 +11,7 @@ namespace {
 
 TEST_CASE_METHOD(MujocoWarningFixture, "Lift interface", "[lift]") {
   Lift task;
-  CHECK(task.Name() == "lift");
-  CHECK(task.ControlHz() == 20.0);
-  CHECK(task.PhysicsHz() == Approx(500.0));
-  CHECK(task.Substeps() == 25);
-  CHECK(task.Horizon() == 400);
-  CHECK(task.ActionSize() == 7);
-  CHECK(task.ObservationSize() == 19);
-  CHECK(task.DriftTargets().empty());
+  CheckTaskShape(task, {"lift", 20.0, 500.0, 25, 400, 7, 19, {}});
   TaskConfig bad;
   bad.drift.target = "cube";
   CHECK_THROWS_WITH(Lift(bad), Catch::Contains("valid targets: none"));
@@ -96,24 +89,11 @@ TEST_CASE_METHOD(MujocoWarningFixture, "Lift actions move the kinematic gripper 
 }
 
 TEST_CASE_METHOD(MujocoWarningFixture, "Lift is deterministic per seed and restores states", "[lift]") {
-  Lift a, b;
-  a.Reset(5);
-  b.Reset(5);
-  CHECK(a.State() == b.State());
   Eigen::VectorXd act = Eigen::VectorXd::Zero(7);
   act << 0.3, 0.1, -0.4, 0.1, 0.0, 0.2, 1.0;
-  for (int i = 0; i < 5; ++i) {
-    a.Step(act);
-    b.Step(act);
-  }
-  CHECK(a.State() == b.State());
-  Lift c;
-  c.Reset(9);
-  c.SetState(a.State());
-  CHECK(c.CubeHalfSize() == a.CubeHalfSize());
-  a.Step(act);
-  c.Step(act);
-  CHECK(a.Observation().isApprox(c.Observation(), 1e-12));
+  CheckDeterministicAndRestores<Lift>(TaskConfig{}, act, [](const Lift& a, const Lift& c) {
+    CHECK(c.CubeHalfSize() == a.CubeHalfSize());
+  });
 }
 
 }  // namespace

@@ -15,11 +15,7 @@ int RunEpisodes(const TaskConfig& config, int episodes, std::map<std::string, in
   PushTExpert expert(task, ExpertConfig{});
   int successes = 0;
   for (int i = 0; i < episodes; ++i) {
-    task.Reset(1000 + i);
-    expert.Reset(2000 + i);
-    bool success = false;
-    while (!task.Done()) success = task.Step(expert.Act()).success || success;
-    successes += success ? 1 : 0;
+    successes += RunExpertEpisode(task, expert, 1000 + i, 2000 + i) ? 1 : 0;
     ++(*modes)[expert.Mode()];
   }
   return successes;

@@ -49,14 +49,7 @@ TEST_CASE("PushT coverage geometry", "[push_t]") {
 
 TEST_CASE_METHOD(MujocoWarningFixture, "PushT interface", "[push_t]") {
   PushT task;
-  CHECK(task.Name() == "push_t");
-  CHECK(task.ControlHz() == 10.0);
-  CHECK(task.PhysicsHz() == Approx(100.0));
-  CHECK(task.Substeps() == 10);
-  CHECK(task.Horizon() == 300);
-  CHECK(task.ObservationSize() == 20);
-  CHECK(task.ActionSize() == 2);
-  CHECK(task.DriftTargets() == std::vector<std::string>{"goal", "block"});
+  CheckTaskShape(task, {"push_t", 10.0, 100.0, 10, 300, 2, 20, {"goal", "block"}});
   task.Reset(3);
   const auto obs = task.ObservationByKey();
   REQUIRE(obs.size() == 2);

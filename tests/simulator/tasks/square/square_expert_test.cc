@@ -11,13 +11,10 @@
 namespace sgad {
 namespace {
 
-/// Runs one expert episode; returns whether it succeeded.
+/// Runs one expert episode (the expert seeded with `seed` + 1000); returns whether it
+/// succeeded.
 bool RunEpisode(Square& task, SquareExpert& expert, uint64_t seed) {
-  task.Reset(seed);
-  expert.Reset(seed + 1000);
-  bool success = false;
-  while (!task.Done()) success = task.Step(expert.Act()).success || success;
-  return success;
+  return RunExpertEpisode(task, expert, seed, seed + 1000);
 }
 
 TEST_CASE("Square variance levels follow paper Table 1", "[square][expert]") {

@@ -16,14 +16,7 @@ Eigen::Vector3d OnTable(double x, double y) { return {x, y, kSquareTableTop + kS
 
 TEST_CASE_METHOD(MujocoWarningFixture, "Square interface", "[square]") {
   Square task;
-  CHECK(task.Name() == "square");
-  CHECK(task.ControlHz() == 20.0);
-  CHECK(task.PhysicsHz() == Approx(500.0));
-  CHECK(task.Substeps() == 25);
-  CHECK(task.Horizon() == 400);
-  CHECK(task.ActionSize() == 7);
-  CHECK(task.ObservationSize() == 19);
-  CHECK(task.DriftTargets() == std::vector<std::string>{"peg"});
+  CheckTaskShape(task, {"square", 20.0, 500.0, 25, 400, 7, 19, {"peg"}});
   CHECK(task.EndsOnSuccess());
   TaskConfig bad;
   bad.drift.target = "nut";
@@ -202,24 +195,11 @@ TEST_CASE_METHOD(MujocoWarningFixture, "Square peg drift moves the peg exactly v
 TEST_CASE_METHOD(MujocoWarningFixture, "Square is deterministic per seed and restores states", "[square]") {
   TaskConfig config;
   config.drift = DriftConfig{"peg", 0.001, 0.002};
-  Square a(config), b(config);
-  a.Reset(5);
-  b.Reset(5);
-  CHECK(a.State() == b.State());
   Eigen::VectorXd act = Eigen::VectorXd::Zero(7);
   act << 0.3, 0.1, -0.4, 0.1, 0.0, 0.2, 1.0;
-  for (int i = 0; i < 5; ++i) {
-    a.Step(act);
-    b.Step(act);
-  }
-  CHECK(a.State() == b.State());
-  Square c(config);
-  c.Reset(9);
-  c.SetState(a.State());
-  CHECK(c.DriftTargetPosition("peg") == a.DriftTargetPosition("peg"));
-  a.Step(act);
-  c.Step(act);
-  CHECK(a.Observation().isApprox(c.Observation(), 1e-12));
+  CheckDeterministicAndRestores<Square>(config, act, [](const Square& a, const Square& c) {
+    CHECK(c.DriftTargetPosition("peg") == a.DriftTargetPosition("peg"));
+  });
 }
 
 }  // namespace
