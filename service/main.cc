@@ -1,8 +1,6 @@
 // sgad-policy: the policy service. Loads a checkpoint and serves action chunks to every
 // simulator client on LCM until SIGINT or SIGTERM.
 
-#include <csignal>
-#include <iostream>
 #include <memory>
 
 #include <CLI/CLI.hpp>
@@ -12,26 +10,17 @@
 #include "service/lcm/policy_node.h"
 #include "service/samplers/registry.h"
 
-namespace {
-sgad::PolicyNode* g_node = nullptr;  // non-owning, for the signal handler
-void OnSignal(int) {
-  if (g_node) g_node->Stop();
-}
-}  // namespace
-
 int main(int argc, char** argv) {
-  sgad::LogToStderr();
-  CLI::App app("sgad-policy: serves diffusion-policy action chunks over LCM");
-  sgad::ConfigOptions options;
-  sgad::AddConfigOptions(app, &options);
+  sgad::Tool tool("sgad-policy", "sgad-policy: serves diffusion-policy action chunks over LCM", 2);
+  CLI::App& app = tool.app();
+  sgad::ConfigOptions& options = tool.options();
   std::string checkpoint;
   app.add_option("--checkpoint", checkpoint, "policy checkpoint (overrides config 'checkpoint')")
       ->check(CLI::ExistingFile);
   app.footer("Samplers (server.sampler.name; their settings are keys beside it, e.g.\n"
              "--set server.sampler.name=selfgad --set server.sampler.beta=40):\n" +
              sgad::SamplerHelp());
-  CLI11_PARSE(app, argc, argv);
-  try {
+  return tool.Run(argc, argv, [&] {
     if (!checkpoint.empty()) options.overrides.push_back("checkpoint=" + checkpoint);
     sgad::PolicyNodeConfig config;
     if (sgad::LoadConfigOrPrint(options, &config)) return 0;
@@ -43,17 +32,10 @@ int main(int argc, char** argv) {
     }
     sgad::Transport transport(config.lcm);
     sgad::PolicyNode node(config, transport, strong, weak.get(), sgad::ConfigToYaml(config));
-    g_node = &node;
-    std::signal(SIGINT, OnSignal);
-    std::signal(SIGTERM, OnSignal);
     spdlog::info("sgad-policy: serving '{}' with sampler '{}' at {}", config.checkpoint,
                  config.server.sampler.name, transport.url());
-    node.Run();
-    g_node = nullptr;
+    sgad::RunUntilSignal(node);
     spdlog::info("sgad-policy: stopped after {} chunks", node.stats().chunks_served);
     return 0;
-  } catch (const std::exception& e) {
-    std::cerr << "sgad-policy: " << e.what() << "\n";
-    return 2;
-  }
+  });
 }

@@ -30,10 +30,9 @@ void DrawProgress(int done, int succeeded, int total) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  sgad::LogToStderr();
-  CLI::App app{"Generate scripted-expert demonstrations as a robomimic HDF5 dataset."};
-  sgad::ConfigOptions config_options;
-  sgad::AddConfigOptions(app, &config_options);
+  sgad::Tool tool("sgad-demos", "Generate scripted-expert demonstrations as a robomimic HDF5 dataset.", 1);
+  CLI::App& app = tool.app();
+  const sgad::ConfigOptions& config_options = tool.options();
   std::string task, variance, out, drift_target, task_config;
   int episodes = 0;
   int64_t seed = 0;
@@ -55,9 +54,7 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--out", out, "output HDF5 path (omit to only measure)");
   app.add_flag("--quiet", quiet, "no progress bar");
-  CLI11_PARSE(app, argc, argv);
-
-  try {
+  return tool.Run(argc, argv, [&] {
     sgad::DemosConfig config = sgad::LoadConfig<sgad::DemosConfig>(config_options);
     if (!task.empty()) config.task = task;
     if (episodes > 0) config.episodes = episodes;
@@ -82,9 +79,6 @@ int main(int argc, char** argv) {
     const sgad::DemosSummary summary =
         sgad::GenerateDemos(config, quiet ? sgad::DemosProgress() : sgad::DemosProgress(DrawProgress));
     std::cout << summary.Json() << std::endl;
-  } catch (const std::exception& e) {
-    std::cerr << "sgad-demos: " << e.what() << std::endl;
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

@@ -37,10 +37,9 @@ std::string DefaultId(const char* role) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  sgad::LogToStderr();
-  CLI::App app("sgad-ping: checks that LCM messages flow between processes or hosts");
-  sgad::ConfigOptions config_options;
-  sgad::AddConfigOptions(app, &config_options);
+  sgad::Tool tool("sgad-ping", "sgad-ping: checks that LCM messages flow between processes or hosts", 2);
+  CLI::App& app = tool.app();
+  const sgad::ConfigOptions& config_options = tool.options();
   app.require_subcommand(0, 1);
 
   std::string echo_id;
@@ -71,9 +70,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   probe->add_flag("--json", json, "print the report as one line of JSON");
 
-  CLI11_PARSE(app, argc, argv);
-
-  try {
+  return tool.Run(argc, argv, [&] {
     PingConfig config;
     if (sgad::LoadConfigOrPrint(config_options, &config)) return 0;
     if (!echo->parsed() && !probe->parsed()) {
@@ -120,8 +117,5 @@ int main(int argc, char** argv) {
           report.rtt_max_us);
     }
     return report.connected && report.lost == 0 ? 0 : 1;
-  } catch (const std::exception& e) {
-    std::cerr << "sgad-ping: " << e.what() << "\n";
-    return 2;
-  }
+  });
 }

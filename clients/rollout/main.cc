@@ -55,10 +55,9 @@ std::string List(const std::vector<T>& v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  sgad::LogToStderr();
-  CLI::App app("sgad-rollout: seeded rollout sweeps of inference-time samplers over LCM");
-  sgad::ConfigOptions options;
-  sgad::AddConfigOptions(app, &options);
+  sgad::Tool tool("sgad-rollout", "sgad-rollout: seeded rollout sweeps of inference-time samplers over LCM", 1);
+  CLI::App& app = tool.app();
+  sgad::ConfigOptions& options = tool.options();
   std::string checkpoint, weak, task, out_dir;
   std::vector<std::string> samplers;
   std::vector<int> horizons;
@@ -78,8 +77,7 @@ int main(int argc, char** argv) {
   app.add_option("--out-dir", out_dir, "results, logs and recordings (config 'out_dir')");
   app.add_flag("--json", json, "print one JSON line per configuration on stdout (the table goes to stderr)");
   app.add_flag("--quiet", quiet, "no progress output");
-  CLI11_PARSE(app, argc, argv);
-  try {
+  return tool.Run(argc, argv, [&] {
     std::vector<std::string>& o = options.overrides;
     std::vector<std::string> cli;
     if (!checkpoint.empty()) cli.push_back("checkpoint=" + checkpoint);
@@ -125,8 +123,5 @@ int main(int argc, char** argv) {
     std::cerr << "results: " << config.out_dir << "/results.jsonl, episodes: " << config.out_dir
               << "/episodes.jsonl\n";
     return 0;
-  } catch (const std::exception& e) {
-    std::cerr << "sgad-rollout: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

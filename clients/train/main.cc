@@ -66,10 +66,9 @@ class ProgressPrinter {
 }  // namespace
 
 int main(int argc, char** argv) {
-  sgad::LogToStderr();
-  CLI::App app("sgad-train: trains a diffusion policy on robomimic HDF5 demonstrations");
-  sgad::ConfigOptions config_options;
-  sgad::AddConfigOptions(app, &config_options);
+  sgad::Tool tool("sgad-train", "sgad-train: trains a diffusion policy on robomimic HDF5 demonstrations", 1);
+  CLI::App& app = tool.app();
+  const sgad::ConfigOptions& config_options = tool.options();
   std::string dataset, out, resume, inference_out;
   bool quiet = false;
   int64_t stop_at = 0;
@@ -84,9 +83,7 @@ int main(int argc, char** argv) {
                  "--resume continues the same run), e.g. for an early weak model")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--quiet", quiet, "no progress output");
-  CLI11_PARSE(app, argc, argv);
-
-  try {
+  return tool.Run(argc, argv, [&] {
     sgad::TrainingRunConfig config;
     if (sgad::LoadConfigOrPrint(config_options, &config)) return 0;
     if (dataset.empty() || out.empty()) {
@@ -115,8 +112,5 @@ int main(int argc, char** argv) {
       if (!quiet) std::fprintf(stderr, "sgad-train: wrote %s (inference only)\n", inference_out.c_str());
     }
     return 0;
-  } catch (const std::exception& e) {
-    std::cerr << "sgad-train: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }
