@@ -6,15 +6,12 @@
 #include <string>
 
 #include "common/config/config.h"
-#include "common/transport/channels.h"
-#include "common/transport/lcm_config.h"
+#include "common/transport/node_link.h"
 
 namespace sgad {
 
 /// The configuration of sgad-logger. Plain data; thread-safe to read.
-struct LoggerConfig {
-  LcmConfig lcm;               ///< the LCM connection
-  Channels channels;           ///< channel names
+struct LoggerConfig : NodeLink {  // lcm, channels
   std::string out = "sgad_log.hdf5";  ///< HDF5 output (created, or truncated)
   std::string lcm_log;         ///< also write an LCM event log here (empty: none)
   double end_grace_s = 0.5;    ///< wait this long after END for late observations, s
@@ -24,8 +21,7 @@ struct LoggerConfig {
   /// Lists the fields for config loading.
   template <typename Archive>
   void Visit(Archive& a) {
-    a.Field("lcm", lcm);
-    a.Field("channels", channels);
+    VisitLink(a);
     a.Field("out", out);
     a.Field("lcm_log", lcm_log);
     a.Field("end_grace_s", end_grace_s, AtLeast(0.0));

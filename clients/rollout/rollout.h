@@ -24,17 +24,14 @@
 #include "common/config/config.h"
 #include "common/messages/messages.h"
 #include "common/stats/stats.h"
-#include "common/transport/channels.h"
-#include "common/transport/lcm_config.h"
+#include "common/transport/node_link.h"
 #include "common/transport/transport.h"
 #include "service/samplers/sampler_config.h"
 
 namespace sgad {
 
 /// The configuration of one sweep.
-struct RolloutConfig {
-  LcmConfig lcm;       ///< the LCM connection (also given to the processes it starts)
-  Channels channels;   ///< channel names
+struct RolloutConfig : NodeLink {  // lcm (also given to the processes it starts), channels
   /// Start the policy service and simulators (true), or drive running ones (false).
   bool spawn = true;
   /// Directory of sgad-policy, sgad-sim and sgad-logger; empty: this executable's.
@@ -71,8 +68,7 @@ struct RolloutConfig {
   /// Lists the fields for config loading.
   template <typename Archive>
   void Visit(Archive& a) {
-    a.Field("lcm", lcm);
-    a.Field("channels", channels);
+    VisitLink(a);
     a.Field("spawn", spawn);
     a.Field("bin_dir", bin_dir);
     a.Field("out_dir", out_dir);

@@ -6,16 +6,13 @@
 #include <string>
 
 #include "common/config/config.h"
-#include "common/transport/channels.h"
-#include "common/transport/lcm_config.h"
+#include "common/transport/node_link.h"
 #include "service/server/server_config.h"
 
 namespace sgad {
 
 /// The configuration of sgad-policy. Plain data; thread-safe to read.
-struct PolicyNodeConfig {
-  LcmConfig lcm;                ///< the LCM connection
-  Channels channels;            ///< channel names
+struct PolicyNodeConfig : NodeLink {  // lcm, channels
   std::string checkpoint;       ///< strong policy checkpoint (HDF5)
   std::string weak_checkpoint;  ///< weak policy checkpoint, for contrast and bid
   ServerConfig server;          ///< clients, staleness, batching, seed, sampler
@@ -24,8 +21,7 @@ struct PolicyNodeConfig {
   /// Lists the fields for config loading.
   template <typename Archive>
   void Visit(Archive& a) {
-    a.Field("lcm", lcm);
-    a.Field("channels", channels);
+    VisitLink(a);
     a.Field("checkpoint", checkpoint);
     a.Field("weak_checkpoint", weak_checkpoint);
     a.Field("server", server);

@@ -7,16 +7,13 @@
 #include <string>
 
 #include "common/config/config.h"
-#include "common/transport/channels.h"
-#include "common/transport/lcm_config.h"
+#include "common/transport/node_link.h"
 #include "simulator/task_config.h"
 
 namespace sgad {
 
 /// The configuration of one sgad-sim process.
-struct SimNodeConfig {
-  LcmConfig lcm;                    ///< the LCM connection
-  Channels channels;                ///< channel names
+struct SimNodeConfig : NodeLink {  // lcm, channels
   std::string client_id = "sim0";   ///< this client's id (channel suffix)
   std::string task = "push_t";      ///< registry name of the task
   TaskConfig task_config;           ///< drift and horizon of the task
@@ -32,8 +29,7 @@ struct SimNodeConfig {
   /// Lists the fields for config loading.
   template <typename Archive>
   void Visit(Archive& a) {
-    a.Field("lcm", lcm);
-    a.Field("channels", channels);
+    VisitLink(a);
     a.Field("client_id", client_id);
     a.Field("task", task);
     a.Field("task_config", task_config);
