@@ -1,5 +1,8 @@
 #include "logger/env_args.h"
 
+#include <initializer_list>
+#include <string>
+
 #include <yaml-cpp/yaml.h>
 
 #include "common/check/check.h"
@@ -24,6 +27,19 @@ T Scalar(const YAML::Node& node, const std::string& path) {
   return T();
 }
 
+/// The keys of the map `node` that are present, as JSON: `text_key` as a string and each
+/// of `number_keys` as a number; throws naming "<path>.<key>" for a value that does not
+/// convert.
+Json Fields(const YAML::Node& node, const std::string& path, const char* text_key,
+            std::initializer_list<const char*> number_keys) {
+  Json out = Json::object();
+  if (node[text_key]) out[text_key] = Scalar<std::string>(node[text_key], path + "." + text_key);
+  for (const char* key : number_keys) {
+    if (node[key]) out[key] = Scalar<double>(node[key], path + "." + key);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string EnvArgsFromSimConfig(const std::string& task, const std::string& sim_yaml) {
@@ -41,21 +57,11 @@ std::string EnvArgsFromSimConfig(const std::string& task, const std::string& sim
       if (horizon > 0) kwargs["horizon"] = horizon;
     }
     if (const YAML::Node drift = tc["drift"]; drift && drift.IsMap()) {
-      Json d = Json::object();
-      if (drift["target"]) d["target"] = Scalar<std::string>(drift["target"], "task_config.drift.target");
-      for (const char* key : {"velocity_x", "velocity_y"}) {
-        if (drift[key]) d[key] = Scalar<double>(drift[key], std::string("task_config.drift.") + key);
-      }
-      kwargs["drift"] = d;
+      kwargs["drift"] = Fields(drift, "task_config.drift", "target", {"velocity_x", "velocity_y"});
     }
   }
   if (const YAML::Node noise = root["action_noise"]; noise && noise.IsMap()) {
-    Json n = Json::object();
-    if (noise["type"]) n["type"] = Scalar<std::string>(noise["type"], "action_noise.type");
-    for (const char* key : {"sigma", "correlation"}) {
-      if (noise[key]) n[key] = Scalar<double>(noise[key], std::string("action_noise.") + key);
-    }
-    kwargs["action_noise"] = n;
+    kwargs["action_noise"] = Fields(noise, "action_noise", "type", {"sigma", "correlation"});
   }
   return JsonLine(Json{{"env_name", task}, {"type", kEnvType}, {"env_kwargs", kwargs}});
 }

@@ -283,6 +283,17 @@ YAML::Node LoadYamlFile(const std::string& file);
 /// Serializes a YAML node as block-style YAML text.
 std::string EmitYaml(const YAML::Node& node);
 
+/// Reads a T from `root` strictly (unknown keys, bad values and bounds are errors naming
+/// their source in `sources`). Throws ConfigError. Thread-safe (no shared state).
+template <typename T>
+T ReadConfig(const YAML::Node& root, const ConfigSources* sources) {
+  T config;
+  YamlReadArchive archive(root, "", sources);
+  config.Visit(archive);
+  archive.Finish();
+  return config;
+}
+
 }  // namespace internal
 
 /// Loads a config: T's defaults, then `file` (if not empty), then each "a.b=value" of
@@ -293,11 +304,7 @@ T LoadConfig(const std::string& file, const std::vector<std::string>& overrides 
   internal::ConfigSources sources(file);
   YAML::Node root = internal::LoadYamlFile(file);
   for (const std::string& o : overrides) internal::ApplyOverride(root, o, sources);
-  T config;
-  internal::YamlReadArchive archive(root, "", &sources);
-  config.Visit(archive);
-  archive.Finish();
-  return config;
+  return internal::ReadConfig<T>(root, &sources);
 }
 
 /// Parses a config from YAML text; `source_name` names it in errors. Thread-safe.
@@ -310,11 +317,7 @@ T ParseConfig(const std::string& yaml_text, const std::string& source_name = "<s
   } catch (const YAML::Exception& e) {
     throw ConfigError(source_name + ": invalid YAML: " + e.what());
   }
-  T config;
-  internal::YamlReadArchive archive(root, "", &sources);
-  config.Visit(archive);
-  archive.Finish();
-  return config;
+  return internal::ReadConfig<T>(root, &sources);
 }
 
 /// The config as YAML text, every field included. Thread-safe.
@@ -334,11 +337,7 @@ T WithOverrides(const T& config, const std::vector<std::string>& overrides) {
   const_cast<T&>(config).Visit(writer);
   YAML::Node root = YAML::Clone(writer.node());
   for (const std::string& o : overrides) internal::ApplyOverride(root, o, sources);
-  T out;
-  internal::YamlReadArchive archive(root, "", &sources);
-  out.Visit(archive);
-  archive.Finish();
-  return out;
+  return internal::ReadConfig<T>(root, &sources);
 }
 
 /// Checks the bounds and choices of a config built in code; throws ConfigError.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 #include <functional>
+#include <initializer_list>
 #include <utility>
 
 namespace sgad::hdf5 {
@@ -213,6 +214,12 @@ static std::pair<Id, Id> OpenAttribute(const Group& g, const std::string& name,
   return {std::move(a), std::move(type)};
 }
 
+/// Reads the open attribute `a` (named `name`, at `where`) as `mem_type` into `v`, or throws.
+static void ReadAttributeValue(hid_t a, hid_t mem_type, void* v, const std::string& name,
+                               const std::string& where) {
+  if (H5Aread(a, mem_type, v) < 0) Fail(where, "cannot read attribute '" + name + "'");
+}
+
 static bool IsBoolEnum(hid_t type) {
   if (H5Tget_class(type) != H5T_ENUM || H5Tget_nmembers(type) != 2) return false;
   char* a = H5Tget_member_name(type, 0);
@@ -298,56 +305,59 @@ std::string Group::ReadStringAttribute(const std::string& name) const {
     H5Tset_size(mem.get(), H5T_VARIABLE);
     H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
     char* s = nullptr;
-    if (H5Aread(a.get(), mem.get(), &s) < 0) Fail(Where(""), "cannot read attribute '" + name + "'");
+    ReadAttributeValue(a.get(), mem.get(), &s, name, Where(""));
     if (s != nullptr) out = s;
     H5free_memory(s);
   } else {
     const size_t size = H5Tget_size(type.get());
     std::vector<char> buf(size + 1, '\0');
-    if (H5Aread(a.get(), type.get(), buf.data()) < 0) {
-      Fail(Where(""), "cannot read attribute '" + name + "'");
-    }
+    ReadAttributeValue(a.get(), type.get(), buf.data(), name, Where(""));
     out.assign(buf.data(), strnlen(buf.data(), size));
   }
   return out;
 }
 
-int64_t Group::ReadIntAttribute(const std::string& name) const {
+/// Reads attribute `name` of `g` (at `where`) as `mem_type` into a T; its type class must be
+/// one of `classes`, else throws "attribute '<name>' is not <kind>".
+template <typename T>
+static T ReadNumberAttribute(const Group& g, const std::string& name, const std::string& where,
+                             std::initializer_list<H5T_class_t> classes, const char* kind,
+                             hid_t mem_type) {
   Quiet quiet;
-  const auto [a, type] = OpenAttribute(*this, name, Where(""));
-  if (H5Tget_class(type.get()) != H5T_INTEGER) {
-    Fail(Where(""), "attribute '" + name + "' is not an integer");
+  const auto [a, type] = OpenAttribute(g, name, where);
+  const H5T_class_t c = H5Tget_class(type.get());
+  if (std::find(classes.begin(), classes.end(), c) == classes.end()) {
+    Fail(where, "attribute '" + name + "' is not " + kind);
   }
-  int64_t v = 0;
-  if (H5Aread(a.get(), H5T_NATIVE_INT64, &v) < 0) Fail(Where(""), "cannot read attribute '" + name + "'");
+  T v = 0;
+  ReadAttributeValue(a.get(), mem_type, &v, name, where);
   return v;
+}
+
+int64_t Group::ReadIntAttribute(const std::string& name) const {
+  return ReadNumberAttribute<int64_t>(*this, name, Where(""), {H5T_INTEGER}, "an integer",
+                                      H5T_NATIVE_INT64);
 }
 
 uint64_t Group::ReadUintAttribute(const std::string& name) const {
-  Quiet quiet;
-  const auto [a, type] = OpenAttribute(*this, name, Where(""));
-  if (H5Tget_class(type.get()) != H5T_INTEGER) {
-    Fail(Where(""), "attribute '" + name + "' is not an integer");
+  bool is_signed = false;
+  {
+    Quiet quiet;
+    const auto [a, type] = OpenAttribute(*this, name, Where(""));
+    is_signed = H5Tget_class(type.get()) == H5T_INTEGER && H5Tget_sign(type.get()) != H5T_SGN_NONE;
   }
-  if (H5Tget_sign(type.get()) != H5T_SGN_NONE) {
-    int64_t v = 0;
-    if (H5Aread(a.get(), H5T_NATIVE_INT64, &v) < 0) Fail(Where(""), "cannot read attribute '" + name + "'");
+  if (is_signed) {
+    const int64_t v = ReadIntAttribute(name);
     if (v < 0) Fail(Where(""), "attribute '" + name + "' is negative");
     return static_cast<uint64_t>(v);
   }
-  uint64_t v = 0;
-  if (H5Aread(a.get(), H5T_NATIVE_UINT64, &v) < 0) Fail(Where(""), "cannot read attribute '" + name + "'");
-  return v;
+  return ReadNumberAttribute<uint64_t>(*this, name, Where(""), {H5T_INTEGER}, "an integer",
+                                       H5T_NATIVE_UINT64);
 }
 
 double Group::ReadFloatAttribute(const std::string& name) const {
-  Quiet quiet;
-  const auto [a, type] = OpenAttribute(*this, name, Where(""));
-  const H5T_class_t c = H5Tget_class(type.get());
-  if (c != H5T_FLOAT && c != H5T_INTEGER) Fail(Where(""), "attribute '" + name + "' is not a number");
-  double v = 0;
-  if (H5Aread(a.get(), H5T_NATIVE_DOUBLE, &v) < 0) Fail(Where(""), "cannot read attribute '" + name + "'");
-  return v;
+  return ReadNumberAttribute<double>(*this, name, Where(""), {H5T_FLOAT, H5T_INTEGER}, "a number",
+                                     H5T_NATIVE_DOUBLE);
 }
 
 bool Group::ReadBoolAttribute(const std::string& name) const {
@@ -356,12 +366,12 @@ bool Group::ReadBoolAttribute(const std::string& name) const {
   if (IsBoolEnum(type.get())) {
     const Id mem = BoolType();
     int8_t v = 0;
-    if (H5Aread(a.get(), mem.get(), &v) < 0) Fail(Where(""), "cannot read attribute '" + name + "'");
+    ReadAttributeValue(a.get(), mem.get(), &v, name, Where(""));
     return v != 0;
   }
   if (H5Tget_class(type.get()) == H5T_INTEGER) {
     int64_t v = 0;
-    if (H5Aread(a.get(), H5T_NATIVE_INT64, &v) < 0) Fail(Where(""), "cannot read attribute '" + name + "'");
+    ReadAttributeValue(a.get(), H5T_NATIVE_INT64, &v, name, Where(""));
     return v != 0;
   }
   Fail(Where(""), "attribute '" + name + "' is not a boolean");
