@@ -1,29 +1,116 @@
 #!/usr/bin/env bash
-# Regenerates the PushT policies in models/ from scratch, seeded, with the repository's
-# own tools: scripted expert demonstrations (sgad-demos), then one sgad-train run of
-# configs/policy/pusht_ddpm.yaml. The weak model (for bid/contrast) is that run stopped
-# early; the strong model resumes it to the end, which gives bit-identical weights to an
-# uninterrupted run. Both are written inference-only (no optimizer state).
-# Usage: scripts/train_models.sh [BUILD_DIR] [OUT_DIR]   (about 20 minutes on 2 cores)
+# Regenerates the trained policies in models/ from scratch, seeded, with the repository's
+# own tools: scripted expert demonstrations (sgad-demos), then one sgad-train run of the
+# task's configs/policy/<model>_ddpm.yaml. The weak model (for bid/contrast) is that run
+# stopped early; the strong model resumes it to the end, which gives bit-identical weights
+# to an uninterrupted run. Both are written inference-only (no optimizer state).
+#
+# Resumable: a killed run continues where it stopped. A dataset is written under a
+# temporary name and renamed when complete, so a complete one is never regenerated; each
+# training stage resumes from its latest checkpoint (written every train.checkpoint_every
+# steps, atomically); a finished stage is not repeated.
+#
+# Usage: scripts/train_models.sh [--task MODEL]... [--build DIR] [--out DIR] [BUILD_DIR [OUT_DIR]]
+#   MODEL: pusht, lift, square_low, square_medium, square_high, square (all three),
+#          block_push, kitchen, all (the default). Work files: BUILD_DIR/train_models/.
+# Times on 2 shared cores: PushT about 20 minutes, each other model 5 to 15 minutes.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-build="${1:-$root/build}"
-models="${2:-$root/models}"
+
+# model | sgad-demos task | variance ("-": none) | demos | demo seed | weak step
+recipes="
+pusht         push_t     -       500 1 2000
+lift          lift       low     200 1 1000
+square_low    square     low     300 1 1000
+square_medium square     medium  300 1 1000
+square_high   square     high    300 1 1000
+block_push    block_push -       300 1 1000
+kitchen       kitchen    low     300 1 1000
+"
+all_models=$(awk 'NF {print $1}' <<<"$recipes")
+
+usage() { sed -n '13,16p' "$0" | sed 's/^# \{0,1\}//'; }
+
+build="" models="" selected=()
+positional=()
+while (($#)); do
+  case "$1" in
+    --task) [[ $# -ge 2 ]] || { echo "train_models.sh: --task needs a model name" >&2; exit 2; }
+            selected+=("$2"); shift 2 ;;
+    --task=*) selected+=("${1#--task=}"); shift ;;
+    --build) build="$2"; shift 2 ;;
+    --out) models="$2"; shift 2 ;;
+    -h|--help) usage; exit 0 ;;
+    -*) echo "train_models.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
+    *) positional+=("$1"); shift ;;
+  esac
+done
+[[ -z "$build" && ${#positional[@]} -ge 1 ]] && build="${positional[0]}"
+[[ -z "$models" && ${#positional[@]} -ge 2 ]] && models="${positional[1]}"
+build="${build:-$root/build}"
+models="${models:-$root/models}"
 bin="$build/bin"
 work="$build/train_models"
-weak_steps=${SGAD_WEAK_STEPS:-2000}
 mkdir -p "$work" "$models"
 
-echo "== PushT demonstrations: 500 episodes, seed 1 =="
-"$bin/sgad-demos" --task push_t --episodes 500 --seed 1 --out "$work/pusht_demos.hdf5" --quiet
+# Expand the selection: "all" and "square" name several models; anything else must be one.
+todo=()
+((${#selected[@]})) || selected=(all)
+for s in "${selected[@]}"; do
+  case "$s" in
+    all) todo+=($all_models) ;;
+    square) todo+=(square_low square_medium square_high) ;;
+    push_t) todo+=(pusht) ;;
+    *) grep -qx "$s" <<<"$all_models" || {
+         echo "train_models.sh: unknown model '$s' (valid: $(echo $all_models) square all)" >&2; exit 2; }
+       todo+=("$s") ;;
+  esac
+done
 
-echo "== weak model: the first $weak_steps steps of the run =="
-"$bin/sgad-train" --dataset "$work/pusht_demos.hdf5" --config "$root/configs/policy/pusht_ddpm.yaml" \
-  --stop-at "$weak_steps" --out "$work/pusht_weak_train.h5" \
-  --inference-out "$models/pusht_weak.h5"
+# Generates the demonstrations of a recipe into $work/<model>_demos.hdf5 unless that file
+# exists (it appears only when complete). The PushT file keeps its historical name.
+make_demos() {
+  local model=$1 task=$2 variance=$3 episodes=$4 seed=$5
+  local file="$work/${model}_demos.hdf5"
+  [[ -f "$file" ]] && return 0
+  local args=(--task "$task" --episodes "$episodes" --seed "$seed" --out "$file.partial" --quiet)
+  local what="$task"
+  if [[ "$variance" != "-" ]]; then
+    args+=(--variance "$variance")
+    what="$task, variance $variance"
+  fi
+  echo "== $model demonstrations: $what, $episodes episodes, seed $seed =="
+  rm -f "$file.partial"
+  "$bin/sgad-demos" "${args[@]}"
+  mv "$file.partial" "$file"
+}
 
-echo "== strong model: resumed to the configured end =="
-"$bin/sgad-train" --dataset "$work/pusht_demos.hdf5" --config "$root/configs/policy/pusht_ddpm.yaml" \
-  --resume "$work/pusht_weak_train.h5" --out "$work/pusht_strong_train.h5" \
-  --inference-out "$models/pusht_strong.h5"
-ls -l "$models"/pusht_*.h5
+# One seeded run per model: the weak stage stops at its step, the strong stage resumes it
+# to train.num_steps. Each stage resumes from its own latest checkpoint if there is one
+# (a finished stage then only rewrites its inference-only file, with the same bits).
+train_model() {
+  local model=$1 task=$2 variance=$3 episodes=$4 seed=$5 weak_steps=$6
+  local config="$root/configs/policy/${model}_ddpm.yaml"
+  [[ -f "$config" ]] || { echo "train_models.sh: missing $config" >&2; exit 1; }
+  local data="$work/${model}_demos.hdf5"
+  local weak_ckpt="$work/${model}_weak_train.h5" strong_ckpt="$work/${model}_strong_train.h5"
+  make_demos "$model" "$task" "$variance" "$episodes" "$seed"
+
+  echo "== $model weak model: the first $weak_steps steps of the run =="
+  local resume=()
+  [[ -f "$weak_ckpt" ]] && resume=(--resume "$weak_ckpt")
+  "$bin/sgad-train" --dataset "$data" --config "$config" "${resume[@]}" \
+    --stop-at "$weak_steps" --out "$weak_ckpt" --inference-out "$models/${model}_weak.h5"
+
+  echo "== $model strong model: resumed to the configured end =="
+  resume=(--resume "$weak_ckpt")
+  [[ -f "$strong_ckpt" ]] && resume=(--resume "$strong_ckpt")
+  "$bin/sgad-train" --dataset "$data" --config "$config" "${resume[@]}" \
+    --out "$strong_ckpt" --inference-out "$models/${model}_strong.h5"
+  ls -l "$models/${model}"_{weak,strong}.h5
+}
+
+for model in "${todo[@]}"; do
+  read -r _ task variance episodes seed weak_steps < <(awk -v m="$model" '$1 == m' <<<"$recipes")
+  train_model "$model" "$task" "$variance" "$episodes" "$seed" "$weak_steps"
+done

@@ -1,0 +1,15 @@
+# The quality bar of models/lift_strong.h5: success >= 0.90. Static lift, random
+# sampler, action horizon 8, 50 seeded lockstep episodes on two simulator processes
+# (the seeds of pusht_static.yaml). --checkpoint models/lift_weak.h5 measures the weak model.
+checkpoint: models/lift_strong.h5
+weak_checkpoint: models/lift_weak.h5
+task: lift
+sims: 2
+episodes: 50
+seed: 100000
+clock: lockstep
+samplers:
+  - {name: random}
+action_horizons: [8]
+drift_speeds: [0.0]
+out_dir: build/rollout_lift_static

@@ -1,0 +1,129 @@
+// Every trained model committed in models/ loads with the config that trained it and fits
+// its task: observation keys and sizes as the simulator publishes them, the action size,
+// inference-only files, and one sampled chunk of the right shape inside the action
+// bounds. A retrain that breaks a model, or a task whose observation changes under a
+// model, fails here.
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "common/config/config.h"
+#include "model/checkpoint.h"
+#include "model/policy.h"
+#include "simulator/registry.h"
+
+namespace sgad {
+namespace {
+
+/// A committed model pair: files models/<name>_{strong,weak}.h5, trained by
+/// configs/policy/<name>_ddpm.yaml, served to task `task`.
+struct CommittedModel {
+  std::string name;
+  std::string task;
+};
+
+const std::vector<CommittedModel>& CommittedModels() {
+  static const std::vector<CommittedModel> models = {
+      {"pusht", "push_t"},
+      {"lift", "lift"},
+  };
+  return models;
+}
+
+std::filesystem::path SourcePath(const std::string& relative) {
+  return std::filesystem::path(SGAD_SOURCE_DIR) / relative;
+}
+
+/// The (O x To) history of `task`'s current observation repeated To times, with the
+/// keys `keys` taken out by name, as the policy service does.
+Eigen::MatrixXd ObservationHistory(const Task& task, const std::vector<std::string>& keys, int obs_dim,
+                                   int obs_horizon) {
+  const std::map<std::string, Eigen::VectorXd> by_key = task.ObservationByKey();
+  Eigen::VectorXd obs(obs_dim);
+  int offset = 0;
+  for (const std::string& key : keys) {
+    const Eigen::VectorXd& part = by_key.at(key);
+    REQUIRE(offset + part.size() <= obs_dim);
+    obs.segment(offset, part.size()) = part;
+    offset += static_cast<int>(part.size());
+  }
+  REQUIRE(offset == obs_dim);
+  return obs.replicate(1, obs_horizon);
+}
+
+TEST_CASE("Every file in models/ is a listed committed model", "[models]") {
+  std::set<std::string> expected;
+  for (const CommittedModel& m : CommittedModels()) {
+    expected.insert(m.name + "_strong.h5");
+    expected.insert(m.name + "_weak.h5");
+  }
+  std::set<std::string> found;
+  for (const auto& entry : std::filesystem::directory_iterator(SourcePath("models"))) {
+    if (entry.path().extension() == ".h5") found.insert(entry.path().filename().string());
+  }
+  CHECK(found == expected);
+}
+
+TEST_CASE("Committed models fit their task's observation and action", "[models]") {
+  for (const CommittedModel& m : CommittedModels()) {
+    const TrainingRunConfig trained =
+        LoadConfig<TrainingRunConfig>(SourcePath("configs/policy/" + m.name + "_ddpm.yaml").string());
+    std::unique_ptr<Task> task = MakeTask(m.task);
+    std::map<std::string, int> task_keys;
+    for (const ObsKey& key : task->ObservationKeys()) task_keys[key.name] = key.size;
+
+    for (const std::string variant : {"strong", "weak"}) {
+      const std::string path = SourcePath("models/" + m.name + "_" + variant + ".h5").string();
+      INFO(path);
+      const Checkpoint ckpt = LoadCheckpoint(path);
+      CHECK_FALSE(ckpt.train_state.has_value());  // inference-only
+
+      // The checkpoint's policy is the config's, with the dims resolved from the data.
+      PolicyConfig expected = trained.policy;
+      expected.obs_dim = ckpt.config.policy.obs_dim;
+      expected.action_dim = ckpt.config.policy.action_dim;
+      CHECK(ConfigToYaml(ckpt.config.policy) == ConfigToYaml(expected));
+
+      // Observation: every key is one the task publishes, and the sizes add up.
+      int obs_dim = 0;
+      for (const std::string& key : expected.obs_keys) {
+        INFO("observation key " << key);
+        REQUIRE(task_keys.count(key) == 1);
+        obs_dim += task_keys.at(key);
+      }
+      CHECK(expected.obs_dim == obs_dim);
+      CHECK(ckpt.obs_normalizer.dim() == obs_dim);
+      CHECK(expected.action_dim == task->ActionSize());
+      CHECK(ckpt.action_normalizer.dim() == task->ActionSize());
+
+      // One chunk from the task's first observation: (A x H), finite, inside the bounds.
+      const Policy policy = Policy::Load(path);
+      task->Reset(7);
+      const std::vector<Eigen::MatrixXd> chunks = policy.Sample(
+          {ObservationHistory(*task, expected.obs_keys, obs_dim, expected.obs_horizon)}, {11});
+      REQUIRE(chunks.size() == 1);
+      const Eigen::MatrixXd& chunk = chunks[0];
+      REQUIRE(chunk.rows() == task->ActionSize());
+      REQUIRE(chunk.cols() == expected.horizon);
+      CHECK(chunk.allFinite());
+      const Eigen::VectorXd low = task->ActionLow(), high = task->ActionHigh();
+      for (int a = 0; a < chunk.rows(); ++a) {
+        INFO("action dim " << a);
+        // The normalizer clips to the demonstrations' range, which lies inside the bounds;
+        // allow float rounding of the [-1, 1] round trip.
+        const double slack = 1e-5 * (1.0 + high(a) - low(a));
+        CHECK(chunk.row(a).minCoeff() >= low(a) - slack);
+        CHECK(chunk.row(a).maxCoeff() <= high(a) + slack);
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace sgad
