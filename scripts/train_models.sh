@@ -8,7 +8,8 @@
 # Resumable: a killed run continues where it stopped. A dataset is written under a
 # temporary name and renamed when complete, so a complete one is never regenerated; each
 # training stage resumes from its latest checkpoint (written every train.checkpoint_every
-# steps, atomically); a finished stage is not repeated.
+# steps, atomically); a finished stage is not repeated. Changing a model's recipe line
+# below or its config discards that model's work files (the next run starts it afresh).
 #
 # Usage: scripts/train_models.sh [--task MODEL]... [--build DIR] [--out DIR] [BUILD_DIR [OUT_DIR]]
 #   MODEL: pusht, lift, square_low, square_medium, square_high, square (all three),
@@ -20,7 +21,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 # model | sgad-demos task | variance ("-": none) | demos | demo seed | weak step
 recipes="
 pusht         push_t     -       500 1 2000
-lift          lift       low     200 1 1000
+lift          lift       low     500 1 1000
 square_low    square     low     300 1 1000
 square_medium square     medium  300 1 1000
 square_high   square     high    300 1 1000
@@ -94,6 +95,18 @@ train_model() {
   [[ -f "$config" ]] || { echo "train_models.sh: missing $config" >&2; exit 1; }
   local data="$work/${model}_demos.hdf5"
   local weak_ckpt="$work/${model}_weak_train.h5" strong_ckpt="$work/${model}_strong_train.h5"
+  # The work files belong to one recipe: changed demonstration settings discard the
+  # dataset and the checkpoints, a changed config or weak step only the checkpoints.
+  local demos_recipe="$task $variance $episodes $seed"
+  local train_recipe="$demos_recipe $weak_steps $(sha256sum <"$config" | cut -c1-16)"
+  if [[ "$(cat "$work/${model}_demos.recipe" 2>/dev/null)" != "$demos_recipe" ]]; then
+    rm -f "$data" "$data.partial"
+    echo "$demos_recipe" >"$work/${model}_demos.recipe"
+  fi
+  if [[ "$(cat "$work/${model}_train.recipe" 2>/dev/null)" != "$train_recipe" ]]; then
+    rm -f "$weak_ckpt" "$strong_ckpt" "$weak_ckpt.tmp" "$strong_ckpt.tmp"
+    echo "$train_recipe" >"$work/${model}_train.recipe"
+  fi
   make_demos "$model" "$task" "$variance" "$episodes" "$seed"
 
   echo "== $model weak model: the first $weak_steps steps of the run =="

@@ -1,9 +1,13 @@
 # Lift (floating gripper, robosuite-style low-dim observation) diffusion policy: the
 # PushT recipe (residual-MLP denoiser; DDPM, 100 steps, squaredcos_cap_v2, epsilon
 # prediction) on the Lift observation (19: eef pos, eef quat, finger qpos, object).
-# The models in models/ are this config on 200 scripted demonstrations (variance low)
+# The models in models/ are this config on 500 scripted demonstrations (variance low)
 # (scripts/train_models.sh --task lift); the weak model is the run stopped at step 1000.
-# Measured: (pending)
+# Measured (validation loss; rollout on static Lift, random sampler, h=8, 50 episodes,
+# configs/rollout/lift_static.yaml; success with its 95% Wilson interval): 6000 steps on
+# 200 demos 0.039, success 0.80 [0.67, 0.89]; this file, 8000 steps on 500 demos: step
+# 1000 (weak) 0.080, success 0.68 [0.54, 0.79]; step 8000 (strong) 0.029, success 0.92
+# [0.81, 0.97].
 policy:
   obs_horizon: 2
   horizon: 16
@@ -14,7 +18,7 @@ policy:
     type: ddpm
     diffusion: {num_train_steps: 100, beta_schedule: squaredcos_cap_v2, clip_sample: true, ddim_steps: 10, ddim_eta: 0.0}
 train:
-  num_steps: 6000
+  num_steps: 8000
   batch_size: 256
   warmup_steps: 500
   seed: 0

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Measures the trained models in models/ on their quality bars: for each model, its
+# configs/rollout/<model>_static.yaml (static task, random sampler, h=8, 50 seeded
+# lockstep episodes, two simulators) with the strong and then the weak checkpoint.
+# sgad-rollout runs inside a private network namespace (one host, ttl=0) and prints its
+# table on stderr and one JSON line per run on stdout (score and its 95% interval
+# half-width, success rate and its 95% Wilson interval); results also go to
+# BUILD_DIR/measure_models/<model>_<strong|weak>/.
+# Usage: sudo scripts/measure_models.sh [--task MODEL]... [--build DIR] [--only strong|weak]
+#   MODEL as scripts/train_models.sh takes it (default: every model with a rollout config).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build="$root/build"
+selected=() variants=(strong weak)
+while (($#)); do
+  case "$1" in
+    --task) selected+=("$2"); shift 2 ;;
+    --build) build="$2"; shift 2 ;;
+    --only) variants=("$2"); shift 2 ;;
+    -h|--help) sed -n '9,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "measure_models.sh: unknown argument '$1'" >&2; exit 2 ;;
+  esac
+done
+todo=()
+if ((${#selected[@]} == 0)); then
+  for f in "$root"/configs/rollout/*_static.yaml; do todo+=("$(basename "$f" _static.yaml)"); done
+else
+  for s in "${selected[@]}"; do
+    case "$s" in
+      square) todo+=(square_low square_medium square_high) ;;
+      push_t) todo+=(pusht) ;;
+      *) todo+=("$s") ;;
+    esac
+  done
+fi
+# shellcheck source=lib/netns.sh
+source "$root/scripts/lib/netns.sh"
+netns_require_root
+cd "$root"
+netns_host measure
+for model in "${todo[@]}"; do
+  config="configs/rollout/${model}_static.yaml"
+  [[ -f "$config" ]] || { echo "measure_models.sh: no $config" >&2; exit 2; }
+  for variant in "${variants[@]}"; do
+    ckpt="models/${model}_${variant}.h5"
+    [[ -f "$ckpt" ]] || { echo "measure_models.sh: no $ckpt" >&2; exit 2; }
+    echo "== $model $variant: sgad-rollout --config $config --checkpoint $ckpt ==" >&2
+    netns_exec measure env LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0" \
+      "$build/bin/sgad-rollout" --config "$config" --checkpoint "$ckpt" \
+      --set bin_dir="$build/bin" --out-dir "$build/measure_models/${model}_${variant}" --json --quiet
+  done
+done
