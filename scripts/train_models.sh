@@ -96,9 +96,11 @@ train_model() {
   local data="$work/${model}_demos.hdf5"
   local weak_ckpt="$work/${model}_weak_train.h5" strong_ckpt="$work/${model}_strong_train.h5"
   # The work files belong to one recipe: changed demonstration settings discard the
-  # dataset and the checkpoints, a changed config or weak step only the checkpoints.
+  # dataset and the checkpoints, a changed effective config (comments aside) or weak step
+  # only the checkpoints.
   local demos_recipe="$task $variance $episodes $seed"
-  local train_recipe="$demos_recipe $weak_steps $(sha256sum <"$config" | cut -c1-16)"
+  local train_recipe
+  train_recipe="$demos_recipe $weak_steps $("$bin/sgad-train" --config "$config" --print-config | sha256sum | cut -c1-16)"
   if [[ "$(cat "$work/${model}_demos.recipe" 2>/dev/null)" != "$demos_recipe" ]]; then
     rm -f "$data" "$data.partial"
     echo "$demos_recipe" >"$work/${model}_demos.recipe"
