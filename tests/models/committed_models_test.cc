@@ -13,6 +13,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <yaml-cpp/yaml.h>
+
 #include "common/config/config.h"
 #include "model/checkpoint.h"
 #include "model/policy.h"
@@ -21,23 +23,38 @@
 namespace sgad {
 namespace {
 
+std::filesystem::path SourcePath(const std::string& relative) {
+  return std::filesystem::path(SGAD_SOURCE_DIR) / relative;
+}
+
 /// A committed model pair: files models/<name>_{strong,weak}.h5, trained by
-/// configs/policy/<name>_ddpm.yaml, served to task `task`.
+/// configs/policy/<name>_ddpm.yaml and measured on `task` by
+/// configs/rollout/<name>_static.yaml.
 struct CommittedModel {
   std::string name;
   std::string task;
 };
 
-const std::vector<CommittedModel>& CommittedModels() {
-  static const std::vector<CommittedModel> models = {
-      {"pusht", "push_t"},
-      {"lift", "lift"},
-  };
+/// Every model pair in models/, found by its file names; the task is the one its rollout
+/// config names.
+std::vector<CommittedModel> CommittedModels() {
+  std::set<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(SourcePath("models"))) {
+    const std::string file = entry.path().filename().string();
+    for (const std::string suffix : {"_strong.h5", "_weak.h5"}) {
+      if (file.size() > suffix.size() && file.compare(file.size() - suffix.size(), suffix.size(), suffix) == 0) {
+        names.insert(file.substr(0, file.size() - suffix.size()));
+      }
+    }
+  }
+  std::vector<CommittedModel> models;
+  for (const std::string& name : names) {
+    const std::filesystem::path rollout = SourcePath("configs/rollout/" + name + "_static.yaml");
+    INFO(rollout.string());
+    REQUIRE(std::filesystem::exists(rollout));
+    models.push_back({name, YAML::LoadFile(rollout.string())["task"].as<std::string>()});
+  }
   return models;
-}
-
-std::filesystem::path SourcePath(const std::string& relative) {
-  return std::filesystem::path(SGAD_SOURCE_DIR) / relative;
 }
 
 /// The (O x To) history of `task`'s current observation repeated To times, with the
@@ -57,17 +74,20 @@ Eigen::MatrixXd ObservationHistory(const Task& task, const std::vector<std::stri
   return obs.replicate(1, obs_horizon);
 }
 
-TEST_CASE("Every file in models/ is a listed committed model", "[models]") {
-  std::set<std::string> expected;
-  for (const CommittedModel& m : CommittedModels()) {
-    expected.insert(m.name + "_strong.h5");
-    expected.insert(m.name + "_weak.h5");
-  }
-  std::set<std::string> found;
+TEST_CASE("models/ holds strong and weak pairs, PushT and Lift among them", "[models]") {
+  std::set<std::string> found, expected;
   for (const auto& entry : std::filesystem::directory_iterator(SourcePath("models"))) {
     if (entry.path().extension() == ".h5") found.insert(entry.path().filename().string());
   }
+  std::set<std::string> names;
+  for (const CommittedModel& m : CommittedModels()) {
+    names.insert(m.name);
+    expected.insert(m.name + "_strong.h5");
+    expected.insert(m.name + "_weak.h5");
+  }
   CHECK(found == expected);
+  CHECK(names.count("pusht") == 1);
+  CHECK(names.count("lift") == 1);
 }
 
 TEST_CASE("Committed models fit their task's observation and action", "[models]") {
