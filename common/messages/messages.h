@@ -83,6 +83,9 @@ struct ActionChunk {
   std::vector<double> candidate_distance;
   int chosen_index = -1;    ///< index of the chosen candidate in [0, N), -1 if none
   int64_t latency_us = 0;   ///< observation receipt to chunk ready, microseconds
+  int64_t compute_us = 0;   ///< the service's compute time of the batch that decided it, microseconds
+  int64_t queue_us = 0;     ///< observation receipt to the start of that batch, microseconds
+  int batch_size = 0;       ///< decisions evaluated together in that batch (0: not reported)
 
   /// Entry d of action k (no bounds check beyond the vector's).
   double action(int k, int d) const { return actions[static_cast<size_t>(k * action_dim + d)]; }

@@ -115,6 +115,9 @@ void CopyChunkFields(const From& f, To& t) {
   t.candidate_distance = f.candidate_distance;
   t.chosen_index = f.chosen_index;
   t.latency_us = f.latency_us;
+  t.compute_us = f.compute_us;
+  t.queue_us = f.queue_us;
+  t.batch_size = f.batch_size;
 }
 
 /// Copies sampler settings (sampler_settings_t and SamplerSettings, either way).

@@ -13,6 +13,10 @@ namespace sgad {
 namespace {
 
 constexpr size_t kLatencyWindow = 1000;
+// Batch sizes kept for the status, at most (the newest).
+constexpr size_t kBatchWindow = 100000;
+// A client answered longer ago than this is no longer expected to ask again soon, us.
+constexpr int64_t kExpectWindowUs = 1'000'000;
 
 // The name of each Rejection, in the enum's order.
 constexpr const char* kRejectionNames[] = {
@@ -100,6 +104,7 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
     // the old session still queued are served.
     Client fresh;
     fresh.session = c.session + 1;
+    fresh.queued = c.queued;
     fresh.state = std::move(c.state);
     fresh.state_session = c.state_session;
     fresh.state_episode = c.state_episode;
@@ -113,6 +118,7 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
     return Rejection::kOutOfOrder;
   }
   c.last_seq = in.seq;
+  last_arrival_utime_ = now_utime;
   if (new_episode) {
     // The prior is reset when this episode's first decision is served, so decisions of
     // the finished episode still queued are answered with theirs.
@@ -143,6 +149,8 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
     // Every request is answered, in order: a client's next decision needs the chunk of
     // its previous one as its prior (a replayed stream then gets the same chunks).
     queue_.push_back(std::move(p));
+    ++c.queued;
+    c.awaited = false;
   }
   return Rejection::kNone;
 }
@@ -163,6 +171,9 @@ std::vector<ChunkOutput> PolicyServer::Serve(int64_t now_utime) {
     }
   }
   const size_t n = batch.size();
+  ++batches_;
+  batch_window_.push_back(static_cast<int>(n));
+  if (batch_window_.size() > kBatchWindow) batch_window_.pop_front();
 
   std::vector<SamplerRequest> requests;
   requests.reserve(n);
@@ -181,12 +192,16 @@ std::vector<ChunkOutput> PolicyServer::Serve(int64_t now_utime) {
         DecisionSeed(static_cast<uint64_t>(config_.seed), p.episode_seed, p.step)});
   }
   std::vector<SamplerResult> results = sampler_.Decide(requests);
-  const int64_t done = now_utime + static_cast<int64_t>(results.empty() ? 0 : results[0].time_us);
+  const int64_t compute_us = static_cast<int64_t>(results.empty() ? 0 : results[0].time_us);
+  const int64_t done = now_utime + compute_us;
   for (size_t i = 0; i < n; ++i) {
     const Pending& p = batch[i];
     Client& c = clients_.at(p.client_id);
     c.state.Accept(results[i].chunk, 0);
     c.last_answer.reset();
+    --c.queued;
+    c.awaited = c.queued == 0;
+    c.answered_utime = now_utime;
     ChunkOutput o;
     o.client_id = p.client_id;
     o.episode_id = p.episode_id;
@@ -196,6 +211,9 @@ std::vector<ChunkOutput> PolicyServer::Serve(int64_t now_utime) {
     o.action_horizon = p.action_horizon;
     o.result = std::move(results[i]);
     o.latency_us = done - p.arrival_utime;
+    o.queue_us = now_utime - p.arrival_utime;
+    o.compute_us = compute_us;
+    o.batch_size = static_cast<int>(n);
     latencies_.push_back(o.latency_us);
     if (latencies_.size() > kLatencyWindow) latencies_.pop_front();
     ++chunks_served_;
@@ -203,6 +221,29 @@ std::vector<ChunkOutput> PolicyServer::Serve(int64_t now_utime) {
     out.push_back(std::move(o));
   }
   return out;
+}
+
+int PolicyServer::expected(int64_t now_utime) const {
+  int n = 0;
+  for (const auto& entry : clients_) {
+    const Client& c = entry.second;
+    if (c.awaited && now_utime - c.answered_utime < kExpectWindowUs) ++n;
+  }
+  return n;
+}
+
+bool PolicyServer::ReadyToServe(int64_t now_utime) const {
+  if (queue_.empty()) return false;
+  if (now_utime >= GatherDeadline()) return true;
+  int waiting = 0;  // clients with a decision queued
+  for (const auto& entry : clients_) waiting += entry.second.queued > 0 ? 1 : 0;
+  return waiting >= config_.max_batch || expected(now_utime) == 0;
+}
+
+int64_t PolicyServer::GatherDeadline() const {
+  if (queue_.empty()) return 0;
+  return std::min(queue_.front().arrival_utime + config_.gather_max_us,
+                  last_arrival_utime_ + config_.gather_gap_us);
 }
 
 int PolicyServer::max_action_horizon() const {
@@ -231,6 +272,17 @@ ServerStats PolicyServer::stats() const {
   s.latency_p50_us = Quantile(window, 0.5);
   s.latency_p99_us = Quantile(window, 0.99);
   s.queue_depth = pending();
+  s.batches = batches_;
+  s.batch_sizes.batches = static_cast<int64_t>(batch_window_.size());
+  if (!batch_window_.empty()) {
+    const std::vector<int64_t> sizes(batch_window_.begin(), batch_window_.end());
+    s.batch_sizes.p50 = static_cast<int>(Quantile(sizes, 0.5));
+    s.batch_sizes.p90 = static_cast<int>(Quantile(sizes, 0.9));
+    s.batch_sizes.max = *std::max_element(batch_window_.begin(), batch_window_.end());
+    double sum = 0;
+    for (int b : batch_window_) sum += b;
+    s.batch_sizes.mean = sum / static_cast<double>(batch_window_.size());
+  }
   return s;
 }
 

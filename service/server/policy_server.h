@@ -51,6 +51,18 @@ struct ChunkOutput {
   int action_horizon = 0;  ///< h the client executes of it (from the observation)
   SamplerResult result;    ///< the chunk (A x H, task units) and its diagnostics
   int64_t latency_us = 0;  ///< from the observation's arrival to the chunk, microseconds
+  int64_t queue_us = 0;    ///< from the observation's arrival to its batch's start, microseconds
+  int64_t compute_us = 0;  ///< the service's compute time of its batch, microseconds
+  int batch_size = 0;      ///< decisions evaluated in its batch, this one included
+};
+
+/// The distribution of decisions per batch over a window of batches. Plain data.
+struct BatchSizeStats {
+  int64_t batches = 0;  ///< batches in the window
+  int p50 = 0;          ///< median decisions per batch (0 without batches)
+  int p90 = 0;          ///< 90th percentile of decisions per batch
+  int max = 0;          ///< the largest batch
+  double mean = 0.0;    ///< mean decisions per batch
 };
 
 /// Counters and latency figures of a server.
@@ -63,6 +75,8 @@ struct ServerStats {
   int64_t latency_p50_us = 0;  ///< over the last 1000 chunks, microseconds
   int64_t latency_p99_us = 0;  ///< over the last 1000 chunks, microseconds
   int queue_depth = 0;         ///< decisions waiting
+  int64_t batches = 0;         ///< batches evaluated since start
+  BatchSizeStats batch_sizes;  ///< decisions per batch since the window was last restarted
 };
 
 /// The policy service core. Not thread-safe: one thread submits and serves.
@@ -83,8 +97,22 @@ class PolicyServer {
 
   /// Decides the oldest queued decision of each client (up to max_batch clients) in one
   /// batched evaluation, and updates each client's prior. Call again while pending() > 0.
-  /// `now_utime` times the latency.
+  /// `now_utime` (microseconds since the Unix epoch) is the batch's start; the latency
+  /// counts from each decision's arrival to the end of the evaluation.
   std::vector<ChunkOutput> Serve(int64_t now_utime);
+
+  /// Whether a batch should start at `now_utime`: decisions are pending and either
+  /// max_batch clients are waiting, or no client answered since its last request is still
+  /// expected, or the gather limits (gather_max_us since the oldest decision arrived,
+  /// gather_gap_us since the last observation) are reached. Lockstep clients that were
+  /// answered together then ask together and share one batch.
+  bool ReadyToServe(int64_t now_utime) const;
+  /// When ReadyToServe turns true at the latest without further arrivals, microseconds
+  /// since the Unix epoch; meaningful while pending() > 0.
+  int64_t GatherDeadline() const;
+  /// Clients a batch starting at `now_utime` would wait for: answered within the last
+  /// second and not asked again since.
+  int expected(int64_t now_utime) const;
 
   /// The chunk that answered observation `seq` of `client_id`, if it was the client's
   /// last answer (for retransmitted observations); null otherwise.
@@ -94,6 +122,8 @@ class PolicyServer {
   int pending() const { return static_cast<int>(queue_.size()); }
   /// A snapshot of the counters.
   ServerStats stats() const;
+  /// Restarts the window of ServerStats::batch_sizes (e.g. after a status report).
+  void RestartBatchWindow() { batch_window_.clear(); }
   /// Counts an internal error reported by the node (e.g. a failed publish).
   void CountError() { ++errors_; }
   /// The settings.
@@ -126,6 +156,9 @@ class PolicyServer {
     int64_t state_session = -1;
     int64_t state_episode = -1;
     std::optional<ChunkOutput> last_answer;
+    int queued = 0;               // decisions of this client in the queue
+    bool awaited = false;         // answered since its last request, and nothing queued
+    int64_t answered_utime = 0;   // start of the batch that answered it last
   };
   struct Pending {
     std::string client_id;
@@ -148,6 +181,9 @@ class PolicyServer {
   int64_t malformed_ = 0, stale_ = 0, out_of_order_ = 0, unknown_client_ = 0, errors_ = 0;
   int64_t bad_action_horizon_ = 0;
   std::deque<int64_t> latencies_;
+  int64_t last_arrival_utime_ = 0; // when the last observation was submitted
+  int64_t batches_ = 0;
+  std::deque<int> batch_window_;   // decisions per batch since RestartBatchWindow(), bounded
 };
 
 }  // namespace sgad

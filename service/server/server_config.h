@@ -18,6 +18,12 @@ struct ServerConfig {
   std::vector<std::string> clients;    ///< client ids served; empty: every client
   double max_obs_age_s = 1.0;          ///< observations older than this are stale (0: no check), s
   int max_batch = 64;                  ///< decisions evaluated in one batch, at most
+  /// How long the oldest waiting decision may wait for the clients the service expects
+  /// next (those answered since their last request) so they share its batch, us (0: serve
+  /// whatever is pending at once).
+  int64_t gather_max_us = 3000;
+  /// Stop waiting for expected clients once no observation arrived for this long, us.
+  int64_t gather_gap_us = 1000;
   int64_t seed = 0;                    ///< base of every decision's seed
   SamplerConfig sampler;               ///< the sampler that chooses chunks
 
@@ -28,6 +34,8 @@ struct ServerConfig {
     a.Field("clients", clients);
     a.Field("max_obs_age_s", max_obs_age_s, AtLeast(0.0));
     a.Field("max_batch", max_batch, InRange(1, 4096));
+    a.Field("gather_max_us", gather_max_us, InRange<int64_t>(0, 1000000));
+    a.Field("gather_gap_us", gather_gap_us, InRange<int64_t>(0, 1000000));
     a.Field("seed", seed);
     a.Field("sampler", sampler);
   }

@@ -53,6 +53,9 @@ ActionChunk SomeChunk() {
   c.candidate_distance = {0.5, 0.25, 0.75, 1.0};
   c.chosen_index = 1;
   c.latency_us = 850;
+  c.compute_us = 700;
+  c.queue_us = 90;
+  c.batch_size = 12;
   return c;
 }
 
@@ -98,7 +101,8 @@ bool Same(const ActionChunk& a, const ActionChunk& b) {
          s.inference_steps == t.inference_steps && s.num_samples == t.num_samples && s.beta == t.beta &&
          s.ema_lambda == t.ema_lambda && s.decay == t.decay && s.action_horizon == t.action_horizon &&
          a.candidate_distance == b.candidate_distance && a.chosen_index == b.chosen_index &&
-         a.latency_us == b.latency_us;
+         a.latency_us == b.latency_us && a.compute_us == b.compute_us &&
+         a.queue_us == b.queue_us && a.batch_size == b.batch_size;
 }
 
 }  // namespace

@@ -1,1 +1,2 @@
 sgad_add_catch_test(policy_server_test SOURCES policy_server_test.cc LIBS sgad_server sgad_training)
+sgad_add_catch_test(lockstep_batching_test SOURCES lockstep_batching_test.cc LIBS sgad_server sgad_simulator)

@@ -355,3 +355,95 @@ TEST_CASE("decisions still queued when the next episode starts are all answered"
 }
 
 }  // namespace sgad
+
+namespace sgad {
+
+TEST_CASE("a batch waits for the clients answered together, within the gather limits", "[server]") {
+  const Policy p = MakePolicy();
+  ServerConfig config = Config();
+  config.gather_max_us = 3000;
+  config.gather_gap_us = 1000;
+  config.max_obs_age_s = 0;  // the clock below runs past the staleness limit
+  PolicyServer s(config, p);
+  // Nobody answered yet: nothing to wait for.
+  s.Submit(Obs("a", 0, 0, 0), kNow);
+  s.Submit(Obs("b", 0, 0, 0), kNow);
+  CHECK(s.expected(kNow) == 0);
+  CHECK(s.ReadyToServe(kNow));
+  const std::vector<ChunkOutput> first = s.Serve(kNow);
+  REQUIRE(first.size() == 2);
+  CHECK(first[0].batch_size == 2);
+  CHECK(first[0].queue_us == 0);
+  CHECK(first[0].compute_us > 0);
+  CHECK(first[0].latency_us == first[0].compute_us);
+  CHECK(s.expected(kNow) == 2);
+  CHECK_FALSE(s.ReadyToServe(kNow));  // nothing pending
+
+  // a asks again: b, answered with it, is expected, until the gap passes.
+  const int64_t t1 = kNow + 5000;
+  s.Submit(Obs("a", 0, 4, 1), t1);
+  CHECK(s.expected(t1) == 1);
+  CHECK_FALSE(s.ReadyToServe(t1));
+  CHECK(s.GatherDeadline() == t1 + 1000);
+  CHECK_FALSE(s.ReadyToServe(t1 + 999));
+  CHECK(s.ReadyToServe(t1 + 1000));
+  // b asks within the gap: the batch is complete at once.
+  s.Submit(Obs("b", 0, 4, 1), t1 + 600);
+  CHECK(s.expected(t1 + 600) == 0);
+  CHECK(s.ReadyToServe(t1 + 600));
+  const std::vector<ChunkOutput> second = s.Serve(t1 + 700);
+  REQUIRE(second.size() == 2);
+  CHECK(second[0].queue_us == 700);
+  CHECK(second[1].queue_us == 100);
+  CHECK(second[0].batch_size == 2);
+
+  // Arrivals that keep coming within the gap wait at most gather_max_us for the oldest.
+  const int64_t t2 = t1 + 10000;
+  s.Submit(Obs("a", 0, 8, 2), t2);
+  s.Submit(Obs("c", 0, 0, 0), t2 + 900);
+  s.Submit(Obs("d", 0, 0, 0), t2 + 1800);
+  s.Submit(Obs("e", 0, 0, 0), t2 + 2700);
+  CHECK(s.expected(t2 + 2700) == 1);  // b
+  CHECK(s.GatherDeadline() == t2 + 3000);
+  CHECK_FALSE(s.ReadyToServe(t2 + 2999));
+  CHECK(s.ReadyToServe(t2 + 3000));
+  CHECK(s.Serve(t2 + 3000).size() == 4);
+
+  // A client answered more than a second ago is no longer waited for.
+  const int64_t t3 = t2 + 3000 + 1'000'001;
+  CHECK(s.expected(t3) == 0);
+  REQUIRE(s.Submit(Obs("a", 0, 12, 3), t3) == Rejection::kNone);
+  CHECK(s.ReadyToServe(t3));
+  s.Serve(t3);
+
+  const ServerStats st = s.stats();
+  CHECK(st.batches == 4);
+  CHECK(st.batch_sizes.batches == 4);
+  CHECK(st.batch_sizes.max == 4);
+  CHECK(st.batch_sizes.p50 == 2);
+  CHECK(st.batch_sizes.mean == Approx(9.0 / 4));
+  s.RestartBatchWindow();
+  CHECK(s.stats().batch_sizes.batches == 0);
+  CHECK(s.stats().batch_sizes.max == 0);
+  CHECK(s.stats().batches == 4);
+}
+
+TEST_CASE("max_batch waiting clients, or gather_max_us 0, start a batch at once", "[server]") {
+  const Policy p = MakePolicy();
+  for (const bool no_gather : {false, true}) {
+    ServerConfig config = Config();
+    config.max_batch = no_gather ? 8 : 2;
+    if (no_gather) config.gather_max_us = 0;
+    PolicyServer s(config, p);
+    for (const std::string c : {"a", "b", "c"}) s.Submit(Obs(c, 0, 0, 0), kNow);
+    s.Serve(kNow);
+    if (!no_gather) s.Serve(kNow);  // c
+    s.Submit(Obs("a", 0, 4, 1), kNow + 10);
+    CHECK(s.expected(kNow + 10) == 2);
+    CHECK(s.ReadyToServe(kNow + 10) == no_gather);
+    s.Submit(Obs("b", 0, 4, 1), kNow + 20);
+    CHECK(s.ReadyToServe(kNow + 20));  // two waiting: max_batch 2, or no gathering
+  }
+}
+
+}  // namespace sgad
