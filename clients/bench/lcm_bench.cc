@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <fstream>
 #include <map>
 #include <ostream>
 #include <stdexcept>
@@ -14,10 +15,11 @@
 #include <fmt/format.h>
 
 #include "clients/bench/sampler_bench.h"
+#include "common/check/check.h"
 #include "common/config/config.h"
 #include "common/json/json.h"
+#include "common/stats/stats.h"
 #include "service/lcm/policy_node.h"
-#include "service/samplers/sampler.h"
 #include "sgad/action_chunk_t.hpp"
 #include "sgad/observation_t.hpp"
 
@@ -38,6 +40,12 @@ struct BenchClient {
   Clock::time_point sent;
 };
 
+/// What one timed request measured, microseconds (batch: decisions).
+struct Sample {
+  double end_to_end_us = 0, compute_us = 0, queue_us = 0;
+  int batch = 0;
+};
+
 observation_t BenchObservation(const BenchClient& c, int step) {
   observation_t m{};
   m.utime = NowUtime();
@@ -55,17 +63,65 @@ observation_t BenchObservation(const BenchClient& c, int step) {
   return m;
 }
 
+/// The 1-minute load average, or 0 if /proc/loadavg is not readable.
+double LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  double load = 0;
+  in >> load;
+  return in ? load : 0.0;
+}
+
+/// The row of `n` clients from the timed requests and their wall time, seconds.
+LcmBenchRow Summarize(int n, const std::vector<Sample>& samples, double wall_s) {
+  SGAD_DEMAND(!samples.empty() && wall_s > 0);
+  std::vector<double> e2e, compute, overhead, queue;
+  double batch_sum = 0;
+  int whole = 0;
+  LcmBenchRow row;
+  row.clients = n;
+  row.chunks = static_cast<int>(samples.size());
+  row.batch_min = samples[0].batch;
+  for (const Sample& s : samples) {
+    e2e.push_back(s.end_to_end_us);
+    compute.push_back(s.compute_us);
+    overhead.push_back(s.end_to_end_us - s.compute_us);
+    queue.push_back(s.queue_us);
+    batch_sum += s.batch;
+    row.batch_min = std::min(row.batch_min, s.batch);
+    row.batch_max = std::max(row.batch_max, s.batch);
+    if (s.batch >= n) ++whole;
+  }
+  row.median_us = Quantile(e2e, 0.5);
+  row.p99_us = Quantile(e2e, 0.99);
+  row.compute_median_us = Quantile(compute, 0.5);
+  row.overhead_median_us = Quantile(overhead, 0.5);
+  row.overhead_p99_us = Quantile(overhead, 0.99);
+  row.queue_median_us = Quantile(queue, 0.5);
+  row.chunks_per_s = static_cast<double>(samples.size()) / wall_s;
+  row.batch_mean = batch_sum / static_cast<double>(samples.size());
+  row.whole_rounds = static_cast<double>(whole) / static_cast<double>(samples.size());
+  row.load1 = LoadAverage();
+  return row;
+}
+
 }  // namespace
 
 std::string LcmBenchRow::ToJson(const std::string& url) const {
   return JsonLine(Json{{"bench", "lcm"},
                        {"clients", clients},
+                       {"chunks", chunks},
                        {"median_us", RoundTo(median_us, 1)},
                        {"p99_us", RoundTo(p99_us, 1)},
+                       {"compute_median_us", RoundTo(compute_median_us, 1)},
+                       {"overhead_median_us", RoundTo(overhead_median_us, 1)},
+                       {"overhead_p99_us", RoundTo(overhead_p99_us, 1)},
+                       {"queue_median_us", RoundTo(queue_median_us, 1)},
                        {"chunks_per_s", RoundTo(chunks_per_s, 1)},
-                       {"sampler_us", RoundTo(sampler_us, 1)},
-                       {"transport_us", RoundTo(median_us - sampler_us, 1)},
                        {"batch_mean", RoundTo(batch_mean, 2)},
+                       {"batch_min", batch_min},
+                       {"batch_max", batch_max},
+                       {"whole_rounds", RoundTo(whole_rounds, 3)},
+                       {"load1", RoundTo(load1, 2)},
                        {"url", url}});
 }
 
@@ -81,38 +137,34 @@ void EnterPrivateNetwork() {
 }
 
 std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options) {
-  if (options.clients.empty() || options.decisions < 1) {
-    throw std::invalid_argument("lcm bench: no client counts or decisions to measure");
-  }
+  SGAD_THROW_UNLESS(!options.clients.empty(), "lcm bench: no client counts to measure");
+  SGAD_THROW_UNLESS(options.decisions >= 1,
+                    fmt::format("lcm bench: decisions is {}, must be >= 1", options.decisions));
+  SGAD_THROW_UNLESS(options.warmup >= 0, fmt::format("lcm bench: warmup is {}, must be >= 0", options.warmup));
+  SGAD_THROW_UNLESS(options.chunk_timeout_ms >= 1,
+                    fmt::format("lcm bench: chunk timeout is {} ms, must be >= 1", options.chunk_timeout_ms));
+  SGAD_THROW_UNLESS(options.drop_every >= 0,
+                    fmt::format("lcm bench: drop_every is {}, must be >= 0", options.drop_every));
   for (int n : options.clients) {
-    if (n < 1) throw std::invalid_argument(fmt::format("lcm bench: client count {} < 1", n));
+    SGAD_THROW_UNLESS(n >= 1, fmt::format("lcm bench: client count {} < 1", n));
   }
-  if (options.url.rfind("memq://", 0) == 0) {
-    throw std::invalid_argument(
-        "lcm bench: memq:// delivers only within one LCM instance; the service and the clients "
-        "use one each, so measure over udpm://");
-  }
+  SGAD_THROW_UNLESS(options.url.rfind("memq://", 0) != 0,
+                    "lcm bench: memq:// delivers only within one LCM instance; the service and the "
+                    "clients use one each, so measure over udpm://");
   const Policy policy = BenchPolicy(options.checkpoint, options.seed, options.scheduler);
-  if (policy.config().obs_dim != kObsDim) {
-    throw std::invalid_argument(fmt::format("lcm bench: the policy observes {} values; the bench sends PushT's {}",
-                                            policy.config().obs_dim, kObsDim));
-  }
+  SGAD_THROW_UNLESS(policy.config().obs_dim == kObsDim,
+                    fmt::format("lcm bench: the policy observes {} values; the bench sends PushT's {}",
+                                policy.config().obs_dim, kObsDim));
   PolicyNodeConfig node_config;
   node_config.lcm.url = options.url;
+  node_config.lcm.queue_capacity = 4096;
   node_config.server.service_id = "sgad-bench";
-  node_config.server.max_batch = 4096;
+  node_config.server.max_batch = options.max_batch;
   Transport service_transport(node_config.lcm);
   PolicyNode node(node_config, service_transport, policy, nullptr, ConfigToYaml(node_config));
   std::atomic<bool> stop{false};
-  std::atomic<int64_t> served{0}, spins_with_chunks{0};
   std::thread service([&] {
-    while (!stop.load()) {
-      const int n = node.SpinOnce(std::chrono::milliseconds(5));
-      if (n > 0) {
-        served += n;
-        ++spins_with_chunks;
-      }
-    }
+    while (!stop.load()) node.SpinOnce(std::chrono::milliseconds(5));
   });
 
   std::vector<LcmBenchRow> rows;
@@ -122,8 +174,10 @@ std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options) {
     client_lcm.queue_capacity = 4096;
     Transport transport(client_lcm);
     std::map<std::string, BenchClient*> by_id;
-    std::vector<double> latencies;
+    std::vector<Sample> samples;
     bool timing = false;
+    int64_t received = 0;  // chunks for our clients, for the drop hook
+    std::string bad_chunk;  // why a chunk was unusable, if one was
     SubscribeOptions regex;
     regex.regex = true;
     transport.Subscribe<action_chunk_t>(
@@ -131,10 +185,20 @@ std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options) {
         [&](const action_chunk_t& m, const MessageInfo&) {
           const auto it = by_id.find(m.client_id);
           if (it == by_id.end()) return;
+          if (options.drop_every > 0 && ++received % options.drop_every == 0) return;  // "lost"
           BenchClient& c = *it->second;
           if (!c.waiting || m.obs_seq != c.seq) return;  // a repeat of an earlier answer
           const auto now = Clock::now();
-          if (timing) latencies.push_back(std::chrono::duration<double, std::micro>(now - c.sent).count());
+          if (m.compute_us <= 0 || m.batch_size < 1) {
+            bad_chunk = fmt::format("the chunk for '{}' reports compute_us {} and batch_size {}; "
+                                    "the service must report its compute time",
+                                    m.client_id, m.compute_us, m.batch_size);
+          }
+          if (timing) {
+            samples.push_back(Sample{std::chrono::duration<double, std::micro>(now - c.sent).count(),
+                                     static_cast<double>(m.compute_us), static_cast<double>(m.queue_us),
+                                     m.batch_size});
+          }
           c.waiting = false;
           ++c.decisions;
           ++c.seq;
@@ -149,67 +213,45 @@ std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options) {
         clients[static_cast<size_t>(i)].index = i;
         by_id[clients[static_cast<size_t>(i)].id] = &clients[static_cast<size_t>(i)];
       }
-      latencies.clear();
-      const int total = options.warmup + options.decisions;
-      const int64_t served_before = served.load(), spins_before = spins_with_chunks.load();
+      samples.clear();
       Clock::time_point timed_start{};
-      int timed_chunks = 0;
-      auto last_progress = Clock::now();
-      while (true) {
-        bool all_done = true;
+      const auto timeout = std::chrono::milliseconds(options.chunk_timeout_ms);
+      for (int round = 0; round < options.warmup + options.decisions; ++round) {
+        if (round == options.warmup) {
+          timing = true;
+          timed_start = Clock::now();
+        }
+        // Every client asks at once, then each waits for its chunk.
         for (BenchClient& c : clients) {
-          if (c.decisions >= total) continue;
-          all_done = false;
-          const bool lost = c.waiting && Clock::now() - c.sent > std::chrono::seconds(2);
-          if (c.waiting && !lost) continue;
-          if (!timing && c.decisions >= options.warmup &&
-              std::all_of(clients.begin(), clients.end(),
-                          [&](const BenchClient& o) { return o.decisions >= options.warmup && !o.waiting; })) {
-            timing = true;
-            timed_start = Clock::now();
-          }
           c.sent = Clock::now();
           c.waiting = true;
-          transport.Publish(node_config.channels.observation_prefix + c.id, BenchObservation(c, c.decisions * kStepsPerDecision));
+          transport.Publish(node_config.channels.observation_prefix + c.id,
+                            BenchObservation(c, c.decisions * kStepsPerDecision));
         }
-        if (all_done) break;
-        const int before = static_cast<int>(latencies.size());
-        transport.Handle(std::chrono::milliseconds(20));
-        if (static_cast<int>(latencies.size()) > before) last_progress = Clock::now();
-        if (Clock::now() - last_progress > std::chrono::seconds(30)) {
-          throw std::runtime_error(fmt::format("lcm bench: no chunks for 30 s with {} clients at {}", n, options.url));
+        const auto round_start = clients.front().sent;
+        while (std::any_of(clients.begin(), clients.end(), [](const BenchClient& c) { return c.waiting; })) {
+          const auto left = round_start + timeout - Clock::now();
+          if (left <= Clock::duration::zero()) {
+            int lost = 0;
+            std::string first;
+            for (const BenchClient& c : clients) {
+              if (!c.waiting) continue;
+              if (lost++ == 0) first = fmt::format("'{}', observation seq {}", c.id, c.seq);
+            }
+            throw std::runtime_error(fmt::format(
+                "lcm bench: {} of {} chunks lost or later than {} ms with {} clients (round {}, first: {}) "
+                "at {}; no result is reported",
+                lost, n, options.chunk_timeout_ms, n, round, first, options.url));
+          }
+          transport.Handle(std::min(std::chrono::duration_cast<std::chrono::milliseconds>(left) +
+                                        std::chrono::milliseconds(1),
+                                    std::chrono::milliseconds(20)));
+          if (!bad_chunk.empty()) throw std::runtime_error("lcm bench: " + bad_chunk);
         }
       }
-      timed_chunks = static_cast<int>(latencies.size());
-      const double wall = std::chrono::duration<double>(Clock::now() - timed_start).count();
       timing = false;
-
-      LcmBenchRow row;
-      row.clients = n;
-      row.median_us = Quantile(latencies, 0.5);
-      row.p99_us = Quantile(latencies, 0.99);
-      row.chunks_per_s = wall > 0 ? timed_chunks / wall : 0.0;
-      const int64_t spins = spins_with_chunks.load() - spins_before;
-      row.batch_mean = spins > 0 ? static_cast<double>(served.load() - served_before) / static_cast<double>(spins) : 0.0;
-      // The same decisions in-process: one batch of n requests, as the service would run it.
-      const Sampler sampler(node_config.server.sampler, policy);
-      std::vector<SamplerRequest> requests;
-      for (int i = 0; i < n; ++i) {
-        Eigen::MatrixXd history(kObsDim, policy.config().obs_horizon);
-        for (int k = 0; k < history.cols(); ++k) {
-          for (int d = 0; d < kObsDim; ++d) history(d, k) = 100.0 + 10.0 * d + i;
-        }
-        requests.push_back(SamplerRequest{history, nullptr, static_cast<uint64_t>(i)});
-      }
-      std::vector<double> in_process;
-      const int reps = std::max(5, std::min(options.decisions, 200 / n + 5));
-      for (int r = 0; r < reps + 1; ++r) {
-        const auto t0 = Clock::now();
-        sampler.Decide(requests);
-        if (r > 0) in_process.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
-      }
-      row.sampler_us = Quantile(in_process, 0.5);
-      rows.push_back(row);
+      const double wall = std::chrono::duration<double>(Clock::now() - timed_start).count();
+      rows.push_back(Summarize(n, samples, wall));
     }
   } catch (...) {
     stop = true;
@@ -226,10 +268,12 @@ void PrintLcmBench(const std::vector<LcmBenchRow>& rows, const std::string& url,
     if (json) {
       out << r.ToJson(url) << "\n";
     } else {
-      out << fmt::format("{:>3} clients: obs->chunk median {:>9.1f} us, p99 {:>9.1f} us, {:>7.1f} chunks/s; "
-                         "in-process batch {:>9.1f} us (transport {:.1f} us), {:.1f} decisions per batch\n",
-                         r.clients, r.median_us, r.p99_us, r.chunks_per_s, r.sampler_us,
-                         r.median_us - r.sampler_us, r.batch_mean);
+      out << fmt::format("{:>3} clients: obs->chunk median {:>8.1f} us, p99 {:>8.1f} us; compute {:>8.1f} us; "
+                         "overhead median {:>7.1f} us, p99 {:>7.1f} us; {:>7.1f} chunks/s; "
+                         "{:.1f} decisions per batch ({}..{}, {:.0f}% whole rounds)\n",
+                         r.clients, r.median_us, r.p99_us, r.compute_median_us, r.overhead_median_us,
+                         r.overhead_p99_us, r.chunks_per_s, r.batch_mean, r.batch_min, r.batch_max,
+                         100 * r.whole_rounds);
     }
   }
 }

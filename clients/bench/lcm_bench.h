@@ -1,8 +1,10 @@
 #pragma once
 
 // The transport benchmark of sgad-bench: observation published -> action chunk received,
-// over LCM, for several numbers of lockstep clients served by one policy service, with
-// the in-process cost of the same decisions alongside so the transport overhead shows.
+// over LCM, for several numbers of lockstep clients served by one policy service. Each
+// chunk carries the service's compute time of its batch, so the overhead of a request
+// (end-to-end minus compute: transport, queueing, decoding, publishing) is measured per
+// request.
 
 #include <cstdint>
 #include <iosfwd>
@@ -19,23 +21,37 @@ struct LcmBenchOptions {
   /// a namespace made by the caller).
   bool isolate = true;
   std::vector<int> clients = {1, 8, 64};  ///< client counts measured
-  int decisions = 40;   ///< timed decisions per client and count
-  int warmup = 3;       ///< untimed decisions per client first
+  int decisions = 40;   ///< timed decisions per client and count (rounds of all clients)
+  int warmup = 3;       ///< untimed rounds first
   std::string checkpoint;  ///< policy checkpoint; empty: an untrained PushT-sized policy
   std::string scheduler = "ddim";  ///< sample with this scheduler (empty: the policy's own)
   uint64_t seed = 1;    ///< seeds the untrained network
+  int max_batch = 64;   ///< the service's server.max_batch
+  /// A chunk not received this long after its observation was published counts as lost,
+  /// and the benchmark fails, milliseconds.
+  int chunk_timeout_ms = 2000;
+  /// Test hook: the clients ignore every k-th chunk they receive, as if it were lost
+  /// (0: none), so the failure path can be tested without a lossy network.
+  int drop_every = 0;
 };
 
-/// One measured client count.
+/// One measured client count. Times in microseconds, over the timed requests.
 struct LcmBenchRow {
   int clients = 0;
-  double median_us = 0;     ///< observation published -> its chunk received, microseconds
-  double p99_us = 0;        ///< 99th percentile of the same, microseconds
-  double chunks_per_s = 0;  ///< chunks received per second, all clients together
-  double sampler_us = 0;    ///< in-process median of one decision batch of `clients` requests
-  double batch_mean = 0;    ///< mean number of decisions the service batched together
-  /// One JSON line: bench "lcm", clients, median_us, p99_us, chunks_per_s, sampler_us,
-  /// transport_us (median_us - sampler_us), batch_mean, url.
+  int chunks = 0;            ///< timed chunks received (clients x decisions)
+  double median_us = 0;      ///< observation published -> its chunk received
+  double p99_us = 0;         ///< 99th percentile of the same
+  double compute_median_us = 0;   ///< the service's compute time of the answering batch
+  double overhead_median_us = 0;  ///< per request: end-to-end minus its batch's compute
+  double overhead_p99_us = 0;     ///< 99th percentile of the same
+  double queue_median_us = 0;     ///< receipt at the service -> its batch's start
+  double chunks_per_s = 0;   ///< chunks received per second, all clients together
+  double batch_mean = 0;     ///< mean decisions per batch, as the chunks report them
+  int batch_min = 0;         ///< smallest batch a timed chunk came from
+  int batch_max = 0;         ///< largest batch a timed chunk came from
+  double whole_rounds = 0;   ///< share of timed chunks whose batch held every client
+  double load1 = 0;          ///< the 1-minute load average when the count finished
+  /// One JSON line: bench "lcm", every field above and the url.
   std::string ToJson(const std::string& url) const;
 };
 
@@ -45,7 +61,9 @@ struct LcmBenchRow {
 void EnterPrivateNetwork();
 
 /// Runs the benchmark: a PolicyNode on its own thread and LCM instance, and the clients
-/// on another, in lockstep. Throws std::runtime_error on failure. Not thread-safe.
+/// on another, in rounds (every client publishes, then waits for its chunk). Throws
+/// std::runtime_error when a chunk is lost or late (naming the client and the count), and
+/// std::invalid_argument for bad options. Not thread-safe.
 std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options);
 
 /// Prints rows as JSON lines or as a table.

@@ -3,7 +3,7 @@
 //   sgad-bench policy  [--json] [--reps N] [--checkpoint M.h5] [--scheduler S]... [--batch B]...
 //                      [--threads T] [--skip-training]   FMA peak, sampling latency, training speed
 //   sgad-bench sim     [--json] [--steps N]    simulation throughput of every task
-//   sgad-bench lcm     [--json] [--url U] [--clients 1 8 64]   observation->chunk over LCM
+//   sgad-bench lcm     [--json] [--url U] [--clients 1 8 64]   observation->chunk over LCM, overhead per request
 
 #include <iostream>
 
@@ -81,9 +81,10 @@ int main(int argc, char** argv) {
   sgad::LcmBenchOptions lcm_options;
   bool no_isolate = false;
   CLI::App* lcm = app.add_subcommand(
-      "lcm", "observation published -> chunk received over LCM for 1, 8 and 64 lockstep clients, "
-             "with the in-process cost of the same decisions (udpm runs in a private network "
-             "namespace this command creates: run as root)");
+      "lcm", "observation published -> chunk received over LCM for 1, 8 and 64 lockstep clients "
+             "asking in rounds, with each request's overhead (end-to-end minus the service's compute "
+             "time the chunk reports); a lost or late chunk fails the command (udpm runs in a "
+             "private network namespace this command creates: run as root)");
   lcm->add_flag("--json", json, "one JSON line per client count");
   lcm->add_option("--url", lcm_options.url, "LCM URL")->capture_default_str();
   lcm->add_flag("--no-isolate", no_isolate,
@@ -96,6 +97,20 @@ int main(int argc, char** argv) {
                   "policy checkpoint (default: an untrained PushT-sized policy)")
       ->check(CLI::ExistingFile);
   lcm->add_option("--scheduler", lcm_options.scheduler, "sampling scheduler (empty: the policy's own)")
+      ->capture_default_str();
+  lcm->add_option("--max-batch", lcm_options.max_batch, "the service's server.max_batch")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  lcm->add_option("--warmup", lcm_options.warmup, "untimed rounds per client count")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  lcm->add_option("--chunk-timeout-ms", lcm_options.chunk_timeout_ms,
+                  "a chunk not received this long after its observation counts as lost (fails), ms")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  lcm->add_option("--test-drop-every", lcm_options.drop_every,
+                  "test hook: ignore every k-th chunk received, as if lost (0: none)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {

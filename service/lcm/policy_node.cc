@@ -96,6 +96,9 @@ bool PolicyNode::Publish(const ChunkOutput& o) {
   m.candidate_distance.resize(static_cast<size_t>(o.result.num_candidates), 0.0);
   m.chosen_index = o.result.chosen;
   m.latency_us = o.latency_us;
+  m.compute_us = o.compute_us;
+  m.queue_us = o.queue_us;
+  m.batch_size = o.batch_size;
   if (PublishMessage(transport_, config_.channels.action_prefix + o.client_id, m)) return true;
   server_.CountError();
   return false;
@@ -111,6 +114,12 @@ int PolicyNode::SpinOnce(std::chrono::milliseconds timeout) {
     LogOnce("?", "undecodable bytes: " + sub.last_error);
   }
 
+  // Gather: while clients answered together are still expected, keep receiving (up to the
+  // server's gather limits), so lockstep clients share one batch.
+  while (server_.pending() > 0 && !server_.ReadyToServe(NowUtime())) {
+    const int64_t wait_us = std::max<int64_t>(0, server_.GatherDeadline() - NowUtime());
+    transport_.Handle(std::chrono::milliseconds((wait_us + 999) / 1000));
+  }
   int published = 0;
   while (server_.pending() > 0) {
     for (const ChunkOutput& o : server_.Serve(NowUtime())) {
@@ -145,12 +154,18 @@ void PolicyNode::PublishStatus() {
   m.latency_p50_us = s.latency_p50_us;
   m.latency_p99_us = s.latency_p99_us;
   m.queue_depth = s.queue_depth;
+  m.batches = s.batches;
+  m.window_batches = s.batch_sizes.batches;
+  m.batch_p50 = s.batch_sizes.p50;
+  m.batch_p90 = s.batch_sizes.p90;
+  m.batch_max = s.batch_sizes.max;
   m.malformed = s.malformed;
   m.stale = s.stale;
   m.out_of_order = s.out_of_order;
   m.unknown_client = s.unknown_client;
   m.errors = s.errors;
   transport_.Publish(config_.channels.status, m);
+  server_.RestartBatchWindow();
   if (m.seq % 10 == 0) PublishConfig();
   next_status_utime_ = m.utime + static_cast<int64_t>(config_.status_period_s * 1e6);
 }

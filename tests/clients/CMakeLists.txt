@@ -71,4 +71,11 @@ set_tests_properties("rollout: an unknown sampler is named with the valid ones"
 add_test(NAME "bench: lcm prints one line per client count"
          COMMAND ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --decisions 4)
 set_tests_properties("bench: lcm prints one line per client count" PROPERTIES LABELS netns
-  PASS_REGULAR_EXPRESSION "\"clients\":1,.*\n.*\"clients\":8,.*\n.*\"clients\":64,")
+  PASS_REGULAR_EXPRESSION "\"clients\":1,.*\"overhead_p99_us\".*\n.*\"clients\":8,.*\n.*\"clients\":64,")
+# A lost chunk (every 7th dropped by the clients' test hook) fails the command, naming it.
+add_test(NAME "bench: lcm fails on a lost chunk instead of printing a result"
+         COMMAND ${_expect} "chunks lost or later than 300 ms with 8 clients"
+                 ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --clients 8 --decisions 4
+                 --test-drop-every 7 --chunk-timeout-ms 300)
+set_tests_properties("bench: lcm fails on a lost chunk instead of printing a result" PROPERTIES LABELS netns
+  FAIL_REGULAR_EXPRESSION "\"bench\":\"lcm\"")
