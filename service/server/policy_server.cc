@@ -1,16 +1,120 @@
 #include "service/server/policy_server.h"
 
+#include <omp.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <functional>
 #include <iterator>
+#include <mutex>
 #include <set>
 #include <stdexcept>
+#include <thread>
 
+#include "common/check/check.h"
 #include "common/stats/stats.h"
 #include "model/rng.h"
 
 namespace sgad {
+namespace internal {
+
+/// Persistent worker threads that run shares 1..n-1 of a job while the caller runs share
+/// 0; workers sleep on a condition variable between jobs (no spinning, so a busy machine
+/// costs one wake-up per batch, not one per denoising step). Each share runs with one
+/// OpenMP thread, so shares never nest parallel regions. Run is for one thread at a time.
+class ShardPool {
+ public:
+  explicit ShardPool(int workers) {
+    for (int i = 0; i < workers; ++i) threads_.emplace_back([this, i] { Work(i + 1); });
+  }
+  ~ShardPool() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      stop_ = true;
+    }
+    start_.notify_all();
+    for (std::thread& t : threads_) t.join();
+  }
+  ShardPool(const ShardPool&) = delete;
+  ShardPool& operator=(const ShardPool&) = delete;
+
+  /// Shares a job can have: the workers and the caller.
+  int size() const { return static_cast<int>(threads_.size()) + 1; }
+
+  /// Runs fn(0), ..., fn(n - 1), n <= size(), and returns when all are done; rethrows the
+  /// first exception a share threw.
+  void Run(int n, const std::function<void(int)>& fn) {
+    SGAD_DEMAND(n >= 1 && n <= size());
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      fn_ = &fn;
+      shares_ = n;
+      remaining_ = n - 1;
+      error_ = nullptr;
+      ++generation_;
+    }
+    start_.notify_all();
+    std::exception_ptr mine;
+    RunShare(fn, 0, &mine);
+    std::unique_lock<std::mutex> lock(mu_);
+    done_.wait(lock, [this] { return remaining_ == 0; });
+    fn_ = nullptr;
+    if (mine) std::rethrow_exception(mine);
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  /// fn(share) with one OpenMP thread (restored after); an exception goes to *error.
+  static void RunShare(const std::function<void(int)>& fn, int share, std::exception_ptr* error) {
+    const int before = omp_get_max_threads();
+    omp_set_num_threads(1);
+    try {
+      fn(share);
+    } catch (...) {
+      *error = std::current_exception();
+    }
+    omp_set_num_threads(before);
+  }
+
+  void Work(int share) {
+    int64_t seen = 0;
+    std::unique_lock<std::mutex> lock(mu_);
+    while (true) {
+      start_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      if (stop_) return;
+      seen = generation_;
+      if (share >= shares_) continue;
+      const std::function<void(int)>* fn = fn_;
+      lock.unlock();
+      std::exception_ptr error;
+      RunShare(*fn, share, &error);
+      lock.lock();
+      if (error && !error_) error_ = error;
+      if (--remaining_ == 0) done_.notify_one();
+    }
+  }
+
+  std::mutex mu_;
+  std::condition_variable start_, done_;
+  const std::function<void(int)>* fn_ = nullptr;  // the job, while one runs
+  int shares_ = 0;
+  int remaining_ = 0;  // worker shares of the job not yet done
+  int64_t generation_ = 0;
+  bool stop_ = false;
+  std::exception_ptr error_;
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace internal
+
 namespace {
+
+// Requests per thread below which a batch is not split: a share's wake-up must cost far
+// less than its decisions.
+constexpr size_t kMinShareRequests = 4;
 
 constexpr size_t kLatencyWindow = 1000;
 // Batch sizes kept for the status, at most (the newest).
@@ -65,6 +169,36 @@ bool PolicyServer::SelectKeys(const ObservationInput& in, const std::vector<std:
 PolicyServer::PolicyServer(ServerConfig config, const Policy& strong, const Policy* weak)
     : config_(std::move(config)), strong_(strong), sampler_(config_.sampler, strong, weak) {
   ValidateConfig(config_);
+  const int threads = config_.threads > 0
+                          ? config_.threads
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  if (threads > 1) pool_ = std::make_unique<internal::ShardPool>(threads - 1);
+}
+
+PolicyServer::~PolicyServer() = default;
+
+std::vector<SamplerResult> PolicyServer::DecideSplit(const std::vector<SamplerRequest>& requests) {
+  const size_t n = requests.size();
+  const int shares = pool_ ? static_cast<int>(std::min<size_t>(static_cast<size_t>(pool_->size()),
+                                                               n / kMinShareRequests))
+                           : 1;
+  if (shares <= 1) return sampler_.Decide(requests);
+  // Contiguous shares in request order: each request's chunk is what a batch of one
+  // gives, so the split never changes a bit.
+  std::vector<std::vector<SamplerResult>> parts(static_cast<size_t>(shares));
+  pool_->Run(shares, [&](int s) {
+    const size_t begin = n * static_cast<size_t>(s) / static_cast<size_t>(shares);
+    const size_t end = n * static_cast<size_t>(s + 1) / static_cast<size_t>(shares);
+    const std::vector<SamplerRequest> share(requests.begin() + static_cast<std::ptrdiff_t>(begin),
+                                            requests.begin() + static_cast<std::ptrdiff_t>(end));
+    parts[static_cast<size_t>(s)] = sampler_.Decide(share);
+  });
+  std::vector<SamplerResult> results;
+  results.reserve(n);
+  for (std::vector<SamplerResult>& part : parts) {
+    for (SamplerResult& r : part) results.push_back(std::move(r));
+  }
+  return results;
 }
 
 Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
@@ -149,6 +283,7 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
     // Every request is answered, in order: a client's next decision needs the chunk of
     // its previous one as its prior (a replayed stream then gets the same chunks).
     queue_.push_back(std::move(p));
+    if (c.awaited) c.think_us = now_utime - c.answered_utime;
     ++c.queued;
     c.awaited = false;
   }
@@ -191,8 +326,10 @@ std::vector<ChunkOutput> PolicyServer::Serve(int64_t now_utime) {
         p.history, &c.state,
         DecisionSeed(static_cast<uint64_t>(config_.seed), p.episode_seed, p.step)});
   }
-  std::vector<SamplerResult> results = sampler_.Decide(requests);
-  const int64_t compute_us = static_cast<int64_t>(results.empty() ? 0 : results[0].time_us);
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<SamplerResult> results = DecideSplit(requests);
+  const int64_t compute_us = std::max<int64_t>(
+      1, std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - start).count());
   const int64_t done = now_utime + compute_us;
   for (size_t i = 0; i < n; ++i) {
     const Pending& p = batch[i];
@@ -201,7 +338,7 @@ std::vector<ChunkOutput> PolicyServer::Serve(int64_t now_utime) {
     c.last_answer.reset();
     --c.queued;
     c.awaited = c.queued == 0;
-    c.answered_utime = now_utime;
+    c.answered_utime = done;
     ChunkOutput o;
     o.client_id = p.client_id;
     o.episode_id = p.episode_id;
@@ -227,7 +364,9 @@ int PolicyServer::expected(int64_t now_utime) const {
   int n = 0;
   for (const auto& entry : clients_) {
     const Client& c = entry.second;
-    if (c.awaited && now_utime - c.answered_utime < kExpectWindowUs) ++n;
+    if (!c.awaited) continue;
+    const int64_t window = c.think_us >= 0 ? 2 * c.think_us + config_.gather_gap_us : config_.gather_max_us;
+    if (now_utime - c.answered_utime < std::min(window, kExpectWindowUs)) ++n;
   }
   return n;
 }

@@ -22,6 +22,10 @@
 
 namespace sgad {
 
+namespace internal {
+class ShardPool;
+}  // namespace internal
+
 /// One observation as the core sees it: the message struct itself. When both its
 /// obs_keys and the policy's are given, the policy's keys are taken out of `obs` by name,
 /// in the policy's order, so a task that observes more (e.g. a drifting goal) still fits.
@@ -85,6 +89,9 @@ class PolicyServer {
   /// `strong` (and `weak`, for contrast and bid) must outlive the server. Throws
   /// ConfigError or std::invalid_argument for bad settings.
   PolicyServer(ServerConfig config, const Policy& strong, const Policy* weak = nullptr);
+  ~PolicyServer();
+  PolicyServer(const PolicyServer&) = delete;
+  PolicyServer& operator=(const PolicyServer&) = delete;
 
   /// Validates and records one observation received at `now_utime` (microseconds since the
   /// Unix epoch); queues a decision if it wants a chunk. A new episode id resets the
@@ -110,8 +117,11 @@ class PolicyServer {
   /// When ReadyToServe turns true at the latest without further arrivals, microseconds
   /// since the Unix epoch; meaningful while pending() > 0.
   int64_t GatherDeadline() const;
-  /// Clients a batch starting at `now_utime` would wait for: answered within the last
-  /// second and not asked again since.
+  /// Clients a batch starting at `now_utime` would wait for: answered and not asked again
+  /// since, and answered recently: within twice the time the client took to ask again
+  /// after its previous answer plus gather_gap_us (gather_max_us before it has asked
+  /// twice), and never more than a second ago. A client that stopped asking is then soon
+  /// no longer waited for.
   int expected(int64_t now_utime) const;
 
   /// The chunk that answered observation `seq` of `client_id`, if it was the client's
@@ -158,7 +168,8 @@ class PolicyServer {
     std::optional<ChunkOutput> last_answer;
     int queued = 0;               // decisions of this client in the queue
     bool awaited = false;         // answered since its last request, and nothing queued
-    int64_t answered_utime = 0;   // start of the batch that answered it last
+    int64_t answered_utime = 0;   // end of the batch that answered it last
+    int64_t think_us = -1;        // from an answer to its next request, last seen (-1: none)
   };
   struct Pending {
     std::string client_id;
@@ -172,9 +183,13 @@ class PolicyServer {
     Eigen::MatrixXd history;  // O x To, oldest first
   };
 
+  /// Decides `requests` split across the pool's threads (one call per share).
+  std::vector<SamplerResult> DecideSplit(const std::vector<SamplerRequest>& requests);
+
   ServerConfig config_;
   const Policy& strong_;  // non-owning
   Sampler sampler_;
+  std::unique_ptr<internal::ShardPool> pool_;  // null with one thread
   std::map<std::string, Client> clients_;
   std::deque<Pending> queue_;
   int64_t chunks_served_ = 0;

@@ -24,6 +24,10 @@ struct ServerConfig {
   int64_t gather_max_us = 3000;
   /// Stop waiting for expected clients once no observation arrived for this long, us.
   int64_t gather_gap_us = 1000;
+  /// Threads a batch is split across, by requests (each thread decides a contiguous
+  /// share of at least 4 requests, once per batch); 0: one per core. Splitting never
+  /// changes a chunk's bits.
+  int threads = 0;
   int64_t seed = 0;                    ///< base of every decision's seed
   SamplerConfig sampler;               ///< the sampler that chooses chunks
 
@@ -36,6 +40,7 @@ struct ServerConfig {
     a.Field("max_batch", max_batch, InRange(1, 4096));
     a.Field("gather_max_us", gather_max_us, InRange<int64_t>(0, 1000000));
     a.Field("gather_gap_us", gather_gap_us, InRange<int64_t>(0, 1000000));
+    a.Field("threads", threads, InRange(0, 64));
     a.Field("seed", seed);
     a.Field("sampler", sampler);
   }

@@ -15,7 +15,7 @@
 namespace sgad {
 namespace {
 
-constexpr int kClients = 6;
+constexpr int kClients = 8;
 constexpr int kActionHorizon = 4;
 constexpr int64_t kNow = 1'700'000'000'000'000;
 
@@ -29,12 +29,14 @@ struct Episode {
 /// Runs one lockstep PushT episode per client (seeds 100..), all asking in rounds, with the
 /// server's batch limit `max_batch`. In round r only clients with (index + r) % `stagger`
 /// == 0 ask at its start; the others ask after that batch was served (stagger 1: all at once).
-std::vector<Episode> RunEpisodes(const Policy& policy, int max_batch, int stagger) {
+/// `threads` splits each batch (server.threads).
+std::vector<Episode> RunEpisodes(const Policy& policy, int max_batch, int stagger, int threads) {
   ServerConfig config;
   config.sampler.name = "selfgad";
   config.seed = 11;
   config.max_obs_age_s = 0;
   config.max_batch = max_batch;
+  config.threads = threads;
   PolicyServer server(config, policy);
   TaskConfig task_config;
   task_config.horizon = 48;
@@ -106,20 +108,24 @@ std::vector<Episode> RunEpisodes(const Policy& policy, int max_batch, int stagge
 
 }  // namespace
 
-TEST_CASE("lockstep episodes are the same with max_batch 1, 3 and 64, and any arrival order",
+TEST_CASE("lockstep episodes are the same with max_batch 1, 3 and 64, any arrival order and 1 or 2 threads",
           "[server][lockstep]") {
   Policy policy = Policy::Load(SGAD_SOURCE_DIR "/models/pusht_strong.h5");
   SchedulerConfig ddim = policy.config().scheduler;
   ddim.type = "ddim";
   policy.SetScheduler(ddim);
-  const std::vector<Episode> one = RunEpisodes(policy, 1, 1);
+  const std::vector<Episode> one = RunEpisodes(policy, 1, 1, 1);
   for (const Episode& e : one) {
     REQUIRE(e.actions.size() >= 8 * 2);
     for (int b : e.batch_sizes) CHECK(b == 1);
   }
-  for (const auto& [max_batch, stagger] : std::vector<std::pair<int, int>>{{64, 1}, {3, 1}, {64, 2}, {64, 3}}) {
-    INFO("max_batch " << max_batch << ", stagger " << stagger);
-    const std::vector<Episode> other = RunEpisodes(policy, max_batch, stagger);
+  struct Case {
+    int max_batch, stagger, threads;
+  };
+  for (const Case& c : std::vector<Case>{{64, 1, 1}, {64, 1, 2}, {3, 1, 2}, {64, 2, 2}, {64, 3, 2}}) {
+    const int max_batch = c.max_batch, stagger = c.stagger;
+    INFO("max_batch " << max_batch << ", stagger " << stagger << ", threads " << c.threads);
+    const std::vector<Episode> other = RunEpisodes(policy, max_batch, stagger, c.threads);
     REQUIRE(other.size() == one.size());
     int largest = 0;
     for (size_t i = 0; i < one.size(); ++i) {

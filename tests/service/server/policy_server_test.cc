@@ -376,11 +376,12 @@ TEST_CASE("a batch waits for the clients answered together, within the gather li
   CHECK(first[0].queue_us == 0);
   CHECK(first[0].compute_us > 0);
   CHECK(first[0].latency_us == first[0].compute_us);
-  CHECK(s.expected(kNow) == 2);
-  CHECK_FALSE(s.ReadyToServe(kNow));  // nothing pending
+  const int64_t done0 = kNow + first[0].latency_us;
+  CHECK(s.expected(done0) == 2);
+  CHECK_FALSE(s.ReadyToServe(done0));  // nothing pending
 
   // a asks again: b, answered with it, is expected, until the gap passes.
-  const int64_t t1 = kNow + 5000;
+  const int64_t t1 = done0 + 500;
   s.Submit(Obs("a", 0, 4, 1), t1);
   CHECK(s.expected(t1) == 1);
   CHECK_FALSE(s.ReadyToServe(t1));
@@ -388,17 +389,19 @@ TEST_CASE("a batch waits for the clients answered together, within the gather li
   CHECK_FALSE(s.ReadyToServe(t1 + 999));
   CHECK(s.ReadyToServe(t1 + 1000));
   // b asks within the gap: the batch is complete at once.
-  s.Submit(Obs("b", 0, 4, 1), t1 + 600);
-  CHECK(s.expected(t1 + 600) == 0);
-  CHECK(s.ReadyToServe(t1 + 600));
-  const std::vector<ChunkOutput> second = s.Serve(t1 + 700);
+  s.Submit(Obs("b", 0, 4, 1), t1 + 900);  // b took 1400 us to ask again
+  CHECK(s.expected(t1 + 900) == 0);
+  CHECK(s.ReadyToServe(t1 + 900));
+  const std::vector<ChunkOutput> second = s.Serve(t1 + 950);
   REQUIRE(second.size() == 2);
-  CHECK(second[0].queue_us == 700);
-  CHECK(second[1].queue_us == 100);
+  CHECK(second[0].queue_us == 950);
+  CHECK(second[1].queue_us == 50);
   CHECK(second[0].batch_size == 2);
+  const int64_t done1 = t1 + 950 + second[0].compute_us;
 
-  // Arrivals that keep coming within the gap wait at most gather_max_us for the oldest.
-  const int64_t t2 = t1 + 10000;
+  // Arrivals that keep coming within the gap wait at most gather_max_us for the oldest;
+  // b is expected within twice its last time to ask again plus the gap (3800 us).
+  const int64_t t2 = done1 + 200;
   s.Submit(Obs("a", 0, 8, 2), t2);
   s.Submit(Obs("c", 0, 0, 0), t2 + 900);
   s.Submit(Obs("d", 0, 0, 0), t2 + 1800);
@@ -407,11 +410,18 @@ TEST_CASE("a batch waits for the clients answered together, within the gather li
   CHECK(s.GatherDeadline() == t2 + 3000);
   CHECK_FALSE(s.ReadyToServe(t2 + 2999));
   CHECK(s.ReadyToServe(t2 + 3000));
-  CHECK(s.Serve(t2 + 3000).size() == 4);
+  CHECK(s.expected(done1 + 3799) == 1);
+  CHECK(s.expected(done1 + 3800) == 0);
+  const std::vector<ChunkOutput> third = s.Serve(t2 + 3000);
+  REQUIRE(third.size() == 4);
+  const int64_t done2 = t2 + 3000 + third[0].compute_us;
 
-  // A client answered more than a second ago is no longer waited for.
-  const int64_t t3 = t2 + 3000 + 1'000'001;
-  CHECK(s.expected(t3) == 0);
+  // Clients that stop asking are soon no longer waited for: a within 2 x 200 + 1000 us,
+  // the new ones within gather_max_us.
+  CHECK(s.expected(done2 + 1399) == 4);
+  CHECK(s.expected(done2 + 1400) == 3);
+  CHECK(s.expected(done2 + 3000) == 0);
+  const int64_t t3 = done2 + 3000;
   REQUIRE(s.Submit(Obs("a", 0, 12, 3), t3) == Rejection::kNone);
   CHECK(s.ReadyToServe(t3));
   s.Serve(t3);
