@@ -270,3 +270,36 @@ TEST_CASE("a recorded stream replayed back-to-back with the replay config gets e
 }
 
 }  // namespace sgad
+
+namespace sgad {
+
+TEST_CASE("chunks carry their batch's size and compute time; the status reports batch sizes",
+          "[policy_node]") {
+  Fixture f;
+  for (int i = 0; i < 3; ++i) f.transport.Publish("SGAD_OBS_sim" + std::to_string(i), Obs("sim" + std::to_string(i), 0, 0));
+  f.Spin();
+  REQUIRE(f.chunks.size() == 1);
+  const action_chunk_t& c = f.chunks[0];
+  CHECK(c.batch_size == 3);
+  CHECK(c.compute_us > 0);
+  CHECK(c.queue_us >= 0);
+  CHECK(c.latency_us >= c.compute_us);
+  f.node->PublishStatus();
+  f.transport.Handle(std::chrono::milliseconds(10));
+  REQUIRE(f.status.size() >= 2);
+  int64_t window_batches = 0;
+  int batch_max = 0, batch_p50 = 0;
+  for (const policy_status_t& s : f.status) {
+    window_batches += s.window_batches;
+    batch_max = std::max(batch_max, s.batch_max);
+    batch_p50 = std::max(batch_p50, s.batch_p50);
+  }
+  CHECK(window_batches == 1);  // each heartbeat counts the batches since the previous one
+  CHECK(batch_max == 3);
+  CHECK(batch_p50 == 3);
+  CHECK(f.status.back().batches == 1);
+  CHECK(f.status.back().window_batches == 0);
+  CHECK(f.status.back().batch_max == 0);
+}
+
+}  // namespace sgad
