@@ -22,6 +22,10 @@
 
 namespace sgad {
 
+namespace internal {
+class ShardPool;
+}  // namespace internal
+
 /// One observation as the core sees it: the message struct itself. When both its
 /// obs_keys and the policy's are given, the policy's keys are taken out of `obs` by name,
 /// in the policy's order, so a task that observes more (e.g. a drifting goal) still fits.
@@ -51,6 +55,18 @@ struct ChunkOutput {
   int action_horizon = 0;  ///< h the client executes of it (from the observation)
   SamplerResult result;    ///< the chunk (A x H, task units) and its diagnostics
   int64_t latency_us = 0;  ///< from the observation's arrival to the chunk, microseconds
+  int64_t queue_us = 0;    ///< from the observation's arrival to its batch's start, microseconds
+  int64_t compute_us = 0;  ///< the service's compute time of its batch, microseconds
+  int batch_size = 0;      ///< decisions evaluated in its batch, this one included
+};
+
+/// The distribution of decisions per batch over a window of batches. Plain data.
+struct BatchSizeStats {
+  int64_t batches = 0;  ///< batches in the window
+  int p50 = 0;          ///< median decisions per batch (0 without batches)
+  int p90 = 0;          ///< 90th percentile of decisions per batch
+  int max = 0;          ///< the largest batch
+  double mean = 0.0;    ///< mean decisions per batch
 };
 
 /// Counters and latency figures of a server.
@@ -63,6 +79,8 @@ struct ServerStats {
   int64_t latency_p50_us = 0;  ///< over the last 1000 chunks, microseconds
   int64_t latency_p99_us = 0;  ///< over the last 1000 chunks, microseconds
   int queue_depth = 0;         ///< decisions waiting
+  int64_t batches = 0;         ///< batches evaluated since start
+  BatchSizeStats batch_sizes;  ///< decisions per batch since the window was last restarted
 };
 
 /// The policy service core. Not thread-safe: one thread submits and serves.
@@ -71,6 +89,9 @@ class PolicyServer {
   /// `strong` (and `weak`, for contrast and bid) must outlive the server. Throws
   /// ConfigError or std::invalid_argument for bad settings.
   PolicyServer(ServerConfig config, const Policy& strong, const Policy* weak = nullptr);
+  ~PolicyServer();
+  PolicyServer(const PolicyServer&) = delete;
+  PolicyServer& operator=(const PolicyServer&) = delete;
 
   /// Validates and records one observation received at `now_utime` (microseconds since the
   /// Unix epoch); queues a decision if it wants a chunk. A new episode id resets the
@@ -83,8 +104,25 @@ class PolicyServer {
 
   /// Decides the oldest queued decision of each client (up to max_batch clients) in one
   /// batched evaluation, and updates each client's prior. Call again while pending() > 0.
-  /// `now_utime` times the latency.
+  /// `now_utime` (microseconds since the Unix epoch) is the batch's start; the latency
+  /// counts from each decision's arrival to the end of the evaluation.
   std::vector<ChunkOutput> Serve(int64_t now_utime);
+
+  /// Whether a batch should start at `now_utime`: decisions are pending and either
+  /// max_batch clients are waiting, or no client answered since its last request is still
+  /// expected, or the gather limits (gather_max_us since the oldest decision arrived,
+  /// gather_gap_us since the last observation) are reached. Lockstep clients that were
+  /// answered together then ask together and share one batch.
+  bool ReadyToServe(int64_t now_utime) const;
+  /// When ReadyToServe turns true at the latest without further arrivals, microseconds
+  /// since the Unix epoch; meaningful while pending() > 0.
+  int64_t GatherDeadline() const;
+  /// Clients a batch starting at `now_utime` would wait for: answered and not asked again
+  /// since, and answered recently: within twice the time the client took to ask again
+  /// after its previous answer plus gather_gap_us (gather_max_us before it has asked
+  /// twice), and never more than a second ago. A client that stopped asking is then soon
+  /// no longer waited for.
+  int expected(int64_t now_utime) const;
 
   /// The chunk that answered observation `seq` of `client_id`, if it was the client's
   /// last answer (for retransmitted observations); null otherwise.
@@ -94,6 +132,8 @@ class PolicyServer {
   int pending() const { return static_cast<int>(queue_.size()); }
   /// A snapshot of the counters.
   ServerStats stats() const;
+  /// Restarts the window of ServerStats::batch_sizes (e.g. after a status report).
+  void RestartBatchWindow() { batch_window_.clear(); }
   /// Counts an internal error reported by the node (e.g. a failed publish).
   void CountError() { ++errors_; }
   /// The settings.
@@ -126,6 +166,10 @@ class PolicyServer {
     int64_t state_session = -1;
     int64_t state_episode = -1;
     std::optional<ChunkOutput> last_answer;
+    int queued = 0;               // decisions of this client in the queue
+    bool awaited = false;         // answered since its last request, and nothing queued
+    int64_t answered_utime = 0;   // end of the batch that answered it last
+    int64_t think_us = -1;        // from an answer to its next request, last seen (-1: none)
   };
   struct Pending {
     std::string client_id;
@@ -139,15 +183,22 @@ class PolicyServer {
     Eigen::MatrixXd history;  // O x To, oldest first
   };
 
+  /// Decides `requests` split across the pool's threads (one call per share).
+  std::vector<SamplerResult> DecideSplit(const std::vector<SamplerRequest>& requests);
+
   ServerConfig config_;
   const Policy& strong_;  // non-owning
   Sampler sampler_;
+  std::unique_ptr<internal::ShardPool> pool_;  // null with one thread
   std::map<std::string, Client> clients_;
   std::deque<Pending> queue_;
   int64_t chunks_served_ = 0;
   int64_t malformed_ = 0, stale_ = 0, out_of_order_ = 0, unknown_client_ = 0, errors_ = 0;
   int64_t bad_action_horizon_ = 0;
   std::deque<int64_t> latencies_;
+  int64_t last_arrival_utime_ = 0; // when the last observation was submitted
+  int64_t batches_ = 0;
+  std::deque<int> batch_window_;   // decisions per batch since RestartBatchWindow(), bounded
 };
 
 }  // namespace sgad
