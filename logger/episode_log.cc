@@ -49,6 +49,14 @@ RobomimicEpisode EpisodeLog::ToRobomimic(const std::vector<std::pair<std::string
   for (const auto& [step, o] : observations_) obs.push_back(&o);
   const Eigen::Index n = static_cast<Eigen::Index>(obs.size()) - 1;
   const size_t dim = obs[0]->obs.size();
+  // Every observation, the last one included (it only fills next_obs), must have the
+  // first one's length before any row is copied.
+  for (const Observation* o : obs) {
+    SGAD_THROW_UNLESS(o->obs.size() == dim,
+                      fmt::format("episode {} of '{}': observation at step {} has {} entries, the "
+                                  "first has {}",
+                                  episode_id_, client_id_, o->step, o->obs.size(), dim));
+  }
 
   std::vector<std::pair<std::string, int>> split = keys;
   int total = 0;

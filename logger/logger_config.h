@@ -17,6 +17,8 @@ struct LoggerConfig : NodeLink {  // lcm, channels
   double end_grace_s = 0.5;    ///< wait this long after END for late observations, s
   double valid_fraction = 0.1;  ///< share of the recorded demos listed in mask/valid
   int64_t split_seed = 1;       ///< seed of the train/valid shuffle (rewritten per episode)
+  double open_episode_timeout_s = 600;  ///< an episode silent this long without END is dropped (0: never), s
+  int max_open_episodes = 1024;  ///< episodes in progress at once; messages of a new one over it are dropped
 
   /// Lists the fields for config loading.
   template <typename Archive>
@@ -27,6 +29,8 @@ struct LoggerConfig : NodeLink {  // lcm, channels
     a.Field("end_grace_s", end_grace_s, AtLeast(0.0));
     a.Field("valid_fraction", valid_fraction, InRange(0.0, 0.9));
     a.Field("split_seed", split_seed);
+    a.Field("open_episode_timeout_s", open_episode_timeout_s, InRange(0.0, 1e7));
+    a.Field("max_open_episodes", max_open_episodes, InRange(1, 1 << 20));
   }
 };
 

@@ -30,24 +30,29 @@ LoggerNode::LoggerNode(const LoggerConfig& config, Transport& transport, std::st
   subscriptions_.push_back(SubscribeMessages<Observation>(
       transport_, ch.observation_prefix + ".*",
       [this](const Observation& m, const MessageInfo&) {
-        Episode(m.client_id, m.episode_id, m.task).AddObservation(m);
+        if (EpisodeLog* e = Episode(m.client_id, m.episode_id, m.task)) e->AddObservation(m);
       },
       regex));
   subscriptions_.push_back(SubscribeMessages<ActionChunk>(
       transport_, ch.action_prefix + ".*",
       [this](const ActionChunk& m, const MessageInfo&) {
-        Episode(m.client_id, m.episode_id, "").AddChunk(m);
+        if (EpisodeLog* e = Episode(m.client_id, m.episode_id, "")) e->AddChunk(m);
       },
       regex));
   subscriptions_.push_back(SubscribeMessages<EpisodeEvent>(
       transport_, ch.episode, [this](const EpisodeEvent& m, const MessageInfo& info) {
         if (m.kind != EpisodeEventKind::kEnd) return;
         const EpisodeOutcome& o = m.outcome;
-        Episode(o.client_id, o.episode_id, o.task).SetOutcome(o);
+        EpisodeLog* e = Episode(o.client_id, o.episode_id, o.task);
+        if (e == nullptr) return;
+        e->SetOutcome(o);
         ended_at_[{o.client_id, o.episode_id}] = info.recv_utime;
       }));
   subscriptions_.push_back(transport_.Subscribe<policy_status_t>(
       ch.status, [this](const policy_status_t& m, const MessageInfo&) {
+        // Bounded: 1e5 rows are a day of 1 Hz heartbeats; a flood cannot grow it further.
+        constexpr size_t kMaxStatusRows = 100000;
+        if (status_rows_.size() >= kMaxStatusRows) return;
         status_rows_.push_back({static_cast<double>(m.utime), static_cast<double>(m.seq),
                                 static_cast<double>(m.uptime_us), static_cast<double>(m.num_clients),
                                 static_cast<double>(m.chunks_served),
@@ -79,13 +84,37 @@ LoggerNode::LoggerNode(const LoggerConfig& config, Transport& transport, std::st
                        configs_["sgad-logger:" + config_.out], 0);
 }
 
+int64_t LoggerNode::rejected_messages() const {
+  int64_t n = 0;
+  for (SubscriptionId id : subscriptions_) {
+    const SubscriptionStats s = transport_.stats(id);
+    n += s.decode_errors + s.handler_errors;
+  }
+  return n;
+}
+
 LoggerNode::~LoggerNode() {
   for (SubscriptionId id : subscriptions_) transport_.Unsubscribe(id);
 }
 
-EpisodeLog& LoggerNode::Episode(const std::string& client, int64_t episode,
+EpisodeLog* LoggerNode::Episode(const std::string& client, int64_t episode,
                                 const std::string& task) {
-  std::unique_ptr<EpisodeLog>& e = open_[{client, episode}];
+  const EpisodeKey key{client, episode};
+  auto found = open_.find(key);
+  if (found == open_.end() && static_cast<int>(open_.size()) >= config_.max_open_episodes) {
+    ExpireOpen();
+    if (static_cast<int>(open_.size()) >= config_.max_open_episodes) {
+      ++errors_;
+      if (!refused_logged_) {
+        refused_logged_ = true;
+        spdlog::error("sgad-logger: {}: {} episodes in progress (max_open_episodes); messages of "
+                      "new episodes are dropped and counted (logged once)", config_.out, open_.size());
+      }
+      return nullptr;
+    }
+  }
+  active_at_[key] = NowUtime();
+  std::unique_ptr<EpisodeLog>& e = open_[key];
   if (!e) {
     e = std::make_unique<EpisodeLog>(client, episode, task);
     // A simulator publishes its config as each episode starts, before its observations.
@@ -93,7 +122,26 @@ EpisodeLog& LoggerNode::Episode(const std::string& client, int64_t episode,
     if (config != sim_configs_.end()) e->SetSimConfig(config->second);
   }
   e->NameTask(task);
-  return *e;
+  return e.get();
+}
+
+void LoggerNode::ExpireOpen() {
+  if (config_.open_episode_timeout_s <= 0) return;
+  const int64_t now = NowUtime();
+  const auto timeout_us = static_cast<int64_t>(config_.open_episode_timeout_s * 1e6);
+  for (auto it = open_.begin(); it != open_.end();) {
+    const auto active = active_at_.find(it->first);
+    const bool idle = active == active_at_.end() || now - active->second > timeout_us;
+    if (idle && !ended_at_.count(it->first)) {
+      ++errors_;
+      spdlog::error("sgad-logger: {}: episode {} of {} dropped: no END and no message for {:.0f} s",
+                    config_.out, it->first.second, it->first.first, config_.open_episode_timeout_s);
+      active_at_.erase(it->first);
+      it = open_.erase(it);
+    } else {
+      ++it;
+    }
+  }
 }
 
 RobomimicWriter& LoggerNode::Writer(const std::string& env_args) {
@@ -133,19 +181,21 @@ void LoggerNode::WriteFinished(bool shutting_down) {
       // data/env_args is the first episode's; an episode run otherwise says so itself.
       if (env_args != env_args_) episode.attributes["env_args"] = env_args;
       const std::string demo = writer.Append(episode);
-      WriteMasks();
       written_.push_back(demo);
+      WriteMasks();
       spdlog::info("sgad-logger: {} <- episode {} of {} ({} observations)", demo, e.episode_id(),
                    e.client_id(), e.num_observations());
     } catch (const std::exception& ex) {
       ++errors_;
-      spdlog::error("sgad-logger: episode {} of {} not recorded: {}", e.episode_id(), e.client_id(),
-                    ex.what());
+      spdlog::error("sgad-logger: {}: episode {} of {} not recorded: {}", config_.out, e.episode_id(),
+                    e.client_id(), ex.what());
     }
     ended_at_.erase(it->first);
+    active_at_.erase(it->first);
     it = open_.erase(it);
     WriteStatus();
   }
+  ExpireOpen();
 }
 
 void LoggerNode::WriteStatus() {
@@ -155,8 +205,14 @@ void LoggerNode::WriteStatus() {
     table.row(static_cast<Eigen::Index>(i)) =
         Eigen::Map<const Eigen::RowVectorXd>(status_rows_[i].data(), 13);
   }
-  writer_->WriteTable("status", "policy", table);
-  status_rows_written_ = status_rows_.size();
+  try {
+    writer_->WriteTable("status", "policy", table);
+    status_rows_written_ = status_rows_.size();
+  } catch (const std::exception& ex) {
+    // Rewritten whole with the next episode or at exit; counted and said once per failure.
+    ++errors_;
+    spdlog::error("sgad-logger: {}: status table not written: {}", config_.out, ex.what());
+  }
 }
 
 void LoggerNode::SpinOnce(std::chrono::milliseconds timeout) {

@@ -47,11 +47,21 @@ class LoggerNode {
   int episodes_written() const { return static_cast<int>(written_.size()); }
   /// Messages that could not be recorded (e.g. an episode too short to form a demo).
   int64_t errors() const { return errors_; }
+  /// Episodes in progress (messages seen, not yet written or dropped).
+  int open_episodes() const { return static_cast<int>(open_.size()); }
+  /// Messages refused on the logger's subscriptions since start: bytes that did not
+  /// decode and inconsistent messages (counted per subscription by the transport).
+  int64_t rejected_messages() const;
 
  private:
   using EpisodeKey = std::pair<std::string, int64_t>;  // (client, episode)
 
-  EpisodeLog& Episode(const std::string& client, int64_t episode, const std::string& task);
+  /// The open episode (client, episode), created if new; null (counted, logged once) when
+  /// max_open_episodes are open already. Marks it active now.
+  EpisodeLog* Episode(const std::string& client, int64_t episode, const std::string& task);
+  /// Drops the open episodes that saw no message for open_episode_timeout_s and have not
+  /// ended (counted and logged).
+  void ExpireOpen();
   /// Writes every ended episode whose final observation arrived (or whose grace period
   /// passed, or all ended ones when shutting down).
   void WriteFinished(bool shutting_down);
@@ -68,6 +78,8 @@ class LoggerNode {
   std::unique_ptr<EventLogWriter> event_log_;
   std::map<EpisodeKey, std::unique_ptr<EpisodeLog>> open_;
   std::map<EpisodeKey, int64_t> ended_at_;  // utime the END event arrived
+  std::map<EpisodeKey, int64_t> active_at_;  // utime of the last message of each open episode
+  bool refused_logged_ = false;
   std::vector<std::string> written_;
   std::map<std::string, std::string> configs_;     // "process:instance" -> YAML
   std::map<std::string, std::string> sim_configs_;  // client -> YAML of its sgad-sim

@@ -23,7 +23,8 @@ int main(int argc, char** argv) {
     sgad::LoggerNode node(config, transport, sgad::ConfigToYaml(config));
     spdlog::info("sgad-logger: recording {} at {}", config.out, transport.url());
     sgad::RunUntilSignal(node);
-    spdlog::info("sgad-logger: {} episodes in {}", node.episodes_written(), config.out);
+    spdlog::info("sgad-logger: {} episodes in {}; {} messages rejected, {} not recorded",
+                 node.episodes_written(), config.out, node.rejected_messages(), node.errors());
     return 0;
   });
 }

@@ -39,7 +39,8 @@ int main(int argc, char** argv) {
                                              {"held_steps", o.held_steps},
                                              {"late_chunks", o.late_chunks},
                                              {"chunks", o.chunks_accepted},
-                                             {"bad_chunks", o.chunks_refused}})
+                                             {"bad_chunks", o.chunks_refused},
+                                             {"rejected_messages", node.rejected_messages()}})
                 << std::endl;
     }
     return 0;

@@ -204,7 +204,8 @@ EpisodeDriver::EpisodeDriver(Transport& transport, const Channels& channels)
       [this](const EpisodeEvent& m, const MessageInfo&) { events_.push_back(m); }));
   subs_.push_back(transport_.Subscribe<process_config_t>(
       channels_.config, [this](const process_config_t& m, const MessageInfo&) {
-        configured_[m.instance_id] = true;
+        // Bounded: a flood of made-up instance ids cannot grow the map.
+        if (configured_.size() < 4096 || configured_.count(m.instance_id)) configured_[m.instance_id] = true;
       }));
   subs_.push_back(transport_.Subscribe<policy_status_t>(
       channels_.status, [this](const policy_status_t&, const MessageInfo&) { policy_seen_ = true; }));
@@ -213,10 +214,20 @@ EpisodeDriver::EpisodeDriver(Transport& transport, const Channels& channels)
   subs_.push_back(SubscribeMessages<ActionChunk>(
       transport_, channels_.action_prefix + ".*",
       [this](const ActionChunk& m, const MessageInfo&) {
+        if (served_.size() >= 4096 && !served_.count(m.client_id)) return;  // bounded
         served_[m.client_id] = fmt::format("{} n={} beta={:g}", m.sampler.name,
                                            m.sampler.num_samples, m.sampler.beta);
       },
       any));
+}
+
+int64_t EpisodeDriver::rejected_messages() const {
+  int64_t n = 0;
+  for (SubscriptionId s : subs_) {
+    const SubscriptionStats st = transport_.stats(s);
+    n += st.decode_errors + st.handler_errors;
+  }
+  return n;
 }
 
 EpisodeDriver::~EpisodeDriver() {
@@ -243,7 +254,7 @@ void EpisodeDriver::WaitReady(const std::vector<std::string>& configured,
                                      transport_.url()));
     }
     if (check) check();
-    transport_.Handle(std::chrono::milliseconds(50));
+    HandleSurviving(transport_, std::chrono::milliseconds(50), "sgad-rollout", &handler_errors_);
   }
 }
 
@@ -285,7 +296,7 @@ std::vector<EpisodeOutcome> EpisodeDriver::Run(const std::vector<std::string>& c
   std::vector<EpisodeOutcome> results;
   auto last_progress = Clock::now();
   while (results.size() < seeds.size()) {
-    transport_.Handle(std::chrono::milliseconds(20));
+    HandleSurviving(transport_, std::chrono::milliseconds(20), "sgad-rollout", &handler_errors_);
     for (const EpisodeEvent& e : events_) {
       const EpisodeOutcome& r = e.outcome;
       for (Pending& p : pending) {
@@ -512,6 +523,7 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
     results_log << summary.Json() << std::endl;
     summaries.push_back(std::move(summary));
   }
+  spdlog::info("sgad-rollout: {} messages rejected on its subscriptions", driver.rejected_messages());
   return summaries;
 }
 

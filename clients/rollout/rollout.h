@@ -24,6 +24,7 @@
 #include "common/config/config.h"
 #include "common/messages/messages.h"
 #include "common/stats/stats.h"
+#include "common/transport/handle_guard.h"
 #include "common/transport/node_link.h"
 #include "common/transport/transport.h"
 #include "service/samplers/sampler_config.h"
@@ -192,6 +193,9 @@ class EpisodeDriver {
   void Shutdown(const std::vector<std::string>& clients);
   /// "name n=N beta=B" of the last chunk each client received, by client.
   const std::map<std::string, std::string>& served_samplers() const { return served_; }
+  /// Messages refused on the driver's subscriptions since it started: bytes that did not
+  /// decode, inconsistent messages, and handler errors (logged with their channel).
+  int64_t rejected_messages() const;
 
  private:
   struct Pending;
@@ -205,6 +209,7 @@ class EpisodeDriver {
   std::map<std::string, bool> configured_;
   std::map<std::string, std::string> served_;
   std::vector<EpisodeEvent> events_;  // episode events received, not yet looked at
+  HandlerErrorCount handler_errors_;
 };
 
 /// Called after every episode of every configuration, for progress display.

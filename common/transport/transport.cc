@@ -15,6 +15,7 @@
 
 #include <fmt/format.h>
 #include <lcm/lcm-cpp.hpp>
+#include <spdlog/spdlog.h>
 
 namespace sgad {
 
@@ -42,6 +43,22 @@ int64_t NowUtime() {
 }
 
 namespace internal {
+
+void DecodeErrorLog::Reject(const WireProblem& problem) {
+  constexpr size_t kMaxLoggedReasons = 32;
+  if (logged_.count(problem.key) == 0) {
+    if (logged_.size() < kMaxLoggedReasons) {
+      logged_.insert(problem.key);
+      spdlog::warn("channel '{}': dropped a message: {} (logged once per reason)", channel_,
+                   problem.message);
+    } else if (!saturated_) {
+      saturated_ = true;
+      spdlog::warn("channel '{}': more than {} distinct decode errors; further reasons are "
+                   "counted, not logged", channel_, kMaxLoggedReasons);
+    }
+  }
+  throw DecodeError(problem.message);
+}
 
 /// The LCM instance and the subscriptions of one Transport.
 class LcmSession {

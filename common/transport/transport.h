@@ -8,12 +8,14 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "common/config/config.h"
 #include "common/transport/lcm_config.h"
+#include "common/transport/wire_check.h"
 
 namespace sgad {
 
@@ -77,6 +79,23 @@ using RawHandler = std::function<void(const uint8_t* data, size_t size, const Me
 
 namespace internal {
 class LcmSession;
+
+/// Logs the decode errors of one subscription, once per reason (WireProblem::key), and
+/// turns them into DecodeError. At most a fixed number of distinct reasons is logged per
+/// subscription; later new reasons are counted but not logged. One thread (the handling
+/// thread of the subscription's Transport).
+class DecodeErrorLog {
+ public:
+  /// `channel` names the subscription in the log.
+  explicit DecodeErrorLog(std::string channel) : channel_(std::move(channel)) {}
+  /// Logs `problem` if its reason is new, then throws DecodeError with its message.
+  [[noreturn]] void Reject(const WireProblem& problem);
+
+ private:
+  std::string channel_;
+  std::set<std::string> logged_;
+  bool saturated_ = false;
+};
 }  // namespace internal
 
 /// One LCM connection with typed publish/subscribe.
@@ -108,22 +127,45 @@ class Transport {
     return PublishRaw(channel, buffer.data(), buffer.size());
   }
 
-  /// Subscribes `handler` to messages of type Msg on `channel`. Bytes that do not decode
-  /// as exactly one Msg are counted as decode errors and never reach the handler.
+  /// Subscribes `handler` to messages of type Msg on `channel`. Bytes that are not exactly
+  /// one Msg never reach the handler: they are checked against Msg's wire schema before
+  /// the generated decoder sees them (see wire_check.h), anything the decoder throws is
+  /// caught, and either way the message counts as a decode error of the subscription,
+  /// logged once per reason.
   template <typename Msg>
   SubscriptionId Subscribe(const std::string& channel,
                            std::function<void(const Msg&, const MessageInfo&)> handler,
                            const SubscribeOptions& options = {}) {
+    if (!HasWireSchema(Msg::getTypeName())) {
+      throw std::logic_error("no wire schema for LCM type " + std::string(Msg::getTypeName()));
+    }
+    auto log = std::make_shared<internal::DecodeErrorLog>(channel);
     return SubscribeRaw(
         channel,
-        [handler = std::move(handler)](const uint8_t* data, size_t size, const MessageInfo& info) {
+        [handler = std::move(handler), log](const uint8_t* data, size_t size, const MessageInfo& info) {
           Msg msg;
-          const int used = msg.decode(data, 0, static_cast<int>(size));
-          if (used < 0) throw DecodeError("cannot decode " + std::string(Msg::getTypeName()));
+          WireProblem problem;
+          if (!CheckWire(data, size, Msg::getHash(), Msg::getTypeName(), &problem)) {
+            log->Reject(problem);
+          }
+          int used = -1;
+          try {
+            used = msg.decode(data, 0, static_cast<int>(size));
+          } catch (const std::exception& e) {
+            log->Reject({std::string(Msg::getTypeName()) + ": decoder threw",
+                         std::string(Msg::getTypeName()) + ": decoder threw: " + e.what()});
+          } catch (...) {
+            log->Reject({std::string(Msg::getTypeName()) + ": decoder threw",
+                         std::string(Msg::getTypeName()) + ": decoder threw a non-standard exception"});
+          }
+          if (used < 0) {
+            log->Reject({std::string(Msg::getTypeName()) + ": cannot decode",
+                         "cannot decode " + std::string(Msg::getTypeName())});
+          }
           if (static_cast<size_t>(used) != size) {
-            throw DecodeError(std::string(Msg::getTypeName()) + ": " +
-                              std::to_string(size - static_cast<size_t>(used)) +
-                              " trailing bytes");
+            log->Reject({std::string(Msg::getTypeName()) + ": trailing bytes",
+                         std::string(Msg::getTypeName()) + ": " +
+                             std::to_string(size - static_cast<size_t>(used)) + " trailing bytes"});
           }
           handler(msg, info);
         },

@@ -1,5 +1,7 @@
 #include "service/lcm/policy_node.h"
 
+#include "common/transport/handle_guard.h"
+
 #include <algorithm>
 
 #include <fmt/format.h>
@@ -40,6 +42,9 @@ void PolicyNode::PublishConfig() {
 PolicyNode::~PolicyNode() { transport_.Unsubscribe(subscription_); }
 
 void PolicyNode::LogOnce(const std::string& client, const std::string& reason) {
+  // Bounded: hostile client ids cannot grow the set; later new pairs are counted only.
+  constexpr size_t kMaxLogged = 1024;
+  if (logged_.size() >= kMaxLogged) return;
   if (logged_.emplace(client, reason).second) {
     spdlog::warn("sgad-policy: ignoring observations from '{}': {} (counted; logged once)",
                  client, reason);
@@ -104,18 +109,18 @@ bool PolicyNode::Publish(const ChunkOutput& o) {
 int PolicyNode::SpinOnce(std::chrono::milliseconds timeout) {
   const int64_t now = NowUtime();
   const auto until_status = std::chrono::milliseconds(std::max<int64_t>(0, (next_status_utime_ - now) / 1000));
-  transport_.Handle(std::min(timeout, until_status));
-  const SubscriptionStats sub = transport_.stats(subscription_);
-  if (sub.decode_errors > decode_errors_seen_) {
-    decode_errors_seen_ = sub.decode_errors;
-    LogOnce("?", "undecodable bytes: " + sub.last_error);
-  }
+  // Undecodable bytes are counted (and logged once per reason) by the transport; a
+  // handler that throws is logged with its channel, counted in `errors`, and survived.
+  HandleSurviving(transport_, std::min(timeout, until_status), "sgad-policy", &handler_errors_);
 
   int published = 0;
   while (server_.pending() > 0) {
     for (const ChunkOutput& o : server_.Serve(NowUtime())) {
       if (Publish(o)) ++published;
     }
+    // The heartbeat keeps its period under load: checked after every batch, not only
+    // once the queue is empty (which busy clients may never let happen).
+    if (NowUtime() >= next_status_utime_) PublishStatus();
   }
   if (NowUtime() >= next_status_utime_) PublishStatus();
   return published;
@@ -133,6 +138,7 @@ ServerStats PolicyNode::stats() const {
 }
 
 void PolicyNode::PublishStatus() {
+  server_.ExpireIdleClients(NowUtime());
   const ServerStats s = stats();
   policy_status_t m{};
   m.utime = NowUtime();

@@ -13,6 +13,7 @@
 
 #include "common/config/config.h"
 #include "common/transport/channels.h"
+#include "common/transport/handle_guard.h"
 #include "common/transport/transport.h"
 #include "service/lcm/policy_node_config.h"
 #include "service/server/policy_server.h"
@@ -65,7 +66,7 @@ class PolicyNode {
   int64_t next_status_utime_;
   int64_t chunk_seq_ = 0, status_seq_ = 0, config_seq_ = 0;
   int64_t channel_mismatch_ = 0;
-  int64_t decode_errors_seen_ = 0;
+  HandlerErrorCount handler_errors_;  // handler errors survived (also in the subscription stats)
   std::set<std::pair<std::string, std::string>> logged_;
   std::atomic<bool> stop_{false};
 };

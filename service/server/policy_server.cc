@@ -17,10 +17,10 @@ constexpr size_t kLatencyWindow = 1000;
 // The name of each Rejection, in the enum's order.
 constexpr const char* kRejectionNames[] = {
     "accepted", "malformed", "out of order", "stale", "unknown client", "duplicate",
-    "action_horizon out of range",
+    "action_horizon out of range", "over max_clients",
 };
 static_assert(std::size(kRejectionNames) ==
-                  static_cast<size_t>(Rejection::kBadActionHorizon) + 1,
+                  static_cast<size_t>(Rejection::kOverCapacity) + 1,
               "one name per Rejection");
 
 }  // namespace
@@ -93,7 +93,17 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
     ++stale_;
     return Rejection::kStale;
   }
-  Client& c = clients_[in.client_id];
+  auto found = clients_.find(in.client_id);
+  if (found == clients_.end()) {
+    if (static_cast<int>(clients_.size()) >= config_.max_clients) ExpireIdleClients(now_utime);
+    if (static_cast<int>(clients_.size()) >= config_.max_clients) {
+      ++over_capacity_;
+      return Rejection::kOverCapacity;
+    }
+    found = clients_.emplace(in.client_id, Client{}).first;
+  }
+  Client& c = found->second;
+  c.last_seen_utime = now_utime;
   if (in.seq <= c.last_seq && in.step == 0 && in.seq < c.last_seq) {
     // The simulator restarted (its sequence starts over with a new first step): a new
     // session of this client, not an old message. Its prior stays until the decisions of
@@ -217,6 +227,21 @@ const ChunkOutput* PolicyServer::LastAnswer(const std::string& client_id, int64_
   return &*it->second.last_answer;
 }
 
+void PolicyServer::ExpireIdleClients(int64_t now_utime) {
+  if (config_.client_idle_s <= 0) return;
+  const auto idle_us = static_cast<int64_t>(config_.client_idle_s * 1e6);
+  for (auto it = clients_.begin(); it != clients_.end();) {
+    const bool queued = std::any_of(queue_.begin(), queue_.end(),
+                                    [&](const Pending& p) { return p.client_id == it->first; });
+    if (!queued && now_utime - it->second.last_seen_utime > idle_us) {
+      it = clients_.erase(it);
+      ++expired_clients_;
+    } else {
+      ++it;
+    }
+  }
+}
+
 ServerStats PolicyServer::stats() const {
   ServerStats s;
   for (const auto& [id, c] : clients_) s.clients.push_back(id);
@@ -225,7 +250,9 @@ ServerStats PolicyServer::stats() const {
   s.bad_action_horizon = bad_action_horizon_;
   s.stale = stale_;
   s.out_of_order = out_of_order_;
-  s.unknown_client = unknown_client_;
+  s.unknown_client = unknown_client_ + over_capacity_;
+  s.over_capacity = over_capacity_;
+  s.expired_clients = expired_clients_;
   s.errors = errors_;
   const std::vector<int64_t> window(latencies_.begin(), latencies_.end());
   s.latency_p50_us = Quantile(window, 0.5);

@@ -36,6 +36,7 @@ enum class Rejection {
   kUnknownClient,  ///< not in ServerConfig::clients
   kDuplicate,      ///< a retransmission of the client's last observation (not an error)
   kBadActionHorizon,  ///< action_horizon outside 1..H-To+1 (counted as malformed too)
+  kOverCapacity,      ///< a new client while max_clients have state (counted as unknown too)
 };
 
 /// A short name of a rejection, e.g. "stale".
@@ -60,6 +61,8 @@ struct ServerStats {
   /// Refusals by reason; `malformed` includes the `bad_action_horizon` ones.
   int64_t malformed = 0, stale = 0, out_of_order = 0, unknown_client = 0, errors = 0;
   int64_t bad_action_horizon = 0;  ///< observations whose action_horizon was out of range
+  int64_t over_capacity = 0;  ///< observations of new clients refused at max_clients (in unknown_client too)
+  int64_t expired_clients = 0;  ///< clients whose state expired after client_idle_s
   int64_t latency_p50_us = 0;  ///< over the last 1000 chunks, microseconds
   int64_t latency_p99_us = 0;  ///< over the last 1000 chunks, microseconds
   int queue_depth = 0;         ///< decisions waiting
@@ -94,6 +97,10 @@ class PolicyServer {
   int pending() const { return static_cast<int>(queue_.size()); }
   /// A snapshot of the counters.
   ServerStats stats() const;
+  /// Drops the state of every client silent for more than client_idle_s at `now_utime`
+  /// (microseconds since the Unix epoch) with no decision queued. Submit calls it before
+  /// refusing a new client at max_clients; the node calls it with each heartbeat.
+  void ExpireIdleClients(int64_t now_utime);
   /// Counts an internal error reported by the node (e.g. a failed publish).
   void CountError() { ++errors_; }
   /// The settings.
@@ -126,6 +133,7 @@ class PolicyServer {
     int64_t state_session = -1;
     int64_t state_episode = -1;
     std::optional<ChunkOutput> last_answer;
+    int64_t last_seen_utime = 0;  // arrival of its last accepted-for-state observation
   };
   struct Pending {
     std::string client_id;
@@ -147,6 +155,7 @@ class PolicyServer {
   int64_t chunks_served_ = 0;
   int64_t malformed_ = 0, stale_ = 0, out_of_order_ = 0, unknown_client_ = 0, errors_ = 0;
   int64_t bad_action_horizon_ = 0;
+  int64_t over_capacity_ = 0, expired_clients_ = 0;
   std::deque<int64_t> latencies_;
 };
 

@@ -18,6 +18,8 @@ struct ServerConfig {
   std::vector<std::string> clients;    ///< client ids served; empty: every client
   double max_obs_age_s = 1.0;          ///< observations older than this are stale (0: no check), s
   int max_batch = 64;                  ///< decisions evaluated in one batch, at most
+  int max_clients = 256;               ///< clients with state at once; a new one over it is refused
+  double client_idle_s = 300;          ///< a client silent this long loses its state (0: never), s
   int64_t seed = 0;                    ///< base of every decision's seed
   SamplerConfig sampler;               ///< the sampler that chooses chunks
 
@@ -28,6 +30,8 @@ struct ServerConfig {
     a.Field("clients", clients);
     a.Field("max_obs_age_s", max_obs_age_s, AtLeast(0.0));
     a.Field("max_batch", max_batch, InRange(1, 4096));
+    a.Field("max_clients", max_clients, InRange(1, 65536));
+    a.Field("client_idle_s", client_idle_s, InRange(0.0, 1e7));
     a.Field("seed", seed);
     a.Field("sampler", sampler);
   }

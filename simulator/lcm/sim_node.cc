@@ -100,6 +100,15 @@ void SimNode::AcceptChunk(const ActionChunk& m, int64_t arrival_utime) {
   latest_ = std::move(c);
 }
 
+int64_t SimNode::rejected_messages() const {
+  int64_t n = 0;
+  for (SubscriptionId s : {chunk_sub_, command_sub_}) {
+    const SubscriptionStats st = transport_.stats(s);
+    n += st.decode_errors + st.handler_errors;
+  }
+  return n;
+}
+
 bool SimNode::Interrupted() const {
   return stop_.load() || (config_.episodes == 0 && !commands_.empty());
 }
@@ -230,7 +239,8 @@ void SimNode::RunLockstep(EpisodeOutcome* o) {
       // An answer that was refused (too short for h) ends the wait: this step holds.
       auto refused = [&] { return refused_answer_seq_ == last_obs_seq_; };
       while (!answered() && !refused() && Clock::now() < deadline && !Interrupted()) {
-        transport_.Handle(std::min(Until(std::min(deadline, next_resend)), std::chrono::milliseconds(50)));
+        HandleSurviving(transport_, std::min(Until(std::min(deadline, next_resend)), std::chrono::milliseconds(50)),
+                        "sgad-sim " + config_.client_id, &handler_errors_);
         if (!answered() && Clock::now() >= next_resend) {
           ResendObservation();
           next_resend += resend;
@@ -262,7 +272,7 @@ void SimNode::RunRealtime(EpisodeOutcome* o) {
   while (!task_->Done() && !Interrupted()) {
     next += period;
     do {
-      transport_.Handle(Until(next));
+      HandleSurviving(transport_, Until(next), "sgad-sim " + config_.client_id, &handler_errors_);
     } while (Clock::now() < next && !Interrupted());
     const int t = task_->StepCount();
     bool held = true;
@@ -318,7 +328,7 @@ std::vector<EpisodeOutcome> SimNode::Run() {
   }
   while (!stop_.load()) {
     if (commands_.empty()) {
-      transport_.Handle(std::chrono::milliseconds(100));
+      HandleSurviving(transport_, std::chrono::milliseconds(100), "sgad-sim " + config_.client_id, &handler_errors_);
       continue;
     }
     const SimCommand c = commands_.front();

@@ -27,6 +27,7 @@
 #include "common/config/config.h"
 #include "common/messages/messages.h"
 #include "common/transport/channels.h"
+#include "common/transport/handle_guard.h"
 #include "common/transport/transport.h"
 #include "simulator/lcm/sim_node_config.h"
 #include "simulator/perturbation.h"
@@ -55,6 +56,10 @@ class SimNode {
   /// Asks the node to stop after the current step. Async-signal-safe.
   void Stop() { stop_.store(true); }
 
+  /// Messages refused on the node's chunk and command subscriptions since it started:
+  /// bytes that did not decode, inconsistent messages, and handler errors (logged with
+  /// their channel). Chunks that decode but do not fit the episode count as bad chunks.
+  int64_t rejected_messages() const;
   /// The task (read-only view).
   const Task& task() const { return *task_; }
 
@@ -108,6 +113,7 @@ class SimNode {
   Eigen::Vector2d drift_origin_ = Eigen::Vector2d::Zero();
   std::deque<SimCommand> commands_;
   int64_t last_command_seq_ = -1, last_command_utime_ = 0;  // the last command taken
+  HandlerErrorCount handler_errors_;
   std::atomic<bool> stop_{false};
 };
 

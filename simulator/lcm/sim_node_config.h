@@ -40,7 +40,7 @@ struct SimNodeConfig : NodeLink {  // lcm, channels
     a.Field("resend_period_s", resend_period_s, AtLeast(0.001));
     a.Field("realtime_factor", realtime_factor, AtLeast(0.01));
     a.Field("seed", seed);
-    a.Field("episodes", episodes, AtLeast(0));
+    a.Field("episodes", episodes, InRange(0, 100000000));
   }
 };
 

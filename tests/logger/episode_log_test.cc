@@ -115,3 +115,23 @@ TEST_CASE("an episode of one observation is not a demo", "[logger]") {
 }
 
 }  // namespace sgad
+
+namespace sgad {
+
+TEST_CASE("an episode whose last observation has obs_dim 0 is refused, not read past", "[logger]") {
+  for (bool named : {false, true}) {
+    EpisodeLog log("sim0", 4, "push_t");
+    for (int s = 0; s < 3; ++s) log.AddObservation(Obs(s));
+    Observation last = Obs(3, true);
+    last.obs.clear();  // well-formed on the wire: obs_dim 0
+    log.AddObservation(last);
+    INFO("named keys: " << named);
+    const std::vector<std::pair<std::string, int>> keys =
+        named ? std::vector<std::pair<std::string, int>>{{"a", 1}, {"b", 2}}
+              : std::vector<std::pair<std::string, int>>{};
+    CHECK_THROWS_WITH(log.ToRobomimic(keys),
+                      Catch::Contains("observation at step 3 has 0 entries, the first has 3"));
+  }
+}
+
+}  // namespace sgad

@@ -8,3 +8,8 @@ add_executable(sgad_test_flood flooder.cc)
 set_target_properties(sgad_test_flood PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 target_link_libraries(sgad_test_flood PRIVATE sgad_transport sgad_lcmtypes sgad_json CLI11::CLI11 fmt::fmt)
 target_compile_definitions(sgad_test_support PUBLIC SGAD_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+add_executable(sgad_test_hostile hostile.cc)
+set_target_properties(sgad_test_hostile PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+target_include_directories(sgad_test_hostile PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(sgad_test_hostile PRIVATE sgad_transport sgad_lcmtypes sgad_json CLI11::CLI11 fmt::fmt)
