@@ -1,5 +1,7 @@
 #include "model/policy_config.h"
 
+#include <unistd.h>
+
 #include <fmt/format.h>
 
 namespace sgad {
@@ -31,6 +33,44 @@ void CheckPolicyConfig(const PolicyConfig& c) {
   }
   if (!(c.scheduler.edm.sigma_min < c.scheduler.edm.sigma_max)) {
     Fail("policy.scheduler.edm.sigma_min", "must be below sigma_max");
+  }
+  CheckFitsInMemory(c, 0, "policy.network");
+}
+
+MemoryEstimate EstimateMemory(const PolicyConfig& c, int64_t batch) {
+  // The residual MLP: time embedding e -> 4e -> e, input S -> w, blocks of two w x w
+  // layers and a FiLM projection of the condition (e + To*O) to 2w, output w -> S.
+  const double e = c.network.time_embed_dim, w = c.network.hidden_dim, k = c.network.num_blocks;
+  const double sample = static_cast<double>(c.horizon) * c.action_dim;
+  const double cond = e + static_cast<double>(c.obs_horizon) * c.obs_dim;
+  MemoryEstimate m;
+  m.parameters = (e * 4 * e + 4 * e) + (4 * e * e + e) + (sample * w + w) +
+                 k * (2 * (w * w + w) + cond * 2 * w + 2 * w) + (w * sample + sample);
+  constexpr double kFloat = 4;
+  if (batch <= 0) {
+    m.bytes = 2 * m.parameters * kFloat;  // weights and their average
+  } else {
+    // Weights, gradients, two Adam moments, the average, one double accumulation copy;
+    // activations kept for backprop: about 8 w-wide rows per block plus input and output.
+    const double activations = static_cast<double>(batch) * (8 * w * (k + 1) + 2 * sample + cond);
+    m.bytes = 6 * m.parameters * kFloat + 2 * activations * 8;
+  }
+  return m;
+}
+
+void CheckFitsInMemory(const PolicyConfig& c, int64_t batch, const std::string& what, double limit_bytes) {
+  if (limit_bytes <= 0) {
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+    limit_bytes = pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0;
+    if (limit_bytes <= 0) return;  // unknown: nothing to compare with
+  }
+  const MemoryEstimate m = EstimateMemory(c, batch);
+  if (m.bytes > limit_bytes) {
+    Fail(what, fmt::format("would need about {:.1f} GiB ({:.3g} parameters{}), more than the {:.1f} GiB "
+                           "available; reduce hidden_dim, num_blocks, the dims{}",
+                           m.bytes / (1 << 30), m.parameters,
+                           batch > 0 ? fmt::format(", batch {}", batch) : std::string(),
+                           limit_bytes / (1 << 30), batch > 0 ? " or train.batch_size" : ""));
   }
 }
 

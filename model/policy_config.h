@@ -21,9 +21,9 @@ struct NetworkConfig {
   template <typename Archive>
   void Visit(Archive& a) {
     a.Field("type", type, OneOf{std::vector<std::string>{"residual_mlp"}});
-    a.Field("hidden_dim", hidden_dim, AtLeast(1));
-    a.Field("num_blocks", num_blocks, AtLeast(0));
-    a.Field("time_embed_dim", time_embed_dim, AtLeast(2));
+    a.Field("hidden_dim", hidden_dim, InRange(1, 16384));
+    a.Field("num_blocks", num_blocks, InRange(0, 256));
+    a.Field("time_embed_dim", time_embed_dim, InRange(2, 4096));
   }
 };
 
@@ -38,12 +38,12 @@ struct DiffusionConfig {
   double ddim_eta = 0.0;                         ///< DDIM stochasticity: 0 deterministic, 1 DDPM-like
   template <typename Archive>
   void Visit(Archive& a) {
-    a.Field("num_train_steps", num_train_steps, AtLeast(2));
+    a.Field("num_train_steps", num_train_steps, InRange(2, 100000));
     a.Field("beta_schedule", beta_schedule, OneOf{std::vector<std::string>{"squaredcos_cap_v2", "linear"}});
     a.Field("beta_start", beta_start, InRange(0.0, 1.0));
     a.Field("beta_end", beta_end, InRange(0.0, 1.0));
     a.Field("clip_sample", clip_sample);
-    a.Field("ddim_steps", ddim_steps, AtLeast(1));
+    a.Field("ddim_steps", ddim_steps, InRange(1, 100000));
     a.Field("ddim_eta", ddim_eta, InRange(0.0, 1.0));
   }
 };
@@ -66,7 +66,7 @@ struct EdmConfig {
     a.Field("rho", rho, AtLeast(1e-3));
     a.Field("p_mean", p_mean);
     a.Field("p_std", p_std, AtLeast(0.0));
-    a.Field("num_steps", num_steps, AtLeast(1));
+    a.Field("num_steps", num_steps, InRange(1, 10000));
     a.Field("solver", solver, OneOf{std::vector<std::string>{"heun", "euler"}});
   }
 };
@@ -76,7 +76,7 @@ struct FlowConfig {
   int num_steps = 10;  ///< Euler steps of the sampling ODE
   template <typename Archive>
   void Visit(Archive& a) {
-    a.Field("num_steps", num_steps, AtLeast(1));
+    a.Field("num_steps", num_steps, InRange(1, 10000));
   }
 };
 
@@ -107,11 +107,12 @@ struct PolicyConfig {
   SchedulerConfig scheduler;          ///< training target and sampling loop
   template <typename Archive>
   void Visit(Archive& a) {
-    a.Field("obs_horizon", obs_horizon, AtLeast(1));
-    a.Field("horizon", horizon, AtLeast(1));
-    a.Field("action_horizon", action_horizon, AtLeast(1));
-    a.Field("obs_dim", obs_dim, AtLeast(0));
-    a.Field("action_dim", action_dim, AtLeast(0));
+    // Upper bounds match the wire caps of observation_t and action_chunk_t.
+    a.Field("obs_horizon", obs_horizon, InRange(1, 64));
+    a.Field("horizon", horizon, InRange(1, 1024));
+    a.Field("action_horizon", action_horizon, InRange(1, 1024));
+    a.Field("obs_dim", obs_dim, InRange(0, 65536));
+    a.Field("action_dim", action_dim, InRange(0, 1024));
     a.Field("obs_keys", obs_keys);
     a.Field("network", network);
     a.Field("scheduler", scheduler);
@@ -167,15 +168,15 @@ struct TrainConfig {
   EmaConfig ema;                   ///< EMA of weights
   template <typename Archive>
   void Visit(Archive& a) {
-    a.Field("num_steps", num_steps, AtLeast<int64_t>(1));
-    a.Field("batch_size", batch_size, AtLeast(1));
+    a.Field("num_steps", num_steps, InRange<int64_t>(1, int64_t{1} << 40));
+    a.Field("batch_size", batch_size, InRange(1, 1 << 20));
     a.Field("warmup_steps", warmup_steps, AtLeast<int64_t>(0));
     a.Field("seed", seed);
     a.Field("val_ratio", val_ratio, InRange(0.0, 0.9));
     a.Field("val_every", val_every, AtLeast<int64_t>(0));
-    a.Field("val_batches", val_batches, AtLeast(1));
+    a.Field("val_batches", val_batches, InRange(1, 1 << 20));
     a.Field("checkpoint_every", checkpoint_every, AtLeast<int64_t>(0));
-    a.Field("num_shards", num_shards, AtLeast(1));
+    a.Field("num_shards", num_shards, InRange(1, 1024));
     a.Field("optimizer", optimizer);
     a.Field("ema", ema);
   }
@@ -197,5 +198,23 @@ struct TrainingRunConfig {
 /// DDIM steps <= T, EDM sigma_min < sigma_max, even embedding size), after
 /// ValidateConfig. Throws ConfigError naming the key.
 void CheckPolicyConfig(const PolicyConfig& config);
+
+/// What a policy of `config` would take in memory, estimated before anything is allocated.
+struct MemoryEstimate {
+  double parameters = 0;  ///< network parameters
+  double bytes = 0;       ///< bytes: the network (serving), or with optimizer state and a
+                          ///< batch of activations (training)
+};
+
+/// Estimates the memory of serving (batch 0: weights and their average, as a checkpoint
+/// loads them) or training with `batch` windows per step (weights, gradients, Adam's two
+/// moments, the average, and the batch's activations). Uses config.obs_dim and
+/// action_dim as given (0 contributes nothing). Thread-safe.
+MemoryEstimate EstimateMemory(const PolicyConfig& config, int64_t batch = 0);
+
+/// Throws ConfigError, naming `what`, the estimate and the limit, if EstimateMemory exceeds
+/// `limit_bytes` (0: this machine's physical memory). Thread-safe.
+void CheckFitsInMemory(const PolicyConfig& config, int64_t batch, const std::string& what,
+                       double limit_bytes = 0);
 
 }  // namespace sgad

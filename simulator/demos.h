@@ -28,7 +28,7 @@ struct DemosConfig {
   template <typename Archive>
   void Visit(Archive& a) {
     a.Field("task", task);
-    a.Field("episodes", episodes, AtLeast(1));
+    a.Field("episodes", episodes, InRange(1, 100000000));
     a.Field("seed", seed);
     a.Field("out", out);
     a.Field("valid_fraction", valid_fraction, InRange(0.0, 0.9));

@@ -58,7 +58,7 @@ struct TaskConfig {
   template <typename Archive>
   void Visit(Archive& a) {
     a.Field("drift", drift);
-    a.Field("horizon", horizon, AtLeast(0));
+    a.Field("horizon", horizon, InRange(0, 1000000));
   }
 };
 

@@ -32,6 +32,7 @@ Trainer::Trainer(const TrainingRunConfig& config, const EpisodeDataset& data) : 
   ResolveDim(&pc.action_dim, data.action_dim(), "action_dim");
   CheckPolicyConfig(pc);
   ValidateConfig(config_.train);
+  CheckFitsInMemory(pc, config_.train.batch_size, "train.batch_size");
 
   const TrainConfig& tc = config_.train;
   auto [train_ids, val_ids] = SplitEpisodes(static_cast<int>(data.episodes.size()), tc.val_ratio,

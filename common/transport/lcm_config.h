@@ -21,7 +21,7 @@ struct LcmConfig {
   template <typename Archive>
   void Visit(Archive& a) {
     a.Field("url", url);
-    a.Field("queue_capacity", queue_capacity, AtLeast(1));
+    a.Field("queue_capacity", queue_capacity, InRange(1, 1 << 20));
   }
 };
 

@@ -47,7 +47,7 @@ struct ModeSettings : CoherenceDecaySetting {
   template <typename Archive>
   void Visit(Archive& a) {
     CoherenceDecaySetting::Visit(a);
-    a.Field("num_modes", num_modes, AtLeast(1));
+    a.Field("num_modes", num_modes, InRange(1, 1024));
   }
 };
 

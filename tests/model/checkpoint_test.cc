@@ -11,6 +11,7 @@
 #include <hdf5.h>
 
 #include "training/learner.h"
+#include "common/hdf5/hdf5.h"
 #include "model/policy.h"
 #include "tests/support/gradcheck.h"
 #include "tests/support/temp_path.h"
@@ -134,6 +135,24 @@ TEST_CASE("Truncated, foreign and missing files give errors, not crashes") {
   }
   CHECK_THROWS_WITH(LoadCheckpoint(foreign.string()), Catch::Contains("not an sgad policy checkpoint"));
   CHECK_THROWS_WITH(LoadCheckpoint(TempPath("absent.h5").string()), Catch::Contains("cannot open"));
+}
+
+TEST_CASE("A checkpoint whose config has num_train_steps 2000000000 is refused at load") {
+  const fs::path path = TempPath("huge_steps.h5");
+  SaveCheckpoint(path.string(), MakeCheckpoint());
+  {
+    hdf5::File f = hdf5::File::Open(path.string(), /*writable=*/true);
+    std::string yaml = f.Root().ReadStringAttribute("config");
+    const std::string key = "num_train_steps: ";
+    const size_t at = yaml.find(key);
+    REQUIRE(at != std::string::npos);
+    const size_t end = yaml.find('\n', at);
+    yaml.replace(at, end - at, key + "2000000000");
+    f.Root().SetStringAttribute("config", yaml);
+  }
+  CHECK_THROWS_WITH(LoadCheckpoint(path.string()),
+                    Catch::Contains("num_train_steps") && Catch::Contains(path.string()));
+  fs::remove(path);
 }
 
 TEST_CASE("Saving checks the vectors against the config's network") {

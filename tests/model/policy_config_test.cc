@@ -53,5 +53,42 @@ TEST_CASE("Cross-field checks name the key") {
   CHECK(ParseConfig<TrainingRunConfig>("policy: {scheduler: {edm: {solver: euler}}}").policy.scheduler.edm.solver == "euler");
 }
 
+TEST_CASE("Every size key has an upper bound named in the error") {
+  const std::pair<const char*, const char*> cases[] = {
+      {"policy: {scheduler: {diffusion: {num_train_steps: 2000000000}}}", "num_train_steps"},
+      {"policy: {horizon: 1000000000}", "horizon"},
+      {"policy: {network: {hidden_dim: 100000}}", "hidden_dim"},
+      {"policy: {network: {num_blocks: 100000}}", "num_blocks"},
+      {"policy: {obs_dim: 10000000}", "obs_dim"},
+      {"policy: {action_dim: 10000000}", "action_dim"},
+      {"policy: {obs_horizon: 100000}", "obs_horizon"},
+      {"train: {batch_size: 1000000000}", "batch_size"},
+      {"policy: {scheduler: {edm: {num_steps: 100000000}}}", "num_steps"},
+  };
+  for (const auto& [yaml, key] : cases) {
+    INFO(yaml);
+    CHECK_THROWS_WITH(ParseConfig<TrainingRunConfig>(yaml), Catch::Contains(key));
+  }
+}
+
+TEST_CASE("A network or batch that would not fit is refused before allocation, with an estimate") {
+  PolicyConfig c;
+  c.obs_dim = 20;
+  c.action_dim = 2;
+  // The PushT recipe: about 0.6 M parameters, a few MB; trained with 256 windows.
+  const MemoryEstimate serve = EstimateMemory(c);
+  CHECK(serve.parameters > 1e5);
+  CHECK(serve.parameters < 1e6);
+  CHECK(EstimateMemory(c, 256).bytes > serve.bytes);
+  CHECK_NOTHROW(CheckFitsInMemory(c, 256, "train.batch_size", 1e9));
+  CHECK_THROWS_WITH(CheckFitsInMemory(c, 256, "train.batch_size", 1e6),
+                    Catch::Contains("train.batch_size") && Catch::Contains("GiB") &&
+                        Catch::Contains("parameters"));
+  // Within every bound, but 16384 wide x 256 blocks is ~500 GB of weights.
+  c.network.hidden_dim = 16384;
+  c.network.num_blocks = 256;
+  CHECK_THROWS_WITH(CheckPolicyConfig(c), Catch::Contains("policy.network") && Catch::Contains("GiB"));
+}
+
 }  // namespace
 }  // namespace sgad
