@@ -1,6 +1,11 @@
 #include "common/robomimic/robomimic.h"
 
+#include <sys/statvfs.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <cmath>
 #include <numeric>
 #include <set>
@@ -31,6 +36,43 @@ auto Guard(const std::string& context, F&& f) -> decltype(f()) {
 }
 
 hsize_t Dim(Eigen::Index n) { return static_cast<hsize_t>(n); }
+
+/// Bytes the datasets of `e` take, plus room for their metadata.
+double EpisodeBytes(const RobomimicEpisode& e) {
+  double bytes = 8.0 * (e.actions.size() + e.rewards.size() + e.states.size()) + 8.0 * e.dones.size();
+  for (const auto& [key, m] : e.obs) bytes += 8.0 * m.size();
+  for (const auto& [key, m] : e.next_obs) bytes += 8.0 * m.size();
+  for (const auto& [group, datasets] : e.extras) {
+    for (const auto& [key, m] : datasets) bytes += 8.0 * m.size();
+  }
+  const double objects = 8.0 + e.obs.size() + e.next_obs.size() + e.attributes.size() + 4.0 * e.extras.size();
+  return bytes + 4096.0 * objects;
+}
+
+/// Free bytes for an unprivileged writer on the file system holding `path`; -1 if unknown.
+double FreeBytes(const std::string& path) {
+  std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
+  struct statvfs s {};
+  if (statvfs(dir.c_str(), &s) != 0) return -1;
+  return static_cast<double>(s.f_bavail) * static_cast<double>(s.f_frsize);
+}
+
+/// Refuses a write of about `bytes` (with a margin for the masks and the flush) before any
+/// of it reaches the file when the device has less room, so a full disk never leaves half
+/// a demo behind.
+void RequireSpace(const std::string& context, const std::string& path, double bytes) {
+  constexpr double kMargin = 256.0 * 1024;
+  const double free = FreeBytes(path);
+  if (free >= 0 && free < bytes + kMargin) {
+    throw DiskFullError(fmt::format("{}: no space left on the device of {} ({}): about {:.0f} KiB needed, "
+                                    "{:.0f} KiB free; nothing written",
+                                    context, path, std::strerror(ENOSPC), (bytes + kMargin) / 1024,
+                                    free / 1024));
+  }
+}
+
+/// The name a demo is written under until it is complete.
+constexpr const char* kIncomplete = "incomplete_demo";
 
 void WriteMatrix(hdf5::Group& group, const std::string& name, const RowMatrix& m) {
   group.WriteDataset(name, {Dim(m.rows()), Dim(m.cols())}, m.data());
@@ -156,9 +198,44 @@ std::string RobomimicWriter::Append(const RobomimicEpisode& episode) {
   if (!file_) throw std::logic_error("RobomimicWriter(" + path_ + "): Append after Close");
   episode.Validate();
   const std::string name = "demo_" + std::to_string(demos_.size());
-  Guard("RobomimicWriter(" + path_ + ") " + name, [&] {
+  const std::string context = "RobomimicWriter(" + path_ + ") " + name;
+  if (check_space_) RequireSpace(context, path_, EpisodeBytes(episode));
+  // Written under a temporary name and renamed when complete: a failure part way (the
+  // disk filling up despite the check above) removes the temporary group, and no reader
+  // ever sees a demo_<i> that is not whole.
+  Guard(context, [&] {
     hdf5::Group data = file_->Root().OpenGroup("data");
-    hdf5::Group demo = data.CreateGroup(name);
+    if (data.Exists(kIncomplete)) data.Unlink(kIncomplete);
+  });
+  try {
+    Guard(context, [&] { WriteDemo(episode); });
+  } catch (...) {
+    try {
+      hdf5::Group data = file_->Root().OpenGroup("data");
+      if (data.Exists(kIncomplete)) data.Unlink(kIncomplete);
+    } catch (const std::exception&) {
+      // Reported by the rethrow below; the temporary name is never read as a demo.
+    }
+    throw;
+  }
+  Guard(context, [&] {
+    hdf5::Group data = file_->Root().OpenGroup("data");
+    if (H5Lmove(data.id(), kIncomplete, data.id(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0) {
+      H5Eclear2(H5E_DEFAULT);
+      throw hdf5::Error("cannot rename the complete demo");
+    }
+    total_ += episode.NumSamples();
+    data.SetIntAttribute("total", total_);
+    file_->Flush();
+  });
+  demos_.push_back(name);
+  return name;
+}
+
+void RobomimicWriter::WriteDemo(const RobomimicEpisode& episode) {
+  {
+    hdf5::Group data = file_->Root().OpenGroup("data");
+    hdf5::Group demo = data.CreateGroup(kIncomplete);
     demo.SetIntAttribute("num_samples", episode.NumSamples());
     for (const auto& [key, value] : episode.attributes) SetAttribute(demo, key, value);
     WriteMatrix(demo, "actions", episode.actions);
@@ -173,12 +250,8 @@ std::string RobomimicWriter::Append(const RobomimicEpisode& episode) {
       hdf5::Group g = demo.CreateGroup(group_name);
       for (const auto& [key, m] : datasets) WriteMatrix(g, key, m);
     }
-    total_ += episode.NumSamples();
-    data.SetIntAttribute("total", total_);
-    file_->Flush();
-  });
-  demos_.push_back(name);
-  return name;
+  }
+  file_->Flush();
 }
 
 void RobomimicWriter::WriteMask(const std::string& name, const std::vector<std::string>& demos) {
@@ -187,6 +260,7 @@ void RobomimicWriter::WriteMask(const std::string& name, const std::vector<std::
     SGAD_THROW_UNLESS(std::find(demos_.begin(), demos_.end(), d) != demos_.end(),
                       "RobomimicWriter: mask '" + name + "' names unknown demo '" + d + "'");
   }
+  if (check_space_) RequireSpace("RobomimicWriter(" + path_ + ") mask/" + name, path_, 64.0 * demos.size() + 4096);
   Guard("RobomimicWriter(" + path_ + ") mask/" + name, [&] {
     hdf5::Group mask = file_->Root().OpenOrCreateGroup("mask");
     if (mask.Exists(name)) mask.Unlink(name);
@@ -222,6 +296,7 @@ void RobomimicWriter::WriteTable(const std::string& group, const std::string& na
   SGAD_THROW_UNLESS(!group.empty() && group != "data" && group != "mask" && !name.empty() &&
                         group.find('/') == std::string::npos && name.find('/') == std::string::npos,
                     "RobomimicWriter: invalid table '" + group + "/" + name + "'");
+  if (check_space_) RequireSpace("RobomimicWriter(" + path_ + ") " + group + "/" + name, path_, 8.0 * rows.size() + 4096);
   Guard("RobomimicWriter(" + path_ + ") " + group + "/" + name, [&] {
     hdf5::Group g = file_->Root().OpenOrCreateGroup(group);
     if (g.Exists(name)) g.Unlink(name);

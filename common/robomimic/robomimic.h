@@ -18,6 +18,7 @@
 #include <map>
 #include <memory>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <variant>
 #include <vector>
@@ -72,7 +73,10 @@ class RobomimicWriter {
   RobomimicWriter& operator=(const RobomimicWriter&) = delete;
 
   /// Validates and writes `episode` as the next data/demo_<i>, updates data/total and
-  /// flushes to disk. Returns the demo's name. Throws on invalid input or I/O failure.
+  /// flushes to disk. Returns the demo's name. Throws on invalid input or I/O failure;
+  /// throws DiskFullError, before writing anything, when the device lacks room for it.
+  /// The demo is written under a temporary name and renamed when complete, so a failed
+  /// Append never leaves a partial demo_<i>, and a later Append reuses the index.
   std::string Append(const RobomimicEpisode& episode);
   /// Writes mask/<name> listing `demos` (each must have been appended). Replaces an
   /// existing mask of that name. Flushes.
@@ -84,6 +88,9 @@ class RobomimicWriter {
   /// Writes (or replaces) the top-level dataset `<group>/<name>` beside `data`, e.g. a
   /// log's service status over time. `group` must not be "data" or "mask". Flushes.
   void WriteTable(const std::string& group, const std::string& name, const RowMatrix& rows);
+  /// Whether writes check the device's free space first (DiskFullError); on by default.
+  /// Off only to test what a write that fails part way leaves behind.
+  void set_check_space(bool on) { check_space_ = on; }
   /// Names of the demos appended so far, in order.
   const std::vector<std::string>& DemoNames() const { return demos_; }
   /// Sum of num_samples over the demos appended so far.
@@ -92,10 +99,21 @@ class RobomimicWriter {
   void Close();
 
  private:
+  /// Writes every group and dataset of `episode` under the temporary name. Throws.
+  void WriteDemo(const RobomimicEpisode& episode);
+
   std::string path_;
   std::unique_ptr<hdf5::File> file_;
   std::vector<std::string> demos_;
   int64_t total_ = 0;
+  bool check_space_ = true;
+};
+
+/// A write refused because the device holding the file has no room for it (ENOSPC),
+/// checked before anything is written.
+class DiskFullError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 /// Reads a robomimic HDF5 file (ours, or robomimic's). Not thread-safe.
