@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <thread>
 #include <cstdio>
 
 #include <catch2/catch.hpp>
@@ -327,6 +328,35 @@ TEST_CASE("observations whose key sizes do not add up are not recorded", "[logge
     for (int i = 0; i < 5; ++i) node.SpinOnce(std::chrono::milliseconds(10));
     CHECK(node.episodes_written() == 0);  // no observation reached the episode
   }
+}
+
+}  // namespace sgad
+
+namespace sgad {
+
+TEST_CASE("open episodes are capped and expire without END", "[logger]") {
+  LoggerSetup setup("bounded");
+  setup.config.max_open_episodes = 2;
+  setup.config.open_episode_timeout_s = 0.3;
+  LoggerNode node(setup.config, setup.transport, "out: here\n");
+  for (const char* client : {"a", "b", "c"}) {
+    observation_t o = PushTObs(0, false);
+    o.client_id = client;
+    setup.transport.Publish(std::string("SGAD_OBS_") + client, o);
+  }
+  node.SpinOnce(std::chrono::milliseconds(50));
+  CHECK(node.open_episodes() == 2);  // "c" refused at the cap
+  CHECK(node.errors() == 1);
+  // Silent for longer than the timeout: both expire, and a new episode is taken again.
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  node.SpinOnce(std::chrono::milliseconds(0));
+  CHECK(node.open_episodes() == 0);
+  CHECK(node.errors() == 3);
+  observation_t o = PushTObs(0, false);
+  o.client_id = "c";
+  setup.transport.Publish("SGAD_OBS_c", o);
+  node.SpinOnce(std::chrono::milliseconds(50));
+  CHECK(node.open_episodes() == 1);
 }
 
 }  // namespace sgad

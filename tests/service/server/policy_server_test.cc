@@ -355,3 +355,53 @@ TEST_CASE("decisions still queued when the next episode starts are all answered"
 }
 
 }  // namespace sgad
+
+namespace sgad {
+
+TEST_CASE("client state is capped and expires after the idle timeout", "[server]") {
+  const Policy p = MakePolicy();
+  ServerConfig config = Config();
+  config.max_clients = 3;
+  config.client_idle_s = 10;
+  config.max_obs_age_s = 0;
+  PolicyServer s(config, p);
+  for (int i = 0; i < 3; ++i) {
+    CHECK(s.Submit(Obs("c" + std::to_string(i), 0, 0, 0, false), kNow) == Rejection::kNone);
+  }
+  // A fourth client while three have state: refused, counted (also as not served).
+  CHECK(s.Submit(Obs("c3", 0, 0, 0, false), kNow + 1'000'000) == Rejection::kOverCapacity);
+  CHECK(s.stats().over_capacity == 1);
+  CHECK(s.stats().unknown_client == 1);
+  CHECK(s.stats().clients.size() == 3);
+  // Known clients go on being served at the cap.
+  CHECK(s.Submit(Obs("c0", 0, 1, 1, true), kNow + 5'000'000) == Rejection::kNone);
+  CHECK(s.Serve(kNow + 5'000'000).size() == 1);
+  // 11 s later c1 and c2 are idle (c0 was seen 6 s ago): a new client takes a freed place.
+  CHECK(s.Submit(Obs("c3", 0, 0, 0, false), kNow + 11'000'000) == Rejection::kNone);
+  CHECK(s.stats().expired_clients == 2);
+  CHECK(s.stats().clients == std::vector<std::string>{"c0", "c3"});
+  // A client with a decision queued is never expired.
+  CHECK(s.Submit(Obs("c0", 0, 2, 2, true), kNow + 12'000'000) == Rejection::kNone);
+  s.ExpireIdleClients(kNow + 100'000'000);
+  CHECK(s.stats().clients == std::vector<std::string>{"c0"});
+  CHECK(s.Serve(kNow + 100'000'000).size() == 1);
+  s.ExpireIdleClients(kNow + 100'000'000);
+  CHECK(s.stats().clients.empty());
+  // An expired client that comes back starts afresh.
+  CHECK(s.Submit(Obs("c1", 0, 5, 9, false), kNow + 100'000'000) == Rejection::kNone);
+}
+
+TEST_CASE("100k distinct client ids leave at most max_clients with state", "[server]") {
+  const Policy p = MakePolicy();
+  ServerConfig config = Config();
+  config.max_obs_age_s = 0;
+  PolicyServer s(config, p);
+  int64_t refused = 0;
+  for (int i = 0; i < 100000; ++i) {
+    if (s.Submit(Obs("id" + std::to_string(i), 0, 0, 0, false), kNow) == Rejection::kOverCapacity) ++refused;
+  }
+  CHECK(s.stats().clients.size() == static_cast<size_t>(config.max_clients));
+  CHECK(refused == 100000 - config.max_clients);
+}
+
+}  // namespace sgad
