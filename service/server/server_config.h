@@ -28,6 +28,8 @@ struct ServerConfig {
   /// share of at least 4 requests, once per batch); 0: one per core. Splitting never
   /// changes a chunk's bits.
   int threads = 0;
+  int max_clients = 256;               ///< clients with state at once; a new one over it is refused
+  double client_idle_s = 300;          ///< a client silent this long loses its state (0: never), s
   int64_t seed = 0;                    ///< base of every decision's seed
   SamplerConfig sampler;               ///< the sampler that chooses chunks
 
@@ -41,6 +43,8 @@ struct ServerConfig {
     a.Field("gather_max_us", gather_max_us, InRange<int64_t>(0, 1000000));
     a.Field("gather_gap_us", gather_gap_us, InRange<int64_t>(0, 1000000));
     a.Field("threads", threads, InRange(0, 64));
+    a.Field("max_clients", max_clients, InRange(1, 65536));
+    a.Field("client_idle_s", client_idle_s, InRange(0.0, 1e7));
     a.Field("seed", seed);
     a.Field("sampler", sampler);
   }
