@@ -35,6 +35,7 @@ endif()
 
 # ---- Dependencies (Debian bookworm packages; scripts/install_deps.sh) --------------
 find_package(LCM 1.3 REQUIRED)
+find_package(Sodium 1.0.18 REQUIRED)  # libsodium-dev: authenticated LCM messages
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(mujoco 2.2 REQUIRED)
 # Debian's libmujoco-dev 2.2.2 lists /usr/include/libqhull_r/ (not shipped) among the

@@ -16,12 +16,26 @@ struct LcmConfig {
   std::string url;
   /// Messages buffered per subscription before LCM drops new ones (LCM's default is 30).
   int queue_capacity = 256;
+  /// Deployment key file (made by sgad-keygen; mode 0600). Empty: messages are neither
+  /// authenticated when sent nor checked when received. Set: every message sent carries
+  /// an authentication trailer, and every message received without a valid one is
+  /// dropped before any handler (common/transport/auth.h).
+  std::string key_file;
+  /// With a key: the largest difference between a message's send time and the
+  /// receiver's clock that is accepted, seconds. Hosts need clocks synchronized this well.
+  double max_clock_skew_s = 2.0;
+  /// With a key: sending sessions (processes) each subscription remembers for replay
+  /// detection before the least recently heard one is evicted.
+  int max_auth_sessions = 256;
 
   /// Lists the fields for config loading (common/config/config.h).
   template <typename Archive>
   void Visit(Archive& a) {
     a.Field("url", url);
     a.Field("queue_capacity", queue_capacity, AtLeast(1));
+    a.Field("key_file", key_file);
+    a.Field("max_clock_skew_s", max_clock_skew_s, InRange(0.001, 86400.0));
+    a.Field("max_auth_sessions", max_auth_sessions, InRange(1, 1 << 20));
   }
 };
 

@@ -10,11 +10,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <limits>
 #include <map>
 #include <mutex>
 
 #include <fmt/format.h>
 #include <lcm/lcm-cpp.hpp>
+#include <spdlog/spdlog.h>
 
 namespace sgad {
 
@@ -53,10 +55,17 @@ class LcmSession {
     lcm::Subscription* subscription = nullptr;  // non-owning; owned by lcm_
     SubscriptionStats stats;
     LcmSession* session = nullptr;  // non-owning back pointer
+    std::unique_ptr<AuthVerifier> verifier;  // with a key only
   };
 
-  LcmSession(std::string url, int queue_capacity)
-      : url_(std::move(url)), queue_capacity_(queue_capacity), lcm_(url_) {
+  LcmSession(std::string url, const LcmConfig& config)
+      : url_(std::move(url)), queue_capacity_(config.queue_capacity), lcm_(url_) {
+    if (!config.key_file.empty()) {
+      key_ = std::make_unique<AuthKey>(LoadAuthKey(config.key_file));
+      sealer_ = std::make_unique<AuthSealer>(*key_);
+      max_clock_skew_us_ = static_cast<int64_t>(config.max_clock_skew_s * 1e6);
+      max_auth_sessions_ = config.max_auth_sessions;
+    }
     if (!lcm_.good()) {
       throw TransportError(fmt::format(
           "cannot open LCM at '{}'. For udpm:// a multicast route is needed, e.g. "
@@ -68,12 +77,34 @@ class LcmSession {
   }
 
   ~LcmSession() {
-    for (auto& [id, entry] : entries_) lcm_.unsubscribe(entry->subscription);
+    for (auto& [id, entry] : entries_) {
+      removed_auth_ += entry->stats.auth;
+      lcm_.unsubscribe(entry->subscription);
+    }
+    const AuthCounts& a = removed_auth_;
+    if (a.total() > 0) {
+      spdlog::warn("lcm auth: dropped {} unauthenticated messages in all (missing {}, bad_mac {}, "
+                   "replayed {}, too_old {}, clock_skew {})",
+                   a.total(), a.missing, a.bad_mac, a.replayed, a.too_old, a.clock_skew);
+    }
   }
 
   const std::string& url() const { return url_; }
+  bool authenticated() const { return key_ != nullptr; }
+
+  AuthCounts auth_rejections() const {
+    AuthCounts a = removed_auth_;
+    for (const auto& [id, entry] : entries_) a += entry->stats.auth;
+    return a;
+  }
 
   bool Publish(const std::string& channel, const void* data, size_t size) {
+    if (sealer_) {
+      thread_local std::vector<uint8_t> sealed;
+      sealer_->Seal(channel, data, size, NowUtime(), sealed);
+      data = sealed.data();
+      size = sealed.size();
+    }
     if (lcm_.publish(channel, data, static_cast<unsigned int>(size)) != 0) {
       ++publish_errors_;
       return false;
@@ -107,6 +138,7 @@ class LcmSession {
     entry->channel = channel;
     entry->handler = std::move(handler);
     entry->session = this;
+    if (key_) entry->verifier = std::make_unique<AuthVerifier>(*key_, max_clock_skew_us_, max_auth_sessions_);
     entry->subscription = lcm_.subscribeFunction(channel, &LcmSession::Dispatch, entry.get());
     if (entry->subscription == nullptr) {
       throw TransportError(fmt::format("LCM refused a subscription to '{}'", channel));
@@ -121,6 +153,7 @@ class LcmSession {
   void Unsubscribe(SubscriptionId id) {
     auto it = entries_.find(id);
     if (it == entries_.end()) return;
+    removed_auth_ += it->second->stats.auth;
     lcm_.unsubscribe(it->second->subscription);
     entries_.erase(it);
   }
@@ -163,13 +196,26 @@ class LcmSession {
   static void Dispatch(const lcm::ReceiveBuffer* rbuf, const std::string& channel,
                        Entry* entry) {
     LcmSession* self = entry->session;
+    const auto* data = static_cast<const uint8_t*>(rbuf->data);
+    size_t size = rbuf->data_size;
+    if (entry->verifier) {
+      const AuthReject r = entry->verifier->Open(channel, data, size, rbuf->recv_utime, &size);
+      if (r != AuthReject::kNone) {
+        CountRejection(*entry, channel, r);
+        return;
+      }
+    }
     ++entry->stats.received;
     try {
-      const MessageInfo info{channel, rbuf->recv_utime, rbuf->data_size};
-      entry->handler(static_cast<const uint8_t*>(rbuf->data), rbuf->data_size, info);
+      const MessageInfo info{channel, rbuf->recv_utime, size};
+      entry->handler(data, size, info);
     } catch (const DecodeError& e) {
       ++entry->stats.decode_errors;
       entry->stats.last_error = e.what();
+      if (!entry->verifier && HasAuthTrailer(data, size)) {
+        entry->stats.last_error += " (the bytes end in an authentication trailer: the sender has a "
+                                   "deployment key and this process has no lcm.key_file)";
+      }
     } catch (const std::exception& e) {
       ++entry->stats.handler_errors;
       entry->stats.last_error = e.what();
@@ -178,6 +224,23 @@ class LcmSession {
       ++entry->stats.handler_errors;
       entry->stats.last_error = "unknown exception";
       self->Defer(channel, "unknown exception");
+    }
+  }
+
+  /// Counts a message authentication dropped; logs the first of each reason per
+  /// subscription and then every power of ten.
+  static void CountRejection(Entry& entry, const std::string& channel, AuthReject reason) noexcept {
+    entry.stats.auth.Count(reason);
+    const int64_t n = entry.stats.auth.Of(reason);
+    int64_t p = 1;
+    while (p < n && p <= std::numeric_limits<int64_t>::max() / 10) p *= 10;
+    if (p != n) return;
+    try {
+      entry.stats.last_error = fmt::format("unauthenticated message dropped: {}", AuthRejectName(reason));
+      spdlog::warn("lcm auth: dropped a message on '{}' (subscription '{}'): {}; {} so far for this "
+                   "reason (logged at 1, 10, 100, ...)",
+                   channel, entry.channel, AuthRejectName(reason), n);
+    } catch (...) {
     }
   }
 
@@ -199,14 +262,18 @@ class LcmSession {
   std::map<SubscriptionId, std::unique_ptr<Entry>> entries_;
   std::exception_ptr pending_;
   std::atomic<int64_t> publish_errors_{0};
+  std::unique_ptr<AuthKey> key_;        // with a key only
+  std::unique_ptr<AuthSealer> sealer_;  // with a key only
+  int64_t max_clock_skew_us_ = 0;
+  int max_auth_sessions_ = 0;
+  AuthCounts removed_auth_;             // counts of subscriptions already removed
 };
 
 }  // namespace internal
 
 Transport::Transport(const LcmConfig& config) {
   ValidateConfig(config);
-  session_ = std::make_unique<internal::LcmSession>(ResolveLcmUrl(config.url),
-                                                    config.queue_capacity);
+  session_ = std::make_unique<internal::LcmSession>(ResolveLcmUrl(config.url), config);
 }
 
 Transport::~Transport() = default;
@@ -231,5 +298,9 @@ int Transport::Handle(std::chrono::milliseconds timeout, int max_messages) {
 SubscriptionStats Transport::stats(SubscriptionId id) const { return session_->Find(id).stats; }
 
 int64_t Transport::publish_errors() const { return session_->publish_errors(); }
+
+bool Transport::authenticated() const { return session_->authenticated(); }
+
+AuthCounts Transport::auth_rejections() const { return session_->auth_rejections(); }
 
 }  // namespace sgad

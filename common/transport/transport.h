@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/config/config.h"
+#include "common/transport/auth.h"
 #include "common/transport/lcm_config.h"
 
 namespace sgad {
@@ -53,10 +54,11 @@ struct MessageInfo {
 
 /// Counters of one subscription. Plain values, copied out of the transport.
 struct SubscriptionStats {
-  int64_t received = 0;        ///< messages dispatched to the subscription
+  int64_t received = 0;        ///< messages dispatched to the subscription (authenticated ones, with a key)
   int64_t decode_errors = 0;   ///< messages that failed to decode (DecodeError)
   int64_t handler_errors = 0;  ///< handler calls that threw anything else
   std::string last_error;      ///< reason of the most recent error, empty if none
+  AuthCounts auth;             ///< with a key: messages dropped before the handler, by reason
 };
 
 /// Options of one subscription.
@@ -87,7 +89,8 @@ class LcmSession;
 class Transport {
  public:
   /// Opens LCM at the URL `config` resolves to. Throws TransportError if LCM is not good
-  /// (for udpm this usually means a missing multicast route).
+  /// (for udpm this usually means a missing multicast route), std::invalid_argument if
+  /// config.key_file is set but not a usable key file (see LoadAuthKey).
   explicit Transport(const LcmConfig& config);
   ~Transport();
   Transport(const Transport&) = delete;
@@ -130,9 +133,13 @@ class Transport {
         options);
   }
 
-  /// Publishes raw bytes. Returns false (and counts a publish error) if LCM refused them.
+  /// Publishes raw bytes; with a key (LcmConfig::key_file), followed by their
+  /// authentication trailer. Returns false (and counts a publish error) if LCM refused them.
   bool PublishRaw(const std::string& channel, const void* data, size_t size);
-  /// Subscribes a raw handler; see Subscribe. Throws std::invalid_argument for a channel
+  /// Subscribes a raw handler; see Subscribe. With a key, only messages whose trailer
+  /// verifies (MAC, clock, replay window) reach it, without their trailer; the others are
+  /// counted in SubscriptionStats::auth and logged (the first of each reason per
+  /// subscription, then at every power of ten). Throws std::invalid_argument for a channel
   /// name with regex metacharacters when options.regex is false.
   SubscriptionId SubscribeRaw(const std::string& channel, RawHandler handler,
                               const SubscribeOptions& options = {});
@@ -149,6 +156,11 @@ class Transport {
   SubscriptionStats stats(SubscriptionId id) const;
   /// Publishes that LCM refused since start.
   int64_t publish_errors() const;
+  /// True if messages are authenticated (a key file is configured).
+  bool authenticated() const;
+  /// With a key: messages dropped by authentication since start, over every subscription
+  /// (also removed ones), by reason. Zero without a key.
+  AuthCounts auth_rejections() const;
 
  private:
   std::unique_ptr<internal::LcmSession> session_;
