@@ -2,6 +2,7 @@
 # in build/bin/. The service, simulator and logger mains live with their components.
 add_subdirectory(bench)   # sgad-bench
 add_subdirectory(demos)   # sgad-demos
+add_subdirectory(keygen)  # sgad-keygen
 add_subdirectory(ping)    # sgad-ping
 add_subdirectory(spy)     # sgad-spy
 add_subdirectory(train)   # sgad-train

@@ -13,7 +13,10 @@ netns_require_root
 
 count=500
 single="$root/configs/lcm/single_host.yaml"
-lan="$root/configs/lcm/lan.yaml"
+# configs/lcm/lan.yaml authenticates every message with a deployment key: make one for the demo.
+key=$(mktemp -d /tmp/sgad_lan_demo.XXXXXX)/lcm.key
+"$build/bin/sgad-keygen" --out "$key" >/dev/null
+lan_args=(--config "$root/configs/lcm/lan.yaml" --set "lcm.key_file=$key")
 
 echo "== one private host, udpm ttl=0 =="
 netns_host solo
@@ -24,12 +27,14 @@ echo "== two hosts on a bridged LAN, udpm ttl=1 =="
 netns_host policy
 netns_host sim
 netns_lan policy sim
-netns_exec policy "$ping" --config "$lan" echo --id echo-policy --duration 60 2>/dev/null &
-netns_exec sim "$ping" --config "$lan" echo --id echo-sim --duration 60 2>/dev/null &
+netns_exec policy "$ping" "${lan_args[@]}" echo --id echo-policy --duration 60 2>/dev/null &
+netns_exec sim "$ping" "${lan_args[@]}" echo --id echo-sim --duration 60 2>/dev/null &
 echo -n "sim -> policy:  "
-netns_exec sim "$ping" --config "$lan" probe --id probe-sim --responder echo-policy --count $count
+netns_exec sim "$ping" "${lan_args[@]}" probe --id probe-sim --responder echo-policy --count $count
 echo -n "policy -> sim:  "
-netns_exec policy "$ping" --config "$lan" probe --id probe-policy --responder echo-sim --count $count
+netns_exec policy "$ping" "${lan_args[@]}" probe --id probe-policy --responder echo-sim --count $count
+
+rm -rf "$(dirname "$key")"
 
 echo "== lcm-spy type discovery =="
 if [ -x "$build/bin/sgad-spy" ]; then "$build/bin/sgad-spy" --check 2>/dev/null; fi

@@ -450,10 +450,15 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
           (dir / "policy.log").string());
       if (config.record) {
         record_path = FreshPath(out / (label + ".hdf5"));
-        procs.logger = std::make_unique<ChildProcess>(
-            std::vector<std::string>{bin + "/sgad-logger", "--out", record_path, "--set",
-                                     "lcm.url=" + transport.url()},
-            (dir / "logger.log").string());
+        std::vector<std::string> logger_argv{bin + "/sgad-logger", "--out", record_path, "--set",
+                                             "lcm.url=" + transport.url()};
+        if (!config.lcm.key_file.empty()) {
+          logger_argv.insert(logger_argv.end(),
+                             {"--set", "lcm.key_file=" + config.lcm.key_file, "--set",
+                              fmt::format("lcm.max_clock_skew_s={}", config.lcm.max_clock_skew_s), "--set",
+                              fmt::format("lcm.max_auth_sessions={}", config.lcm.max_auth_sessions)});
+        }
+        procs.logger = std::make_unique<ChildProcess>(logger_argv, (dir / "logger.log").string());
       }
       for (const std::string& id : clients) {
         SimNodeConfig sc;

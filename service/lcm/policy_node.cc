@@ -150,6 +150,13 @@ void PolicyNode::PublishStatus() {
   m.out_of_order = s.out_of_order;
   m.unknown_client = s.unknown_client;
   m.errors = s.errors;
+  const AuthCounts auth = transport_.stats(subscription_).auth;
+  m.authenticated = transport_.authenticated();
+  m.auth_missing = auth.missing;
+  m.auth_bad_mac = auth.bad_mac;
+  m.auth_replayed = auth.replayed;
+  m.auth_too_old = auth.too_old;
+  m.auth_clock_skew = auth.clock_skew;
   transport_.Publish(config_.channels.status, m);
   if (m.seq % 10 == 0) PublishConfig();
   next_status_utime_ = m.utime + static_cast<int64_t>(config_.status_period_s * 1e6);
