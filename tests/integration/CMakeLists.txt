@@ -18,3 +18,7 @@ add_dependencies(lan_netns_test sgad-policy sgad-sim sgad-logger)
 sgad_add_catch_test(bad_input_netns_test SOURCES bad_input_netns_test.cc
                     LIBS sgad_test_support LABELS netns)
 add_dependencies(bad_input_netns_test sgad-policy sgad-sim sgad_test_flood)
+
+sgad_add_catch_test(auth_netns_test SOURCES auth_netns_test.cc
+                    LIBS sgad_test_support LABELS netns)
+add_dependencies(auth_netns_test sgad-policy sgad-sim sgad-rollout sgad-keygen sgad_test_attack)

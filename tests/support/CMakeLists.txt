@@ -8,3 +8,7 @@ add_executable(sgad_test_flood flooder.cc)
 set_target_properties(sgad_test_flood PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 target_link_libraries(sgad_test_flood PRIVATE sgad_transport sgad_lcmtypes sgad_json CLI11::CLI11 fmt::fmt)
 target_compile_definitions(sgad_test_support PUBLIC SGAD_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+add_executable(sgad_test_attack attacker.cc)
+set_target_properties(sgad_test_attack PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+target_link_libraries(sgad_test_attack PRIVATE sgad_transport sgad_lcmtypes sgad_json CLI11::CLI11)
