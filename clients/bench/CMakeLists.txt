@@ -1,5 +1,5 @@
 # sgad-bench: benchmarks over the component libraries.
-add_library(sgad_bench sampler_bench.cc lcm_bench.cc policy_bench.cc)
+add_library(sgad_bench sampler_bench.cc lcm_bench.cc policy_bench.cc auth_bench.cc soak_bench.cc)
 target_include_directories(sgad_bench PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sgad_bench PUBLIC sgad_samplers sgad_model sgad_training sgad_stats
                       PRIVATE sgad_policy_lcm sgad_transport sgad_config sgad_lcmtypes sgad_json fmt::fmt)

@@ -4,6 +4,8 @@
 //                      [--threads T] [--skip-training]   FMA peak, sampling latency, training speed
 //   sgad-bench sim     [--json] [--steps N]    simulation throughput of every task
 //   sgad-bench lcm     [--json] [--url U] [--clients 1 8 64]   observation->chunk over LCM
+//   sgad-bench auth    [--json] [--sizes B...] [--messages N]   cost of authenticated messages
+//   sgad-bench soak    [--json] [--clients 64] [--minutes 10]   memory and latency over minutes
 
 #include <iostream>
 
@@ -11,7 +13,9 @@
 
 #include <fmt/format.h>
 
+#include "clients/bench/auth_bench.h"
 #include "clients/bench/lcm_bench.h"
+#include "clients/bench/soak_bench.h"
 #include "clients/bench/sampler_bench.h"
 #include "common/config/cli.h"
 #include "training/learner.h"
@@ -97,8 +101,49 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   lcm->add_option("--scheduler", lcm_options.scheduler, "sampling scheduler (empty: the policy's own)")
       ->capture_default_str();
+
+  sgad::AuthBenchOptions auth_options;
+  CLI::App* auth = app.add_subcommand(
+      "auth", "cost per message of authentication (seal: trailer and MAC; open: MAC, clock and replay "
+              "window), and through a memq transport with and without a key");
+  auth->add_flag("--json", json, "one JSON line per message size");
+  auth->add_option("--sizes", auth_options.sizes, "payload sizes, bytes")->capture_default_str();
+  auth->add_option("--messages", auth_options.messages, "timed messages per size")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+
+  sgad::SoakOptions soak_options;
+  bool soak_no_isolate = false, soak_no_auth = false;
+  CLI::App* soak = app.add_subcommand(
+      "soak", "lockstep clients against one policy service for minutes: RSS every second, chunks/s and "
+              "latency per window, and whether memory stays flat (udpm in a private network namespace "
+              "this command creates: run as root)");
+  soak->add_flag("--json", json, "one JSON line per window and a verdict line");
+  soak->add_option("--url", soak_options.url, "LCM URL")->capture_default_str();
+  soak->add_flag("--no-isolate", soak_no_isolate,
+                 "do not create a private network namespace (run it inside one you made)");
+  soak->add_option("--clients", soak_options.clients, "lockstep clients")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  soak->add_option("--minutes", soak_options.minutes, "run time, minutes")->capture_default_str();
+  soak->add_option("--window-s", soak_options.window_s, "reporting window, seconds")->capture_default_str();
+  soak->add_option("--episode-steps", soak_options.episode_steps, "control steps per client episode")
+      ->capture_default_str();
+  soak->add_flag("--no-auth", soak_no_auth, "run without a deployment key");
+  soak->add_option("--checkpoint", soak_options.checkpoint,
+                   "policy checkpoint (default: an untrained PushT-sized policy)")
+      ->check(CLI::ExistingFile);
+  soak->add_option("--scheduler", soak_options.scheduler, "sampling scheduler (empty: the policy's own)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
+    if (auth->parsed()) sgad::PrintAuthBench(sgad::RunAuthBench(auth_options), json, std::cout);
+    if (soak->parsed()) {
+      soak_options.authenticate = !soak_no_auth;
+      if (!soak_no_isolate && soak_options.url.rfind("udpm://", 0) == 0) sgad::EnterPrivateNetwork();
+      const sgad::SoakResult r = sgad::RunSoak(soak_options, json, std::cout);
+      sgad::PrintSoakVerdict(r, soak_options, json, std::cout);
+    }
     if (lcm->parsed()) {
       lcm_options.isolate = !no_isolate;
       if (lcm_options.isolate && lcm_options.url.rfind("udpm://", 0) == 0) sgad::EnterPrivateNetwork();
