@@ -22,3 +22,6 @@ add_dependencies(bad_input_netns_test sgad-policy sgad-sim sgad_test_flood)
 sgad_add_catch_test(hostile_netns_test SOURCES hostile_netns_test.cc
                     LIBS sgad_test_support LABELS netns)
 add_dependencies(hostile_netns_test sgad-policy sgad-sim sgad-logger sgad-rollout sgad_test_hostile)
+sgad_add_catch_test(auth_netns_test SOURCES auth_netns_test.cc
+                    LIBS sgad_test_support LABELS netns)
+add_dependencies(auth_netns_test sgad-policy sgad-sim sgad-rollout sgad-keygen sgad_test_attack)
