@@ -1,11 +1,52 @@
 #include "service/samplers/guidance.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
 #include <string>
 
+#include "common/check/check.h"
+
 namespace sgad {
+
+GuidanceSpan MakeGuidanceSpan(const GuidanceTarget& target, int action_dim,
+                              const std::string& overlap_mode) {
+  SGAD_THROW_UNLESS(action_dim >= 1, "SelfGuidance: action_dim must be >= 1");
+  const Eigen::Index size = target.prior.size();
+  SGAD_THROW_UNLESS(size % action_dim == 0, "SelfGuidance: prior of size " + std::to_string(size) +
+                                                " is not a multiple of A=" + std::to_string(action_dim));
+  const int horizon = static_cast<int>(size / action_dim);
+  const int h = target.overlap.shift;
+  GuidanceSpan span;
+  span.target = Eigen::VectorXf::Zero(size);
+  int lead = 0;
+  if (overlap_mode == "aligned") {
+    span.first = target.overlap.first;
+    span.last = std::min(target.overlap.last, horizon - 1 - h);
+  } else if (overlap_mode == "reference") {
+    // traj[:, 0:H-2] against prior_shifted[:, 1:H-1], prior_shifted padded with its last action.
+    span.first = 0;
+    span.last = horizon - 3;
+    lead = 1;
+  } else {
+    SGAD_THROW("SelfGuidance: guidance_overlap must be 'aligned' or 'reference', not '" +
+               overlap_mode + "'");
+  }
+  for (int k = std::max(span.first, 0); k <= span.last; ++k) {
+    const int j = std::min(k + h + lead, horizon - 1);
+    span.target.segment(k * action_dim, action_dim) = target.prior.segment(j * action_dim, action_dim);
+  }
+  return span;
+}
+
+double PerSampleScale(const GuidanceSettings& config, const Eigen::VectorXd& weights) {
+  if (weights.size() == 0) return 0.0;
+  if (config.beta_scale == "per_sample") return config.beta;
+  SGAD_THROW_UNLESS(config.beta_scale == "reference",
+                    "beta_scale must be 'reference' or 'per_sample', not '" + config.beta_scale + "'");
+  const double s = weights.sum();
+  return s > 0.0 ? config.beta / (static_cast<double>(config.reference_batch) * s) : 0.0;
+}
 
 SelfGuidance::SelfGuidance(const GuidanceSettings& config, int action_dim,
                            std::vector<GuidanceTarget> targets)
@@ -16,15 +57,24 @@ SelfGuidance::SelfGuidance(const GuidanceSettings& config, int action_dim,
       end_(config.guidance_end),
       action_dim_(action_dim),
       targets_(std::move(targets)) {
-  if (action_dim_ < 1) throw std::invalid_argument("SelfGuidance: action_dim must be >= 1");
+  SGAD_THROW_UNLESS(action_dim_ >= 1, "SelfGuidance: action_dim must be >= 1");
+  SGAD_THROW_UNLESS(config.guidance_form == "proximal" || config.guidance_form == "reference",
+                    "guidance_form must be 'proximal' or 'reference', not '" + config.guidance_form + "'");
+  spans_.reserve(targets_.size());
   weights_.reserve(targets_.size());
+  scales_.reserve(targets_.size());
   for (const GuidanceTarget& t : targets_) {
-    if (t.active && t.prior.size() % action_dim_ != 0) {
-      throw std::invalid_argument("SelfGuidance: prior of size " + std::to_string(t.prior.size()) +
-                                  " is not a multiple of A=" + std::to_string(action_dim_));
+    if (!t.active) {
+      spans_.emplace_back();
+      weights_.emplace_back();
+      scales_.push_back(0.0);
+      continue;
     }
-    weights_.push_back(t.active ? GuidanceWeights(t.overlap, config.guidance_decay)
-                                : Eigen::VectorXd());
+    spans_.push_back(MakeGuidanceSpan(t, action_dim_, config.guidance_overlap));
+    Eigen::VectorXd w(spans_.back().size());
+    for (int j = 0; j < w.size(); ++j) w[j] = std::pow(config.guidance_decay, j);
+    scales_.push_back(PerSampleScale(config, w));
+    weights_.push_back(std::move(w));
   }
 }
 
@@ -34,17 +84,20 @@ bool SelfGuidance::Guided(const StepContext& ctx) const {
   return f >= start_ && f < end_;
 }
 
+bool SelfGuidance::Active(size_t column) const {
+  return targets_[column].active && !spans_[column].empty();
+}
+
 double SelfGuidance::Loss(const Eigen::Ref<const Eigen::VectorXf>& x, int column) const {
-  const GuidanceTarget& t = targets_.at(static_cast<size_t>(column));
-  if (!t.active) return 0.0;
-  const Eigen::VectorXd& w = weights_[static_cast<size_t>(column)];
+  const size_t c = static_cast<size_t>(column);
+  if (!targets_.at(c).active) return 0.0;
+  const GuidanceSpan& span = spans_[c];
+  const Eigen::VectorXd& w = weights_[c];
   const int a = action_dim_;
   double loss = 0.0;
-  for (int j = 0; j < t.overlap.size(); ++j) {
-    const int k = t.overlap.first + j;
-    const double d = (x.segment(k * a, a) - t.prior.segment((k + t.overlap.shift) * a, a))
-                         .cast<double>()
-                         .norm();
+  for (int j = 0; j < span.size(); ++j) {
+    const int k = span.first + j;
+    const double d = (x.segment(k * a, a) - span.target.segment(k * a, a)).cast<double>().norm();
     loss += w[j] * (squared_ ? d * d : d);
   }
   return loss;
@@ -52,13 +105,13 @@ double SelfGuidance::Loss(const Eigen::Ref<const Eigen::VectorXf>& x, int column
 
 void SelfGuidance::GradientStep(Eigen::Ref<Eigen::VectorXf> x, int column, double scale,
                                 const Eigen::VectorXf* at) const {
-  const GuidanceTarget& t = targets_[static_cast<size_t>(column)];
+  const GuidanceSpan& span = spans_[static_cast<size_t>(column)];
   const Eigen::VectorXd& w = weights_[static_cast<size_t>(column)];
   const int a = action_dim_;
-  for (int j = 0; j < t.overlap.size(); ++j) {
-    const int k = t.overlap.first + j;
+  for (int j = 0; j < span.size(); ++j) {
+    const int k = span.first + j;
     const Eigen::VectorXf point = at ? at->segment(k * a, a) : Eigen::VectorXf(x.segment(k * a, a));
-    const Eigen::VectorXf diff = point - t.prior.segment((k + t.overlap.shift) * a, a);
+    const Eigen::VectorXf diff = point - span.target.segment(k * a, a);
     double coeff = w[j];
     if (squared_) {
       coeff *= 2.0;
@@ -72,13 +125,13 @@ void SelfGuidance::GradientStep(Eigen::Ref<Eigen::VectorXf> x, int column, doubl
 }
 
 void SelfGuidance::ProximalStep(Eigen::Ref<Eigen::VectorXf> x, int column, double lambda) const {
-  const GuidanceTarget& t = targets_[static_cast<size_t>(column)];
+  const GuidanceSpan& span = spans_[static_cast<size_t>(column)];
   const Eigen::VectorXd& w = weights_[static_cast<size_t>(column)];
   const int a = action_dim_;
   const bool snap = !std::isfinite(lambda);
-  for (int j = 0; j < t.overlap.size(); ++j) {
-    const int k = t.overlap.first + j;
-    const auto p = t.prior.segment((k + t.overlap.shift) * a, a);
+  for (int j = 0; j < span.size(); ++j) {
+    const int k = span.first + j;
+    const auto p = span.target.segment(k * a, a);
     auto xk = x.segment(k * a, a);
     if (snap || w[j] == 0.0) {
       if (snap && w[j] > 0.0) xk = p;
@@ -102,19 +155,14 @@ void SelfGuidance::OnPrediction(StepContext& ctx) {
   if (!Guided(ctx)) return;
   Matrix& x = *ctx.sample;
   Matrix& pred = *ctx.prediction;
-  if (static_cast<size_t>(x.cols()) != targets_.size()) {
-    throw std::logic_error("SelfGuidance: batch of " + std::to_string(x.cols()) +
-                           " samples for " + std::to_string(targets_.size()) + " targets");
-  }
+  SGAD_DEMAND(static_cast<size_t>(x.cols()) == targets_.size());
   const double s = ctx.signal_scale, n = ctx.noise_scale;
   bool any = false;
   for (Eigen::Index c = 0; c < x.cols(); ++c) {
-    if (!targets_[static_cast<size_t>(c)].active ||
-        targets_[static_cast<size_t>(c)].overlap.empty()) {
-      continue;
-    }
+    if (!Active(static_cast<size_t>(c))) continue;
     any = true;
     const int col = static_cast<int>(c);
+    const double scale = scales_[static_cast<size_t>(c)];
     if (proximal_) {
       if (n <= 0.0) continue;  // a clean sample: nothing to steer
       Eigen::VectorXf x0;
@@ -130,8 +178,7 @@ void SelfGuidance::OnPrediction(StepContext& ctx) {
           x0 = x.col(c) + static_cast<float>(n) * pred.col(c);
           break;
       }
-      const double lambda =
-          s > 0.0 ? beta_ * n / s : std::numeric_limits<double>::infinity();
+      const double lambda = s > 0.0 ? scale * n / s : std::numeric_limits<double>::infinity();
       ProximalStep(x0, col, lambda);
       switch (ctx.kind) {
         case Prediction::kEpsilon:
@@ -145,16 +192,16 @@ void SelfGuidance::OnPrediction(StepContext& ctx) {
           break;
       }
     } else if (ctx.kind == Prediction::kEpsilon) {
-      // eps <- eps + beta * dL/dx_t, i.e. a gradient step of -beta on eps.
+      // eps <- eps + scale * dL/dx_t, i.e. a gradient step of -scale on eps.
       Eigen::VectorXf at = x.col(c);
       Eigen::VectorXf delta = Eigen::VectorXf::Zero(x.rows());
-      GradientStep(delta, col, beta_, &at);
+      GradientStep(delta, col, scale, &at);
       pred.col(c) -= delta;
     } else if (ctx.kind == Prediction::kSample && s > 0.0) {
       // The eps update at the variance-preserving point, expressed on D.
       Eigen::VectorXf at = x.col(c) / static_cast<float>(std::sqrt(s * s + n * n));
       Eigen::VectorXf delta = Eigen::VectorXf::Zero(x.rows());
-      GradientStep(delta, col, beta_, &at);
+      GradientStep(delta, col, scale, &at);
       pred.col(c) += static_cast<float>(n / s) * delta;
     }
   }
@@ -163,11 +210,15 @@ void SelfGuidance::OnPrediction(StepContext& ctx) {
 
 void SelfGuidance::OnStepEnd(StepContext& ctx) {
   if (proximal_ || ctx.kind != Prediction::kVelocity || !Guided(ctx)) return;
+  // Flow matching, reference form: after the Euler step a <- a + dt v, the guidance term
+  // is integrated implicitly over the same dt, a <- prox_{dt scale L}(a). It moves toward
+  // the prior by at most the gap (no overshoot for any scale) and is a no-op at scale 0.
+  const double dt = 1.0 / ctx.num_steps;
   Matrix& x = *ctx.sample;
   for (Eigen::Index c = 0; c < x.cols(); ++c) {
-    if (!targets_[static_cast<size_t>(c)].active) continue;
+    if (!Active(static_cast<size_t>(c))) continue;
     Eigen::Ref<Eigen::VectorXf> col = x.col(c);
-    GradientStep(col, static_cast<int>(c), beta_, nullptr);
+    ProximalStep(col, static_cast<int>(c), dt * scales_[static_cast<size_t>(c)]);
   }
 }
 

@@ -1,29 +1,33 @@
 #pragma once
 
-// Self-GAD guidance (paper section III): at every guided denoising
-// step, pull each sample toward its client's prior on the overlap with the loss
+// Self-GAD guidance (paper section III): at every guided denoising step, pull each sample
+// toward its client's prior on the overlap with the loss
 //
-//   L(x) = sum_{k=To-1}^{H-1-h} w_k * ||x_k - prior_{k+h}||^2,  w_k = decay^(k-(To-1))
+//   L(x) = sum_k w_j * ||x_k - target_k||^p,   w_j = decay^j (j = k - first overlap index)
 //
-// (or the unsquared norm of the reference code), in the policy's normalized space. The
-// gradient is analytic; no network backward pass is involved.
+// in the policy's normalized space, with p = 1 (the reference code's unsquared norm, the
+// default) or p = 2 (the paper's equation). The gradient is analytic; no network backward
+// pass is involved. Every choice is a setting (GuidanceSettings); the defaults of sampler
+// `selfgad` reproduce the reference code, those of `selfgad_proximal` are this project's
+// own operator.
 //
-// Two forms are offered (GuidanceSettings::guidance_form):
-//  - "reference": the reference code's explicit update, eps <- eps + beta * dL/dx_t at the
-//    current sample x_t (DDPM, DDIM); for EDM the same in eps terms,
-//    D <- D - (sigma) * beta * dL/dx at the variance-preserving point x/sqrt(1+sigma^2);
-//    for flow matching a <- a - beta * dL/da after each Euler step.
-//  - "proximal" (default): an implicit step on the denoised estimate x0_hat,
-//    x0 <- argmin_y 1/2 ||y - x0_hat||^2 + lambda * L(y), lambda = beta * noise/signal,
-//    converted back to the scheduler's prediction. To first order in beta this is the
-//    reference update with the gradient taken at x0_hat instead of x_t (the eps update
-//    moves x0_hat by -(noise/signal) * beta * dL); unlike it, it is stable for any beta,
-//    converges to the prior as beta grows, and never leaves the clip range of DDPM's x0.
-//
-// Both differ from the reference code in two deliberate ways: beta is per sample (the
-// reference divides its loss by the evaluation batch, so its beta ~ 4000 is ~ 40 here with
-// 101 parallel environments), and the prior is shifted by h (the reference shifts by h+1,
-// an off-by-one).
+//  - guidance_form "reference": the explicit update eps <- eps + scale * dL/dx_t at the
+//    current sample (DDPM, DDIM); for EDM the same in eps terms, D <- D - (sigma) * scale *
+//    dL/dx at the variance-preserving point x/sqrt(1+sigma^2); for flow matching an exact
+//    proximal step of size dt * scale on the integrated sample after each Euler step,
+//    a <- prox_{dt scale L}(a + dt v), stable for any scale and a no-op at scale 0.
+//  - guidance_form "proximal": an implicit step on the denoised estimate x0_hat,
+//    x0 <- argmin_y 1/2 ||y - x0_hat||^2 + lambda * L(y), lambda = scale * noise/signal,
+//    converted back to the scheduler's prediction.
+//  - beta_scale "reference": beta is G as the reference writes it; the per-sample scale is
+//    G / (reference_batch * S) with S the sum of the weights over the overlap in use (the
+//    reference normalizes its weights and averages its loss over the whole evaluation
+//    batch, B environments x N samples). beta_scale "per_sample": the scale is beta.
+//  - guidance_overlap "aligned": new index k (from To-1 to H-1-h) is compared with prior
+//    index k+h. "reference": new index k from 0 to H-3 with prior index min(k+h+1, H-1),
+//    whatever h (the reference's one-step lead, its padding with the last action).
+//  - guidance_init "prior": guided sampling starts from the shifted prior itself as the
+//    fully noisy sample (the reference's `trajectory = prior`); "noise": from noise.
 
 #include <string>
 #include <vector>
@@ -37,20 +41,32 @@
 
 namespace sgad {
 
-/// The settings of Self-GAD guidance (config keys of server.sampler). Thread-safe to read.
+/// The settings of Self-GAD guidance (config keys of server.sampler). Defaults are the
+/// reference code's (sampler `selfgad`). Thread-safe to read.
 struct GuidanceSettings {
-  /// Guidance scale, per sample (not divided by the batch, unlike the reference code: its
-  /// beta_ref = beta * evaluation batch size, e.g. 4000 ~ 40 with 101 envs).
-  double beta = 40.0;
-  /// Weight decay per overlap index: w_k = decay^(k - (To-1)).
+  /// Guidance scale. With beta_scale "reference" it is the reference's G (per-sample scale
+  /// G / (reference_batch * S)); with "per_sample" it is the per-sample scale itself.
+  double beta = 4000.0;
+  /// "reference": beta is the reference's G; "per_sample": beta is the per-sample scale.
+  std::string beta_scale = "reference";
+  /// With beta_scale "reference": the reference's evaluation batch B*N the loss is
+  /// averaged over (101 environments x N samples per decision).
+  int reference_batch = 101;
+  /// Weight decay per overlap index: w_j = decay^j.
   double guidance_decay = 0.5;
-  /// Square the per-step norm of the loss (the paper); false: the reference code's
-  /// unsquared norm.
-  bool squared_norm = true;
-  /// "proximal" (default): an implicit step on the denoised estimate, stable for any beta
-  /// and equal to the reference to first order; "reference": the explicit update of the
-  /// reference code (eps += beta * dL/dx_t; for flow matching a -= beta * dL/da).
-  std::string guidance_form = "proximal";
+  /// Square the per-step norm of the loss (the paper's equation); false: the reference
+  /// code's unsquared norm.
+  bool squared_norm = false;
+  /// "reference": the reference's explicit update (eps += scale * dL/dx_t; for flow
+  /// matching an exact proximal step of dt * scale after each Euler step); "proximal": an
+  /// implicit step on the denoised estimate (this project's variant).
+  std::string guidance_form = "reference";
+  /// "reference": new indices 0..H-3 against prior indices k+h+1 (clamped to H-1);
+  /// "aligned": new indices To-1..H-1-h against prior indices k+h.
+  std::string guidance_overlap = "reference";
+  /// "prior": guided samples with a prior start from the shifted prior as the fully noisy
+  /// sample; "noise": from Gaussian noise.
+  std::string guidance_init = "prior";
   /// Guided part of the denoising schedule, as fractions of its steps: steps with
   /// start <= step/num_steps < end are guided. Default: all.
   double guidance_start = 0.0;
@@ -60,9 +76,13 @@ struct GuidanceSettings {
   template <typename Archive>
   void Visit(Archive& a) {
     a.Field("beta", beta, AtLeast(0.0));
+    a.Field("beta_scale", beta_scale, OneOf({"reference", "per_sample"}));
+    a.Field("reference_batch", reference_batch, AtLeast(1));
     a.Field("guidance_decay", guidance_decay, InRange(0.0, 1.0));
     a.Field("squared_norm", squared_norm);
     a.Field("guidance_form", guidance_form, OneOf({"proximal", "reference"}));
+    a.Field("guidance_overlap", guidance_overlap, OneOf({"reference", "aligned"}));
+    a.Field("guidance_init", guidance_init, OneOf({"noise", "prior"}));
     a.Field("guidance_start", guidance_start, InRange(0.0, 1.0));
     a.Field("guidance_end", guidance_end, InRange(0.0, 1.0));
   }
@@ -71,15 +91,39 @@ struct GuidanceSettings {
 /// What one sample (column) is guided toward.
 struct GuidanceTarget {
   bool active = false;    ///< false: no prior yet (first decision), no guidance
-  ChunkOverlap overlap;   ///< alignment with the prior
+  ChunkOverlap overlap;   ///< alignment with the prior (shift = h, steps executed since it)
   Eigen::VectorXf prior;  ///< the prior chunk, normalized and flattened (A*H), unshifted
 };
+
+/// The compared indices of one column: new index k in [first, last] is pulled toward
+/// `target` segment k (the prior shifted as guidance_overlap says). Plain value.
+struct GuidanceSpan {
+  int first = 0;           ///< first new-chunk index compared
+  int last = -1;           ///< last new-chunk index compared (last < first: none)
+  Eigen::VectorXf target;  ///< A*H: segment k holds the prior action index k is compared with
+  /// True when nothing is compared.
+  bool empty() const { return last < first; }
+  /// Number of compared indices.
+  int size() const { return empty() ? 0 : last - first + 1; }
+};
+
+/// The span of `target` (active) for action dimension `action_dim` under `overlap_mode`
+/// ("aligned" or "reference"; see GuidanceSettings::guidance_overlap). Throws
+/// std::invalid_argument for an unknown mode or a prior that is not A*H.
+GuidanceSpan MakeGuidanceSpan(const GuidanceTarget& target, int action_dim,
+                              const std::string& overlap_mode);
+
+/// The per-sample scale of `config` for weights `weights` of one column: beta, or with
+/// beta_scale "reference" beta / (reference_batch * sum(weights)). 0 for empty weights.
+double PerSampleScale(const GuidanceSettings& config, const Eigen::VectorXd& weights);
 
 /// The Self-GAD step hook for one batched sampling run. Not thread-safe; make one per
 /// run. Columns of the sampled batch map one-to-one to `targets`.
 class SelfGuidance final : public StepHook {
  public:
-  /// `config` supplies beta, decay, the norm, the form and the guided steps.
+  /// `config` supplies beta and its scale, decay, the norm, the form, the overlap and the
+  /// guided steps. Throws std::invalid_argument for action_dim < 1 or a prior whose size
+  /// is not a multiple of it.
   SelfGuidance(const GuidanceSettings& config, int action_dim, std::vector<GuidanceTarget> targets);
 
   void OnPrediction(StepContext& ctx) override;
@@ -87,16 +131,22 @@ class SelfGuidance final : public StepHook {
 
   /// L of a flattened normalized chunk `x` against the target of `column` (0 if inactive).
   double Loss(const Eigen::Ref<const Eigen::VectorXf>& x, int column) const;
+  /// The per-sample guidance scale of `column` (PerSampleScale; 0 if inactive).
+  double Scale(int column) const { return scales_.at(static_cast<size_t>(column)); }
+  /// The compared span of `column`.
+  const GuidanceSpan& Span(int column) const { return spans_.at(static_cast<size_t>(column)); }
 
   /// Guided model evaluations so far, for diagnostics.
   int guided_evaluations() const { return guided_evaluations_; }
 
  private:
   bool Guided(const StepContext& ctx) const;
-  /// x <- x - scale * dL/dx on the overlap of `column` (explicit gradient step).
+  bool Active(size_t column) const;
+  /// x <- x - scale * dL/dx on the span of `column` (explicit gradient step), the gradient
+  /// taken at `at` (or at x when null).
   void GradientStep(Eigen::Ref<Eigen::VectorXf> x, int column, double scale,
                     const Eigen::VectorXf* at) const;
-  /// x <- prox_{lambda L}(x) on the overlap of `column`; lambda = infinity snaps to the prior.
+  /// x <- prox_{lambda L}(x) on the span of `column`; lambda = infinity snaps to the prior.
   void ProximalStep(Eigen::Ref<Eigen::VectorXf> x, int column, double lambda) const;
 
   double beta_;
@@ -105,7 +155,9 @@ class SelfGuidance final : public StepHook {
   double start_, end_;
   int action_dim_;
   std::vector<GuidanceTarget> targets_;
-  std::vector<Eigen::VectorXd> weights_;  // per column, over its overlap
+  std::vector<GuidanceSpan> spans_;       // per column
+  std::vector<Eigen::VectorXd> weights_;  // per column, over its span
+  std::vector<double> scales_;            // per column: the per-sample scale
   int guided_evaluations_ = 0;
 };
 

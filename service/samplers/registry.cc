@@ -13,7 +13,7 @@ const std::vector<SamplerInfo>& SamplerRegistry() {
   static const std::vector<SamplerInfo> registry = {
       RandomSamplerInfo(),   EmaSamplerInfo(),       CoherenceSamplerInfo(),
       ContrastSamplerInfo(), BidSamplerInfo(),       WarmstartSamplerInfo(),
-      SelfGadSamplerInfo(),
+      SelfGadSamplerInfo(),  SelfGadProximalSamplerInfo(),
   };
   return registry;
 }

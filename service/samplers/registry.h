@@ -44,10 +44,12 @@ enum SamplerTraitFlag : unsigned {
 
 /// Makes the SamplerInfo of a sampler whose settings are `Settings` and whose selection is
 /// `Plugin` (constructible from a SamplerConfig); `traits` combines SamplerTraitFlag
-/// values, `bench_samples` are the sample counts `sgad-bench sampler` measures.
+/// values, `bench_samples` are the sample counts `sgad-bench sampler` measures, and
+/// `defaults` the settings a config starts from (two names may share a settings type with
+/// different defaults).
 template <typename Settings, typename Plugin>
 SamplerInfo MakeSamplerInfo(std::string name, std::string summary, unsigned traits,
-                            std::vector<int> bench_samples) {
+                            std::vector<int> bench_samples, Settings defaults = Settings()) {
   SamplerInfo info;
   info.name = std::move(name);
   info.summary = std::move(summary);
@@ -56,8 +58,9 @@ SamplerInfo MakeSamplerInfo(std::string name, std::string summary, unsigned trai
   info.traits.guides = (traits & kGuides) != 0;
   info.traits.warm_starts = (traits & kWarmStarts) != 0;
   info.bench_samples = std::move(bench_samples);
-  info.make_settings = [] {
-    return std::unique_ptr<SamplerSettingsBase>(std::make_unique<SamplerSettingsHolder<Settings>>());
+  info.make_settings = [defaults] {
+    return std::unique_ptr<SamplerSettingsBase>(
+        std::make_unique<SamplerSettingsHolder<Settings>>(defaults));
   };
   info.make = [](const SamplerConfig& config) {
     return std::unique_ptr<SamplerPlugin>(std::make_unique<Plugin>(config));
@@ -95,6 +98,7 @@ SamplerInfo ContrastSamplerInfo();   ///< see RandomSamplerInfo
 SamplerInfo BidSamplerInfo();        ///< see RandomSamplerInfo
 SamplerInfo WarmstartSamplerInfo();  ///< see RandomSamplerInfo
 SamplerInfo SelfGadSamplerInfo();    ///< see RandomSamplerInfo
+SamplerInfo SelfGadProximalSamplerInfo();  ///< see RandomSamplerInfo
 
 /// Every registered sampler, in registry order. Thread-safe.
 const std::vector<SamplerInfo>& SamplerRegistry();

@@ -42,6 +42,7 @@ std::unique_ptr<StepHook> SamplerPlugin::Guidance(int, std::vector<GuidanceTarge
   return nullptr;
 }
 double SamplerPlugin::WarmStartStrength() const { return 0.0; }
+bool SamplerPlugin::StartsFromPrior() const { return false; }
 double SamplerPlugin::DistanceDecay() const { return kDefaultCoherenceDecay; }
 int SamplerPlugin::Choose(const Candidates&) const { return 0; }
 void SamplerPlugin::Adjust(Eigen::MatrixXd&, const Candidates&) const {}
@@ -86,13 +87,15 @@ std::vector<std::vector<Eigen::MatrixXd>> Sampler::Draw(const Policy& policy,
   const PolicyConfig& c = policy.config();
   const int n = config_.num_samples;
 
-  // Columns of the batched call: request-major, candidate-minor. Warm start runs the
-  // requests with a prior apart, since they start from their priors, not from noise.
+  // Columns of the batched call: request-major, candidate-minor. Warm start and a start
+  // from the prior run the requests with a prior apart, since they start from their
+  // priors, not from noise.
+  const bool exact_prior = guided && plugin_->StartsFromPrior();
   std::vector<std::vector<Eigen::MatrixXd>> out(requests.size());
   std::vector<size_t> cold, hot;
   for (size_t b = 0; b < requests.size(); ++b) {
     const ClientState* s = requests[b].state;
-    (warm && s && s->has_prior ? hot : cold).push_back(b);
+    ((warm || exact_prior) && s && s->has_prior ? hot : cold).push_back(b);
   }
   auto run = [&](const std::vector<size_t>& group, bool from_prior) {
     if (group.empty()) return;
@@ -118,7 +121,11 @@ std::vector<std::vector<Eigen::MatrixXd>> Sampler::Draw(const Policy& policy,
     }
     SampleOptions options;
     Matrix initial_normalized;
-    if (from_prior) {
+    if (from_prior && !warm) {
+      // The reference's start: the shifted prior is the sample at the first step.
+      initial_normalized = policy.NormalizeChunks(initial);
+      options.initial = &initial_normalized;
+    } else if (from_prior) {
       initial_normalized = policy.NormalizeChunks(initial);
       const int steps = policy.scheduler().num_steps();
       options.initial = &initial_normalized;

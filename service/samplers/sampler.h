@@ -80,6 +80,9 @@ class SamplerPlugin {
   /// Fraction of the schedule re-run from the noised prior, in [0, 1]; only called when
   /// the sampler's traits say it warm-starts.
   virtual double WarmStartStrength() const;
+  /// True: requests with a prior start denoising from the shifted prior itself, unnoised,
+  /// as the fully noisy sample (Self-GAD's guidance_init "prior"). Default false.
+  virtual bool StartsFromPrior() const;
   /// The coherence decay of the candidates' prior distances (reported in every chunk;
   /// samplers that select by coherence use their own setting).
   virtual double DistanceDecay() const;

@@ -94,8 +94,9 @@ struct WarmstartSettings : NoSettings {
   }
 };
 
-/// Settings of Self-GAD: its guidance, and the coherence decay that chooses among N > 1
-/// guided samples.
+/// Settings of Self-GAD (sampler `selfgad`, the paper's operator): its guidance with the
+/// reference code's defaults, and the coherence decay that chooses among N > 1 guided
+/// samples.
 struct SelfGadSettings : GuidanceSettings, CoherenceDecaySetting {
   /// Lists the fields for config loading: the guidance's, then the coherence decay.
   template <typename Archive>
@@ -103,7 +104,7 @@ struct SelfGadSettings : GuidanceSettings, CoherenceDecaySetting {
     GuidanceSettings::Visit(a);
     CoherenceDecaySetting::Visit(a);
   }
-  /// Reports beta and the guidance decay.
+  /// Reports beta (as configured, on its beta_scale) and the guidance decay.
   SamplerReport Report() const {
     SamplerReport r;
     r.beta = beta;
@@ -111,5 +112,19 @@ struct SelfGadSettings : GuidanceSettings, CoherenceDecaySetting {
     return r;
   }
 };
+
+/// The defaults of `selfgad_proximal`, this project's own operator (settings type
+/// SelfGadSettings, the same keys): proximal form, squared norm, per-sample beta 40,
+/// aligned overlap, start from noise.
+inline SelfGadSettings SelfGadProximalDefaults() {
+  SelfGadSettings s;
+  s.beta = 40.0;
+  s.beta_scale = "per_sample";
+  s.squared_norm = true;
+  s.guidance_form = "proximal";
+  s.guidance_overlap = "aligned";
+  s.guidance_init = "noise";
+  return s;
+}
 
 }  // namespace sgad

@@ -1,5 +1,7 @@
 // Self-GAD: N samples guided toward the prior at every denoising step; with N > 1 the
-// one nearest the prior is executed.
+// one nearest the prior is executed. Two registered names share the plug-in and the
+// settings type: `selfgad` (the reference code's operator by default) and
+// `selfgad_proximal` (this project's own, SelfGadProximalDefaults).
 
 #include "common/check/check.h"
 #include "service/samplers/registry.h"
@@ -19,6 +21,7 @@ class SelfGadSampler final : public PluginWithSettings<SelfGadSettings> {
                                      std::vector<GuidanceTarget> targets) const override {
     return std::make_unique<SelfGuidance>(settings_, action_dim, std::move(targets));
   }
+  bool StartsFromPrior() const override { return settings_.guidance_init == "prior"; }
   int Choose(const Candidates& c) const override {
     return c.num_samples > 1 && c.has_prior ? ArgMin(*c.prior_distances) : 0;
   }
@@ -28,7 +31,15 @@ class SelfGadSampler final : public PluginWithSettings<SelfGadSettings> {
 
 SamplerInfo SelfGadSamplerInfo() {
   return MakeSamplerInfo<SelfGadSettings, SelfGadSampler>(
-      "selfgad", "N samples guided toward the prior (the paper's method)", kGuides, {1, 4});
+      "selfgad", "N samples guided toward the prior (the paper's operator, reference defaults)",
+      kGuides, {1, 4});
+}
+
+SamplerInfo SelfGadProximalSamplerInfo() {
+  return MakeSamplerInfo<SelfGadSettings, SelfGadSampler>(
+      "selfgad_proximal",
+      "N samples guided by a proximal step on the denoised estimate (this project's variant)",
+      kGuides, {1}, SelfGadProximalDefaults());
 }
 
 }  // namespace sgad

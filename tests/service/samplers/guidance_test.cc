@@ -1,5 +1,7 @@
 #include "service/samplers/guidance.h"
 
+#include <cmath>
+
 #include <catch2/catch.hpp>
 
 namespace sgad {
@@ -18,9 +20,12 @@ GuidanceTarget Target() {
   return t;
 }
 
+/// Per-sample beta on the aligned overlap (this project's conventions).
 GuidanceSettings Config(double beta, bool squared = true, const std::string& form = "proximal") {
   GuidanceSettings c;
   c.beta = beta;
+  c.beta_scale = "per_sample";
+  c.guidance_overlap = "aligned";
   c.squared_norm = squared;
   c.guidance_form = form;
   return c;
@@ -118,16 +123,142 @@ TEST_CASE("the reference form adds beta * dL/dx_t to epsilon", "[samplers]") {
   CHECK(eps(3, 0) == 0.0f);
 }
 
-TEST_CASE("the reference form for flow matching steps the integrated sample", "[samplers]") {
-  SelfGuidance g(Config(0.1, true, "reference"), 1, {Target()});
+TEST_CASE("the reference form for flow matching takes a proximal step of dt * beta", "[samplers]") {
+  // 10 Euler steps (dt = 0.1), beta 5: lambda = 0.5; squared norm, w = (1, 0.5):
+  // y = (x + 2 lambda w p) / (1 + 2 lambda w) from x = 0 toward p = 1.
+  SelfGuidance g(Config(5.0, true, "reference"), 1, {Target()});
   Matrix x = Matrix::Zero(kH, 1);
   Matrix v = Matrix::Zero(kH, 1);
-  StepContext ctx = Context(&x, &v, Prediction::kVelocity, 0.5, 0.5);
+  StepContext ctx = Context(&x, &v, Prediction::kVelocity, 0.5, 0.5, 0, 10);
   g.OnPrediction(ctx);
   CHECK(v.isZero());
   g.OnStepEnd(ctx);
-  CHECK(x(1, 0) == Approx(0.1 * 2 * 1.0));
-  CHECK(x(2, 0) == Approx(0.1 * 2 * 0.5));
+  CHECK(x(0, 0) == 0.0f);
+  CHECK(x(1, 0) == Approx(1.0 / 2.0));
+  CHECK(x(2, 0) == Approx(0.5 / 1.5));
+  CHECK(x(3, 0) == 0.0f);
+}
+
+TEST_CASE("flow guidance converges to the prior without overshoot for any beta, and beta 0 "
+          "leaves the sample alone", "[samplers]") {
+  const int steps = 10;
+  for (const bool squared : {true, false}) {
+    for (const double beta : {0.0, 1.0, 40.0, 1e4}) {
+      SelfGuidance g(Config(beta, squared, "reference"), 1, {Target()});
+      Matrix x(kH, 1);
+      x << 0.3, -2.0, 3.0, 0.7;  // prior 1 at both compared indices: one below, one above
+      const Matrix start = x;
+      Matrix v = Matrix::Zero(kH, 1);  // no flow: only the guidance moves the sample
+      double gap1 = std::abs(x(1, 0) - 1.0), gap2 = std::abs(x(2, 0) - 1.0);
+      for (int i = 0; i < steps; ++i) {
+        StepContext ctx = Context(&x, &v, Prediction::kVelocity, 0.1 * i, 1 - 0.1 * i, i, steps);
+        g.OnStepEnd(ctx);
+        INFO("squared " << squared << " beta " << beta << " step " << i);
+        CHECK(x(1, 0) <= 1.0f);  // never crosses the prior
+        CHECK(x(2, 0) >= 1.0f);
+        CHECK(std::abs(x(1, 0) - 1.0) <= gap1 + 1e-7);  // never moves away
+        CHECK(std::abs(x(2, 0) - 1.0) <= gap2 + 1e-7);
+        gap1 = std::abs(x(1, 0) - 1.0);
+        gap2 = std::abs(x(2, 0) - 1.0);
+        CHECK(x(0, 0) == start(0, 0));
+        CHECK(x(3, 0) == start(3, 0));
+      }
+      INFO("squared " << squared << " beta " << beta);
+      if (beta == 0.0) {
+        CHECK(x == start);
+      } else if (beta >= 40.0) {
+        CHECK(gap1 < 1e-3);  // a large beta reaches the prior
+        CHECK(gap2 < 0.2);   // (index 2 has weight 0.5)
+      } else {
+        CHECK(gap1 < 3.0);  // a small beta moves part of the way
+        CHECK(gap1 > 0.0);
+      }
+    }
+  }
+}
+
+// The reference code's guidance block, written out for one sample: prior_shifted[j] =
+// prior[min(j + h, H-1)]; for i = 0 .. H-3, u_i = (x_i - prior_shifted[i+1]) / |...|;
+// loss = mean over the B*N batch of sum_i (0.5^i / S) |x_i - prior_shifted[i+1]|, with
+// S = sum_{i<H-2} 0.5^i; eps += G * dloss/dx. Per sample: eps_i += G/(B N S) 0.5^i u_i.
+TEST_CASE("selfgad's defaults take the reference code's per-sample step", "[samplers]") {
+  constexpr int A = 2, H = 6, To = 2;
+  const double G = 4000.0;
+  const int batch = 101 * 4;  // B environments x N samples
+  for (const int h : {1, 3}) {
+    GuidanceTarget t;
+    t.active = true;
+    t.overlap = ChunkOverlap::Of(H, To, h);
+    t.prior = Eigen::VectorXf(A * H);
+    Eigen::VectorXf x(A * H), eps0(A * H);
+    for (int i = 0; i < A * H; ++i) {
+      t.prior[i] = 0.1f * static_cast<float>(i) - 0.4f;
+      x[i] = 0.37f * std::sin(static_cast<float>(i));
+      eps0[i] = 0.05f * static_cast<float>(i % 3);
+    }
+    // The reference, by its formula.
+    double S = 0.0;
+    for (int i = 0; i < H - 2; ++i) S += std::pow(0.5, i);
+    Eigen::VectorXd expected = eps0.cast<double>();
+    for (int i = 0; i < H - 2; ++i) {
+      const int j = std::min(i + 1 + h, H - 1);  // prior_shifted[i+1]
+      const Eigen::VectorXd d = (x.segment(i * A, A) - t.prior.segment(j * A, A)).cast<double>();
+      expected.segment(i * A, A) += G / (batch * S) * std::pow(0.5, i) * d / d.norm();
+    }
+    // Ours: SelfGadSettings' defaults with the batch size set.
+    GuidanceSettings c;
+    c.reference_batch = batch;
+    REQUIRE(c.beta == G);
+    REQUIRE(c.guidance_form == "reference");
+    REQUIRE_FALSE(c.squared_norm);
+    SelfGuidance g(c, A, {t});
+    CHECK(g.Span(0).first == 0);
+    CHECK(g.Span(0).last == H - 3);
+    CHECK(g.Scale(0) == Approx(G / (batch * S)));
+    Matrix xs = x, eps = eps0;
+    StepContext ctx = Context(&xs, &eps, Prediction::kEpsilon, 0.3, 0.95);
+    g.OnPrediction(ctx);
+    INFO("h=" << h);
+    for (int i = 0; i < A * H; ++i) CHECK(eps(i, 0) == Approx(expected[i]).margin(1e-6));
+    CHECK(xs == Matrix(x));
+  }
+}
+
+TEST_CASE("G = 4000 over 101 environments is a per-sample beta of about 19.8 at N = 1", "[samplers]") {
+  GuidanceSettings c;  // G 4000, batch 101, decay 0.5
+  Eigen::VectorXd w(14);
+  for (int j = 0; j < 14; ++j) w[j] = std::pow(0.5, j);
+  CHECK(PerSampleScale(c, w) == Approx(4000.0 / (101 * (2.0 - std::pow(0.5, 13)))));
+  CHECK(PerSampleScale(c, w) == Approx(19.8).epsilon(0.01));
+  c.reference_batch = 404;  // N = 4: four times smaller
+  CHECK(PerSampleScale(c, w) == Approx(19.8 / 4).epsilon(0.01));
+  c.beta_scale = "per_sample";
+  CHECK(PerSampleScale(c, w) == 4000.0);
+  CHECK(PerSampleScale(c, Eigen::VectorXd()) == 0.0);
+}
+
+TEST_CASE("the aligned overlap compares To-1..H-1-h with the prior shifted by h; the "
+          "reference one 0..H-3 with a one-step lead, padded with the last action", "[samplers]") {
+  GuidanceTarget t;
+  t.active = true;
+  t.prior = Eigen::VectorXf(8);
+  for (int k = 0; k < 8; ++k) t.prior[k] = static_cast<float>(10 + k);
+  t.overlap = ChunkOverlap::Of(8, 2, 3);
+  const GuidanceSpan a = MakeGuidanceSpan(t, 1, "aligned");
+  CHECK(a.first == 1);
+  CHECK(a.last == 4);
+  for (int k = 1; k <= 4; ++k) CHECK(a.target[k] == 10 + k + 3);
+  const GuidanceSpan r = MakeGuidanceSpan(t, 1, "reference");
+  CHECK(r.first == 0);
+  CHECK(r.last == 5);
+  const float expected[] = {14, 15, 16, 17, 17, 17};  // prior[min(k + 4, 7)]
+  for (int k = 0; k <= 5; ++k) CHECK(r.target[k] == expected[k]);
+  // h past the aligned overlap: nothing aligned, the reference still guides.
+  t.overlap = ChunkOverlap::Of(8, 2, 7);
+  CHECK(MakeGuidanceSpan(t, 1, "aligned").empty());
+  CHECK(MakeGuidanceSpan(t, 1, "reference").size() == 6);
+  CHECK_THROWS_WITH(MakeGuidanceSpan(t, 1, "sideways"), Catch::Contains("guidance_overlap"));
+  CHECK_THROWS_WITH(MakeGuidanceSpan(t, 3, "aligned"), Catch::Contains("not a multiple of A=3"));
 }
 
 TEST_CASE("no prior, unguided steps or beta = 0 leave predictions alone", "[samplers]") {

@@ -115,4 +115,33 @@ TEST_CASE("sampler settings are flat keys: the named sampler's are kept", "[samp
   CHECK_FALSE(SamplerHelp().empty());
 }
 
+TEST_CASE("selfgad defaults to the reference code's operator, selfgad_proximal to ours",
+          "[samplers][registry]") {
+  const SelfGadSettings paper = SamplerConfig("selfgad").settings<SelfGadSettings>();
+  CHECK(paper.beta == 4000.0);
+  CHECK(paper.beta_scale == "reference");
+  CHECK(paper.reference_batch == 101);
+  CHECK_FALSE(paper.squared_norm);
+  CHECK(paper.guidance_form == "reference");
+  CHECK(paper.guidance_overlap == "reference");
+  CHECK(paper.guidance_init == "prior");
+  const SelfGadSettings ours = SamplerConfig("selfgad_proximal").settings<SelfGadSettings>();
+  CHECK(ours.beta == 40.0);
+  CHECK(ours.beta_scale == "per_sample");
+  CHECK(ours.squared_norm);
+  CHECK(ours.guidance_form == "proximal");
+  CHECK(ours.guidance_overlap == "aligned");
+  CHECK(ours.guidance_init == "noise");
+  // Every switch is a key, checked on load.
+  const SamplerConfig c = ParseConfig<SamplerConfig>(
+      "name: selfgad_proximal\nguidance_overlap: reference\nguidance_init: prior\nbeta_scale: reference\n");
+  CHECK(c.settings<SelfGadSettings>().guidance_overlap == "reference");
+  CHECK(c.settings<SelfGadSettings>().guidance_init == "prior");
+  CHECK(c.settings<SelfGadSettings>().squared_norm);  // the rest keeps selfgad_proximal's defaults
+  CHECK_THROWS_WITH(ParseConfig<SamplerConfig>("name: selfgad\nguidance_init: zeros\n"),
+                    Catch::Contains("guidance_init"));
+  CHECK_THROWS_WITH(ParseConfig<SamplerConfig>("name: selfgad\nreference_batch: 0\n"),
+                    Catch::Contains("reference_batch"));
+}
+
 }  // namespace sgad

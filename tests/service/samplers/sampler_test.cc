@@ -30,7 +30,7 @@ Eigen::MatrixXd Prior() {
 
 SamplerConfig Config(const std::string& name, int n = 1, double beta = 40.0) {
   SamplerConfig c(name, n);
-  if (name == "selfgad") c.settings<SelfGadSettings>().beta = beta;
+  if (name.rfind("selfgad", 0) == 0) c.settings<SelfGadSettings>().beta = beta;
   return c;
 }
 
@@ -38,9 +38,10 @@ SamplerResult DecideOne(const Sampler& s, const ClientState* state, uint64_t see
   return s.Decide({SamplerRequest{Obs(obs), state, seed}}).at(0);
 }
 
-/// Self-GAD's loss (squared norm, decay 0.5) of a chunk against a prior, normalized units.
+/// selfgad_proximal's loss (squared norm, decay 0.5, aligned overlap) of a chunk against a
+/// prior, normalized units.
 double NormalizedLoss(const Policy& p, const Eigen::MatrixXd& chunk, const ClientState& state) {
-  SamplerConfig c = Config("selfgad");
+  SamplerConfig c = Config("selfgad_proximal");
   GuidanceTarget t;
   t.active = true;
   t.overlap = ChunkOverlap::Of(kH, kTo, state.executed);
@@ -51,13 +52,13 @@ double NormalizedLoss(const Policy& p, const Eigen::MatrixXd& chunk, const Clien
 
 }  // namespace
 
-TEST_CASE("a very large beta makes the overlap equal the prior shifted by h", "[samplers]") {
+TEST_CASE("a very large proximal beta makes the overlap equal the prior shifted by h", "[samplers]") {
   for (const std::string scheduler : {"ddpm", "ddim", "edm", "flow"}) {
     const Policy p = MakePolicy(scheduler);
     for (int h : {1, 8}) {
       ClientState state;
       state.Accept(Prior(), h);
-      const Sampler guided(Config("selfgad", 1, 1e7), p);
+      const Sampler guided(Config("selfgad_proximal", 1, 1e7), p);
       const SamplerResult r = DecideOne(guided, &state, 17);
       INFO(scheduler << " h=" << h);
       for (int k = kTo - 1; k <= kH - 1 - h; ++k) {
@@ -70,16 +71,57 @@ TEST_CASE("a very large beta makes the overlap equal the prior shifted by h", "[
   }
 }
 
-TEST_CASE("with beta = 0, selfgad equals random for the same seed", "[samplers]") {
+TEST_CASE("with beta = 0 and a start from noise, selfgad equals random for the same seed",
+          "[samplers]") {
   for (const std::string scheduler : {"ddpm", "ddim", "edm", "flow"}) {
     const Policy p = MakePolicy(scheduler);
     ClientState state;
     state.Accept(Prior(), 4);
-    const SamplerResult g = DecideOne(Sampler(Config("selfgad", 1, 0.0), p), &state, 5);
+    SamplerConfig paper = Config("selfgad", 1, 0.0);
+    paper.settings<SelfGadSettings>().guidance_init = "noise";
+    const SamplerResult g = DecideOne(Sampler(paper, p), &state, 5);
+    const SamplerResult q = DecideOne(Sampler(Config("selfgad_proximal", 1, 0.0), p), &state, 5);
     const SamplerResult r = DecideOne(Sampler(Config("random"), p), &state, 5);
     INFO(scheduler);
     CHECK(g.chunk == r.chunk);
+    CHECK(q.chunk == r.chunk);
   }
+}
+
+TEST_CASE("guidance_init prior starts denoising from the shifted prior itself", "[samplers]") {
+  for (const std::string scheduler : {"ddpm", "flow"}) {
+    const Policy p = MakePolicy(scheduler);
+    ClientState a, b;
+    a.Accept(Prior(), 1);
+    b.Accept(Prior() * 0.5, 1);
+    SamplerConfig from_prior = Config("selfgad", 1, 0.0);  // no guidance: only the start differs
+    REQUIRE(from_prior.settings<SelfGadSettings>().guidance_init == "prior");
+    SamplerConfig from_noise = from_prior;
+    from_noise.settings<SelfGadSettings>().guidance_init = "noise";
+    INFO(scheduler);
+    // From noise the prior does not matter at beta 0; from the prior it does.
+    CHECK(DecideOne(Sampler(from_noise, p), &a, 5).chunk == DecideOne(Sampler(from_noise, p), &b, 5).chunk);
+    CHECK(DecideOne(Sampler(from_prior, p), &a, 5).chunk != DecideOne(Sampler(from_prior, p), &b, 5).chunk);
+    // The first decision has no prior: it starts from noise like random.
+    ClientState fresh;
+    CHECK(DecideOne(Sampler(from_prior, p), &fresh, 5).chunk ==
+          DecideOne(Sampler(Config("random"), p), nullptr, 5).chunk);
+  }
+}
+
+TEST_CASE("the paper's operator at its reference scale pulls the overlap toward the prior",
+          "[samplers]") {
+  const Policy p = MakePolicy("ddpm");
+  ClientState state;
+  state.Accept(Prior(), 1);
+  double unguided = 0.0, guided = 0.0;
+  SamplerConfig zero = Config("selfgad", 1, 0.0), paper = Config("selfgad", 1, 4000.0);
+  for (uint64_t seed = 0; seed < 8; ++seed) {
+    unguided += NormalizedLoss(p, DecideOne(Sampler(zero, p), &state, seed).chunk, state);
+    guided += NormalizedLoss(p, DecideOne(Sampler(paper, p), &state, seed).chunk, state);
+  }
+  INFO("loss at beta 0: " << unguided << ", at G = 4000: " << guided);
+  CHECK(guided < 0.5 * unguided);
 }
 
 TEST_CASE("when nothing overlaps (h = H-To+1) guidance is a no-op", "[samplers]") {
@@ -87,7 +129,7 @@ TEST_CASE("when nothing overlaps (h = H-To+1) guidance is a no-op", "[samplers]"
     const Policy p = MakePolicy(scheduler);
     ClientState state;
     state.Accept(Prior(), kH - kTo + 1);
-    const SamplerResult g = DecideOne(Sampler(Config("selfgad", 1, 1e6), p), &state, 9);
+    const SamplerResult g = DecideOne(Sampler(Config("selfgad_proximal", 1, 1e6), p), &state, 9);
     const SamplerResult r = DecideOne(Sampler(Config("random"), p), &state, 9);
     CHECK(g.chunk == r.chunk);
   }
@@ -102,14 +144,14 @@ TEST_CASE("no prior means no guidance on the first decision", "[samplers]") {
   CHECK(g.prior_distances.empty());
 }
 
-TEST_CASE("the overlap loss decreases monotonically as beta grows", "[samplers]") {
+TEST_CASE("the overlap loss decreases monotonically as the proximal beta grows", "[samplers]") {
   for (const std::string scheduler : {"ddpm", "ddim", "edm", "flow"}) {
     const Policy p = MakePolicy(scheduler);
     ClientState state;
     state.Accept(Prior(), 4);
     double previous = std::numeric_limits<double>::infinity();
     for (double beta : {0.0, 0.1, 1.0, 10.0, 100.0, 1000.0}) {
-      const Sampler s(Config("selfgad", 1, beta), p);
+      const Sampler s(Config("selfgad_proximal", 1, beta), p);
       double mean = 0;
       for (uint64_t seed = 0; seed < 8; ++seed) {
         mean += NormalizedLoss(p, DecideOne(s, &state, seed).chunk, state) / 8;
@@ -127,7 +169,8 @@ TEST_CASE("the same seeds give bit-identical chunks, single and batched", "[samp
   a.Accept(Prior(), 2);
   b.Accept(Prior() * 0.5, 6);
   for (const SamplerConfig& config :
-       {Config("random"), Config("selfgad"), Config("selfgad", 4), Config("coherence", 4)}) {
+       {Config("random"), Config("selfgad"), Config("selfgad", 4), Config("selfgad_proximal"),
+        Config("coherence", 4)}) {
     const Sampler s(config, p);
     INFO(config.name << " N=" << config.num_samples);
     CHECK(DecideOne(s, &a, 11).chunk == DecideOne(s, &a, 11).chunk);
