@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <map>
+#include <set>
 #include <thread>
 #include <utility>
 
@@ -60,12 +63,122 @@ void WriteFile(const fs::path& path, const std::string& text) {
   if (!out) throw RolloutError("cannot write " + path.string());
 }
 
+/// The sampler's settings as key -> scalar text (name and num_samples left out).
+std::map<std::string, std::string> SettingsText(const SamplerConfig& sampler) {
+  internal::YamlWriteArchive archive;
+  const_cast<SamplerConfig&>(sampler).Visit(archive);
+  std::map<std::string, std::string> out;
+  for (const auto& kv : archive.node()) {
+    const std::string key = kv.first.Scalar();
+    if (key == "name" || key == "num_samples") continue;
+    out[key] = kv.second.IsScalar() ? kv.second.Scalar() : YAML::Dump(kv.second);
+  }
+  return out;
+}
+
+/// "_go-aligned_gi-noise": one part per setting (other than beta) that differs from the
+/// sampler's defaults, the initials of its key and its value.
+std::string SettingsSuffix(const SamplerConfig& sampler) {
+  const std::map<std::string, std::string> now = SettingsText(sampler);
+  const std::map<std::string, std::string> defaults =
+      SettingsText(SamplerConfig(sampler.name, sampler.num_samples));
+  std::string out;
+  for (const auto& [key, value] : now) {
+    if (key == "beta") continue;
+    const auto it = defaults.find(key);
+    if (it != defaults.end() && it->second == value) continue;
+    std::string initials;
+    bool start = true;
+    for (char ch : key) {
+      if (ch == '_') {
+        start = true;
+      } else if (start) {
+        initials += ch;
+        start = false;
+      }
+    }
+    std::string v = value == "true" ? "1" : value == "false" ? "0" : value;
+    std::replace(v.begin(), v.end(), '.', 'p');
+    std::replace(v.begin(), v.end(), '_', 'x');
+    out += "_" + initials + "-" + v;
+  }
+  return out;
+}
+
+uint64_t Fnv1a(const std::string& bytes, uint64_t h = 14695981039346656037ull) {
+  for (unsigned char ch : bytes) {
+    h ^= ch;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string FileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RolloutError("cannot read " + path + " to hash the configuration");
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 }  // namespace
 
 std::string RunSpec::Label() const {
-  return fmt::format("{}_n{}{}_h{}_d{}", sampler.name, sampler.num_samples,
+  return fmt::format("{}_n{}{}_h{}_d{}{}", sampler.name, sampler.num_samples,
                      Guided(sampler) ? "_b" + FileNumber(sampler.Report().beta) : std::string(),
-                     action_horizon, FileNumber(drift));
+                     action_horizon, FileNumber(drift),
+                     Guided(sampler) ? SettingsSuffix(sampler) : std::string());
+}
+
+std::string ConfigHash(const RolloutConfig& config, const RunSpec& spec,
+                       const std::vector<std::string>& sim_overrides) {
+  std::string text = "task=" + config.task + "\nsampler=" + ConfigToYaml(spec.sampler) + "\n";
+  for (const std::string& o : sim_overrides) text += "sim:" + o + "\n";
+  for (const std::string* p : {&config.checkpoint, &config.weak_checkpoint, &config.policy_config}) {
+    text += "file:";
+    if (!p->empty()) text += fmt::format("{:016x}", Fnv1a(FileBytes(*p)));
+    text += "\n";
+  }
+  return fmt::format("{:016x}", Fnv1a(text));
+}
+
+std::vector<LoggedEpisode> ReadEpisodeLog(const std::string& path, bool* partial) {
+  if (partial) *partial = false;
+  std::vector<LoggedEpisode> out;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return out;
+  const std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  size_t pos = 0;
+  int number = 0;
+  while (pos < all.size()) {
+    const size_t nl = all.find('\n', pos);
+    const bool complete = nl != std::string::npos;
+    const std::string line = all.substr(pos, complete ? nl - pos : std::string::npos);
+    pos = complete ? nl + 1 : all.size();
+    ++number;
+    const bool last = pos >= all.size();
+    if (line.empty() && complete) continue;
+    const Json j = Json::parse(line, nullptr, /*allow_exceptions=*/false);
+    const bool ok = complete && !j.is_discarded() && j.is_object() && j.contains("run") &&
+                    j.contains("seed") && j.contains("score");
+    if (!ok) {
+      if (last) {  // cut short by a kill while writing
+        if (partial) *partial = true;
+        break;
+      }
+      throw RolloutError(fmt::format("{} line {}: not an episode line: {}", path, number, line));
+    }
+    LoggedEpisode e;
+    e.run = j.at("run").get<std::string>();
+    e.config_hash = j.value("config", std::string());
+    e.episode.client_id = j.value("client", std::string());
+    e.episode.seed = j.at("seed").get<int64_t>();
+    e.episode.steps = j.value("steps", 0);
+    e.episode.score = j.at("score").get<double>();
+    e.episode.success = j.value("success", false);
+    e.episode.held_steps = j.value("held_steps", 0);
+    e.episode.late_chunks = j.value("late_chunks", 0);
+    out.push_back(std::move(e));
+  }
+  return out;
 }
 
 std::vector<RunSpec> ExpandRuns(const RolloutConfig& config) {
@@ -101,15 +214,17 @@ RunSummary Summarize(const std::string& task, const RunSpec& spec, std::vector<E
   return s;
 }
 
-std::string EpisodeJson(const EpisodeOutcome& e, const std::string& run) {
-  return JsonLine(sgad::Json{{"run", run},
-                             {"client", e.client_id},
+std::string EpisodeJson(const EpisodeOutcome& e, const std::string& run, const std::string& config_hash) {
+  sgad::Json j = {{"run", run}};
+  if (!config_hash.empty()) j["config"] = config_hash;
+  j.update(sgad::Json{{"client", e.client_id},
                              {"seed", e.seed},
                              {"steps", e.steps},
                              {"score", e.score},
                              {"success", e.success},
                              {"held_steps", e.held_steps},
                              {"late_chunks", e.late_chunks}});
+  return JsonLine(j);
 }
 
 std::string RunSummary::Json() const {
@@ -129,16 +244,18 @@ std::string RunSummary::Json() const {
                   {"late_chunks", late_chunks},
                   {"wall_s", RoundTo(wall_s, 1)}};
   if (!record_path.empty()) j["record"] = record_path;
+  j["run"] = spec.Label();
+  if (!config_hash.empty()) j["config"] = config_hash;
   return JsonLine(j);
 }
 
 std::string FormatTable(const std::vector<RunSummary>& runs) {
-  std::string out = fmt::format("{:<8} {:<10} {:>3} {:>6} {:>3} {:>5} {:>4}  {:<15}  {:<21} {:>5}\n",
+  std::string out = fmt::format("{:<8} {:<16} {:>3} {:>6} {:>3} {:>5} {:>4}  {:<15}  {:<21} {:>5}\n",
                                 "task", "sampler", "N", "beta", "h", "drift", "K", "score (95% CI)",
                                 "success (95% CI)", "held");
   for (const RunSummary& r : runs) {
     out += fmt::format(
-        "{:<8} {:<10} {:>3} {:>6} {:>3} {:>5g} {:>4}  {:<15}  {:<21} {:>5}\n", r.task,
+        "{:<8} {:<16} {:>3} {:>6} {:>3} {:>5g} {:>4}  {:<15}  {:<21} {:>5}\n", r.task,
         r.spec.sampler.name, r.spec.sampler.num_samples,
         Guided(r.spec.sampler) ? fmt::format("{:g}", r.spec.sampler.Report().beta) : std::string("-"),
         r.spec.action_horizon, r.spec.drift, r.episodes.size(),
@@ -416,9 +533,36 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
   const std::string bin = config.bin_dir.empty() ? ThisExecutableDir() : config.bin_dir;
   const fs::path out = config.out_dir;
   fs::create_directories(out);
-  std::ofstream episodes_log(out / "episodes.jsonl", std::ios::app);
-  std::ofstream results_log(out / "results.jsonl", std::ios::app);
-  if (!episodes_log || !results_log) throw RolloutError("cannot write results into " + out.string());
+  const fs::path episodes_path = out / "episodes.jsonl", results_path = out / "results.jsonl";
+  std::vector<LoggedEpisode> logged;
+  if (config.resume) {
+    bool partial = false;
+    logged = ReadEpisodeLog(episodes_path.string(), &partial);
+    if (partial) {
+      spdlog::warn("{}: dropping a partial last line and rewriting the file", episodes_path.string());
+      std::string text;
+      for (const LoggedEpisode& e : logged) text += EpisodeJson(e.episode, e.run, e.config_hash) + "\n";
+      WriteFile(episodes_path, text);
+    }
+  } else {
+    WriteFile(episodes_path, "");
+  }
+  std::ofstream episodes_log(episodes_path, std::ios::app);
+  if (!episodes_log) throw RolloutError("cannot write results into " + out.string());
+  // results.jsonl: the lines of other sweeps' runs stay (several sweeps may share out_dir);
+  // this sweep's runs are rewritten after each of them.
+  std::vector<std::string> other_results;
+  if (config.resume) {
+    std::set<std::string> mine;
+    for (const RunSpec& spec : runs) mine.insert(spec.Label());
+    std::ifstream in(results_path);
+    for (std::string line; std::getline(in, line);) {
+      const Json j = Json::parse(line, nullptr, /*allow_exceptions=*/false);
+      if (j.is_discarded() || !j.is_object()) continue;  // e.g. a line cut short
+      if (!j.contains("run") || !mine.count(j["run"].get<std::string>())) other_results.push_back(line);
+    }
+  }
+  WriteFile(results_path, "");
 
   Transport transport(config.lcm);
   EpisodeDriver driver(transport, config.channels);
@@ -431,9 +575,31 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
     const auto t0 = Clock::now();
     const std::string label = spec.Label();
     const std::vector<std::string> overrides = SimOverrides(config, spec, drift_target);
+    const std::string hash = ConfigHash(config, spec, overrides);
+    // Episodes of this run already logged (resume): the first line of each seed counts.
+    std::map<int64_t, EpisodeOutcome> done;
+    for (const LoggedEpisode& e : logged) {
+      if (e.run == label && e.config_hash == hash) done.emplace(e.episode.seed, e.episode);
+    }
+    std::vector<EpisodeOutcome> results;
+    std::vector<int64_t> todo;
+    for (int64_t seed : seeds) {
+      const auto it = done.find(seed);
+      if (it != done.end()) {
+        results.push_back(it->second);
+      } else {
+        todo.push_back(seed);
+      }
+    }
+    if (!results.empty()) {
+      spdlog::info("{}: {} of {} episodes already in {}", label, results.size(), seeds.size(),
+                   episodes_path.string());
+    }
     RunProcesses procs;
     std::string record_path;
-    if (config.spawn) {
+    if (todo.empty()) {
+      // Nothing left to run: no process is started.
+    } else if (config.spawn) {
       const fs::path dir = out / label;
       fs::create_directories(dir);
       PolicyNodeConfig pc = config.policy_config.empty() ? PolicyNodeConfig{}
@@ -476,17 +642,21 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
     } else {
       driver.WaitReady({}, ms(config.ready_timeout_s), interrupted);
     }
-    std::vector<EpisodeOutcome> results = driver.Run(
-        clients, seeds, overrides, ms(config.episode_timeout_s), ms(config.command_resend_s),
-        [&] {
-          interrupted();
-          procs.Check();
-        },
-        [&](const EpisodeOutcome& r, int done, int total) {
-          episodes_log << EpisodeJson(r, label) << std::endl;
-          if (progress) progress(spec, r, done, total);
-        });
-    if (config.spawn) {
+    if (!todo.empty()) {
+      const int already = static_cast<int>(results.size());
+      std::vector<EpisodeOutcome> fresh = driver.Run(
+          clients, todo, overrides, ms(config.episode_timeout_s), ms(config.command_resend_s),
+          [&] {
+            interrupted();
+            procs.Check();
+          },
+          [&](const EpisodeOutcome& r, int count, int) {
+            episodes_log << EpisodeJson(r, label, hash) << std::endl;
+            if (progress) progress(spec, r, already + count, static_cast<int>(seeds.size()));
+          });
+      results.insert(results.end(), fresh.begin(), fresh.end());
+    }
+    if (config.spawn && !todo.empty()) {
       driver.Shutdown(clients);
       for (auto& s : procs.sims) {
         if (s->Wait(std::chrono::seconds(5)) == -1) s->Stop(std::chrono::seconds(2));
@@ -506,11 +676,16 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
       const auto it = driver.served_samplers().find(c);
       if (it != driver.served_samplers().end()) summary.served_sampler = it->second;
     }
-    if (config.spawn && summary.served_sampler.rfind(spec.sampler.name + " ", 0) != 0) {
+    if (config.spawn && !todo.empty() &&
+        summary.served_sampler.rfind(spec.sampler.name + " ", 0) != 0) {
       spdlog::warn("{}: the chunks reported sampler '{}'", label, summary.served_sampler);
     }
-    results_log << summary.Json() << std::endl;
+    summary.config_hash = hash;
     summaries.push_back(std::move(summary));
+    std::string text;
+    for (const std::string& line : other_results) text += line + "\n";
+    for (const RunSummary& r : summaries) text += r.Json() + "\n";
+    WriteFile(results_path, text);
   }
   return summaries;
 }

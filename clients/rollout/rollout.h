@@ -64,6 +64,11 @@ struct RolloutConfig : NodeLink {  // lcm (also given to the processes it starts
   double ready_timeout_s = 60.0;     ///< wait this long for the processes to come up, s
   double episode_timeout_s = 600.0;  ///< fail if no episode ends for this long, s
   double command_resend_s = 1.0;     ///< re-send a RESET that was not acknowledged, s
+  /// Continue the sweep in out_dir: episodes already in episodes.jsonl with the same run
+  /// label, configuration hash and seed are not run again (a partial last line is dropped
+  /// and the file rewritten), and results.jsonl is rewritten from all episodes. false:
+  /// start afresh (both files are emptied).
+  bool resume = true;
 
   /// Lists the fields for config loading.
   template <typename Archive>
@@ -90,6 +95,7 @@ struct RolloutConfig : NodeLink {  // lcm (also given to the processes it starts
     a.Field("ready_timeout_s", ready_timeout_s, AtLeast(0.1));
     a.Field("episode_timeout_s", episode_timeout_s, AtLeast(0.1));
     a.Field("command_resend_s", command_resend_s, AtLeast(0.01));
+    a.Field("resume", resume);
   }
 };
 
@@ -98,17 +104,41 @@ struct RunSpec {
   SamplerConfig sampler;   ///< the policy's sampler
   int action_horizon = 8;  ///< h
   double drift = 0.0;      ///< drift speed per control step in x and y, task units
-  /// A short unique name, e.g. "selfgad_n1_b40_h8_d1", used for files.
+  /// A short unique name, e.g. "selfgad_n1_b40_h8_d1", used for files. Guided samplers
+  /// whose settings other than beta differ from their defaults get one suffix per such
+  /// setting, the initials of its key and its value, e.g. "_go-aligned_gi-noise_sn-1".
   std::string Label() const;
 };
+
+/// One line of episodes.jsonl as read back: the run label, the configuration hash (empty
+/// in files written before hashes) and the episode.
+struct LoggedEpisode {
+  std::string run;          ///< RunSpec label
+  std::string config_hash;  ///< ConfigHash of the run, or empty
+  EpisodeOutcome episode;   ///< client, seed, steps, score, success, held and late counts
+};
+
+/// Reads episodes.jsonl at `path` (missing: none). A last line that is cut short (no
+/// newline, or not JSON) is left out and `*partial` set; any other bad line throws
+/// RolloutError naming the line.
+std::vector<LoggedEpisode> ReadEpisodeLog(const std::string& path, bool* partial = nullptr);
+
+/// The hash (16 hex digits, FNV-1a 64) of everything that decides a run's episodes
+/// besides the seed: the task, the sampler settings, the simulator overrides, and the
+/// bytes of the checkpoints and the policy config file. Throws RolloutError if a file
+/// cannot be read.
+std::string ConfigHash(const RolloutConfig& config, const RunSpec& spec,
+                       const std::vector<std::string>& sim_overrides);
 
 /// The configurations of `config`: samplers x action_horizons x drift_speeds, in that
 /// nesting order. Throws ConfigError if a list is empty.
 std::vector<RunSpec> ExpandRuns(const RolloutConfig& config);
 
-/// One-line JSON of an episode of configuration `run` (episodes.jsonl): run, client, seed,
-/// steps, score (full precision), success, held_steps, late_chunks. Thread-safe.
-std::string EpisodeJson(const EpisodeOutcome& episode, const std::string& run);
+/// One-line JSON of an episode of configuration `run` (episodes.jsonl): run, config (the
+/// configuration hash, when given), client, seed, steps, score (full precision), success,
+/// held_steps, late_chunks. Thread-safe.
+std::string EpisodeJson(const EpisodeOutcome& episode, const std::string& run,
+                        const std::string& config_hash = "");
 
 /// The summary of one configuration.
 struct RunSummary {
@@ -123,9 +153,12 @@ struct RunSummary {
   std::string record_path;              ///< the HDF5 recording, if any
   /// The sampler as the chunks reported it (name, num_samples, beta), empty if none seen.
   std::string served_sampler;
+  /// ConfigHash of the run (set by RunRollout), empty otherwise.
+  std::string config_hash;
   /// One-line JSON: task, sampler, samples, beta, horizon, drift, episodes, score,
   /// success_rate, ci95 (score half-width), success_ci95, held_steps, late_chunks, wall_s,
-  /// and record (the HDF5 recording's path) when there is one. Strings are escaped.
+  /// record (the HDF5 recording's path) when there is one, run (the label) and config
+  /// (the hash) when set. Strings are escaped.
   std::string Json() const;
 };
 
@@ -211,8 +244,11 @@ class EpisodeDriver {
 using RolloutProgress = std::function<void(const RunSpec&, const EpisodeOutcome&, int done, int total)>;
 
 /// Runs the whole sweep. Throws ConfigError for a bad config, RolloutError when a
-/// process fails. Writes <out_dir>/episodes.jsonl (every episode) and
-/// <out_dir>/results.jsonl (every summary) as they complete.
+/// process fails. Appends every episode to <out_dir>/episodes.jsonl as it completes and
+/// rewrites <out_dir>/results.jsonl (one summary per configuration done) after every
+/// configuration. With `resume` (the default) episodes already logged for the same run,
+/// hash and seed are taken from the file instead of being run again; a configuration
+/// with nothing left to run starts no process.
 /// `stop` (optional, e.g. set by a signal handler) ends the sweep with a RolloutError;
 /// the processes it started are stopped, and finished episodes stay in the files.
 std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutProgress& progress = {},

@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -189,6 +190,53 @@ TEST_CASE("a sweep names a simulator that never answers", "[netns]") {
   INFO(out);
   CHECK(rc == 1);
   CHECK(out.find("simulator 'ghost' did not acknowledge its RESET") != std::string::npos);
+}
+
+/// The episode lines of `dir`/episodes.jsonl, sorted, without the client (which
+/// simulator ran a seed depends on how the seeds were split).
+std::vector<std::string> SortedEpisodes(const std::string& dir) {
+  std::ifstream in(dir + "/episodes.jsonl");
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(WithoutField(line, "client"));
+  std::sort(lines.begin(), lines.end());
+  return lines;
+}
+
+TEST_CASE("a killed sweep resumes where it stopped and ends bit-identical to an uninterrupted one",
+          "[netns]") {
+  RolloutScene scene("resume");
+  const std::vector<std::string> sweep = {
+      "--checkpoint", scene.ckpt, "--sampler", "random", "--sampler", "selfgad", "--horizon", "4",
+      "--sims", "2", "--json", "--set", kUrl, "--set", "sim_overrides=[task_config.horizon=25]"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> argv = sweep;
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return argv;
+  };
+  const std::string whole = TempDir("resume_whole");
+  std::string out_whole, out_part, out_rest, out_again;
+  REQUIRE(scene.Rollout(with({"--episodes", "6", "--out-dir", whole}), &out_whole) == 0);
+  // The interrupted run: 3 of 6 episodes per configuration, then a line cut short by the kill.
+  REQUIRE(scene.Rollout(with({"--episodes", "3", "--out-dir", scene.dir}), &out_part) == 0);
+  REQUIRE(SortedEpisodes(scene.dir).size() == 6);
+  { std::ofstream(scene.dir + "/episodes.jsonl", std::ios::app) << "{\"run\":\"random_n1_h4_d0\",\"conf"; }
+  REQUIRE(scene.Rollout(with({"--episodes", "6", "--out-dir", scene.dir}), &out_rest) == 0);
+  INFO(out_whole << out_rest);
+  CHECK(out_rest.find("dropping a partial last line") != std::string::npos);
+  CHECK(out_rest.find("random_n1_h4_d0: 3 of 6 episodes already in") != std::string::npos);
+  const std::vector<std::string> a = SortedEpisodes(whole), b = SortedEpisodes(scene.dir);
+  REQUIRE(a.size() == 12);
+  CHECK(a == b);  // 6 kept + 6 new lines: nothing was run twice
+  CHECK(ResultLines(out_whole) == ResultLines(out_rest));
+  // Everything done: nothing runs, the same results.
+  REQUIRE(scene.Rollout(with({"--episodes", "6", "--out-dir", scene.dir}), &out_again) == 0);
+  CHECK(ResultLines(out_again) == ResultLines(out_whole));
+  CHECK(SortedEpisodes(scene.dir) == a);
+  // resume=false starts afresh.
+  REQUIRE(scene.Rollout(with({"--episodes", "2", "--out-dir", scene.dir, "--set", "resume=false"}),
+                        &out_again) == 0);
+  CHECK(SortedEpisodes(scene.dir).size() == 4);
+  std::filesystem::remove_all(whole);
 }
 
 }  // namespace sgad::testing

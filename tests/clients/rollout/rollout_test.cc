@@ -6,6 +6,11 @@
 
 #include "common/json/json.h"
 
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+
 #include <catch2/catch.hpp>
 
 namespace sgad {
@@ -103,6 +108,81 @@ TEST_CASE("paired differences compare each sampler with the baseline on shared s
   CHECK(d[0].pairs == 3);  // seed 9 has no partner
   CHECK(d[0].score.mean == Approx((0.1 + 0.2 + 0.1) / 3));
   CHECK(FormatPaired(d).find("selfgad_n1_b40_h1_d1 - random_n1_h1_d1: +0.133 +- ") == 0);
+}
+
+}  // namespace sgad
+
+namespace sgad {
+
+TEST_CASE("guided runs whose settings differ from the sampler's defaults get distinct labels",
+          "[rollout]") {
+  RunSpec a = Spec("selfgad", 1, 1.5, 600.0);
+  CHECK(a.Label() == "selfgad_n1_b600_h1_d1p5");
+  RunSpec b = a;
+  b.sampler.settings<SelfGadSettings>().guidance_overlap = "aligned";
+  b.sampler.settings<SelfGadSettings>().guidance_init = "noise";
+  b.sampler.settings<SelfGadSettings>().squared_norm = true;
+  CHECK(b.Label() == "selfgad_n1_b600_h1_d1p5_gi-noise_go-aligned_sn-1");
+  RunSpec p;
+  p.sampler.name = "selfgad_proximal";
+  p.action_horizon = 1;
+  p.drift = 1.5;
+  CHECK(p.Label() == "selfgad_proximal_n1_b40_h1_d1p5");
+}
+
+TEST_CASE("the episode log reads back bit for bit and tolerates a cut last line", "[rollout]") {
+  const std::string path = "/tmp/sgad_rollout_log_test_" + std::to_string(::getpid()) + ".jsonl";
+  EpisodeOutcome e = Episode(100001, 0.1 + 0.2, true);  // a score with all 17 digits
+  e.steps = 400;
+  e.held_steps = 2;
+  e.late_chunks = 1;
+  {
+    std::ofstream out(path);
+    out << EpisodeJson(Episode(100000, 0.75), "random_n1_h1_d0") << "\n";
+    out << EpisodeJson(e, "selfgad_n1_b600_h1_d0", "0123456789abcdef") << "\n";
+    out << "{\"run\":\"random_n1_h1_d0\",\"seed\":1000";  // killed while writing
+  }
+  bool partial = false;
+  const std::vector<LoggedEpisode> logged = ReadEpisodeLog(path, &partial);
+  CHECK(partial);
+  REQUIRE(logged.size() == 2);
+  CHECK(logged[0].run == "random_n1_h1_d0");
+  CHECK(logged[0].config_hash.empty());
+  CHECK(logged[1].config_hash == "0123456789abcdef");
+  CHECK(logged[1].episode.score == e.score);  // exact
+  CHECK(logged[1].episode.seed == 100001);
+  CHECK(logged[1].episode.steps == 400);
+  CHECK(logged[1].episode.success);
+  CHECK(logged[1].episode.held_steps == 2);
+  CHECK(logged[1].episode.late_chunks == 1);
+  CHECK(EpisodeJson(logged[1].episode, logged[1].run, logged[1].config_hash) ==
+        EpisodeJson(e, "selfgad_n1_b600_h1_d0", "0123456789abcdef"));
+  // A bad line in the middle is an error naming the line.
+  {
+    std::ofstream out(path);
+    out << "garbage\n" << EpisodeJson(Episode(1, 0.5), "x") << "\n";
+  }
+  CHECK_THROWS_WITH(ReadEpisodeLog(path), Catch::Contains("line 1"));
+  std::remove(path.c_str());
+  CHECK(ReadEpisodeLog(path).empty());  // no file: nothing done yet
+}
+
+TEST_CASE("the configuration hash changes with the sampler, the overrides and the checkpoint bytes",
+          "[rollout]") {
+  const std::string ckpt = "/tmp/sgad_rollout_hash_test_" + std::to_string(::getpid()) + ".h5";
+  { std::ofstream(ckpt) << "weights v1"; }
+  RolloutConfig c;
+  c.checkpoint = ckpt;
+  const RunSpec a = Spec("selfgad", 1, 1.0, 600.0);
+  const std::string base = ConfigHash(c, a, {"action_horizon=1"});
+  CHECK(base.size() == 16);
+  CHECK(ConfigHash(c, a, {"action_horizon=1"}) == base);
+  CHECK(ConfigHash(c, Spec("selfgad", 1, 1.0, 601.0), {"action_horizon=1"}) != base);
+  CHECK(ConfigHash(c, a, {"action_horizon=2"}) != base);
+  { std::ofstream(ckpt) << "weights v2"; }
+  CHECK(ConfigHash(c, a, {"action_horizon=1"}) != base);
+  std::remove(ckpt.c_str());
+  CHECK_THROWS_WITH(ConfigHash(c, a, {}), Catch::Contains(ckpt));
 }
 
 }  // namespace sgad
