@@ -13,6 +13,7 @@ add_library(sgad_model
   normalizer.cc
   parameters.cc
   policy.cc
+  inpainting.cc
   policy_config.cc
   scheduler.cc
 )

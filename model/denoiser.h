@@ -16,16 +16,16 @@
 
 namespace sgad {
 
-/// Sizes a denoiser is built for. A chunk is flattened column-major from (A x H), i.e.
-/// element (a, k) at k*A + a; an observation history likewise from (O x To).
+/// Sizes a denoiser is built for. A trajectory is flattened column-major from (D x H),
+/// i.e. element (d, k) at k*D + d; an observation history likewise from (O x To).
 struct DenoiserShape {
-  int action_dim = 0;   ///< A
+  int step_dim = 0;     ///< D: per-step width of the denoised trajectory (A, or A + O)
   int horizon = 0;      ///< H
-  int obs_dim = 0;      ///< O
+  int obs_dim = 0;      ///< O of the conditioning; 0 for a network without it
   int obs_horizon = 0;  ///< To
 
-  /// A * H: rows of a flattened chunk.
-  int sample_dim() const { return action_dim * horizon; }
+  /// D * H: rows of a flattened trajectory.
+  int sample_dim() const { return step_dim * horizon; }
   /// O * To: rows of a flattened observation history.
   int cond_dim() const { return obs_dim * obs_horizon; }
 };
@@ -87,7 +87,8 @@ class DenoiserT {
 /// The single-precision denoiser used for training and inference.
 using Denoiser = DenoiserT<float>;
 
-/// The sizes of the denoiser `config` describes (obs_dim and action_dim must be set).
+/// The sizes of the denoiser `config` describes (obs_dim and action_dim must be set):
+/// D = config.step_dim(), and no conditioning when !config.obs_as_global_cond.
 /// Throws std::invalid_argument when they are not.
 DenoiserShape ShapeOf(const PolicyConfig& config);
 

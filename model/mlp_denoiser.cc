@@ -181,7 +181,8 @@ DenoiserShape ShapeOf(const PolicyConfig& config) {
     throw std::invalid_argument("policy config has no obs_dim/action_dim (set them or take them "
                                 "from a dataset)");
   }
-  return DenoiserShape{config.action_dim, config.horizon, config.obs_dim, config.obs_horizon};
+  return DenoiserShape{config.step_dim(), config.horizon,
+                       config.obs_as_global_cond ? config.obs_dim : 0, config.obs_horizon};
 }
 
 template <typename S>

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "model/checkpoint.h"
+#include "model/inpainting.h"
 
 namespace sgad {
 namespace {
@@ -136,18 +137,38 @@ Matrix Policy::SampleNormalized(const Matrix& obs, const std::vector<uint64_t>& 
     throw std::invalid_argument("Policy: " + std::to_string(obs.cols()) + " observations but " +
                                 std::to_string(seeds.size()) + " seeds");
   }
-  if (obs.rows() != network_->shape().cond_dim()) {
+  const Eigen::Index history_rows = static_cast<Eigen::Index>(config_.obs_dim) * config_.obs_horizon;
+  if (obs.rows() != history_rows) {
     throw std::invalid_argument("Policy: observation histories have " + std::to_string(obs.rows()) +
-                                " rows, expected " + std::to_string(network_->shape().cond_dim()));
+                                " rows, expected " + std::to_string(history_rows));
   }
   std::vector<Rng> rngs;
   rngs.reserve(seeds.size());
   for (uint64_t s : seeds) rngs.emplace_back(s);
-  ShardedForward forward(*network_, obs);
-  const ModelFn model = [&forward](const Matrix& x, const Vector& level, Matrix* out) {
-    forward(x, level, out);
+  const int dim = network_->shape().sample_dim();
+  if (!config_.inpaints_obs()) {
+    ShardedForward forward(*network_, obs);
+    const ModelFn model = [&forward](const Matrix& x, const Vector& level, Matrix* out) {
+      forward(x, level, out);
+    };
+    return scheduler_->Sample(model, dim, &rngs, options, hook);
+  }
+  // An unconditioned network: the observed steps are written into every input it sees
+  // and into the sample the hooks see, then into the result.
+  const Matrix no_cond(0, obs.cols());
+  const ObservationInpainting inpainting(config_.action_dim, config_.obs_dim,
+                                         config_.obs_horizon, obs);
+  ShardedForward forward(*network_, no_cond);
+  Matrix input;
+  const ModelFn model = [&](const Matrix& x, const Vector& level, Matrix* out) {
+    input = x;
+    inpainting.Apply(&input);
+    forward(input, level, out);
   };
-  return scheduler_->Sample(model, network_->shape().sample_dim(), &rngs, options, hook);
+  InpaintingHook inpainting_hook(&inpainting, hook);
+  Matrix traj = scheduler_->Sample(model, dim, &rngs, options, &inpainting_hook);
+  inpainting.Apply(&traj);
+  return traj;
 }
 
 Matrix Policy::NormalizeObs(const std::vector<Eigen::MatrixXd>& obs) const {
@@ -159,11 +180,29 @@ Matrix Policy::NormalizeChunks(const std::vector<Eigen::MatrixXd>& chunks) const
 }
 
 std::vector<Eigen::MatrixXd> Policy::UnnormalizeChunks(const Matrix& chunks) const {
-  const int a = config_.action_dim, h = config_.horizon;
-  if (chunks.rows() != static_cast<Eigen::Index>(a) * h) {
-    throw std::invalid_argument("Policy: chunks have " + std::to_string(chunks.rows()) +
-                                " rows, expected " + std::to_string(a * h));
+  return UnnormalizeChunkRows(ActionRows(chunks));
+}
+
+Matrix Policy::ActionRows(const Matrix& traj) const {
+  const int a = config_.action_dim, d = config_.step_dim(), h = config_.horizon;
+  const Eigen::Index rows = traj.rows();
+  if (rows == static_cast<Eigen::Index>(a) * h) return traj;
+  if (rows != static_cast<Eigen::Index>(d) * h) {
+    throw std::invalid_argument("Policy: chunks have " + std::to_string(rows) + " rows, expected " +
+                                std::to_string(a * h) +
+                                (d != a ? " (actions) or " + std::to_string(d * h) + " (trajectories)"
+                                        : std::string()));
   }
+  Matrix out(static_cast<Eigen::Index>(a) * h, traj.cols());
+  for (int k = 0; k < h; ++k) {
+    out.middleRows(static_cast<Eigen::Index>(k) * a, a) =
+        traj.middleRows(static_cast<Eigen::Index>(k) * d, a);
+  }
+  return out;
+}
+
+std::vector<Eigen::MatrixXd> Policy::UnnormalizeChunkRows(const Matrix& chunks) const {
+  const int a = config_.action_dim, h = config_.horizon;
   std::vector<Eigen::MatrixXd> out;
   out.reserve(static_cast<size_t>(chunks.cols()));
   for (Eigen::Index b = 0; b < chunks.cols(); ++b) {

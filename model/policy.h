@@ -46,7 +46,9 @@ class Policy {
                                       const SampleOptions& options = {},
                                       StepHook* hook = nullptr) const;
 
-  /// Sample() in normalized units: obs (O*To x B) from NormalizeObs; returns (A*H x B).
+  /// Sample() in normalized units: obs (O*To x B) from NormalizeObs; returns the
+  /// trajectories (D*H x B), D = config().step_dim(): actions only (D = A), or each step
+  /// [action; observation] for a policy that predicts observations.
   Matrix SampleNormalized(const Matrix& obs, const std::vector<uint64_t>& seeds,
                           const SampleOptions& options = {}, StepHook* hook = nullptr) const;
 
@@ -54,8 +56,12 @@ class Policy {
   Matrix NormalizeObs(const std::vector<Eigen::MatrixXd>& obs) const;
   /// Flattens and normalizes chunks (A x H each) to (A*H x B), e.g. a warm-start prior.
   Matrix NormalizeChunks(const std::vector<Eigen::MatrixXd>& chunks) const;
-  /// Inverse of NormalizeChunks.
+  /// Inverse of NormalizeChunks; also takes trajectories (D*H x B) from SampleNormalized
+  /// and returns their actions. Throws std::invalid_argument for other row counts.
   std::vector<Eigen::MatrixXd> UnnormalizeChunks(const Matrix& chunks) const;
+  /// The normalized action rows (A*H x B) of trajectories (D*H x B); action chunks
+  /// (A*H x B) are returned as they are.
+  Matrix ActionRows(const Matrix& traj) const;
 
   /// The policy's configuration (dims resolved).
   const PolicyConfig& config() const { return config_; }
@@ -73,6 +79,8 @@ class Policy {
   Normalizer obs_normalizer_, action_normalizer_;
   std::unique_ptr<Denoiser> network_;
   std::unique_ptr<Scheduler> scheduler_;
+
+  std::vector<Eigen::MatrixXd> UnnormalizeChunkRows(const Matrix& chunks) const;
 };
 
 }  // namespace sgad

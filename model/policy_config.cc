@@ -18,6 +18,16 @@ void CheckPolicyConfig(const PolicyConfig& c) {
          fmt::format("{} exceeds horizon - obs_horizon + 1 = {}", c.action_horizon,
                      c.horizon - c.obs_horizon + 1));
   }
+  if (!c.obs_as_global_cond && !c.predict_obs) {
+    Fail("policy.obs_as_global_cond",
+         "false needs predict_obs: true (the observations are then imposed on the predicted "
+         "trajectory)");
+  }
+  if (!c.obs_as_global_cond && c.scheduler.type == "edm") {
+    Fail("policy.obs_as_global_cond",
+         "false (inpainting) works with ddpm, ddim and flow, not edm (its network input is "
+         "preconditioned)");
+  }
   if (c.network.time_embed_dim % 2 != 0) {
     Fail("policy.network.time_embed_dim", "must be even");
   }

@@ -103,8 +103,21 @@ struct PolicyConfig {
   int obs_dim = 0;                    ///< O: observation size; 0 = taken from the dataset
   int action_dim = 0;                 ///< A: action size; 0 = taken from the dataset
   std::vector<std::string> obs_keys;  ///< robomimic obs/<key> datasets concatenated, in order
+  /// Predict the observations with the actions: each step of a denoised trajectory is
+  /// [action (A); observation (O)] and guidance acts on both. false: actions only.
+  bool predict_obs = false;
+  /// Condition the network on the observation history (FiLM). false (needs predict_obs):
+  /// the network is unconditioned and the To observed steps are imposed on the
+  /// trajectory before every evaluation (inpainting); ddpm, ddim and flow only.
+  bool obs_as_global_cond = true;
   NetworkConfig network;              ///< the denoiser
   SchedulerConfig scheduler;          ///< training target and sampling loop
+
+  /// Per-step width of a denoised trajectory: A, or A + O when predict_obs.
+  int step_dim() const { return action_dim + (predict_obs ? obs_dim : 0); }
+  /// True when the observed steps are imposed by inpainting (!obs_as_global_cond).
+  bool inpaints_obs() const { return !obs_as_global_cond; }
+
   template <typename Archive>
   void Visit(Archive& a) {
     a.Field("obs_horizon", obs_horizon, AtLeast(1));
@@ -113,6 +126,8 @@ struct PolicyConfig {
     a.Field("obs_dim", obs_dim, AtLeast(0));
     a.Field("action_dim", action_dim, AtLeast(0));
     a.Field("obs_keys", obs_keys);
+    a.Field("predict_obs", predict_obs);
+    a.Field("obs_as_global_cond", obs_as_global_cond);
     a.Field("network", network);
     a.Field("scheduler", scheduler);
   }

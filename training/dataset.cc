@@ -121,4 +121,24 @@ void SequenceWindows::Gather(const std::vector<int64_t>& indices, Matrix* obs,
   }
 }
 
+void SequenceWindows::GatherTrajectories(const std::vector<int64_t>& indices, Matrix* obs,
+                                         Matrix* traj) const {
+  Matrix actions;
+  Gather(indices, obs, &actions);
+  const Eigen::Index o = obs_.empty() ? 0 : obs_[0].rows();
+  const Eigen::Index a = actions_.empty() ? 0 : actions_[0].rows();
+  const Eigen::Index d = a + o;
+  traj->resize(d * horizon_, actions.cols());
+  for (Eigen::Index j = 0; j < actions.cols(); ++j) {
+    const Window& w = windows_.at(static_cast<size_t>(indices[static_cast<size_t>(j)]));
+    const Matrix& eo = obs_[static_cast<size_t>(w.episode)];
+    const int last = static_cast<int>(eo.cols()) - 1;
+    for (int k = 0; k < horizon_; ++k) {
+      const int t = std::clamp(w.start + k, 0, last);
+      traj->col(j).segment(k * d, a) = actions.col(j).segment(k * a, a);
+      traj->col(j).segment(k * d + a, o) = eo.col(t);
+    }
+  }
+}
+
 }  // namespace sgad

@@ -69,6 +69,9 @@ class SequenceWindows {
   /// Writes windows `indices` as columns: obs (O*To x B), the first To observations of
   /// each window flattened step-major; actions (A*H x B) likewise.
   void Gather(const std::vector<int64_t>& indices, Matrix* obs, Matrix* actions) const;
+  /// Gather for policies that predict observations: `traj` ((A+O)*H x B) holds each
+  /// step's [action; observation] (padded like the actions); obs as in Gather.
+  void GatherTrajectories(const std::vector<int64_t>& indices, Matrix* obs, Matrix* traj) const;
 
  private:
   struct Window {

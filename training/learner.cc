@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "model/inpainting.h"
 #include "training/loss.h"
 
 namespace sgad {
@@ -20,7 +21,8 @@ Learner::Learner(const PolicyConfig& policy, const TrainConfig& train)
                                    static_cast<uint64_t>(train.seed))),
       scheduler_(MakeScheduler(policy.scheduler)),
       optimizer_(train.optimizer, network_->layout().size()),
-      ema_(train.ema, network_->params()) {
+      ema_(train.ema, network_->params()),
+      policy_(policy) {
   for (int s = 0; s < train.num_shards; ++s) {
     auto shard = std::make_unique<Shard>();
     shard->tape = network_->NewTape();
@@ -35,13 +37,24 @@ double Learner::LossAndGradient(const Matrix& x0, const Matrix& obs, Rng& rng, V
     throw std::invalid_argument("Learner: x0 and obs need the same, non-zero number of columns");
   }
   const DenoiserShape& shape = network_->shape();
-  if (x0.rows() != shape.sample_dim() || obs.rows() != shape.cond_dim()) {
+  const Eigen::Index history_rows = static_cast<Eigen::Index>(policy_.obs_dim) * policy_.obs_horizon;
+  if (x0.rows() != shape.sample_dim() || obs.rows() != history_rows) {
     throw std::invalid_argument("Learner: expected x0 with " + std::to_string(shape.sample_dim()) +
-                                " rows and obs with " + std::to_string(shape.cond_dim()) +
+                                " rows and obs with " + std::to_string(history_rows) +
                                 ", got " + std::to_string(x0.rows()) + " and " +
                                 std::to_string(obs.rows()));
   }
   scheduler_->MakeTrainingBatch(x0, rng, &batch_);
+  const bool inpaint = policy_.inpaints_obs();
+  const Matrix no_cond(0, inpaint ? x0.cols() : 0);
+  const Matrix& cond = inpaint ? no_cond : obs;
+  if (inpaint) {
+    // The network sees the observed steps clean and is not asked to predict them.
+    const ObservationInpainting inpainting(policy_.action_dim, policy_.obs_dim,
+                                           policy_.obs_horizon, obs);
+    inpainting.Apply(&batch_.input);
+    if (predicted_rows_.size() != x0.rows()) predicted_rows_ = inpainting.PredictedRows(policy_.horizon);
+  }
   const Eigen::Index batch = x0.cols();
   const int num_shards = static_cast<int>(std::min<Eigen::Index>(
       static_cast<Eigen::Index>(shards_.size()), batch));
@@ -53,10 +66,11 @@ double Learner::LossAndGradient(const Matrix& x0, const Matrix& obs, Rng& rng, V
     Shard& sh = *shards_[static_cast<size_t>(s)];
     const Eigen::Index begin = batch * s / num_shards, end = batch * (s + 1) / num_shards;
     const Eigen::Index n = end - begin;
-    net.Forward(batch_.input.middleCols(begin, n), obs.middleCols(begin, n),
+    net.Forward(batch_.input.middleCols(begin, n), cond.middleCols(begin, n),
                 batch_.level.segment(begin, n), &sh.out, grad ? sh.tape.get() : nullptr);
     sh.loss = WeightedMseLoss<float>(sh.out, batch_.target.middleCols(begin, n),
-                                     batch_.weight.segment(begin, n), batch, &sh.dout);
+                                     batch_.weight.segment(begin, n), batch, &sh.dout,
+                                     inpaint ? &predicted_rows_ : nullptr);
     if (grad) {
       sh.grad.setZero(size);
       net.Backward(sh.tape.get(), sh.dout, &sh.grad, nullptr);

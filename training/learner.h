@@ -24,8 +24,10 @@ class Learner {
   Learner(const PolicyConfig& policy, const TrainConfig& train);
   ~Learner();
 
-  /// Loss of a batch: x0 (A*H x B) normalized clean chunks, obs (O*To x B) normalized
-  /// observation histories; noise drawn from `rng`. Writes the gradient if `grad`.
+  /// Loss of a batch: x0 (D*H x B) normalized clean trajectories (D = step_dim(): the
+  /// actions, or each step [action; observation]), obs (O*To x B) normalized observation
+  /// histories (the network's conditioning, or the inpainted steps); noise drawn from
+  /// `rng`. Writes the gradient if `grad`.
   double LossAndGradient(const Matrix& x0, const Matrix& obs, Rng& rng, Vector* grad);
   /// Loss of a batch without a gradient (current weights, not the EMA).
   double Loss(const Matrix& x0, const Matrix& obs, Rng& rng);
@@ -54,6 +56,8 @@ class Learner {
   AdamW optimizer_;
   Ema ema_;
   std::vector<std::unique_ptr<Shard>> shards_;
+  PolicyConfig policy_;
+  Vector predicted_rows_;  // loss mask when inpainting, else empty
   TrainingBatch batch_;
   Vector grad_;
 };

@@ -80,11 +80,20 @@ std::vector<int64_t> Trainer::BatchIndices(int64_t step) {
   return out;
 }
 
+void Trainer::GatherBatch(const SequenceWindows& windows, const std::vector<int64_t>& indices,
+                          Matrix* obs, Matrix* x0) const {
+  if (config_.policy.predict_obs) {
+    windows.GatherTrajectories(indices, obs, x0);
+  } else {
+    windows.Gather(indices, obs, x0);
+  }
+}
+
 double Trainer::Step() {
   const TrainConfig& tc = config_.train;
   const int64_t s = step();
   Matrix obs, actions;
-  train_->Gather(BatchIndices(s), &obs, &actions);
+  GatherBatch(*train_, BatchIndices(s), &obs, &actions);
   Rng rng(static_cast<uint64_t>(tc.seed), kNoiseStream + static_cast<uint64_t>(s));
   const double lr = CosineWarmupLr(tc.optimizer.lr, s, tc.warmup_steps, tc.num_steps);
   return learner_->Step(actions, obs, lr, rng);
@@ -103,7 +112,7 @@ double Trainer::ValidationLoss() {
     for (int64_t j = 0; j < tc.batch_size; ++j) {
       indices[static_cast<size_t>(j)] = (b * tc.batch_size + j) % windows.size();
     }
-    windows.Gather(indices, &obs, &actions);
+    GatherBatch(windows, indices, &obs, &actions);
     Rng rng(static_cast<uint64_t>(tc.seed), kValStream + static_cast<uint64_t>(b));
     total += learner_->Loss(actions, obs, rng);
   }

@@ -76,6 +76,9 @@ class Trainer {
  private:
   /// The window indices of step `step`'s batch.
   std::vector<int64_t> BatchIndices(int64_t step);
+  /// The batch of `indices`: histories and clean trajectories as the policy predicts them.
+  void GatherBatch(const SequenceWindows& windows, const std::vector<int64_t>& indices,
+                   Matrix* obs, Matrix* x0) const;
 
   TrainingRunConfig config_;
   Normalizer obs_norm_, action_norm_;

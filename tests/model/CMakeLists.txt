@@ -5,6 +5,7 @@ sgad_add_catch_tests(sgad_model_
     ddpm_test
     edm_test
     flow_matching_test
+    inpainting_test
     layers_test
     mlp_denoiser_test
     normalizer_test

@@ -6,6 +6,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "model/denoiser.h"
+
 namespace sgad {
 namespace {
 
@@ -51,6 +53,33 @@ TEST_CASE("Cross-field checks name the key") {
   CHECK_THROWS_AS(ParseConfig<TrainingRunConfig>("policy: {scheduler: {type: ddpx}}"), ConfigError);
   CHECK_THROWS_AS(ParseConfig<TrainingRunConfig>("policy: {scheduler: {edm: {solver: rk4}}}"), ConfigError);
   CHECK(ParseConfig<TrainingRunConfig>("policy: {scheduler: {edm: {solver: euler}}}").policy.scheduler.edm.solver == "euler");
+  c = PolicyConfig{};
+  c.obs_as_global_cond = false;
+  CHECK_THROWS_WITH(CheckPolicyConfig(c), Catch::Contains("policy.obs_as_global_cond") &&
+                                              Catch::Contains("predict_obs"));
+  c.predict_obs = true;
+  CHECK_NOTHROW(CheckPolicyConfig(c));
+  c.scheduler.type = "edm";
+  CHECK_THROWS_WITH(CheckPolicyConfig(c), Catch::Contains("edm"));
+}
+
+TEST_CASE("A policy that predicts observations has wider steps and may drop its conditioning") {
+  PolicyConfig c;
+  c.obs_dim = 20;
+  c.action_dim = 2;
+  CHECK(c.step_dim() == 2);
+  CHECK(ShapeOf(c).sample_dim() == 32);
+  CHECK(ShapeOf(c).cond_dim() == 40);
+  c.predict_obs = true;
+  CHECK(c.step_dim() == 22);  // the reference's PushT layout: 2 actions + 20 observations
+  CHECK(ShapeOf(c).sample_dim() == 22 * 16);
+  CHECK(ShapeOf(c).cond_dim() == 40);
+  c.obs_as_global_cond = false;
+  CHECK(ShapeOf(c).cond_dim() == 0);
+  const auto parsed = ParseConfig<TrainingRunConfig>(
+      "policy: {predict_obs: true, obs_as_global_cond: false}");
+  CHECK(parsed.policy.predict_obs);
+  CHECK(parsed.policy.inpaints_obs());
 }
 
 }  // namespace

@@ -101,6 +101,35 @@ TEST_CASE("A chunk is bit-identical whatever batch it is sampled in") {
   }
 }
 
+TEST_CASE("An inpainting policy's trajectories are bit-identical in any batch") {
+  for (const std::string scheduler : {"ddpm", "ddim", "flow"}) {
+    CAPTURE(scheduler);
+    PolicyConfig c = testing::SmallPolicyConfig(testing::TinyPolicySpec(scheduler));
+    c.predict_obs = true;
+    c.obs_as_global_cond = false;
+    Normalizer obs(Eigen::Vector3d(-1, 0, 5), Eigen::Vector3d(1, 10, 5));
+    Normalizer act(Eigen::Vector2d(0, 100), Eigen::Vector2d(512, 200));
+    const Policy policy(c, obs, act, MakeDenoiser<float>(c.network, ShapeOf(c), 3));
+    const auto histories = Histories(20);
+    const Matrix norm = policy.NormalizeObs(histories);
+    std::vector<uint64_t> seeds(20);
+    for (size_t i = 0; i < seeds.size(); ++i) seeds[i] = 50 + i;
+    const Matrix batched = policy.SampleNormalized(norm, seeds);
+    REQUIRE(batched.rows() == 5 * 4);
+    for (Eigen::Index b : {0, 9, 19}) {
+      const Matrix alone = policy.SampleNormalized(norm.col(b), {seeds[static_cast<size_t>(b)]});
+      CHECK(alone.col(0) == batched.col(b));
+      // Observed steps are the (normalized) observations.
+      CHECK(alone.block(2, 0, 3, 1) == norm.block(0, b, 3, 1));
+      CHECK(alone.block(5 + 2, 0, 3, 1) == norm.block(3, b, 3, 1));
+    }
+    // A different observation changes the predicted steps: the network sees it.
+    Matrix other = norm.col(0);
+    other(0, 0) += 1.0f;
+    CHECK(policy.SampleNormalized(other, {seeds[0]}).col(0).tail(10) != batched.col(0).tail(10));
+  }
+}
+
 TEST_CASE("Normalization round-trips chunks and bad shapes are rejected") {
   const Policy policy = MakePolicy();
   Eigen::MatrixXd chunk(2, 4);

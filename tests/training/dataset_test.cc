@@ -42,6 +42,22 @@ TEST_CASE("Windows are padded at episode edges like Diffusion Policy's SequenceS
   CHECK(actions.col(2) == Vector((Vector(4) << 20, 30, 40, 40).finished()));
 }
 
+TEST_CASE("Trajectories interleave each step's action and observation, padded alike") {
+  EpisodeDataset data;
+  data.episodes.push_back(Ramp("demo_0", 5, 0));
+  const Normalizer id(Eigen::VectorXd::Constant(1, -1), Eigen::VectorXd::Constant(1, 1));
+  SequenceWindows w(data, {0}, 4, 2, 1, 1, id, id);
+  Matrix obs, traj, obs_only, actions;
+  w.GatherTrajectories({0, 3}, &obs, &traj);
+  w.Gather({0, 3}, &obs_only, &actions);
+  CHECK(obs == obs_only);
+  REQUIRE(traj.rows() == 8);
+  // Start -1: steps (a, o) = (0, 0), (0, 0), (10, 1), (20, 2).
+  CHECK(traj.col(0) == Vector((Vector(8) << 0, 0, 0, 0, 10, 1, 20, 2).finished()));
+  // Start 2: (20, 2), (30, 3), (40, 4), (40, 4): the last step repeated in both.
+  CHECK(traj.col(1) == Vector((Vector(8) << 20, 2, 30, 3, 40, 4, 40, 4).finished()));
+}
+
 TEST_CASE("Windows of multi-dimensional data are flattened step-major") {
   EpisodeDataset data;
   Episode e;

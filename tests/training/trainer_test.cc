@@ -10,6 +10,7 @@
 
 #include "training/demo_loader.h"
 #include "model/policy.h"
+#include "model/rng.h"
 #include "tests/support/toy_demos.h"
 #include "tests/support/temp_path.h"
 
@@ -86,6 +87,53 @@ TEST_CASE("Training on a small robomimic dataset decreases the loss and the mode
   CHECK(chunks[0].allFinite());
   CHECK(chunks[0].minCoeff() > 100);
   CHECK(chunks[0].maxCoeff() < 412);
+}
+
+TEST_CASE("A policy that predicts observations trains by inpainting and samples them") {
+  const EpisodeDataset data = LoadRobomimicEpisodes(WriteDemos("joint.hdf5", 10, 40).string(), {"pos", "phase"});
+  TrainingRunConfig c = SmallRun();
+  c.policy.predict_obs = true;
+  c.policy.obs_as_global_cond = false;
+  Trainer trainer(c, data);
+  REQUIRE(trainer.learner().network().shape().sample_dim() == (2 + 3) * 8);
+  REQUIRE(trainer.learner().network().shape().cond_dim() == 0);
+  const double before = trainer.ValidationLoss();
+  const fs::path out = TempPath("joint_model.h5");
+  trainer.Run(out.string());
+  const double after = trainer.ValidationLoss();
+  INFO("val before " << before << ", after " << after);
+  CHECK(after < 0.5 * before);
+
+  // The observed rows are no target: changing them in x0 changes no loss.
+  Learner& learner = trainer.learner();
+  Matrix obs = Matrix::Random(6, 4), x0 = Matrix::Random(40, 4).cwiseMax(-1.0f).cwiseMin(1.0f);
+  Matrix other = x0;
+  other.row(2) += Vector::Constant(4, 0.5f).transpose();       // step 0, observation row 0
+  other.row(5 + 4) -= Vector::Constant(4, 0.25f).transpose();  // step 1, observation row 2
+  Rng r1(9), r2(9);
+  CHECK(learner.Loss(x0, obs, r1) == learner.Loss(other, obs, r2));
+  Matrix predicted = x0;
+  predicted.row(5 * 2 + 2) += Vector::Constant(4, 0.5f).transpose();  // step 2 is predicted
+  Rng r3(9), r4(9);
+  CHECK(learner.Loss(x0, obs, r3) != learner.Loss(predicted, obs, r4));
+
+  // The written model samples trajectories whose observed steps are the observations and
+  // returns their actions.
+  const Policy policy = Policy::Load(out.string());
+  Eigen::MatrixXd hist(3, 2);
+  hist << 356, 356 - 1.1, 256, 256 + 15, 1, 1;
+  const auto chunks = policy.Sample({hist}, {1});
+  REQUIRE(chunks[0].rows() == 2);
+  REQUIRE(chunks[0].cols() == 8);
+  CHECK(chunks[0].allFinite());
+  CHECK(chunks[0].minCoeff() > 100);
+  CHECK(chunks[0].maxCoeff() < 412);
+  const Matrix norm_obs = policy.NormalizeObs({hist});
+  const Matrix traj = policy.SampleNormalized(norm_obs, {1});
+  REQUIRE(traj.rows() == 40);
+  for (int k = 0; k < 2; ++k) CHECK(traj.block(k * 5 + 2, 0, 3, 1) == norm_obs.block(k * 3, 0, 3, 1));
+  CHECK(policy.ActionRows(traj).rows() == 16);
+  CHECK((policy.UnnormalizeChunks(traj)[0] - chunks[0]).cwiseAbs().maxCoeff() == 0.0);
 }
 
 TEST_CASE("A resumed run continues exactly as the uninterrupted one") {
