@@ -74,8 +74,8 @@ std::vector<SamplerBenchRow> RunSamplerBench(const SamplerBenchOptions& options)
   for (Eigen::Index i = 0; i < obs.size(); ++i) obs.data()[i] = 200.0 + 3.0 * static_cast<double>(i);
   ClientState state;
   const Sampler first(SamplerConfig{}, strong);
-  state.Accept(first.Decide({SamplerRequest{obs, nullptr, options.seed}}).at(0).chunk,
-               pc.action_horizon);
+  const SamplerResult prior = first.Decide({SamplerRequest{obs, nullptr, options.seed}}).at(0);
+  state.Accept(prior.chunk, pc.action_horizon, prior.trajectory);
 
   std::vector<std::vector<double>> times(cases.size());
   const int rounds = options.warmup + options.repetitions;

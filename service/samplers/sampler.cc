@@ -19,17 +19,31 @@ std::string Shape(const Eigen::MatrixXd& m) {
   return std::to_string(m.rows()) + "x" + std::to_string(m.cols());
 }
 
+/// A normalized trajectory (D*H) shifted into new-chunk indices like ShiftPrior: step k
+/// holds step k+h, and steps past the end repeat the last one.
+Eigen::VectorXf ShiftTrajectory(const Eigen::VectorXf& traj, int step_dim, int executed) {
+  const Eigen::Index d = step_dim, h = traj.size() / d;
+  Eigen::VectorXf out(traj.size());
+  for (Eigen::Index k = 0; k < h; ++k) {
+    out.segment(k * d, d) = traj.segment(std::min<Eigen::Index>(k + executed, h - 1) * d, d);
+  }
+  return out;
+}
+
 }  // namespace
 
 void ClientState::Reset() {
   has_prior = false;
   prior.resize(0, 0);
+  trajectory.resize(0);
   executed = 0;
 }
 
-void ClientState::Accept(const Eigen::MatrixXd& chunk, int executed_steps) {
+void ClientState::Accept(const Eigen::MatrixXd& chunk, int executed_steps,
+                         const Eigen::VectorXf& chunk_trajectory) {
   SGAD_THROW_UNLESS(executed_steps >= 0, "ClientState: negative executed steps");
   prior = chunk;
+  trajectory = chunk_trajectory;
   executed = executed_steps;
   has_prior = true;
 }
@@ -77,14 +91,23 @@ void Sampler::Validate(const SamplerRequest& r) const {
                                    r.state->prior.cols() == c.horizon),
                     "prior is " + Shape(r.state->prior) + ", expected " +
                         std::to_string(c.action_dim) + "x" + std::to_string(c.horizon));
+  SGAD_THROW_UNLESS(!has_prior || !c.predict_obs ||
+                        r.state->trajectory.size() == static_cast<Eigen::Index>(c.step_dim()) * c.horizon,
+                    "the policy predicts observations, but the prior's trajectory has " +
+                        std::to_string(r.state->trajectory.size()) + " entries, expected " +
+                        std::to_string(c.step_dim() * c.horizon) +
+                        " (pass SamplerResult::trajectory to ClientState::Accept)");
 }
 
-std::vector<std::vector<Eigen::MatrixXd>> Sampler::Draw(const Policy& policy,
-                                                        const std::vector<SamplerRequest>& requests,
-                                                        uint64_t stream, bool guided,
-                                                        bool warm) const {
+std::vector<std::vector<Eigen::MatrixXd>> Sampler::Draw(
+    const Policy& policy, const std::vector<SamplerRequest>& requests, uint64_t stream,
+    bool guided, bool warm, std::vector<std::vector<Eigen::VectorXf>>* trajectories) const {
   const PolicyConfig& c = policy.config();
   const int n = config_.num_samples;
+  // A policy that predicts observations is guided and warm-started on its whole
+  // (normalized) trajectory; the actions alone are the chunks.
+  const bool joint = c.predict_obs;
+  if (trajectories) trajectories->assign(joint ? requests.size() : 0, {});
 
   // Columns of the batched call: request-major, candidate-minor. Warm start runs the
   // requests with a prior apart, since they start from their priors, not from noise.
@@ -107,36 +130,47 @@ std::vector<std::vector<Eigen::MatrixXd>> Sampler::Draw(const Policy& policy,
       if (guided && has_prior) {
         target.active = true;
         target.overlap = ChunkOverlap::Of(c.horizon, c.obs_horizon, r.state->executed);
-        target.prior = policy.NormalizeChunks({r.state->prior}).col(0);
+        target.prior = joint ? r.state->trajectory : policy.NormalizeChunks({r.state->prior}).col(0);
       }
       for (int i = 0; i < n; ++i) {
         obs.push_back(r.obs);
         seeds.push_back(CandidateSeed(r.seed, stream, i));
         if (guided) targets.push_back(target);
-        if (from_prior) initial.push_back(ShiftPrior(r.state->prior, r.state->executed));
+        if (from_prior && !joint) initial.push_back(ShiftPrior(r.state->prior, r.state->executed));
       }
     }
     SampleOptions options;
     Matrix initial_normalized;
     if (from_prior) {
-      initial_normalized = policy.NormalizeChunks(initial);
+      if (joint) {
+        initial_normalized.resize(static_cast<Eigen::Index>(c.step_dim()) * c.horizon,
+                                  static_cast<Eigen::Index>(group.size()) * n);
+        Eigen::Index col = 0;
+        for (size_t b : group) {
+          const ClientState& s = *requests[b].state;
+          const Eigen::VectorXf shifted = ShiftTrajectory(s.trajectory, c.step_dim(), s.executed);
+          for (int i = 0; i < n; ++i) initial_normalized.col(col++) = shifted;
+        }
+      } else {
+        initial_normalized = policy.NormalizeChunks(initial);
+      }
       const int steps = policy.scheduler().num_steps();
       options.initial = &initial_normalized;
       options.noise_initial = true;
       options.first_step = std::min(
           steps - 1, static_cast<int>(std::lround((1.0 - plugin_->WarmStartStrength()) * steps)));
     }
-    std::vector<Eigen::MatrixXd> chunks;
-    if (guided) {
-      const std::unique_ptr<StepHook> hook = plugin_->Guidance(c.action_dim, std::move(targets));
-      SGAD_DEMAND(hook != nullptr);
-      chunks = policy.Sample(obs, seeds, options, hook.get());
-    } else {
-      chunks = policy.Sample(obs, seeds, options, nullptr);
-    }
-    size_t col = 0;
+    const std::unique_ptr<StepHook> hook =
+        guided ? plugin_->Guidance(c.step_dim(), std::move(targets)) : nullptr;
+    SGAD_DEMAND(!guided || hook != nullptr);
+    const Matrix traj = policy.SampleNormalized(policy.NormalizeObs(obs), seeds, options, hook.get());
+    std::vector<Eigen::MatrixXd> chunks = policy.UnnormalizeChunks(traj);
+    Eigen::Index col = 0;
     for (size_t b : group) {
-      for (int i = 0; i < n; ++i) out[b].push_back(std::move(chunks[col++]));
+      for (int i = 0; i < n; ++i, ++col) {
+        out[b].push_back(std::move(chunks[static_cast<size_t>(col)]));
+        if (joint && trajectories) (*trajectories)[b].push_back(traj.col(col));
+      }
     }
   };
   run(cold, false);
@@ -151,10 +185,13 @@ std::vector<SamplerResult> Sampler::Decide(const std::vector<SamplerRequest>& re
   if (requests.empty()) return results;
 
   const PolicyConfig& c = strong_.config();
+  std::vector<std::vector<Eigen::VectorXf>> trajectories;
   const std::vector<std::vector<Eigen::MatrixXd>> strong =
-      Draw(strong_, requests, kStrongStream, traits_.guides, traits_.warm_starts);
+      Draw(strong_, requests, kStrongStream, traits_.guides, traits_.warm_starts, &trajectories);
   std::vector<std::vector<Eigen::MatrixXd>> weak;
-  if (traits_.needs_weak) weak = Draw(*weak_, requests, kWeakStream, false, traits_.warm_starts);
+  if (traits_.needs_weak) {
+    weak = Draw(*weak_, requests, kWeakStream, false, traits_.warm_starts, nullptr);
+  }
 
   for (size_t b = 0; b < requests.size(); ++b) {
     const ClientState* state = requests[b].state;
@@ -176,6 +213,7 @@ std::vector<SamplerResult> Sampler::Decide(const std::vector<SamplerRequest>& re
     result.chosen = plugin_->Choose(view);
     SGAD_DEMAND(result.chosen >= 0 && result.chosen < result.num_candidates);
     result.chunk = candidates[static_cast<size_t>(result.chosen)];
+    if (!trajectories.empty()) result.trajectory = trajectories[b][static_cast<size_t>(result.chosen)];
     plugin_->Adjust(result.chunk, view);
   }
   const double us =

@@ -24,11 +24,16 @@ struct ClientState {
   bool has_prior = false;  ///< false until the first decision of an episode
   Eigen::MatrixXd prior;   ///< the previously chosen chunk (A x H), unnormalized
   int executed = 0;        ///< actions executed since `prior` was predicted (h)
+  /// The prior's whole normalized trajectory (D*H) for a policy that predicts
+  /// observations with actions (guidance then acts on both); empty otherwise.
+  Eigen::VectorXf trajectory;
 
   /// Forgets the prior, e.g. at episode start.
   void Reset();
-  /// Makes `chunk` the prior of the next decision, which comes after `executed_steps`.
-  void Accept(const Eigen::MatrixXd& chunk, int executed_steps);
+  /// Makes `chunk` (and its normalized `trajectory`, if the policy predicts
+  /// observations) the prior of the next decision, which comes after `executed_steps`.
+  void Accept(const Eigen::MatrixXd& chunk, int executed_steps,
+              const Eigen::VectorXf& trajectory = Eigen::VectorXf());
 };
 
 /// One decision to make.
@@ -46,6 +51,9 @@ struct SamplerResult {
   std::vector<double> prior_distances;  ///< coherence distance of each candidate to the prior
                                         ///< (task units); empty without a prior
   double time_us = 0.0;                 ///< wall time of the whole batched call, microseconds
+  /// The chosen candidate's normalized trajectory (D*H) when the policy predicts
+  /// observations with actions; empty otherwise. Pass it to ClientState::Accept.
+  Eigen::VectorXf trajectory;
 };
 
 /// Static properties of a sampler, known without constructing it (registry.cc).
@@ -73,9 +81,11 @@ struct Candidates {
 class SamplerPlugin {
  public:
   virtual ~SamplerPlugin() = default;
-  /// The hook guiding one batched denoising run whose columns map to `targets`; only
-  /// called when the sampler's traits say it guides.
-  virtual std::unique_ptr<StepHook> Guidance(int action_dim,
+  /// The hook guiding one batched denoising run whose columns map to `targets`, over
+  /// trajectories of `step_dim` rows per step (the action size, plus the observation
+  /// size for a policy that predicts observations); only called when the sampler's
+  /// traits say it guides.
+  virtual std::unique_ptr<StepHook> Guidance(int step_dim,
                                              std::vector<GuidanceTarget> targets) const;
   /// Fraction of the schedule re-run from the noised prior, in [0, 1]; only called when
   /// the sampler's traits say it warm-starts.
@@ -117,10 +127,12 @@ class Sampler {
 
  private:
   /// Candidates (unnormalized) of every request from `policy`, N per request, seeded by
-  /// stream offset `stream`; guided and warm-started as the traits say.
-  std::vector<std::vector<Eigen::MatrixXd>> Draw(const Policy& policy,
-                                                 const std::vector<SamplerRequest>& requests,
-                                                 uint64_t stream, bool guided, bool warm) const;
+  /// stream offset `stream`; guided and warm-started as the traits say. For a policy
+  /// that predicts observations, `trajectories` (if not null) receives each candidate's
+  /// normalized trajectory.
+  std::vector<std::vector<Eigen::MatrixXd>> Draw(
+      const Policy& policy, const std::vector<SamplerRequest>& requests, uint64_t stream,
+      bool guided, bool warm, std::vector<std::vector<Eigen::VectorXf>>* trajectories) const;
   void Validate(const SamplerRequest& r) const;
 
   SamplerConfig config_;

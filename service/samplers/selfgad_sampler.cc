@@ -15,9 +15,9 @@ class SelfGadSampler final : public PluginWithSettings<SelfGadSettings> {
     SGAD_THROW_UNLESS(settings_.guidance_end >= settings_.guidance_start,
                       "guidance_end must be >= guidance_start");
   }
-  std::unique_ptr<StepHook> Guidance(int action_dim,
+  std::unique_ptr<StepHook> Guidance(int step_dim,
                                      std::vector<GuidanceTarget> targets) const override {
-    return std::make_unique<SelfGuidance>(settings_, action_dim, std::move(targets));
+    return std::make_unique<SelfGuidance>(settings_, step_dim, std::move(targets));
   }
   int Choose(const Candidates& c) const override {
     return c.num_samples > 1 && c.has_prior ? ArgMin(*c.prior_distances) : 0;

@@ -185,7 +185,7 @@ std::vector<ChunkOutput> PolicyServer::Serve(int64_t now_utime) {
   for (size_t i = 0; i < n; ++i) {
     const Pending& p = batch[i];
     Client& c = clients_.at(p.client_id);
-    c.state.Accept(results[i].chunk, 0);
+    c.state.Accept(results[i].chunk, 0, results[i].trajectory);
     c.last_answer.reset();
     ChunkOutput o;
     o.client_id = p.client_id;

@@ -221,3 +221,59 @@ TEST_CASE("bad requests are rejected with the shapes", "[samplers]") {
 }
 
 }  // namespace sgad
+
+namespace sgad {
+
+TEST_CASE("a policy that predicts observations is guided on its whole trajectory", "[samplers]") {
+  for (const std::string scheduler : {"ddpm", "flow"}) {
+    CAPTURE(scheduler);
+    testing::SmallPolicySpec spec;
+    spec.scheduler = scheduler;
+    PolicyConfig c = testing::SmallPolicyConfig(spec);
+    c.predict_obs = true;
+    c.obs_as_global_cond = false;
+    const Normalizer obs_norm(Eigen::VectorXd::Constant(kO, -1), Eigen::VectorXd::Constant(kO, 1));
+    const Normalizer act_norm(Eigen::VectorXd::Zero(kA), Eigen::VectorXd::Constant(kA, 512));
+    const Policy p(c, obs_norm, act_norm, MakeDenoiser<float>(c.network, ShapeOf(c), 3));
+    const int d = kA + kO;
+
+    const Sampler first(Config("random"), p);
+    const SamplerResult r0 = DecideOne(first, nullptr, 11);
+    REQUIRE(r0.trajectory.size() == d * kH);
+    REQUIRE(r0.chunk.rows() == kA);
+
+    // Without the trajectory, a prior cannot guide a joint policy: a clear refusal.
+    ClientState bare;
+    bare.Accept(r0.chunk, 4);
+    const Sampler guided(Config("selfgad", 1, 1e7), p);
+    CHECK_THROWS_WITH(DecideOne(guided, &bare, 12), Catch::Contains("trajectory"));
+
+    // With it, a very large beta pulls actions and predicted observations alike onto the
+    // prior shifted by h over the overlap.
+    const int h = 4;
+    ClientState state;
+    state.Accept(r0.chunk, h, r0.trajectory);
+    const SamplerResult r1 = DecideOne(guided, &state, 12);
+    REQUIRE(r1.trajectory.size() == d * kH);
+    const ChunkOverlap ov = ChunkOverlap::Of(kH, kTo, h);
+    double worst = 0;
+    for (int k = ov.first; k <= ov.last; ++k) {
+      // Observed rows of steps < To are inpainted, not guided.
+      const int rows = k < kTo ? kA : d;
+      for (int r = 0; r < rows; ++r) {
+        worst = std::max(worst, static_cast<double>(std::abs(r1.trajectory(k * d + r) -
+                                                             r0.trajectory((k + h) * d + r))));
+      }
+    }
+    CHECK(worst < 0.05);
+    const SamplerResult unguided = DecideOne(first, &state, 12);
+    double moved = 0;
+    for (int r = kA; r < d; ++r) {
+      moved = std::max(moved, static_cast<double>(std::abs(unguided.trajectory(ov.last * d + r) -
+                                                           r0.trajectory((ov.last + h) * d + r))));
+    }
+    CHECK(moved > 0.05);  // the pull is guidance's doing, not a property of the network
+  }
+}
+
+}  // namespace sgad
