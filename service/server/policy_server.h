@@ -103,7 +103,8 @@ class PolicyServer {
   Rejection Submit(const ObservationInput& obs, int64_t now_utime);
 
   /// Decides the oldest queued decision of each client (up to max_batch clients) in one
-  /// batched evaluation, and updates each client's prior. Call again while pending() > 0.
+  /// batched evaluation (split by requests across server.threads, which never changes a
+  /// chunk's bits), and updates each client's prior. Call again while pending() > 0.
   /// `now_utime` (microseconds since the Unix epoch) is the batch's start; the latency
   /// counts from each decision's arrival to the end of the evaluation.
   std::vector<ChunkOutput> Serve(int64_t now_utime);
@@ -119,8 +120,8 @@ class PolicyServer {
   int64_t GatherDeadline() const;
   /// Clients a batch starting at `now_utime` would wait for: answered and not asked again
   /// since, and answered recently: within twice the time the client took to ask again
-  /// after its previous answer plus gather_gap_us (gather_max_us before it has asked
-  /// twice), and never more than a second ago. A client that stopped asking is then soon
+  /// after its previous answer plus gather_gap_us (gather_max_us until it has asked again
+  /// after an answer once), and never more than a second ago. A client that stopped asking is then soon
   /// no longer waited for.
   int expected(int64_t now_utime) const;
 
