@@ -49,7 +49,7 @@ class DecodeError : public std::runtime_error {
 struct MessageInfo {
   std::string channel;  ///< the channel it arrived on
   int64_t recv_utime;   ///< receive time, microseconds since the Unix epoch
-  size_t size;          ///< encoded size, bytes
+  size_t size;          ///< encoded size, bytes (without the authentication trailer, with a key)
 };
 
 /// Counters of one subscription. Plain values, copied out of the transport.
