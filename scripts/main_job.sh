@@ -6,7 +6,7 @@
 # service, two simulators and a logger per configuration as separate processes, over udpm
 # inside a private network namespace (one host, ttl=0), prints the three-way table and the
 # paired differences against random, and the logger writes one HDF5 file per configuration.
-# Usage: sudo scripts/main_job.sh [BUILD_DIR] [--set key=value ...]   (about 8 minutes on 2 cores)
+# Usage: sudo scripts/main_job.sh [BUILD_DIR] [--set key=value ...]   (about 5.5 minutes on 2 cores)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build="$root/build"
