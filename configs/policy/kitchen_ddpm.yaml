@@ -5,7 +5,12 @@
 # config on 300 scripted demonstrations at variance low (microwave, kettle, light switch,
 # slide cabinet, in all 24 orders) (scripts/train_models.sh --task kitchen); the weak
 # model is the run stopped at step 1000.
-# Measured: (pending)
+# Measured (validation loss; static Kitchen, random sampler, h=8, 50 episodes,
+# configs/rollout/kitchen_static.yaml; score = sub-tasks completed / 4, success = p4):
+# step 1000 (weak) val 0.125 (step 2000), score 0.230 +- 0.055, p4 0.00 [0.00, 0.07];
+# step 12000 (this file's end) val 0.063, score 0.240 +- 0.048, p4 0.00 [0.00, 0.07].
+# BELOW THE BAR (p4 0.60), so no Kitchen model is committed: the policy completes about
+# one sub-task per episode, as early in training as at its end.
 policy:
   obs_horizon: 2
   horizon: 16

@@ -6,13 +6,14 @@
 # (scripts/train_models.sh --task square_low); the weak model is the run stopped at
 # step 1000.
 # Measured (validation loss; static Square, random sampler, h=8, 50 episodes,
-# configs/rollout/square_low_static.yaml): step 1000 (weak) success 0.00 [0.00, 0.07];
-# step 6000 0.02 [0.00, 0.10]; step 8000 (this file's end) val 0.033, success 0.02
+# configs/rollout/square_low_static.yaml), with num_steps 8000: step 1000 (weak) success
+# 0.00 [0.00, 0.07]; step 6000 0.02 [0.00, 0.10]; step 8000 val 0.033, success 0.02
 # [0.00, 0.10]. BELOW THE BAR (0.70), so no Square model is committed: the policy reaches
 # the nut but closes its fingers 1-2 cm off the grasped bar (too high, and sideways),
 # misses, and keeps re-grasping; its gripper command is fractional where the expert's
-# is 0 or 1. This recipe is underfitted (80 passes over the 25675 windows, against
-# about 270 for Lift and PushT); a longer run is the next thing to try.
+# is 0 or 1. That run was underfitted (80 passes over the 25675 windows, against about
+# 270 for Lift and PushT); this file's 30000 steps (about 300 passes) is the next try,
+# not yet measured.
 policy:
   obs_horizon: 2
   horizon: 16
@@ -23,7 +24,7 @@ policy:
     type: ddpm
     diffusion: {num_train_steps: 100, beta_schedule: squaredcos_cap_v2, clip_sample: true, ddim_steps: 10, ddim_eta: 0.0}
 train:
-  num_steps: 8000
+  num_steps: 30000
   batch_size: 256
   warmup_steps: 500
   seed: 0
