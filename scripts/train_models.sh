@@ -14,7 +14,10 @@
 # Usage: scripts/train_models.sh [--task MODEL]... [--build DIR] [--out DIR] [BUILD_DIR [OUT_DIR]]
 #   MODEL: pusht, lift, square_low, square_medium, square_high, square (all three),
 #          block_push, kitchen, all (the default). Work files: BUILD_DIR/train_models/.
-# Times on 2 shared cores: PushT about 20 minutes, each other model 5 to 15 minutes.
+# Times on 2 cores shared with other builds (8 to 18 training steps/s): PushT about
+# 20 minutes unloaded, Lift 8, BlockPush 13, Kitchen 20, each Square level 14 at 8000
+# steps (55 at 30000). Only PushT and Lift meet their quality bars so far (see each
+# config's Measured comment); the others are written to OUT_DIR all the same.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 
