@@ -6,18 +6,20 @@
 # table on stderr and one JSON line per run on stdout (score and its 95% interval
 # half-width, success rate and its 95% Wilson interval); results also go to
 # BUILD_DIR/measure_models/<model>_<strong|weak>/.
-# Usage: sudo scripts/measure_models.sh [--task MODEL]... [--build DIR] [--only strong|weak]
-#   MODEL as scripts/train_models.sh takes it (default: every model with a rollout config).
+# Usage: sudo scripts/measure_models.sh [--task MODEL]... [--build DIR] [--only strong|weak] [--models DIR]
+#   MODEL as scripts/train_models.sh takes it (default: every model with a rollout config);
+#   --models: where the checkpoints are (default models/, e.g. train_models.sh --out DIR).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build="$root/build"
-selected=() variants=(strong weak)
+selected=() variants=(strong weak) models=models
 while (($#)); do
   case "$1" in
     --task) selected+=("$2"); shift 2 ;;
     --build) build="$2"; shift 2 ;;
     --only) variants=("$2"); shift 2 ;;
-    -h|--help) sed -n '9,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --models) models="$2"; shift 2 ;;
+    -h|--help) sed -n '9,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "measure_models.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -42,7 +44,7 @@ for model in "${todo[@]}"; do
   config="configs/rollout/${model}_static.yaml"
   [[ -f "$config" ]] || { echo "measure_models.sh: no $config" >&2; exit 2; }
   for variant in "${variants[@]}"; do
-    ckpt="models/${model}_${variant}.h5"
+    ckpt="$models/${model}_${variant}.h5"
     [[ -f "$ckpt" ]] || { echo "measure_models.sh: no $ckpt" >&2; exit 2; }
     echo "== $model $variant: sgad-rollout --config $config --checkpoint $ckpt ==" >&2
     netns_exec measure env LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0" \
