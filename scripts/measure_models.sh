@@ -46,9 +46,11 @@ for model in "${todo[@]}"; do
   for variant in "${variants[@]}"; do
     ckpt="$models/${model}_${variant}.h5"
     [[ -f "$ckpt" ]] || { echo "measure_models.sh: no $ckpt" >&2; exit 2; }
+    weak="$models/${model}_weak.h5"
+    [[ -f "$weak" ]] || weak="$ckpt"  # only bid and contrast use it
     echo "== $model $variant: sgad-rollout --config $config --checkpoint $ckpt ==" >&2
     netns_exec measure env LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0" \
-      "$build/bin/sgad-rollout" --config "$config" --checkpoint "$ckpt" \
+      "$build/bin/sgad-rollout" --config "$config" --checkpoint "$ckpt" --weak-checkpoint "$weak" \
       --set bin_dir="$build/bin" --out-dir "$build/measure_models/${model}_${variant}" --json --quiet
   done
 done

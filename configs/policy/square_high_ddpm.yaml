@@ -17,7 +17,7 @@ policy:
     type: ddpm
     diffusion: {num_train_steps: 100, beta_schedule: squaredcos_cap_v2, clip_sample: true, ddim_steps: 10, ddim_eta: 0.0}
 train:
-  num_steps: 8000
+  num_steps: 80000
   batch_size: 256
   warmup_steps: 500
   seed: 0

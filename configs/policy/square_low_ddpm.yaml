@@ -12,8 +12,8 @@
 # the nut but closes its fingers 1-2 cm off the grasped bar (too high, and sideways),
 # misses, and keeps re-grasping; its gripper command is fractional where the expert's
 # is 0 or 1. That run was underfitted (80 passes over the 25675 windows, against about
-# 270 for Lift and PushT); this file's 30000 steps (about 300 passes) is the next try,
-# not yet measured.
+# 270 for Lift and PushT). num_steps 30000: val 0.018, success 0.22 [0.13, 0.35] (still
+# below). This file's 80000 steps is the next try, not yet measured.
 policy:
   obs_horizon: 2
   horizon: 16
@@ -24,7 +24,7 @@ policy:
     type: ddpm
     diffusion: {num_train_steps: 100, beta_schedule: squaredcos_cap_v2, clip_sample: true, ddim_steps: 10, ddim_eta: 0.0}
 train:
-  num_steps: 30000
+  num_steps: 80000
   batch_size: 256
   warmup_steps: 500
   seed: 0
