@@ -25,10 +25,21 @@ endif()
 
 option(SGAD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SGAD_BUILD_TESTS "Build the test suite" ON)
+option(SGAD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan+UBSan)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(SGAD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SGAD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SGAD_FUZZ needs clang (CXX=clang++ CC=clang); found ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  # Every library is instrumented for coverage and the sanitizers; only the fuzz targets
+  # link libFuzzer's main (tests/fuzz).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
@@ -74,4 +85,7 @@ if(SGAD_BUILD_TESTS)
   include(Catch)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(SGAD_FUZZ)
+  add_subdirectory(tests/fuzz ${PROJECT_BINARY_DIR}/tests_fuzz)
 endif()

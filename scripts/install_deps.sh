@@ -13,6 +13,7 @@ packages=(
   python3 python3-h5py python3-numpy
   gnuplot-nox nlohmann-json3-dev
   libhwy-dev python3-torch libopenblas0-pthread
+  clang libfuzzer-14-dev
 )
 
 missing=()

@@ -270,3 +270,24 @@ TEST_CASE("a recorded stream replayed back-to-back with the replay config gets e
 }
 
 }  // namespace sgad
+
+namespace sgad {
+
+TEST_CASE("the heartbeat is published between batches, not behind the whole queue", "[policy_node]") {
+  PolicyNodeConfig node_config;
+  node_config.server.max_batch = 1;
+  Fixture f(SamplerConfig(), node_config);
+  for (int c = 0; c < 50; ++c) {
+    const std::string client = "c" + std::to_string(c);
+    f.transport.Publish("SGAD_OBS_" + client, Obs(client, 0, 0));
+  }
+  // One spin takes all 50 observations and serves them one per batch; the heartbeat is
+  // due from the start, so it goes out after the first batch with the rest still queued.
+  f.node->SpinOnce(std::chrono::milliseconds(0));
+  f.transport.Handle(std::chrono::milliseconds(10));
+  REQUIRE_FALSE(f.status.empty());
+  CHECK(f.status.front().queue_depth > 0);
+  CHECK(f.node->stats().chunks_served == 50);
+}
+
+}  // namespace sgad
