@@ -128,12 +128,12 @@ int main(int argc, char** argv) {
     o.wants_chunk = false;
     o.action_dim = step == 0 ? 0 : 2;
     if (step == 0) o.action.clear();
+    o.num_obs_keys = 0;  // unnamed, so only the sizes differ
+    o.obs_keys.clear();
+    o.obs_key_sizes.clear();
     if (step == 3) {
       o.obs_dim = 0;
       o.obs.clear();
-      o.num_obs_keys = 0;
-      o.obs_keys.clear();
-      o.obs_key_sizes.clear();
     }
     transport.Publish("SGAD_OBS_evil", o);
   }
