@@ -14,6 +14,7 @@ packages=(
   gnuplot-nox nlohmann-json3-dev
   libhwy-dev python3-torch libopenblas0-pthread
   libsodium-dev
+  clang libfuzzer-14-dev
 )
 
 missing=()
