@@ -454,6 +454,8 @@ TEST_CASE("max_batch waiting clients, or gather_max_us 0, start a batch at once"
     s.Submit(Obs("b", 0, 4, 1), kNow + 20);
     CHECK(s.ReadyToServe(kNow + 20));  // two waiting: max_batch 2, or no gathering
   }
+}
+
 TEST_CASE("client state is capped and expires after the idle timeout", "[server]") {
   const Policy p = MakePolicy();
   ServerConfig config = Config();
