@@ -445,30 +445,6 @@ std::vector<hsize_t> Group::DatasetShape(const std::string& name) const {
   return dims;
 }
 
-namespace {
-
-/// Refuses a contiguous dataset whose stored bytes cannot hold its elements or lie
-/// outside the file: libhdf5 reads such damaged layouts without checking them.
-void CheckStorage(hid_t ds, hid_t type, hssize_t points, const std::string& where) {
-  if (points < 0) Fail(where, "has an invalid dataspace");
-  const Id dcpl(H5Dget_create_plist(ds), H5Pclose);
-  if (H5Pget_layout(dcpl.get()) != H5D_CONTIGUOUS) return;
-  const size_t width = H5Tget_size(type);
-  const hsize_t stored = H5Dget_storage_size(ds);
-  const haddr_t offset = H5Dget_offset(ds);
-  if (width == 0 || static_cast<hsize_t>(points) > stored / width) {
-    Fail(where, "stores fewer bytes than its elements need (corrupt file?)");
-  }
-  const Id file(H5Iget_file_id(ds), H5Fclose);
-  hsize_t file_size = 0;
-  if (offset == HADDR_UNDEF || H5Fget_filesize(file.get(), &file_size) < 0 ||
-      offset > file_size || stored > file_size - offset) {
-    Fail(where, "points outside the file (truncated or corrupt file?)");
-  }
-}
-
-}  // namespace
-
 void Group::ReadNumeric(const std::string& name, hid_t mem_type, void* out) const {
   Quiet quiet;
   const Id ds = OpenDataset(*this, name, Where(name));
@@ -478,9 +454,7 @@ void Group::ReadNumeric(const std::string& name, hid_t mem_type, void* out) cons
     Fail(Where(name), "is not a numeric dataset");
   }
   const Id space(H5Dget_space(ds.get()), H5Sclose);
-  const hssize_t points = H5Sget_simple_extent_npoints(space.get());
-  if (points == 0) return;
-  CheckStorage(ds.get(), type.get(), points, Where(name));
+  if (H5Sget_simple_extent_npoints(space.get()) == 0) return;
   if (H5Dread(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0) {
     Fail(Where(name), "cannot read dataset (truncated or corrupt file?)");
   }

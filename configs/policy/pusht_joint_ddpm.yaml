@@ -4,6 +4,11 @@
 # the trajectory before every network evaluation (inpainting). Self-GAD then guides the
 # whole (observation, action) trajectory, as the paper's equation writes it. Otherwise the
 # recipe of pusht_ddpm.yaml (residual MLP, DDPM 100 steps, squaredcos_cap_v2, epsilon).
+# Measured (configs/rollout/pusht_joint_static.yaml: static PushT, random, h=8, 50
+# episodes): 30000 steps on 500 demos, validation loss 0.163, score 0.102 +- 0.041
+# (success 0.00); stopped at 2000 steps 0.084 +- 0.042. The residual MLP does not learn
+# usable actions in this layout (the loss is dominated by the 280 predicted observation
+# rows); not committed. Next: a wider network, an action-weighted loss, or the 1-D U-Net.
 policy:
   obs_horizon: 2
   horizon: 16

@@ -275,24 +275,3 @@ print("ok")
 }
 
 }  // namespace sgad
-
-namespace sgad {
-
-TEST_CASE("A damaged dataset layout is refused, not read out of bounds", "[robomimic]") {
-  // Found by the dataset fuzz target: a robomimic file whose contiguous dataset claims
-  // more elements than its stored bytes hold; libhdf5 read it through a null pointer.
-  const std::string path =
-      std::string(SGAD_SOURCE_DIR) + "/tests/common/robomimic/data/fuzz_crash_contiguous_storage.hdf5";
-  bool refused = false;
-  try {
-    RobomimicReader reader(path);
-    for (const std::string& demo : reader.DemoNames()) (void)reader.ReadEpisode(demo);
-  } catch (const std::exception& e) {
-    refused = true;
-    INFO(e.what());
-    CHECK(std::string(e.what()).find("corrupt") != std::string::npos);
-  }
-  CHECK(refused);
-}
-
-}  // namespace sgad

@@ -288,7 +288,15 @@ TEST_CASE("a policy that predicts observations is guided on its whole trajectory
     // Without the trajectory, a prior cannot guide a joint policy: a clear refusal.
     ClientState bare;
     bare.Accept(r0.chunk, 4);
-    const Sampler guided(Config("selfgad", 1, 1e7), p);
+    // The aligned overlap (new index k against prior index k+h), so the pull is easy to
+    // check; the reference's overlap and start differ only in which indices are compared.
+    SamplerConfig aligned = Config("selfgad", 1, 1e7);
+    SelfGadSettings& g = aligned.settings<SelfGadSettings>();
+    g.beta_scale = "per_sample";
+    g.guidance_overlap = "aligned";
+    g.guidance_init = "noise";
+    g.guidance_form = "proximal";
+    const Sampler guided(aligned, p);
     CHECK_THROWS_WITH(DecideOne(guided, &bare, 12), Catch::Contains("trajectory"));
 
     // With it, a very large beta pulls actions and predicted observations alike onto the
