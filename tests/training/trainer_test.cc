@@ -50,6 +50,25 @@ TrainingRunConfig SmallRun() {
   return c;
 }
 
+/// An observation history (pos, phase) like the circle demonstrations' (O = 3, To = 2).
+Eigen::MatrixXd DemoHistory() {
+  Eigen::MatrixXd hist(3, 2);
+  hist << 356, 356 - 1.1, 256, 256 + 15, 1, 1;
+  return hist;
+}
+
+/// Samples one chunk of a SmallRun() model for `hist` and checks it is (2 x 8), finite
+/// and near the demonstrated positions.
+std::vector<Eigen::MatrixXd> CheckSamplesNearDemos(const Policy& policy, const Eigen::MatrixXd& hist) {
+  const auto chunks = policy.Sample({hist}, {1});
+  REQUIRE(chunks[0].rows() == 2);
+  REQUIRE(chunks[0].cols() == 8);
+  CHECK(chunks[0].allFinite());
+  CHECK(chunks[0].minCoeff() > 100);
+  CHECK(chunks[0].maxCoeff() < 412);
+  return chunks;
+}
+
 TEST_CASE("Training on a small robomimic dataset decreases the loss and the model samples") {
   const EpisodeDataset data = LoadRobomimicEpisodes(WriteDemos("decrease.hdf5", 10, 40).string(), {"pos", "phase"});
   REQUIRE(data.obs_dim() == 3);
@@ -79,14 +98,7 @@ TEST_CASE("Training on a small robomimic dataset decreases the loss and the mode
 
   // The written model loads back and samples chunks near the demonstrated positions.
   const Policy policy = Policy::Load(out.string());
-  Eigen::MatrixXd hist(3, 2);
-  hist << 356, 356 - 1.1, 256, 256 + 15, 1, 1;
-  const auto chunks = policy.Sample({hist}, {1});
-  REQUIRE(chunks[0].rows() == 2);
-  REQUIRE(chunks[0].cols() == 8);
-  CHECK(chunks[0].allFinite());
-  CHECK(chunks[0].minCoeff() > 100);
-  CHECK(chunks[0].maxCoeff() < 412);
+  CheckSamplesNearDemos(policy, DemoHistory());
 }
 
 TEST_CASE("A policy that predicts observations trains by inpainting and samples them") {
@@ -120,14 +132,8 @@ TEST_CASE("A policy that predicts observations trains by inpainting and samples 
   // The written model samples trajectories whose observed steps are the observations and
   // returns their actions.
   const Policy policy = Policy::Load(out.string());
-  Eigen::MatrixXd hist(3, 2);
-  hist << 356, 356 - 1.1, 256, 256 + 15, 1, 1;
-  const auto chunks = policy.Sample({hist}, {1});
-  REQUIRE(chunks[0].rows() == 2);
-  REQUIRE(chunks[0].cols() == 8);
-  CHECK(chunks[0].allFinite());
-  CHECK(chunks[0].minCoeff() > 100);
-  CHECK(chunks[0].maxCoeff() < 412);
+  const Eigen::MatrixXd hist = DemoHistory();
+  const auto chunks = CheckSamplesNearDemos(policy, hist);
   const Matrix norm_obs = policy.NormalizeObs({hist});
   const Matrix traj = policy.SampleNormalized(norm_obs, {1});
   REQUIRE(traj.rows() == 40);
