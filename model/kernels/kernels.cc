@@ -23,6 +23,8 @@
 #include "common/check/check.h"
 #include "model/kernels/kernels.h"
 
+#include <omp.h>
+
 HWY_BEFORE_NAMESPACE();
 namespace sgad::kernels {
 namespace HWY_NAMESPACE {
@@ -55,8 +57,14 @@ constexpr size_t RowVectors() {
   return 3;  // NR == 8 (32 registers only)
 }
 
-/// Columns' packed operand: for column block jb, element (k, c) of the block at
-/// panel[(jb * K + k) * NR + c]; padded columns are zero.
+/// Columns packed per sub-panel: a block of 4 or 8 columns is packed as 1 or 2
+/// sub-panels of kSubColumns interleaved columns.
+constexpr size_t kSubColumns = 4;
+
+/// Columns' packed operand: a block of NR >= 4 columns is NR / 4 sub-panels of K x 4
+/// floats; element (k, c) of the block is at panel[(c / 4) * 4 K + 4 k + c % 4]. Padded
+/// columns are zero. A block of one column is the column itself when B's rows are
+/// contiguous (nothing packed).
 thread_local std::vector<float> tls_panel;
 /// A block of NR (1, 4 or kWideColumns) consecutive columns of C, of which `valid` are
 /// real and the rest zero padding; its packed panel starts at panel[offset].
@@ -86,15 +94,17 @@ HWY_INLINE void Tile(const D d, size_t k, const float* HWY_RESTRICT a, size_t ld
 #pragma GCC unroll 16
     for (size_t j = 0; j < NR; ++j) acc[r][j] = hn::Zero(d);
   }
+  // Sub-panel j / 4 holds column j at stride 4 (a one-column panel at stride 1).
+  constexpr size_t kStep = NR == 1 ? 1 : kSubColumns;
   for (size_t kk = 0; kk < k; ++kk) {
     const float* HWY_RESTRICT ak = a + kk * lda;
-    const float* HWY_RESTRICT pk = panel + kk * NR;
+    const float* HWY_RESTRICT pk = panel + kk * kStep;
     V w[MR];
 #pragma GCC unroll 16
     for (size_t r = 0; r < MR; ++r) w[r] = hn::LoadU(d, ak + r * n);
 #pragma GCC unroll 16
     for (size_t j = 0; j < NR; ++j) {
-      const V x = hn::Set(d, pk[j]);
+      const V x = hn::Set(d, pk[(j / kSubColumns) * kSubColumns * k + j % kSubColumns]);
 #pragma GCC unroll 16
       for (size_t r = 0; r < MR; ++r) acc[r][j] = hn::MulAdd(w[r], x, acc[r][j]);
     }
@@ -168,20 +178,46 @@ void MatMulImpl(const float* a, int64_t lda_in, int64_t m_in, int64_t k_in,
     offset += width * k;
     first += valid;
   }
-  // Pack B once: every row block then reads contiguous, zero-padded column panels.
+  // Pack B once: every row block then reads contiguous, zero-padded column panels. A
+  // single column with contiguous rows is read in place.
+  const bool in_place = cols == 1 && b.row_stride == 1;
   std::vector<float>& panel = tls_panel;
-  if (panel.size() < offset) panel.resize(offset);
-  for (size_t bi = 0; bi < count; ++bi) {
+  if (!in_place && panel.size() < offset) panel.resize(offset);
+  for (size_t bi = 0; bi < count && !in_place; ++bi) {
     const ColumnBlock& blk = list[bi];
     float* p = panel.data() + blk.offset;
-    for (size_t j = 0; j < blk.width; ++j) {
-      if (j < blk.valid) {
-        const float* src = b.data + static_cast<ptrdiff_t>(blk.first + j) * b.col_stride;
-        for (size_t kk = 0; kk < k; ++kk) {
-          p[kk * blk.width + j] = src[static_cast<ptrdiff_t>(kk) * b.row_stride];
+    const auto column = [&](size_t j) {
+      return b.data + static_cast<ptrdiff_t>(blk.first + j) * b.col_stride;
+    };
+    if (blk.width == 1) {
+      const float* src = column(0);
+      for (size_t kk = 0; kk < k; ++kk) p[kk] = src[static_cast<ptrdiff_t>(kk) * b.row_stride];
+      continue;
+    }
+    for (size_t s0 = 0; s0 < blk.width; s0 += kSubColumns, p += kSubColumns * k) {
+      size_t kk = 0;
+      if (b.row_stride == 1) {
+        // Contiguous columns: four vectors of rows interleaved into the sub-panel.
+        const float* src[kSubColumns];
+        for (size_t j = 0; j < kSubColumns; ++j) {
+          src[j] = s0 + j < blk.valid ? column(s0 + j) : nullptr;
         }
-      } else {
-        for (size_t kk = 0; kk < k; ++kk) p[kk * blk.width + j] = 0.0f;
+        const V zero = hn::Zero(d);
+        for (; kk + n <= k; kk += n) {
+          const V v0 = src[0] ? hn::LoadU(d, src[0] + kk) : zero;
+          const V v1 = src[1] ? hn::LoadU(d, src[1] + kk) : zero;
+          const V v2 = src[2] ? hn::LoadU(d, src[2] + kk) : zero;
+          const V v3 = src[3] ? hn::LoadU(d, src[3] + kk) : zero;
+          hn::StoreInterleaved4(v0, v1, v2, v3, d, p + kk * kSubColumns);
+        }
+      }
+      for (; kk < k; ++kk) {
+        for (size_t j = 0; j < kSubColumns; ++j) {
+          p[kk * kSubColumns + j] =
+              s0 + j < blk.valid
+                  ? column(s0 + j)[static_cast<ptrdiff_t>(kk) * b.row_stride]
+                  : 0.0f;
+        }
       }
     }
   }
@@ -208,7 +244,7 @@ void MatMulImpl(const float* a, int64_t lda_in, int64_t m_in, int64_t k_in,
     const float* bias_block = bias ? bias + i0 : nullptr;
     for (size_t bi = 0; bi < count; ++bi) {
       const ColumnBlock& blk = list[bi];
-      const float* p = panel.data() + blk.offset;
+      const float* p = in_place ? b.data : panel.data() + blk.offset;
       float* cblock = c + blk.first * ldc + i0;
       // Sub-blocks of the tile height for this width (the row split never changes an
       // element's arithmetic).
@@ -313,6 +349,27 @@ HWY_AFTER_NAMESPACE();
 
 #if HWY_ONCE
 namespace sgad::kernels {
+namespace {
+
+/// Row blocks of MatMul are split between threads in multiples of this many vectors of
+/// rows (the tallest register tile), so no thread's share ends in a partial tile.
+constexpr int64_t kRowSplitVectors = 3;
+
+/// Multiply-adds of one MatMul below which it is not split: a parallel region costs a
+/// few microseconds, as much as about 2^18 multiply-adds on one core.
+constexpr int64_t kMinSplitWork = int64_t{1} << 19;
+
+/// Threads MatMul splits its rows across: omp_get_max_threads() outside a parallel
+/// region when the product is large enough and has rows for two tiles per thread;
+/// 1 inside a parallel region (callers that split batches keep each product whole).
+int RowThreads(int64_t m, int64_t k, int64_t n) {
+  if (omp_in_parallel() || m * k * n < kMinSplitWork) return 1;
+  const int64_t unit = kRowSplitVectors * VectorLanes();
+  const int64_t by_rows = m / (2 * unit);
+  return static_cast<int>(std::clamp<int64_t>(by_rows, 1, omp_get_max_threads()));
+}
+
+}  // namespace
 
 HWY_EXPORT(MatMulImpl);
 HWY_EXPORT(MishForwardImpl);
@@ -347,7 +404,24 @@ void MatMul(const float* a, int64_t lda, int64_t m, int64_t k, const StridedMatr
     return;
   }
   SGAD_THROW_UNLESS(a != nullptr && b.data != nullptr, "MatMul: A or B is null");
-  HWY_DYNAMIC_DISPATCH(MatMulImpl)(a, lda, m, k, b, bias, accumulate, c, ldc);
+  const int threads = RowThreads(m, k, b.cols);
+  if (threads <= 1) {
+    HWY_DYNAMIC_DISPATCH(MatMulImpl)(a, lda, m, k, b, bias, accumulate, c, ldc);
+    return;
+  }
+  // Row split: each thread computes whole rows of C over the full K (its own packed panel
+  // of B), so every element's instruction sequence is the one-thread sequence.
+  const int64_t unit = kRowSplitVectors * VectorLanes();
+  const int64_t units = (m + unit - 1) / unit;
+#pragma omp parallel for num_threads(threads) schedule(static, 1)
+  for (int t = 0; t < threads; ++t) {
+    const int64_t begin = std::min(m, units * t / threads * unit);
+    const int64_t end = std::min(m, units * (t + 1) / threads * unit);
+    if (end > begin) {
+      HWY_DYNAMIC_DISPATCH(MatMulImpl)(a + begin, lda, end - begin, k, b,
+                                       bias ? bias + begin : nullptr, accumulate, c + begin, ldc);
+    }
+  }
 }
 
 void MishForward(const float* x, float* y, int64_t n) {

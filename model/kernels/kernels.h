@@ -24,6 +24,13 @@
 // multiply and an add), so results agree within float rounding: a relative error of
 // order K * 2^-24 for MatMul and a few ulp for the elementwise functions, not bitwise.
 //
+// Threads. Called outside an OpenMP parallel region, MatMul splits the rows of C between
+// up to omp_get_max_threads() threads when the product has at least 2^19 multiply-adds
+// and two register tiles of rows per thread; each thread computes whole rows over the
+// full K with the one-thread instruction sequence, so the result is bitwise the same for
+// any thread count. Inside a parallel region (callers that split a batch by columns) it
+// runs on the calling thread.
+//
 // All functions are thread-safe; each thread packs its operands in its own scratch.
 
 #include <cstdint>
@@ -49,6 +56,7 @@ struct StridedMatrix {
 /// C is column-major (m x n) with leading dimension ldc >= m and must not overlap A or B.
 /// `bias` (m elements) may be null. Element order: see the file comment. Throws
 /// std::invalid_argument on negative sizes, short leading dimensions or null data.
+/// Large products run on several threads (see the file comment).
 void MatMul(const float* a, int64_t lda, int64_t m, int64_t k, const StridedMatrix& b,
             const float* bias, bool accumulate, float* c, int64_t ldc);
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <hwy/targets.h>
+#include <omp.h>
 
 #include <catch2/catch.hpp>
 
@@ -215,6 +216,33 @@ TEST_CASE("A column's MatMul bits do not depend on its batch, on every instructi
     CheckBatchInvariance(104, 64);   // partial vectors on every target
     CheckBatchInvariance(3, 5);
   }
+}
+
+TEST_CASE("MatMul splits its rows between threads without changing a bit") {
+  TargetGuard guard;
+  const int before = omp_get_max_threads();
+  for (int64_t target : AvailableTargets()) {
+    SetTargetsForTest(target);
+    // Products large enough to be split, with a partial last vector of rows (1000, 77).
+    for (const auto& shape : {std::vector<int64_t>{256, 256, 16}, {1000, 64, 32}, {77, 512, 64}}) {
+      const int64_t m = shape[0], k = shape[1], n = shape[2];
+      INFO("target " << TargetName() << " m " << m << " k " << k << " n " << n);
+      const std::vector<float> a = Random(static_cast<size_t>(m * k), 31);
+      const std::vector<float> bias = Random(static_cast<size_t>(m), 32);
+      const std::vector<float> bdata = Random(static_cast<size_t>(k * n), 33);
+      const StridedMatrix b{bdata.data(), k, n, 1, k};
+      std::vector<float> one(static_cast<size_t>(m * n)), many(one.size());
+      omp_set_num_threads(1);
+      MatMul(a.data(), m, m, k, b, bias.data(), false, one.data(), m);
+      for (const int threads : {2, 3, 8}) {
+        omp_set_num_threads(threads);
+        std::fill(many.begin(), many.end(), -1.0f);
+        MatMul(a.data(), m, m, k, b, bias.data(), false, many.data(), m);
+        CHECK(SameBits(one.data(), many.data(), one.size()));
+      }
+    }
+  }
+  omp_set_num_threads(before);
 }
 
 TEST_CASE("Mish forward and backward match the reference and are position-invariant") {
