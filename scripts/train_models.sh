@@ -13,7 +13,7 @@
 #
 # Usage: scripts/train_models.sh [--task MODEL]... [--build DIR] [--out DIR] [BUILD_DIR [OUT_DIR]]
 #   MODEL: pusht, lift, square_low, square_medium, square_high, square (all three),
-#          block_push, kitchen, all (the default). Work files: BUILD_DIR/train_models/.
+#          block_push, kitchen, pusht_flow, lift_flow, all (the default). Work files: BUILD_DIR/train_models/.
 # Times on 2 cores shared with other builds (8 to 18 training steps/s): PushT about
 # 20 minutes unloaded, Lift 8, BlockPush 13 (8000 steps), Kitchen 20 (12000), Square
 # low 18 at 30000 steps (about 50 for each level's 80000). Only PushT and Lift meet their quality bars so far (see each
@@ -21,10 +21,14 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 
-# model | sgad-demos task | variance ("-": none) | demos | demo seed | weak step
+# model | sgad-demos task | variance ("-": none) | demos | demo seed | weak step ("-": no
+# weak model). A model named <base>_flow is configs/policy/<base>_flow.yaml trained on
+# <base>'s demonstrations and written as models/<base>_flow.h5 (the flow-matching heads).
 recipes="
 pusht         push_t     -       500 1 2000
 lift          lift       low     500 1 1000
+pusht_flow    push_t     -       500 1 -
+lift_flow     lift       low     500 1 -
 square_low    square     low     300 1 1000
 square_medium square     medium  300 1 1000
 square_high   square     high    300 1 1000
@@ -94,9 +98,13 @@ make_demos() {
 # (a finished stage then only rewrites its inference-only file, with the same bits).
 train_model() {
   local model=$1 task=$2 variance=$3 episodes=$4 seed=$5 weak_steps=$6
-  local config="$root/configs/policy/${model}_ddpm.yaml"
+  local config="$root/configs/policy/${model}_ddpm.yaml" data_model=$model
+  if [[ "$model" == *_flow ]]; then
+    config="$root/configs/policy/${model}.yaml"
+    data_model=${model%_flow}
+  fi
   [[ -f "$config" ]] || { echo "train_models.sh: missing $config" >&2; exit 1; }
-  local data="$work/${model}_demos.hdf5"
+  local data="$work/${data_model}_demos.hdf5"
   local weak_ckpt="$work/${model}_weak_train.h5" strong_ckpt="$work/${model}_strong_train.h5"
   # The work files belong to one recipe: changed demonstration settings discard the
   # dataset and the checkpoints, a changed effective config (comments aside) or weak step
@@ -104,15 +112,25 @@ train_model() {
   local demos_recipe="$task $variance $episodes $seed"
   local train_recipe
   train_recipe="$demos_recipe $weak_steps $("$bin/sgad-train" --config "$config" --print-config | sha256sum | cut -c1-16)"
-  if [[ "$(cat "$work/${model}_demos.recipe" 2>/dev/null)" != "$demos_recipe" ]]; then
+  if [[ "$(cat "$work/${data_model}_demos.recipe" 2>/dev/null)" != "$demos_recipe" ]]; then
     rm -f "$data" "$data.partial"
-    echo "$demos_recipe" >"$work/${model}_demos.recipe"
+    echo "$demos_recipe" >"$work/${data_model}_demos.recipe"
   fi
   if [[ "$(cat "$work/${model}_train.recipe" 2>/dev/null)" != "$train_recipe" ]]; then
     rm -f "$weak_ckpt" "$strong_ckpt" "$weak_ckpt.tmp" "$strong_ckpt.tmp"
     echo "$train_recipe" >"$work/${model}_train.recipe"
   fi
-  make_demos "$model" "$task" "$variance" "$episodes" "$seed"
+  make_demos "$data_model" "$task" "$variance" "$episodes" "$seed"
+
+  if [[ "$weak_steps" == "-" ]]; then
+    echo "== $model: one run to the configured end =="
+    local resume=()
+    [[ -f "$strong_ckpt" ]] && resume=(--resume "$strong_ckpt")
+    "$bin/sgad-train" --dataset "$data" --config "$config" "${resume[@]}" \
+      --out "$strong_ckpt" --inference-out "$models/${model}.h5"
+    ls -l "$models/${model}.h5"
+    return 0
+  fi
 
   echo "== $model weak model: the first $weak_steps steps of the run =="
   local resume=()

@@ -1,5 +1,8 @@
 # PushT (keypoints) policy with flow matching (linear path, velocity target, 10 Euler
-# steps), the formulation of the paper's GR00T-N1 section.
+# steps), the formulation of the paper's GR00T-N1 section: the PushT DDPM recipe
+# (configs/policy/pusht_ddpm.yaml: network, data, optimizer, EMA, 60k steps) with only
+# the scheduler changed. models/pusht_flow.h5 is this config on the PushT model's 500
+# scripted demonstrations (scripts/train_models.sh --task pusht_flow).
 policy:
   obs_horizon: 2
   horizon: 16
@@ -10,9 +13,12 @@ policy:
     type: flow
     flow: {num_steps: 10}
 train:
-  num_steps: 20000
+  num_steps: 60000
   batch_size: 256
   warmup_steps: 500
+  seed: 0
   val_ratio: 0.02
   val_every: 1000
   checkpoint_every: 5000
+  optimizer: {lr: 5.0e-4, beta1: 0.95, beta2: 0.999, eps: 1.0e-8, weight_decay: 1.0e-6}
+  ema: {power: 0.75, inv_gamma: 1.0, min_decay: 0.0, max_decay: 0.9999}

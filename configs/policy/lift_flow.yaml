@@ -1,0 +1,24 @@
+# Lift policy with flow matching (linear path, velocity target, 10 Euler steps), the
+# formulation of the paper's GR00T-N1 section: the Lift DDPM recipe
+# (configs/policy/lift_ddpm.yaml: network, data, optimizer, EMA, 8000 steps) with only the
+# scheduler changed. models/lift_flow.h5 is this config on the Lift model's 500 scripted
+# demonstrations, variance low (scripts/train_models.sh --task lift_flow).
+policy:
+  obs_horizon: 2
+  horizon: 16
+  action_horizon: 8
+  obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_qpos, object]
+  network: {type: residual_mlp, hidden_dim: 256, num_blocks: 3, time_embed_dim: 64}
+  scheduler:
+    type: flow
+    flow: {num_steps: 10}
+train:
+  num_steps: 8000
+  batch_size: 256
+  warmup_steps: 500
+  seed: 0
+  val_ratio: 0.02
+  val_every: 1000
+  checkpoint_every: 2000
+  optimizer: {lr: 5.0e-4, beta1: 0.95, beta2: 0.999, eps: 1.0e-8, weight_decay: 1.0e-6}
+  ema: {power: 0.75, inv_gamma: 1.0, min_decay: 0.0, max_decay: 0.9999}
