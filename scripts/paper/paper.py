@@ -190,16 +190,48 @@ def wilson(k, n):
     return p, max(0.0, c - h), min(1.0, c + h)
 
 
+SPEC_KEYS = ("name", "beta", "series", "num_samples")
+
+
+def settings_parts(sampler):
+    """The run-name parts sgad-rollout gives a sampler's extra settings: "_<initials>-<value>"
+    per key other than name, beta and num_samples (true/false as 1/0, '.' as 'p', '_' as 'x')."""
+    parts = []
+    for k, v in sorted(sampler.items()):
+        if k in SPEC_KEYS:
+            continue
+        text = "1" if v is True else "0" if v is False else str(v)
+        text = text.replace(".", "p").replace("_", "x")
+        parts.append("_%s-%s" % ("".join(w[0] for w in k.split("_") if w), text))
+    return parts
+
+
+def series_for(candidates, run, default):
+    """The series of the spec sampler whose settings parts all appear in the run name (the
+    one with the most parts: a plain sampler matches only runs without them)."""
+    best = None
+    for parts, series in candidates:
+        if all(p in run for p in parts) and (best is None or len(parts) > len(best[0])):
+            best = (parts, series)
+    if best is None:
+        return default
+    # A plain spec sampler must not claim a run with settings of a more specific series.
+    if not best[0] and any(parts and all(p in run for p in parts) for parts, _ in candidates):
+        return default
+    return best[1]
+
+
 def collect(fig, root):
     """Merges the figure's runs; returns the merged rows (one per run)."""
     spec = load_spec(fig)
     fig_dir = os.path.join(root, fig)
     runs_dir = os.path.join(fig_dir, "runs")
     rows, episodes = [], []
-    series_of = {}
+    series_of = {}  # (group, sampler, samples) -> [(settings suffix parts, series)]
     for g in spec["groups"]:
         for s in g["samplers"]:
-            series_of[(g["name"], s["name"], s.get("num_samples", 1))] = s.get("series", s["name"])
+            series_of.setdefault((g["name"], s["name"], s.get("num_samples", 1)), []).append(
+                (settings_parts(s), s.get("series", s["name"])))
     groups = sorted(os.listdir(runs_dir)) if os.path.isdir(runs_dir) else []
     for name in groups:
         base = next((g for g in spec["groups"] if name == g["name"] or name.startswith(g["name"] + "_d")), None)
@@ -213,7 +245,8 @@ def collect(fig, root):
                 seen.setdefault(e["seed"], e)
             r["group"] = name
             r["x"] = base.get("x")
-            r["series"] = series_of.get((base["name"], r["sampler"], r["samples"]), r["sampler"])
+            r["series"] = series_for(series_of.get((base["name"], r["sampler"], r["samples"]), []),
+                                     r.get("run", ""), r["sampler"])
             r["scores"] = {e["seed"]: e["score"] for e in seen.values()}
             r["successes"] = {e["seed"]: bool(e.get("success")) for e in seen.values()}
             rows.append(r)

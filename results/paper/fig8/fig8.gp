@@ -1,5 +1,5 @@
 set terminal pngcairo size 1380,420 noenhanced
-set output "/work/wt/paper/results/paper/fig8/fig8.png"
+set output "results/paper/fig8/fig8.png"
 set multiplot layout 1,3 title "Fig. 8: score against beta under drift {0, 1, 1.5}"
 set xlabel "beta (the reference's G)"
 set ylabel "score (max coverage)"
@@ -8,9 +8,9 @@ set grid
 set yrange [0:1]
 set logscale x 2
 set title "drift 0"
-plot "/work/wt/paper/results/paper/fig8/fig8.dat" index 0 using 1:2:3:4 with yerrorlines title "selfgad", 0.974717 with lines dashtype 2 title "random"
+plot "results/paper/fig8/fig8.dat" index 0 using 1:2:3:4 with yerrorlines title "selfgad", 0.974717 with lines dashtype 2 title "random"
 set title "drift 1"
-plot "/work/wt/paper/results/paper/fig8/fig8.dat" index 2 using 1:2:3:4 with yerrorlines title "selfgad", 0.682398 with lines dashtype 2 title "random"
+plot "results/paper/fig8/fig8.dat" index 2 using 1:2:3:4 with yerrorlines title "selfgad", 0.682398 with lines dashtype 2 title "random"
 set title "drift 1.5"
-plot "/work/wt/paper/results/paper/fig8/fig8.dat" index 4 using 1:2:3:4 with yerrorlines title "selfgad", 0.588092 with lines dashtype 2 title "random"
+plot "results/paper/fig8/fig8.dat" index 4 using 1:2:3:4 with yerrorlines title "selfgad", 0.588092 with lines dashtype 2 title "random"
 unset multiplot
