@@ -1,5 +1,6 @@
 #include "service/server/policy_server.h"
 
+#include <malloc.h>
 #include <omp.h>
 
 #include <algorithm>
@@ -166,9 +167,29 @@ bool PolicyServer::SelectKeys(const ObservationInput& in, const std::vector<std:
   return true;
 }
 
+namespace {
+
+/// Keeps freed memory in the process for the next batch instead of returning it to the
+/// kernel after each one: a batch allocates and frees the same few megabytes of network
+/// activations every time, and handing them back (munmap, madvise) costs page faults and,
+/// on a multi-core machine, TLB shootdowns that interrupt the other cores mid-batch.
+/// Process-wide (glibc's mallopt), idempotent; the memory kept is bounded by the largest
+/// batch the config admits (CheckFitsInMemory) plus these thresholds.
+void RetainFreedMemory() {
+  static const bool done = [] {
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);   // buffers below 64 MiB come from the heap
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);  // the heap keeps up to 256 MiB of free top
+    return true;
+  }();
+  (void)done;
+}
+
+}  // namespace
+
 PolicyServer::PolicyServer(ServerConfig config, const Policy& strong, const Policy* weak)
     : config_(std::move(config)), strong_(strong), sampler_(config_.sampler, strong, weak) {
   ValidateConfig(config_);
+  RetainFreedMemory();
   const int threads = config_.threads > 0
                           ? config_.threads
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
