@@ -91,7 +91,7 @@ bool PolicyNode::Publish(const ChunkOutput& o) {
   m.sampler.scheduler = strong_.scheduler().name();
   m.sampler.inference_steps = strong_.scheduler().num_steps();
   m.sampler.num_samples = sc.num_samples;
-  m.sampler.beta = report.beta;
+  m.sampler.beta = report.beta * o.result.beta_factor;  // the scale this decision used
   m.sampler.ema_lambda = report.ema_lambda;
   m.sampler.decay = report.decay;
   m.sampler.action_horizon = o.action_horizon;

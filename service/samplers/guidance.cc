@@ -48,6 +48,15 @@ double PerSampleScale(const GuidanceSettings& config, const Eigen::VectorXd& wei
   return s > 0.0 ? config.beta / (static_cast<double>(config.reference_batch) * s) : 0.0;
 }
 
+double NextBetaFactor(const GuidanceSettings& config, double factor, double distance) {
+  if (config.beta_rule != "consistency") return factor;
+  SGAD_THROW_UNLESS(config.consistency_target > 0.0 && std::isfinite(distance) && distance >= 0.0,
+                    "consistency rule: the prior distance must be finite and >= 0 and the target > 0");
+  const double next =
+      factor * std::exp(config.consistency_gain * (distance / config.consistency_target - 1.0));
+  return std::clamp(next, config.beta_factor_min, config.beta_factor_max);
+}
+
 SelfGuidance::SelfGuidance(const GuidanceSettings& config, int action_dim,
                            std::vector<GuidanceTarget> targets)
     : beta_(config.beta),
@@ -73,7 +82,7 @@ SelfGuidance::SelfGuidance(const GuidanceSettings& config, int action_dim,
     spans_.push_back(MakeGuidanceSpan(t, action_dim_, config.guidance_overlap));
     Eigen::VectorXd w(spans_.back().size());
     for (int j = 0; j < w.size(); ++j) w[j] = std::pow(config.guidance_decay, j);
-    scales_.push_back(PerSampleScale(config, w));
+    scales_.push_back(PerSampleScale(config, w) * t.beta_factor);
     weights_.push_back(std::move(w));
   }
 }

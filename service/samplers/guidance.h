@@ -71,6 +71,18 @@ struct GuidanceSettings {
   /// start <= step/num_steps < end are guided. Default: all.
   double guidance_start = 0.0;
   double guidance_end = 1.0;  ///< see guidance_start
+  /// "fixed": beta for every decision. "consistency": per client, beta times a factor f
+  /// that a multiplicative controller moves after each decision toward the prior distance
+  /// `consistency_target`: f <- clamp(f * exp(consistency_gain * (d / target - 1)),
+  /// beta_factor_min, beta_factor_max), d the executed chunk's distance to its prior
+  /// (task units, the coherence distance chunks report); f = 1 at episode start.
+  std::string beta_rule = "fixed";
+  /// The prior distance (task units) the consistency rule aims for.
+  double consistency_target = 1.0;
+  /// Step of the consistency rule's controller (log of f per unit of relative error).
+  double consistency_gain = 0.5;
+  double beta_factor_min = 1.0 / 16.0;  ///< lower bound of the consistency rule's factor
+  double beta_factor_max = 16.0;        ///< upper bound of the consistency rule's factor
 
   /// Lists the fields for config loading.
   template <typename Archive>
@@ -85,6 +97,11 @@ struct GuidanceSettings {
     a.Field("guidance_init", guidance_init, OneOf({"noise", "prior"}));
     a.Field("guidance_start", guidance_start, InRange(0.0, 1.0));
     a.Field("guidance_end", guidance_end, InRange(0.0, 1.0));
+    a.Field("beta_rule", beta_rule, OneOf({"fixed", "consistency"}));
+    a.Field("consistency_target", consistency_target, InRange(1e-9, 1e9));
+    a.Field("consistency_gain", consistency_gain, InRange(0.0, 10.0));
+    a.Field("beta_factor_min", beta_factor_min, InRange(1e-6, 1.0));
+    a.Field("beta_factor_max", beta_factor_max, InRange(1.0, 1e6));
   }
 };
 
@@ -93,6 +110,7 @@ struct GuidanceTarget {
   bool active = false;    ///< false: no prior yet (first decision), no guidance
   ChunkOverlap overlap;   ///< alignment with the prior (shift = h, steps executed since it)
   Eigen::VectorXf prior;  ///< the prior chunk, normalized and flattened (A*H), unshifted
+  double beta_factor = 1.0;  ///< multiplier of the per-sample scale (adaptive beta rules)
 };
 
 /// The compared indices of one column: new index k in [first, last] is pulled toward
@@ -116,6 +134,11 @@ GuidanceSpan MakeGuidanceSpan(const GuidanceTarget& target, int action_dim,
 /// The per-sample scale of `config` for weights `weights` of one column: beta, or with
 /// beta_scale "reference" beta / (reference_batch * sum(weights)). 0 for empty weights.
 double PerSampleScale(const GuidanceSettings& config, const Eigen::VectorXd& weights);
+
+/// The consistency rule's next factor (see GuidanceSettings::beta_rule) from the factor
+/// `factor` and the chosen chunk's prior distance `distance`; `factor` itself under the
+/// fixed rule. Thread-safe.
+double NextBetaFactor(const GuidanceSettings& config, double factor, double distance);
 
 /// The Self-GAD step hook for one batched sampling run. Not thread-safe; make one per
 /// run. Columns of the sampled batch map one-to-one to `targets`.

@@ -37,6 +37,7 @@ void ClientState::Reset() {
   prior.resize(0, 0);
   trajectory.resize(0);
   executed = 0;
+  beta_factor = 1.0;
 }
 
 void ClientState::Accept(const Eigen::MatrixXd& chunk, int executed_steps,
@@ -51,6 +52,8 @@ void ClientState::Accept(const Eigen::MatrixXd& chunk, int executed_steps,
 uint64_t CandidateSeed(uint64_t seed, uint64_t stream, int index) {
   return Rng::Mix(Rng::Mix(seed, stream), static_cast<uint64_t>(index));
 }
+
+double SamplerPlugin::NextBetaFactor(double factor, double) const { return factor; }
 
 std::unique_ptr<StepHook> SamplerPlugin::Guidance(int, std::vector<GuidanceTarget>) const {
   return nullptr;
@@ -134,6 +137,7 @@ std::vector<std::vector<Eigen::MatrixXd>> Sampler::Draw(
         target.active = true;
         target.overlap = ChunkOverlap::Of(c.horizon, c.obs_horizon, r.state->executed);
         target.prior = joint ? r.state->trajectory : policy.NormalizeChunks({r.state->prior}).col(0);
+        target.beta_factor = r.state->beta_factor;
       }
       for (int i = 0; i < n; ++i) {
         obs.push_back(r.obs);
@@ -220,6 +224,12 @@ std::vector<SamplerResult> Sampler::Decide(const std::vector<SamplerRequest>& re
     result.chunk = candidates[static_cast<size_t>(result.chosen)];
     if (!trajectories.empty()) result.trajectory = trajectories[b][static_cast<size_t>(result.chosen)];
     plugin_->Adjust(result.chunk, view);
+    result.beta_factor = state ? state->beta_factor : 1.0;
+    result.next_beta_factor =
+        view.has_prior && traits_.guides
+            ? plugin_->NextBetaFactor(result.beta_factor,
+                                      result.prior_distances[static_cast<size_t>(result.chosen)])
+            : result.beta_factor;
   }
   const double us =
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();

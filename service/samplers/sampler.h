@@ -27,8 +27,12 @@ struct ClientState {
   /// The prior's whole normalized trajectory (D*H) for a policy that predicts
   /// observations with actions (guidance then acts on both); empty otherwise.
   Eigen::VectorXf trajectory;
+  /// Multiplier of the guidance scale for the next decision, set by adaptive beta rules
+  /// (GuidanceSettings::beta_rule) from the previous decisions; 1 at episode start and
+  /// always 1 under the fixed rule.
+  double beta_factor = 1.0;
 
-  /// Forgets the prior, e.g. at episode start.
+  /// Forgets the prior (and the beta factor), e.g. at episode start.
   void Reset();
   /// Makes `chunk` (and its normalized `trajectory`, if the policy predicts
   /// observations) the prior of the next decision, which comes after `executed_steps`.
@@ -51,6 +55,8 @@ struct SamplerResult {
   std::vector<double> prior_distances;  ///< coherence distance of each candidate to the prior
                                         ///< (task units); empty without a prior
   double time_us = 0.0;                 ///< wall time of the whole batched call, microseconds
+  double beta_factor = 1.0;             ///< the factor this decision's guidance scale used
+  double next_beta_factor = 1.0;        ///< the factor for the client's next decision
   /// The chosen candidate's normalized trajectory (D*H) when the policy predicts
   /// observations with actions; empty otherwise. Pass it to ClientState::Accept.
   Eigen::VectorXf trajectory;
@@ -100,6 +106,10 @@ class SamplerPlugin {
   virtual int Choose(const Candidates& c) const;
   /// Adjusts the chosen chunk (A x H, task units) in place (default: nothing).
   virtual void Adjust(Eigen::MatrixXd& chunk, const Candidates& c) const;
+  /// The client's beta factor for its next decision, from the factor this decision used
+  /// and the chosen candidate's prior distance (task units); only called for a decision
+  /// with a prior. Default: the factor unchanged (a fixed beta).
+  virtual double NextBetaFactor(double factor, double chosen_distance) const;
 };
 
 /// The coherence decay of prior distances for samplers without a setting of their own.

@@ -298,4 +298,36 @@ TEST_CASE("the loss is the weighted squared distance on the overlap", "[samplers
   CHECK(u.Loss(x, 0) == Approx(2.0));
 }
 
+
+TEST_CASE("the consistency rule moves beta's factor toward its target prior distance",
+          "[samplers]") {
+  GuidanceSettings fixed = Config(1.0);
+  CHECK(NextBetaFactor(fixed, 1.0, 123.0) == 1.0);  // the fixed rule never changes it
+  CHECK(NextBetaFactor(fixed, 0.5, 0.0) == 0.5);
+
+  GuidanceSettings c = Config(1.0);
+  c.beta_rule = "consistency";
+  c.consistency_target = 2.0;
+  c.consistency_gain = 0.5;
+  CHECK(NextBetaFactor(c, 1.0, 2.0) == 1.0);                        // on target: kept
+  CHECK(NextBetaFactor(c, 1.0, 4.0) == Approx(std::exp(0.5)));      // twice the target: up
+  CHECK(NextBetaFactor(c, 1.0, 0.0) == Approx(std::exp(-0.5)));     // consistent: down
+  CHECK(NextBetaFactor(c, 2.0, 6.0) == Approx(2.0 * std::exp(1.0)));
+  // Bounded: a huge distance saturates at beta_factor_max, repeated zeros at the minimum.
+  CHECK(NextBetaFactor(c, 1.0, 1e9) == c.beta_factor_max);
+  double f = 1.0;
+  for (int i = 0; i < 100; ++i) f = NextBetaFactor(c, f, 0.0);
+  CHECK(f == c.beta_factor_min);
+  CHECK_THROWS_WITH(NextBetaFactor(c, 1.0, std::nan("")),
+                    Catch::Contains("prior distance must be finite"));
+}
+
+TEST_CASE("a target's beta factor multiplies its per-sample scale", "[samplers]") {
+  GuidanceTarget doubled = Target();
+  doubled.beta_factor = 2.0;
+  SelfGuidance g(Config(3.0), 1, {Target(), doubled});
+  CHECK(g.Scale(0) == 3.0);
+  CHECK(g.Scale(1) == 6.0);
+}
+
 }  // namespace sgad

@@ -327,4 +327,37 @@ TEST_CASE("a policy that predicts observations is guided on its whole trajectory
   }
 }
 
+
+TEST_CASE("the consistency rule carries a beta factor from decision to decision; the fixed "
+          "rule keeps it at exactly 1", "[samplers]") {
+  const Policy p = MakePolicy("ddim");
+  SamplerConfig fixed = Config("selfgad", 1, 1000.0);
+  SamplerConfig adaptive = fixed;
+  SelfGadSettings& a = adaptive.settings<SelfGadSettings>();
+  a.beta_rule = "consistency";
+  a.consistency_target = 1e-6;  // far below any real distance: the factor must rise
+  const Sampler s_fixed(fixed, p), s_adaptive(adaptive, p);
+  ClientState sf, sa;
+  sf.Accept(Prior(), 1);
+  sa.Accept(Prior(), 1);
+  const SamplerResult rf = DecideOne(s_fixed, &sf, 5);
+  const SamplerResult ra = DecideOne(s_adaptive, &sa, 5);
+  CHECK(rf.beta_factor == 1.0);
+  CHECK(rf.next_beta_factor == 1.0);
+  CHECK(ra.beta_factor == 1.0);  // the first guided decision uses the initial factor
+  REQUIRE(ra.prior_distances.size() == 1);
+  CHECK(ra.prior_distances[0] > 0.0);
+  CHECK(ra.next_beta_factor > 1.0);
+  CHECK(ra.chunk.isApprox(rf.chunk, 0.0));  // same factor, same chunk
+  // The next decision runs with the raised factor: a stronger pull toward the prior.
+  sa.beta_factor = ra.next_beta_factor;
+  const SamplerResult ra2 = DecideOne(s_adaptive, &sa, 6);
+  const SamplerResult rf2 = DecideOne(s_fixed, &sf, 6);
+  CHECK(ra2.beta_factor == ra.next_beta_factor);
+  CHECK(ra2.prior_distances[0] < rf2.prior_distances[0]);
+  // An episode start forgets the factor.
+  sa.Reset();
+  CHECK(sa.beta_factor == 1.0);
+}
+
 }  // namespace sgad
