@@ -1,10 +1,18 @@
 #include "common/hdf5/hdf5.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <functional>
 #include <initializer_list>
 #include <utility>
+
+#include "common/check/check.h"
 
 namespace sgad::hdf5 {
 namespace {
@@ -434,30 +442,266 @@ static Id OpenDataset(const Group& g, const std::string& name, const std::string
   return ds;
 }
 
+namespace {
+
+/// Deflate cannot expand data by more than about 1032:1; a chunked dataset claiming more
+/// elements than this times the file's size is damaged.
+constexpr hsize_t kMaxInflation = 1100;
+
+/// The size of the file at `path` in bytes, or throws.
+hsize_t FileSize(const std::string& path, const std::string& where) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || st.st_size < 0) Fail(where, "cannot stat the file");
+  return static_cast<hsize_t>(st.st_size);
+}
+
+/// A dataset opened and checked: its dataspace, type and stored bytes agree with each
+/// other and with the file, so a read of all of it stays inside what libhdf5 holds.
+struct CheckedDataset {
+  Id ds;
+  Id type;                     ///< the file type as stored
+  std::vector<hsize_t> dims;   ///< empty for a scalar or null dataspace
+  hsize_t points = 0;          ///< number of elements
+  size_t width = 0;            ///< bytes per element in the file
+  hsize_t bytes = 0;           ///< points * width
+  H5D_layout_t layout = H5D_LAYOUT_ERROR;
+  haddr_t offset = HADDR_UNDEF;  ///< contiguous only: where the bytes start in the file
+};
+
+std::string Str(hsize_t v) { return std::to_string(static_cast<unsigned long long>(v)); }
+
+/// Checks a chunked dataset: chunk shape against the dataspace, filters, and every chunk's
+/// place and size in the file.
+void CheckChunks(const CheckedDataset& c, hid_t dcpl, hsize_t file_size, const std::string& where) {
+  const int rank = static_cast<int>(c.dims.size());
+  if (rank == 0) Fail(where, "is chunked but has no dimensions (corrupt file?)");
+  std::vector<hsize_t> chunk(c.dims.size(), 0);
+  if (H5Pget_chunk(dcpl, rank, chunk.data()) != rank) {
+    Fail(where, "has a chunk shape whose rank differs from the dataset's (corrupt file?)");
+  }
+  hsize_t chunk_points = 1, expected_chunks = 1;
+  for (size_t i = 0; i < chunk.size(); ++i) {
+    if (chunk[i] == 0) Fail(where, "has a chunk dimension of 0 (corrupt file?)");
+    const hsize_t along = c.dims[i] / chunk[i] + (c.dims[i] % chunk[i] != 0 ? 1 : 0);
+    if (__builtin_mul_overflow(chunk_points, chunk[i], &chunk_points) ||
+        __builtin_mul_overflow(expected_chunks, along, &expected_chunks)) {
+      Fail(where, "has a chunk shape too large to address (corrupt file?)");
+    }
+  }
+  hsize_t chunk_bytes = 0;
+  if (__builtin_mul_overflow(chunk_points, static_cast<hsize_t>(c.width), &chunk_bytes) ||
+      chunk_bytes > (hsize_t{1} << 32)) {
+    Fail(where, "has chunks larger than 4 GiB (corrupt file?)");
+  }
+  const int nfilters = H5Pget_nfilters(dcpl);
+  if (nfilters < 0) Fail(where, "cannot read the filter pipeline");
+  for (int i = 0; i < nfilters; ++i) {
+    unsigned flags = 0;
+    size_t nvalues = 0;
+    unsigned filter_config = 0;
+    const H5Z_filter_t f =
+        H5Pget_filter2(dcpl, static_cast<unsigned>(i), &flags, &nvalues, nullptr, 0, nullptr, &filter_config);
+    if (f != H5Z_FILTER_DEFLATE && f != H5Z_FILTER_SHUFFLE && f != H5Z_FILTER_FLETCHER32) {
+      Fail(where, "uses filter " + std::to_string(f) +
+                      "; only deflate (gzip), shuffle and fletcher32 are read");
+    }
+  }
+  if (c.points == 0) return;
+  const Id space(H5Dget_space(c.ds.get()), H5Sclose);
+  hsize_t nchunks = 0;
+  if (H5Dget_num_chunks(c.ds.get(), space.get(), &nchunks) < 0) Fail(where, "cannot index its chunks");
+  if (nchunks != expected_chunks) {
+    Fail(where, "stores " + Str(nchunks) + " chunks where its shape needs " + Str(expected_chunks) +
+                    " (unwritten or corrupt chunks)");
+  }
+  std::vector<hsize_t> coords(chunk.size(), 0);
+  for (hsize_t i = 0; i < nchunks; ++i) {
+    unsigned mask = 0;
+    haddr_t addr = HADDR_UNDEF;
+    hsize_t size = 0;
+    if (H5Dget_chunk_info(c.ds.get(), space.get(), i, coords.data(), &mask, &addr, &size) < 0) {
+      Fail(where, "cannot read the index of chunk " + Str(i));
+    }
+    if (addr == HADDR_UNDEF || size == 0 || addr > file_size || size > file_size - addr) {
+      Fail(where, "has chunk " + Str(i) + " outside the file (truncated or corrupt file?)");
+    }
+    const bool unfiltered = nfilters == 0 || mask == (1u << nfilters) - 1;
+    if (unfiltered && size != chunk_bytes) {
+      Fail(where, "has unfiltered chunk " + Str(i) + " of " + Str(size) + " bytes, expected " +
+                      Str(chunk_bytes) + " (corrupt file?)");
+    }
+  }
+  if (c.bytes / kMaxInflation > file_size) {
+    Fail(where, "claims " + Str(c.bytes) + " bytes of data, more than its " + Str(file_size) +
+                    "-byte file can hold compressed (corrupt file?)");
+  }
+}
+
+/// Opens dataset `name` of `g` and checks what libhdf5 would trust when reading all of it:
+/// the dataspace (rank, dimensions, maximum dimensions, element count without overflow),
+/// the element size, the layout (compact, contiguous or chunked; no external or virtual
+/// storage) and that the stored bytes match the elements and lie inside the file.
+/// Throws Error at `where` naming what is wrong.
+CheckedDataset CheckDataset(const Group& g, const std::string& name, const std::string& where) {
+  CheckedDataset c;
+  c.ds = OpenDataset(g, name, where);
+  c.type = Id(H5Dget_type(c.ds.get()), H5Tclose);
+  if (!c.type.valid()) Fail(where, "cannot read the dataset's type");
+  c.width = H5Tget_size(c.type.get());
+  if (c.width == 0) Fail(where, "has an element size of 0 (corrupt file?)");
+
+  const Id space(H5Dget_space(c.ds.get()), H5Sclose);
+  if (!space.valid()) Fail(where, "cannot read the dataset's shape");
+  const H5S_class_t space_class = H5Sget_simple_extent_type(space.get());
+  std::vector<hsize_t> maxdims;
+  if (space_class == H5S_NULL) {
+    c.points = 0;
+  } else if (space_class == H5S_SCALAR) {
+    c.points = 1;
+  } else if (space_class == H5S_SIMPLE) {
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    if (rank < 1 || rank > H5S_MAX_RANK) Fail(where, "has an invalid rank (corrupt file?)");
+    c.dims.assign(static_cast<size_t>(rank), 0);
+    maxdims.assign(static_cast<size_t>(rank), 0);
+    if (H5Sget_simple_extent_dims(space.get(), c.dims.data(), maxdims.data()) != rank) {
+      Fail(where, "cannot read the dataset's shape");
+    }
+    c.points = 1;
+    for (size_t i = 0; i < c.dims.size(); ++i) {
+      if (maxdims[i] != H5S_UNLIMITED && maxdims[i] < c.dims[i]) {
+        Fail(where, "has a dimension larger than its maximum (corrupt file?)");
+      }
+      if (__builtin_mul_overflow(c.points, c.dims[i], &c.points)) {
+        Fail(where, "has more elements than can be addressed (corrupt file?)");
+      }
+    }
+  } else {
+    Fail(where, "has an invalid dataspace (corrupt file?)");
+  }
+  if (__builtin_mul_overflow(c.points, static_cast<hsize_t>(c.width), &c.bytes) ||
+      c.bytes > static_cast<hsize_t>(PTRDIFF_MAX / 2)) {
+    Fail(where, "has more bytes than can be addressed (corrupt file?)");
+  }
+
+  const Id dcpl(H5Dget_create_plist(c.ds.get()), H5Pclose);
+  if (!dcpl.valid()) Fail(where, "cannot read the dataset's storage properties");
+  const int external = H5Pget_external_count(dcpl.get());
+  if (external != 0) Fail(where, "keeps its data in external files, which are not read");
+  c.layout = H5Pget_layout(dcpl.get());
+  const hsize_t file_size = FileSize(g.file_path(), where);
+  const bool fixed_extent = maxdims == c.dims;
+  switch (c.layout) {
+    case H5D_COMPACT: {
+      if (!fixed_extent) Fail(where, "is compact but resizable (corrupt file?)");
+      if (H5Pget_nfilters(dcpl.get()) != 0) Fail(where, "is compact but filtered (corrupt file?)");
+      const hsize_t stored = H5Dget_storage_size(c.ds.get());
+      if (stored != c.bytes) {
+        Fail(where, "holds " + Str(stored) + " bytes of compact data where its " + Str(c.points) +
+                        " elements need " + Str(c.bytes) + " (corrupt file?)");
+      }
+      break;
+    }
+    case H5D_CONTIGUOUS: {
+      if (!fixed_extent) Fail(where, "is contiguous but resizable (corrupt file?)");
+      if (H5Pget_nfilters(dcpl.get()) != 0) Fail(where, "is contiguous but filtered (corrupt file?)");
+      if (c.bytes == 0) break;
+      c.offset = H5Dget_offset(c.ds.get());
+      H5Eclear2(H5E_DEFAULT);
+      if (c.offset == HADDR_UNDEF) Fail(where, "has no stored data (never written or corrupt file?)");
+      const hsize_t stored = H5Dget_storage_size(c.ds.get());
+      if (stored < c.bytes) {
+        Fail(where, "stores " + Str(stored) + " bytes where its " + Str(c.points) + " elements need " +
+                        Str(c.bytes) + " (corrupt file?)");
+      }
+      if (c.offset > file_size || c.bytes > file_size - c.offset) {
+        Fail(where, "has its data at bytes " + Str(c.offset) + ".." + Str(c.offset + c.bytes) +
+                        ", outside the " + Str(file_size) + "-byte file (truncated or corrupt file?)");
+      }
+      break;
+    }
+    case H5D_CHUNKED: CheckChunks(c, dcpl.get(), file_size, where); break;
+    default: Fail(where, "has a storage layout that is not read (virtual or unknown)");
+  }
+  return c;
+}
+
+/// The predefined standard type equal to numeric file type `type` (IEEE f32/f64 or a 1-,
+/// 2-, 4- or 8-byte integer, either byte order; or the h5py boolean enum, returned as
+/// `bool_type`), or -1 for anything else.
+hid_t KnownNumericType(hid_t type, hid_t bool_type) {
+  static const hid_t kTypes[] = {
+      H5T_IEEE_F64LE, H5T_IEEE_F64BE, H5T_IEEE_F32LE, H5T_IEEE_F32BE, H5T_STD_I64LE, H5T_STD_I64BE,
+      H5T_STD_I32LE,  H5T_STD_I32BE,  H5T_STD_I16LE,  H5T_STD_I16BE,  H5T_STD_I8LE,  H5T_STD_I8BE,
+      H5T_STD_U64LE,  H5T_STD_U64BE,  H5T_STD_U32LE,  H5T_STD_U32BE,  H5T_STD_U16LE, H5T_STD_U16BE,
+      H5T_STD_U8LE,   H5T_STD_U8BE};
+  const H5T_class_t c = H5Tget_class(type);
+  if (c == H5T_ENUM) return H5Tequal(type, bool_type) > 0 ? bool_type : -1;
+  if (c != H5T_INTEGER && c != H5T_FLOAT) return -1;
+  for (hid_t known : kTypes) {
+    if (H5Tequal(type, known) > 0) return known;
+  }
+  return -1;
+}
+
+/// Reads the `c.bytes` bytes of contiguous dataset `c` from the file at `path` into `out`
+/// (at least that size) with bounds-checked reads, or throws Error at `where`.
+void ReadContiguousBytes(const CheckedDataset& c, const std::string& path, unsigned char* out,
+                         const std::string& where) {
+  SGAD_DEMAND(c.layout == H5D_CONTIGUOUS && c.offset != HADDR_UNDEF);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) Fail(where, "cannot open the file to read the dataset");
+  struct stat st {};
+  bool ok = ::fstat(fd, &st) == 0 && st.st_size >= 0 &&
+            c.offset <= static_cast<hsize_t>(st.st_size) &&
+            c.bytes <= static_cast<hsize_t>(st.st_size) - c.offset;
+  for (hsize_t done = 0; ok && done < c.bytes;) {
+    const size_t want = static_cast<size_t>(std::min<hsize_t>(c.bytes - done, hsize_t{1} << 30));
+    const ssize_t got = ::pread(fd, out + done, want, static_cast<off_t>(c.offset + done));
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) ok = false;
+    else done += static_cast<hsize_t>(got);
+  }
+  ::close(fd);
+  if (!ok) Fail(where, "cannot read the dataset's bytes (truncated file?)");
+}
+
+}  // namespace
+
 std::vector<hsize_t> Group::DatasetShape(const std::string& name) const {
   Quiet quiet;
-  const Id ds = OpenDataset(*this, name, Where(name));
-  const Id space(H5Dget_space(ds.get()), H5Sclose);
-  const int rank = H5Sget_simple_extent_ndims(space.get());
-  if (rank < 0) Fail(Where(name), "cannot read the dataset's shape");
-  std::vector<hsize_t> dims(static_cast<size_t>(rank));
-  if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
-  return dims;
+  return CheckDataset(*this, name, Where(name)).dims;
 }
 
 void Group::ReadNumeric(const std::string& name, hid_t mem_type, void* out) const {
   Quiet quiet;
-  const Id ds = OpenDataset(*this, name, Where(name));
-  const Id type(H5Dget_type(ds.get()), H5Tclose);
-  const H5T_class_t c = H5Tget_class(type.get());
-  if (c != H5T_INTEGER && c != H5T_FLOAT && !IsBoolEnum(type.get())) {
-    Fail(Where(name), "is not a numeric dataset");
+  const CheckedDataset c = CheckDataset(*this, name, Where(name));
+  const Id bool_type = BoolType();
+  const hid_t known = KnownNumericType(c.type.get(), bool_type.get());
+  if (known < 0) {
+    const H5T_class_t cls = H5Tget_class(c.type.get());
+    Fail(Where(name), cls == H5T_INTEGER || cls == H5T_FLOAT || cls == H5T_ENUM
+                          ? "has a numeric type that is not read (not IEEE f32/f64, a standard "
+                            "integer or the h5py boolean)"
+                          : "is not a numeric dataset");
   }
-  const Id space(H5Dget_space(ds.get()), H5Sclose);
-  if (H5Sget_simple_extent_npoints(space.get()) == 0) return;
-  if (H5Dread(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0) {
-    Fail(Where(name), "cannot read dataset (truncated or corrupt file?)");
+  if (c.points == 0) return;
+  if (c.layout != H5D_CONTIGUOUS) {
+    // Compact data lives in the checked object header, chunks were checked one by one.
+    if (H5Dread(c.ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0) {
+      Fail(Where(name), "cannot read dataset (truncated or corrupt file?)");
+    }
+    return;
   }
+  // Contiguous: the bytes are read here, then converted by libhdf5 from the standard type
+  // equal to the file's, exactly as H5Dread converts them.
+  const size_t mem_width = H5Tget_size(mem_type);
+  SGAD_DEMAND(mem_width > 0);
+  std::vector<unsigned char> buf(static_cast<size_t>(c.points) * std::max(c.width, mem_width));
+  ReadContiguousBytes(c, file_path(), buf.data(), Where(name));
+  if (H5Tconvert(known, mem_type, static_cast<size_t>(c.points), buf.data(), nullptr, H5P_DEFAULT) < 0) {
+    Fail(Where(name), "cannot convert the dataset's values");
+  }
+  std::memcpy(out, buf.data(), static_cast<size_t>(c.points) * mem_width);
 }
 
 void Group::ReadDataset(const std::string& name, double* out) const {
@@ -474,29 +718,31 @@ void Group::ReadDataset(const std::string& name, int64_t* out) const {
 
 std::vector<std::string> Group::ReadStrings(const std::string& name) const {
   Quiet quiet;
-  const Id ds = OpenDataset(*this, name, Where(name));
-  const Id type(H5Dget_type(ds.get()), H5Tclose);
-  if (H5Tget_class(type.get()) != H5T_STRING) Fail(Where(name), "is not a string dataset");
-  const Id space(H5Dget_space(ds.get()), H5Sclose);
-  if (H5Sget_simple_extent_ndims(space.get()) != 1) Fail(Where(name), "is not 1-D");
-  hsize_t n = 0;
-  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+  const CheckedDataset c = CheckDataset(*this, name, Where(name));
+  const hid_t type = c.type.get();
+  if (H5Tget_class(type) != H5T_STRING) Fail(Where(name), "is not a string dataset");
+  if (c.dims.size() != 1) Fail(Where(name), "is not 1-D");
+  const hsize_t n = c.dims[0];
   std::vector<std::string> out;
   if (n == 0) return out;
-  if (H5Tis_variable_str(type.get()) > 0) {
+  if (H5Tis_variable_str(type) > 0) {
     Id mem(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(mem.get(), H5T_VARIABLE);
-    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
+    H5Tset_cset(mem.get(), H5Tget_cset(type));
+    const Id space(H5Dget_space(c.ds.get()), H5Sclose);
     std::vector<char*> ptrs(n, nullptr);
-    if (H5Dread(ds.get(), mem.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) < 0) {
+    if (H5Dread(c.ds.get(), mem.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) < 0) {
       Fail(Where(name), "cannot read dataset");
     }
     for (char* p : ptrs) out.emplace_back(p != nullptr ? p : "");
     H5Dvlen_reclaim(mem.get(), space.get(), H5P_DEFAULT, ptrs.data());
   } else {
-    const size_t width = H5Tget_size(type.get());
-    std::vector<char> buf(width * n + 1, '\0');
-    if (H5Dread(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0) {
+    const size_t width = c.width;
+    std::vector<char> buf(static_cast<size_t>(c.bytes) + 1, '\0');
+    if (c.layout == H5D_CONTIGUOUS) {
+      // Fixed-length strings are stored as they are read: no conversion.
+      ReadContiguousBytes(c, file_path(), reinterpret_cast<unsigned char*>(buf.data()), Where(name));
+    } else if (H5Dread(c.ds.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0) {
       Fail(Where(name), "cannot read dataset");
     }
     for (hsize_t i = 0; i < n; ++i) {

@@ -3,7 +3,9 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -136,6 +138,190 @@ TEST_CASE("failures are exceptions naming the file and object, with no HDF5 stac
   CHECK_THROWS_WITH(File::Open(text), Catch::Contains("not an HDF5 file"));
   std::remove(text.c_str());
   std::remove(path.c_str());
+}
+
+/// Writes `values` as dataset `name` of file type `file_type` with creation properties
+/// `dcpl` (H5P_DEFAULT: contiguous).
+void WriteTyped(hid_t file, const char* name, hid_t file_type, hid_t dcpl, const std::vector<hsize_t>& dims,
+                const std::vector<double>& values) {
+  const Id space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
+  const Id ds(H5Dcreate2(file, name, file_type, space.get(), H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
+  REQUIRE(ds.valid());
+  REQUIRE(H5Dwrite(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) >= 0);
+}
+
+/// Reads all of dataset `name` with H5Dread into `n` elements of `mem_type`.
+std::vector<unsigned char> ReadDirect(hid_t file, const char* name, hid_t mem_type, size_t n) {
+  std::vector<unsigned char> out(n * H5Tget_size(mem_type));
+  const Id ds(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
+  REQUIRE(H5Dread(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) >= 0);
+  return out;
+}
+
+/// The file's bytes.
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+/// Little-endian bytes of `v`.
+std::string Le64(uint64_t v) {
+  std::string s(8, '\0');
+  for (int i = 0; i < 8; ++i) s[static_cast<size_t>(i)] = static_cast<char>((v >> (8 * i)) & 0xff);
+  return s;
+}
+
+TEST_CASE("every numeric file type and layout reads exactly as H5Dread reads it", "[hdf5]") {
+  const std::string path = TempPath("types.h5");
+  const hid_t file_types[] = {H5T_IEEE_F64LE, H5T_IEEE_F64BE, H5T_IEEE_F32LE, H5T_IEEE_F32BE,
+                              H5T_STD_I64LE,  H5T_STD_I64BE,  H5T_STD_I32LE,  H5T_STD_I16BE,
+                              H5T_STD_I8LE,   H5T_STD_U64LE,  H5T_STD_U32BE,  H5T_STD_U8LE};
+  const std::vector<hsize_t> dims = {7, 3};
+  std::vector<double> values;
+  for (int i = 0; i < 21; ++i) values.push_back(std::ldexp(std::sin(1.0 + i), i % 9) * (i % 2 ? -1 : 1));
+  values[4] = 1e300;  // out of range for f32 and every integer: HDF5 clamps or overflows
+  values[5] = 3.0;
+  Id compact(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  H5Pset_layout(compact.get(), H5D_COMPACT);
+  Id chunked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  const hsize_t chunk[2] = {4, 2};
+  H5Pset_chunk(chunked.get(), 2, chunk);
+  H5Pset_shuffle(chunked.get());
+  H5Pset_deflate(chunked.get(), 6);
+  const hid_t layouts[] = {H5P_DEFAULT, compact.get(), chunked.get()};
+  {
+    Id f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    int n = 0;
+    for (hid_t type : file_types) {
+      for (hid_t dcpl : layouts) {
+        const std::string name = "d" + std::to_string(n++);
+        WriteTyped(f.get(), name.c_str(), type, dcpl, dims, values);
+      }
+    }
+    // The h5py boolean, contiguous.
+    Id b(H5Tenum_create(H5T_NATIVE_INT8), H5Tclose);
+    const int8_t no = 0, yes = 1;
+    H5Tenum_insert(b.get(), "FALSE", &no);
+    H5Tenum_insert(b.get(), "TRUE", &yes);
+    const std::vector<int8_t> flags = {0, 1, 1, 0};
+    const hsize_t four = 4;
+    const Id space(H5Screate_simple(1, &four, nullptr), H5Sclose);
+    const Id ds(H5Dcreate2(f.get(), "bools", b.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                H5Dclose);
+    REQUIRE(H5Dwrite(ds.get(), b.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, flags.data()) >= 0);
+  }
+  const std::string printed = CaptureStderr([&] {
+    const File f = File::Open(path);
+    const Group root = f.Root();
+    const Id raw(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    for (int n = 0; n < 36; ++n) {
+      const std::string name = "d" + std::to_string(n);
+      INFO(name);
+      REQUIRE(root.DatasetShape(name) == dims);
+      std::vector<double> d(21);
+      std::vector<float> s(21);
+      std::vector<int64_t> i(21);
+      root.ReadDataset(name, d.data());
+      root.ReadDataset(name, s.data());
+      root.ReadDataset(name, i.data());
+      const auto want_d = ReadDirect(raw.get(), name.c_str(), H5T_NATIVE_DOUBLE, 21);
+      const auto want_s = ReadDirect(raw.get(), name.c_str(), H5T_NATIVE_FLOAT, 21);
+      const auto want_i = ReadDirect(raw.get(), name.c_str(), H5T_NATIVE_INT64, 21);
+      CHECK(std::memcmp(d.data(), want_d.data(), want_d.size()) == 0);
+      CHECK(std::memcmp(s.data(), want_s.data(), want_s.size()) == 0);
+      CHECK(std::memcmp(i.data(), want_i.data(), want_i.size()) == 0);
+    }
+    std::vector<double> d0(21);
+    root.ReadDataset("d0", d0.data());
+    CHECK(d0 == values);  // f64 little-endian: the values themselves
+    std::vector<double> bools(4);
+    root.ReadDataset("bools", bools.data());
+    CHECK(bools == std::vector<double>{0, 1, 1, 0});
+  });
+  CHECK(printed.empty());
+  std::remove(path.c_str());
+}
+
+TEST_CASE("damaged or unverifiable dataset layouts are refused before libhdf5 reads them", "[hdf5]") {
+  const std::string path = TempPath("damaged.h5");
+  const std::string external = TempPath("external.bin");
+  const std::vector<double> values = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
+  {
+    Id f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    for (const char* name : {"far", "short", "compact0", "fine"}) {
+      WriteTyped(f.get(), name, H5T_IEEE_F64LE, H5P_DEFAULT, {12}, values);
+    }
+    // Created, never written: no storage.
+    const hsize_t twelve = 12;
+    const Id space(H5Screate_simple(1, &twelve, nullptr), H5Sclose);
+    Id unwritten(H5Dcreate2(f.get(), "unwritten", H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                            H5P_DEFAULT),
+                 H5Dclose);
+    // Data in another file.
+    Id efl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    H5Pset_external(efl.get(), external.c_str(), 0, 12 * 8);
+    WriteTyped(f.get(), "external", H5T_IEEE_F64LE, efl.get(), {12}, values);
+    // Chunked with its second chunk never written.
+    Id chunked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    const hsize_t six = 6;
+    H5Pset_chunk(chunked.get(), 1, &six);
+    Id partial(H5Dcreate2(f.get(), "partial", H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, chunked.get(),
+                          H5P_DEFAULT),
+               H5Dclose);
+    const hsize_t start = 0;
+    const Id mem(H5Screate_simple(1, &six, nullptr), H5Sclose);
+    const Id sel(H5Dget_space(partial.get()), H5Sclose);
+    H5Sselect_hyperslab(sel.get(), H5S_SELECT_SET, &start, nullptr, &six, nullptr);
+    REQUIRE(H5Dwrite(partial.get(), H5T_NATIVE_DOUBLE, mem.get(), sel.get(), H5P_DEFAULT, values.data()) >= 0);
+    // A numeric type outside the standard ones: 80-bit long double.
+    Id ld(H5Dcreate2(f.get(), "long_double", H5T_NATIVE_LDOUBLE, space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                     H5P_DEFAULT),
+          H5Dclose);
+    REQUIRE(H5Dwrite(ld.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) >= 0);
+  }
+  // Damage three layout messages the way a flipped byte does: each is version 3, class 1
+  // (contiguous), then the data's address and size, 8 bytes each, little-endian.
+  std::string bytes = Slurp(path);
+  const auto layout_of = [&](const char* name) {
+    const Id f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    const Id ds(H5Dopen2(f.get(), name, H5P_DEFAULT), H5Dclose);
+    const std::string message = std::string("\x03\x01", 2) + Le64(H5Dget_offset(ds.get())) + Le64(96);
+    const size_t at = bytes.find(message);
+    REQUIRE(at != std::string::npos);
+    REQUIRE(bytes.find(message, at + 1) == std::string::npos);
+    return at;
+  };
+  const size_t far = layout_of("far"), shrt = layout_of("short"), compact0 = layout_of("compact0");
+  bytes.replace(far + 2, 8, Le64(bytes.size() - 40));      // runs past the end of the file
+  bytes.replace(shrt + 10, 8, Le64(88));                   // one element short
+  bytes.replace(compact0 + 1, 3, std::string("\x00\x00\x00", 3));  // compact, 0 bytes
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+
+  const std::string printed = CaptureStderr([&] {
+    const File f = File::Open(path);
+    const Group root = f.Root();
+    std::vector<double> out(12);
+    CHECK_THROWS_WITH(root.ReadDataset("far", out.data()),
+                      Catch::Contains(path) && Catch::Contains("/far") && Catch::Contains("outside the"));
+    CHECK_THROWS_WITH(root.DatasetShape("far"), Catch::Contains("outside the"));
+    CHECK_THROWS_WITH(root.ReadDataset("short", out.data()),
+                      Catch::Contains("/short") && Catch::Contains("stores 88 bytes where its 12 elements need 96"));
+    CHECK_THROWS_WITH(root.ReadDataset("compact0", out.data()),
+                      Catch::Contains("/compact0") && Catch::Contains("holds 0 bytes of compact data"));
+    CHECK_THROWS_WITH(root.ReadDataset("unwritten", out.data()), Catch::Contains("has no stored data"));
+    CHECK_THROWS_WITH(root.ReadDataset("external", out.data()), Catch::Contains("external files"));
+    CHECK_THROWS_WITH(root.ReadDataset("partial", out.data()),
+                      Catch::Contains("stores 1 chunks where its shape needs 2"));
+    CHECK_THROWS_WITH(root.ReadDataset("long_double", out.data()),
+                      Catch::Contains("numeric type that is not read"));
+    root.ReadDataset("fine", out.data());
+    CHECK(out == values);
+  });
+  CHECK(printed.empty());
+  std::remove(path.c_str());
+  std::remove(external.c_str());
 }
 
 }  // namespace

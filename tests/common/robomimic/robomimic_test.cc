@@ -1,11 +1,14 @@
 #include "common/robomimic/robomimic.h"
 
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -274,4 +277,52 @@ print("ok")
   std::remove(path.c_str());
 }
 
+}  // namespace sgad
+
+namespace sgad {
+namespace {
+
+/// Runs `f` with stderr sent to a file; returns what was written there.
+template <typename F>
+std::string CaptureStderr(F&& f) {
+  const std::string file = TempPath("robomimic_stderr_" + std::to_string(getpid()) + ".txt");
+  std::fflush(stderr);
+  const int saved = dup(2);
+  const int fd = open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  dup2(fd, 2);
+  close(fd);
+  f();
+  std::fflush(stderr);
+  dup2(saved, 2);
+  close(saved);
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::remove(file.c_str());
+  return text.str();
+}
+
+TEST_CASE("a recording whose dataset claims compact data it does not hold is refused", "[robomimic]") {
+  // Found by the dataset fuzz target: in a logger recording, one byte turns the layout of
+  // data/demo_0/sim/held from contiguous into compact with 0 bytes of data for its 12
+  // elements; libhdf5 1.10 then copied the elements from a null buffer.
+  const std::string path =
+      std::string(SGAD_SOURCE_DIR) + "/tests/common/robomimic/data/fuzz_crash_compact_size0.hdf5";
+  std::string error;
+  const std::string printed = CaptureStderr([&] {
+    try {
+      RobomimicReader reader(path);
+      for (const std::string& demo : reader.DemoNames()) (void)reader.ReadEpisode(demo);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  });
+  INFO(error);
+  CHECK(error.find(path) != std::string::npos);
+  CHECK(error.find("/data/demo_0/sim/held") != std::string::npos);
+  CHECK(error.find("holds 0 bytes of compact data where its 12 elements need 96") != std::string::npos);
+  CHECK(printed.empty());
+}
+
+}  // namespace
 }  // namespace sgad
