@@ -506,13 +506,9 @@ std::vector<std::string> SimOverrides(const RolloutConfig& config, const RunSpec
 
 }  // namespace
 
-std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutProgress& progress,
-                                   const std::atomic<bool>* stop) {
-  const auto interrupted = [stop] {
-    if (stop != nullptr && stop->load()) throw RolloutError("interrupted");
-  };
+std::vector<PlannedRun> PlanRuns(const RolloutConfig& config) {
   ValidateConfig(config);
-  const std::vector<RunSpec> runs = ExpandRuns(config);
+  const std::vector<RunSpec> specs = ExpandRuns(config);
   // The task name and drift target are checked here, before anything starts.
   const TaskInfo& task = FindTaskInfo(config.task);
   const bool drifts = std::any_of(config.drift_speeds.begin(), config.drift_speeds.end(),
@@ -525,7 +521,6 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
       throw ConfigError(std::string("rollout.drift_target: ") + e.what());
     }
   }
-  std::vector<std::string> clients = config.clients;
   if (config.spawn) {
     if (config.checkpoint.empty()) throw ConfigError("rollout.checkpoint: required to start a policy");
     for (const std::string& p : {config.checkpoint, config.weak_checkpoint}) {
@@ -536,6 +531,27 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
         throw ConfigError("rollout.weak_checkpoint: sampler '" + s.name + "' needs a weak policy");
       }
     }
+  }
+  std::vector<PlannedRun> runs;
+  for (const RunSpec& spec : specs) {
+    PlannedRun r;
+    r.spec = spec;
+    r.label = spec.Label();
+    r.sim_overrides = SimOverrides(config, spec, drift_target);
+    r.config_hash = ConfigHash(config, spec, r.sim_overrides);
+    runs.push_back(std::move(r));
+  }
+  return runs;
+}
+
+std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutProgress& progress,
+                                   const std::atomic<bool>* stop) {
+  const auto interrupted = [stop] {
+    if (stop != nullptr && stop->load()) throw RolloutError("interrupted");
+  };
+  const std::vector<PlannedRun> runs = PlanRuns(config);
+  std::vector<std::string> clients = config.clients;
+  if (config.spawn) {
     clients.clear();
     for (int i = 0; i < config.sims; ++i) clients.push_back(fmt::format("rollout{}", i));
   } else if (clients.empty()) {
@@ -565,7 +581,7 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
   std::vector<std::string> other_results;
   if (config.resume) {
     std::set<std::string> mine;
-    for (const RunSpec& spec : runs) mine.insert(spec.Label());
+    for (const PlannedRun& r : runs) mine.insert(r.label);
     std::ifstream in(results_path);
     for (std::string line; std::getline(in, line);) {
       const Json j = Json::parse(line, nullptr, /*allow_exceptions=*/false);
@@ -582,11 +598,12 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
   const auto ms = [](double s) { return std::chrono::milliseconds(static_cast<int64_t>(s * 1000)); };
 
   std::vector<RunSummary> summaries;
-  for (const RunSpec& spec : runs) {
+  for (const PlannedRun& run : runs) {
     const auto t0 = Clock::now();
-    const std::string label = spec.Label();
-    const std::vector<std::string> overrides = SimOverrides(config, spec, drift_target);
-    const std::string hash = ConfigHash(config, spec, overrides);
+    const RunSpec& spec = run.spec;
+    const std::string& label = run.label;
+    const std::vector<std::string>& overrides = run.sim_overrides;
+    const std::string& hash = run.config_hash;
     // Episodes of this run already logged (resume): the first line of each seed counts.
     std::map<int64_t, EpisodeOutcome> done;
     for (const LoggedEpisode& e : logged) {

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "clients/rollout/slurm_config.h"
 #include "common/config/config.h"
 #include "common/messages/messages.h"
 #include "common/stats/stats.h"
@@ -70,6 +71,8 @@ struct RolloutConfig : NodeLink {  // lcm (also given to the processes it starts
   /// and the file rewritten), and results.jsonl is rewritten from all episodes. false:
   /// start afresh (both files are emptied).
   bool resume = true;
+  /// How `sgad-rollout --slurm` submits this sweep (ignored by a local run).
+  SlurmConfig slurm;
 
   /// Lists the fields for config loading.
   template <typename Archive>
@@ -97,6 +100,7 @@ struct RolloutConfig : NodeLink {  // lcm (also given to the processes it starts
     a.Field("episode_timeout_s", episode_timeout_s, AtLeast(0.1));
     a.Field("command_resend_s", command_resend_s, AtLeast(0.01));
     a.Field("resume", resume);
+    a.Field("slurm", slurm);
   }
 };
 
@@ -134,6 +138,21 @@ std::string ConfigHash(const RolloutConfig& config, const RunSpec& spec,
 /// The configurations of `config`: samplers x action_horizons x drift_speeds, in that
 /// nesting order. Throws ConfigError if a list is empty.
 std::vector<RunSpec> ExpandRuns(const RolloutConfig& config);
+
+/// One configuration of a sweep as it runs: its spec, label, the overrides every
+/// simulator gets, and the configuration hash.
+struct PlannedRun {
+  RunSpec spec;                            ///< sampler, h, drift
+  std::string label;                       ///< spec.Label()
+  std::vector<std::string> sim_overrides;  ///< "key=value" settings of the simulators
+  std::string config_hash;                 ///< ConfigHash of the run
+};
+
+/// Checks `config` as RunRollout does before starting anything (bounds, lists, task name,
+/// drift target; with `spawn` the checkpoints and the weak policy a sampler needs) and
+/// plans its configurations in sweep order. Throws ConfigError for a bad config and
+/// RolloutError if a file to hash cannot be read.
+std::vector<PlannedRun> PlanRuns(const RolloutConfig& config);
 
 /// One-line JSON of an episode of configuration `run` (episodes.jsonl): run, config (the
 /// configuration hash, when given), client, seed, steps, score (full precision), success,
