@@ -4,6 +4,7 @@
 //   sgad-rollout --config configs/rollout/<x>.yaml [--set key=value ...] [--json]
 //   sgad-rollout --checkpoint models/pusht_strong.h5 --sampler random --sampler selfgad:beta=40
 //                --horizon 8 --drift 0 --episodes 50 --sims 2
+//   sgad-rollout --config ... --slurm [--dry-run] [--slurm-wait SECONDS]   (a Slurm array job)
 
 #include <unistd.h>
 
@@ -19,6 +20,7 @@
 #include <fmt/format.h>
 
 #include "clients/rollout/rollout.h"
+#include "clients/rollout/slurm.h"
 #include "common/config/cli.h"
 
 namespace {
@@ -63,7 +65,8 @@ int main(int argc, char** argv) {
   std::vector<int> horizons;
   std::vector<double> drifts;
   int episodes = 0, sims = 0;
-  bool json = false, quiet = false;
+  bool json = false, quiet = false, slurm = false, dry_run = false, slurm_merge = false;
+  int slurm_wait = 0;
   app.add_option("--checkpoint", checkpoint, "strong policy checkpoint (config 'checkpoint')");
   app.add_option("--weak-checkpoint", weak, "weak checkpoint for bid/contrast (config 'weak_checkpoint')");
   app.add_option("--task", task, "task name (config 'task')");
@@ -77,6 +80,14 @@ int main(int argc, char** argv) {
   app.add_option("--out-dir", out_dir, "results, logs and recordings (config 'out_dir')");
   app.add_flag("--json", json, "print one JSON line per configuration on stdout (the table goes to stderr)");
   app.add_flag("--quiet", quiet, "no progress output");
+  app.add_flag("--slurm", slurm,
+               "submit the sweep to Slurm instead of running it: one array task per shard (a configuration "
+               "x slurm.shard_episodes seeds), then a merge job (settings: slurm.*)");
+  app.add_flag("--dry-run", dry_run, "with --slurm: print the batch scripts and the sbatch commands, submit nothing");
+  app.add_option("--slurm-wait", slurm_wait,
+                 "with --slurm: wait up to this many seconds for the jobs, then name any failed shard (exit 1)");
+  app.add_flag("--slurm-merge", slurm_merge,
+               "merge the shards of a Slurm sweep in out_dir into episodes.jsonl and results.jsonl (the merge job)");
   return tool.Run(argc, argv, [&] {
     std::vector<std::string>& o = options.overrides;
     std::vector<std::string> cli;
@@ -96,6 +107,60 @@ int main(int argc, char** argv) {
     o.insert(o.begin(), cli.begin(), cli.end());  // --set after them wins
     sgad::RolloutConfig config;
     if (sgad::LoadConfigOrPrint(options, &config)) return 0;
+    if (dry_run && !slurm) throw std::invalid_argument("--dry-run goes with --slurm");
+    if (slurm_wait != 0 && !slurm) throw std::invalid_argument("--slurm-wait goes with --slurm");
+    if (slurm_wait < 0) throw std::invalid_argument("--slurm-wait: seconds must be >= 0");
+    if (slurm && slurm_merge) throw std::invalid_argument("--slurm and --slurm-merge exclude each other");
+    const auto print_runs = [&](const std::vector<sgad::RunSummary>& runs) {
+      const std::string table = sgad::FormatTable(runs) + sgad::FormatPaired(sgad::PairedDifferences(runs));
+      if (json) {
+        std::cerr << table;
+        for (const sgad::RunSummary& r : runs) std::cout << r.Json() << std::endl;
+      } else {
+        std::cout << table;
+      }
+    };
+    if (slurm) {
+      const sgad::RolloutConfig abs = sgad::AbsoluteConfig(config);
+      const sgad::SlurmPlan plan = sgad::PlanSlurm(abs);
+      const int skipped = static_cast<int>(plan.shards.size() - plan.todo.size());
+      std::cerr << fmt::format("sgad-rollout: {} shards of {} episodes at most, {} to run, {} complete already\n",
+                               plan.shards.size(), abs.slurm.shard_episodes, plan.todo.size(), skipped);
+      if (dry_run) {
+        if (!plan.todo.empty()) {
+          std::cout << "# ---- " << plan.array_path << "  (sbatch --parsable " << plan.array_path << ")\n"
+                    << plan.array_script;
+        }
+        std::vector<std::string> after = abs.slurm.merge_after;
+        if (!plan.todo.empty()) after.insert(after.begin(), "<the array job>");
+        std::cout << "# ---- " << plan.merge_path << "  (sbatch --parsable"
+                  << (after.empty() ? std::string() : fmt::format(" --dependency=afterok:{}", fmt::join(after, ":")))
+                  << " " << plan.merge_path << ")\n"
+                  << plan.merge_script;
+        return 0;
+      }
+      const sgad::SlurmSubmission sub = sgad::SubmitSlurm(abs, plan);
+      std::cerr << fmt::format("sgad-rollout: submitted {}merge job {}; merged results in {}/results.jsonl\n",
+                               sub.array_job.empty() ? std::string()
+                                                     : fmt::format("array job {} ({} shards), ", sub.array_job,
+                                                                   plan.todo.size()),
+                               sub.merge_job, abs.out_dir);
+      std::cout << fmt::format("{{\"slurm\":\"submitted\",\"array_job\":\"{}\",\"merge_job\":\"{}\","
+                               "\"shards\":{},\"to_run\":{}}}",
+                               sub.array_job, sub.merge_job, plan.shards.size(), plan.todo.size())
+                << std::endl;
+      if (slurm_wait > 0) {
+        sgad::WaitSlurm(abs, sub, std::chrono::seconds(slurm_wait), std::chrono::milliseconds(1000));
+        std::cerr << "sgad-rollout: every shard and the merge completed\n";
+      }
+      return 0;
+    }
+    if (slurm_merge) {
+      const sgad::RolloutConfig abs = sgad::AbsoluteConfig(config);
+      print_runs(sgad::MergeShards(abs));
+      std::cerr << "merged: " << abs.out_dir << "/results.jsonl, " << abs.out_dir << "/episodes.jsonl\n";
+      return 0;
+    }
     const bool tty = isatty(fileno(stderr)) != 0;
     const auto progress = [&](const sgad::RunSpec& spec, const sgad::EpisodeOutcome& r, int done, int total) {
       if (quiet) return;
@@ -110,13 +175,7 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);
     const std::vector<sgad::RunSummary> runs = sgad::RunRollout(config, progress, &g_stop);
-    const std::string table = sgad::FormatTable(runs) + sgad::FormatPaired(sgad::PairedDifferences(runs));
-    if (json) {
-      std::cerr << table;
-      for (const sgad::RunSummary& r : runs) std::cout << r.Json() << std::endl;
-    } else {
-      std::cout << table;
-    }
+    print_runs(runs);
     for (const sgad::RunSummary& r : runs) {
       if (!r.record_path.empty()) std::cerr << "recorded " << r.spec.Label() << ": " << r.record_path << "\n";
     }
