@@ -2,7 +2,8 @@
 """The paper's experiments: figure specs -> rollout configs -> results, plots, REPORT.md.
 
 Used by scripts/paper.sh (which runs sgad-rollout inside a private network namespace):
-  paper.py plan FIG [--episodes N] [--root DIR]      write DIR/FIG/configs/*.yaml; print
+  paper.py plan FIG [--episodes N] [--root DIR]      write DIR/FIG/configs/*.yaml (or into
+           [--config-dir D]                           D); print
                                                       "RUN <config>" or "SKIP <name>: <why>"
   paper.py collect FIG [--root DIR]                  merge DIR/FIG/runs/*/ into
                                                       DIR/FIG/{results,episodes}.jsonl, plot
@@ -89,13 +90,13 @@ def expand_groups(spec, root, warn):
     return out
 
 
-def plan(fig, episodes, root):
+def plan(fig, episodes, root, config_dir=None):
     spec = load_spec(fig)
     warnings = []
     groups = expand_groups(spec, root, warnings.append)
     for w in sorted(set(warnings)):
         print("WARN " + w)
-    cfg_dir = os.path.join(root, fig, "configs")
+    cfg_dir = config_dir or os.path.join(root, fig, "configs")
     os.makedirs(cfg_dir, exist_ok=True)
     n = episodes or spec.get("episodes", 100)
     for name, g in groups:
@@ -503,11 +504,12 @@ def main():
     ap.add_argument("--episodes", type=int, default=0)
     ap.add_argument("--root", default=os.path.join(REPO, "results", "paper"))
     ap.add_argument("--check")
+    ap.add_argument("--config-dir", help="plan: write the configs here instead of ROOT/FIG/configs")
     a = ap.parse_args()
     if a.command != "report" and a.fig not in FIGS:
         ap.error("figure must be one of " + ", ".join(FIGS))
     if a.command == "plan":
-        plan(a.fig, a.episodes, a.root)
+        plan(a.fig, a.episodes, a.root, a.config_dir)
     elif a.command == "collect":
         collect(a.fig, a.root)
     elif a.command == "report":
