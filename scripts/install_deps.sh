@@ -15,6 +15,7 @@ packages=(
   libhwy-dev python3-torch libopenblas0-pthread
   libsodium-dev
   clang libfuzzer-14-dev
+  munge slurmctld slurmd slurm-client
 )
 
 missing=()
