@@ -21,6 +21,7 @@
 
 #include "clients/rollout/rollout.h"
 #include "clients/rollout/slurm.h"
+#include "common/check/check.h"
 #include "common/config/cli.h"
 
 namespace {
@@ -107,10 +108,10 @@ int main(int argc, char** argv) {
     o.insert(o.begin(), cli.begin(), cli.end());  // --set after them wins
     sgad::RolloutConfig config;
     if (sgad::LoadConfigOrPrint(options, &config)) return 0;
-    if (dry_run && !slurm) throw std::invalid_argument("--dry-run goes with --slurm");
-    if (slurm_wait != 0 && !slurm) throw std::invalid_argument("--slurm-wait goes with --slurm");
-    if (slurm_wait < 0) throw std::invalid_argument("--slurm-wait: seconds must be >= 0");
-    if (slurm && slurm_merge) throw std::invalid_argument("--slurm and --slurm-merge exclude each other");
+    SGAD_THROW_UNLESS(!dry_run || slurm, "--dry-run goes with --slurm");
+    SGAD_THROW_UNLESS(slurm_wait == 0 || slurm, "--slurm-wait goes with --slurm");
+    SGAD_THROW_UNLESS(slurm_wait >= 0, "--slurm-wait: seconds must be >= 0");
+    SGAD_THROW_UNLESS(!(slurm && slurm_merge), "--slurm and --slurm-merge exclude each other");
     const auto print_runs = [&](const std::vector<sgad::RunSummary>& runs) {
       const std::string table = sgad::FormatTable(runs) + sgad::FormatPaired(sgad::PairedDifferences(runs));
       if (json) {
