@@ -5,5 +5,6 @@ add_subdirectory(demos)   # sgad-demos
 add_subdirectory(keygen)  # sgad-keygen
 add_subdirectory(ping)    # sgad-ping
 add_subdirectory(spy)     # sgad-spy
+add_subdirectory(top)     # sgad-top
 add_subdirectory(train)   # sgad-train
 add_subdirectory(rollout)  # sgad-rollout

@@ -82,6 +82,7 @@ endfunction()
 
 sgad_add_link_check(sgad-logger "sgad_simulator|sgad_sim_lcm|mujoco::mujoco|sgad_model|sgad_policy_lcm")
 sgad_add_link_check(sgad-rollout "sgad_simulator|sgad_sim_lcm|mujoco::mujoco|sgad_policy_lcm")
+sgad_add_link_check(sgad-top "sgad_simulator|sgad_sim_lcm|mujoco::mujoco|sgad_model|sgad_policy_lcm")
 add_test(NAME "links: no logger/ file includes a simulator/ header"
          COMMAND grep -rn "include \"simulator/" ${PROJECT_SOURCE_DIR}/logger)
 set_tests_properties("links: no logger/ file includes a simulator/ header" PROPERTIES LABELS unit

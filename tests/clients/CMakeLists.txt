@@ -1,6 +1,7 @@
 # Command-line behaviour shared by every executable.
 add_subdirectory(bench)
 add_subdirectory(rollout)
+add_subdirectory(top)
 add_subdirectory(train)
 
 get_property(_executables GLOBAL PROPERTY SGAD_EXECUTABLES)
