@@ -132,6 +132,7 @@ void TopModel::OnChunk(const ActionChunk& chunk, const std::string& channel_clie
   Sim& sim = it->second;
   if (chunk.obs_seq <= sim.last_chunk_obs_seq) return;  // an answer heard before (re-sent)
   sim.last_chunk_obs_seq = chunk.obs_seq;
+  sim.sampler = chunk.sampler.name.substr(0, kMaxConfigValue);
   // The chunk answers the observation of step obs_step; the client has meanwhile
   // published observations up to sim.step: that many steps ran before it arrived.
   const int delay = std::max(0, sim.step - chunk.obs_step);
@@ -289,6 +290,7 @@ TopSnapshot TopModel::Snapshot(int64_t now_utime) const {
       r.clock = config->second.clock;
       if (r.task.empty()) r.task = config->second.task;
     }
+    r.sampler = sim.sampler;
     r.episode = sim.episode;
     r.seed = sim.seed;
     r.step = sim.step;

@@ -97,6 +97,7 @@ struct SimRow {
   double age_s = 0;         ///< time since the last message from or for it, s
   std::string task;         ///< task name
   std::string clock;        ///< "lockstep" or "realtime" from its config ("" unknown)
+  std::string sampler;      ///< the sampler of the newest chunk it was sent ("" none yet)
   int64_t episode = -1;     ///< episode id (-1: none yet)
   int64_t seed = 0;         ///< seed of the episode
   int step = 0;             ///< newest control step heard
@@ -186,6 +187,7 @@ class TopModel {
   };
   struct Sim {
     std::string task;
+    std::string sampler;
     int64_t episode = -1;
     int64_t seed = 0;
     int step = 0;

@@ -156,7 +156,8 @@ Table SimTable(const std::vector<SimRow>& rows) {
   t.columns = {{"SIM", false, 0},   {"STATE", false, 0},  {"EP", true, 0},     {"STEP", true, 0},
                {"HELD", true, 1},   {"LATE", true, 1},    {"D", true, 1},      {"DMAX", true, 2},
                {"RTT MS", true, 2}, {"CHUNKS", true, 3},  {"H", true, 3},      {"CLOCK", false, 3},
-               {"TASK", false, 4},  {"LAST", false, 4},   {"EPS", true, 5},    {"SEED", true, 6}};
+               {"TASK", false, 4},  {"SAMPLER", false, 4}, {"LAST", false, 4}, {"EPS", true, 5},
+               {"SEED", true, 6}};
   for (const SimRow& s : rows) {
     t.rows.push_back({SanitizeText(s.id, kMaxIdChars),
                       s.stale ? fmt::format("STALE {}", Duration(s.age_s)) : s.state,
@@ -171,6 +172,7 @@ Table SimTable(const std::vector<SimRow>& rows) {
                       s.action_horizon > 0 ? Int(s.action_horizon) : "-",
                       s.clock.empty() ? "-" : SanitizeText(s.clock, 10),
                       s.task.empty() ? "-" : SanitizeText(s.task, 16),
+                      s.sampler.empty() ? "-" : SanitizeText(s.sampler, 16),
                       s.score < 0 ? "-" : fmt::format("{:.3f} {}", s.score, s.success ? "ok" : "fail"),
                       Int(s.episodes_ended),
                       s.episode < 0 ? "-" : std::to_string(s.seed)});
@@ -234,8 +236,10 @@ std::vector<std::string> RenderScreen(const TopSnapshot& s, int columns, int row
   }
 
   std::vector<std::string> lines;
-  lines.push_back(fmt::format("sgad-top  {}  {}  auth {}  {}", SanitizeText(s.url, 60),
-                              ClockTime(s.utime), s.authenticated ? "on" : "off", help));
+  std::string title = fmt::format("sgad-top  {}  {}  auth {}  {}", SanitizeText(s.url, 60),
+                                  ClockTime(s.utime), s.authenticated ? "on" : "off", help);
+  while (!title.empty() && title.back() == ' ') title.pop_back();
+  lines.push_back(std::move(title));
   // Rows left for table bodies: title, two table titles, two headers, one blank line.
   const int fixed = 6 + static_cast<int>(footer.size());
   const int body = std::max(0, rows - fixed);
@@ -323,6 +327,7 @@ std::vector<Json> SnapshotJson(const TopSnapshot& s) {
     j["age_s"] = JsonNumber(RoundTo(r.age_s, 1));
     j["task"] = r.task.empty() ? Json() : Json(r.task);
     j["clock"] = r.clock.empty() ? Json() : Json(r.clock);
+    j["sampler"] = r.sampler.empty() ? Json() : Json(r.sampler);
     j["episode"] = OrNull(r.episode);
     j["seed"] = r.seed;
     j["step"] = r.step;

@@ -4,6 +4,9 @@
 
 #include "clients/top/top_monitor.h"
 
+#include <unistd.h>
+
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -11,6 +14,7 @@
 
 #include "clients/top/top_view.h"
 #include "common/messages/translate.h"
+#include "common/transport/auth.h"
 #include "common/transport/process_config.h"
 #include "sgad/policy_status_t.hpp"
 
@@ -134,6 +138,7 @@ TEST_CASE("published statuses, observations and chunks become the rows of the ta
   CHECK(lockstep.delay_max == 0);
   CHECK(lockstep.late == 0);
   CHECK(lockstep.rtt_ms >= 0);
+  CHECK(lockstep.sampler == "random");  // from the chunks it is sent
   const SimRow& realtime = s.simulators[1];
   CHECK(realtime.id == "sim1");
   CHECK(realtime.clock == "realtime");
@@ -181,6 +186,43 @@ TEST_CASE("bytes that are not messages are counted on every channel, never fatal
   CHECK(s.policies.empty());
   CHECK(s.simulators.empty());
   CHECK_THAT(RenderScreen(s, 160, 30).back(), Catch::Contains("7 decode errors"));
+}
+
+TEST_CASE("with a deployment key it verifies what it reads; without one it cannot read keyed traffic",
+          "[top]") {
+  const std::string key = "/tmp/sgad_top_test_" + std::to_string(getpid()) + ".key";
+  std::remove(key.c_str());
+  WriteAuthKeyFile(key, false);
+  TopConfig keyed = MemqConfig();
+  keyed.lcm.key_file = key;
+  {
+    Transport transport(keyed.lcm);
+    TopMonitor monitor(keyed, transport);
+    transport.Publish("SGAD_POLICY_STATUS", Status(0, 1'000'000, 10));  // sealed, then verified
+    Drain(monitor);
+    const TopSnapshot s = monitor.Snapshot(NowUtime());
+    CHECK(s.authenticated);
+    CHECK(s.policies.size() == 1);
+    CHECK(s.decode_errors == 0);
+    CHECK_THAT(RenderScreen(s, 120, 20).front(), Catch::Contains("auth on"));
+  }
+  // Keyed bytes reaching a monitor without the key: counted as decode errors, not shown.
+  const TopConfig plain = MemqConfig();
+  Transport transport(plain.lcm);
+  TopMonitor monitor(plain, transport);
+  const policy_status_t status = Status(0, 1'000'000, 10);
+  std::vector<uint8_t> bytes(static_cast<size_t>(status.getEncodedSize()));
+  status.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  AuthSealer sealer(LoadAuthKey(key));
+  std::vector<uint8_t> sealed;
+  sealer.Seal("SGAD_POLICY_STATUS", bytes.data(), bytes.size(), NowUtime(), sealed);
+  transport.PublishRaw("SGAD_POLICY_STATUS", sealed.data(), sealed.size());
+  Drain(monitor);
+  const TopSnapshot s = monitor.Snapshot(NowUtime());
+  CHECK_FALSE(s.authenticated);
+  CHECK(s.policies.empty());
+  CHECK(s.decode_errors == 1);
+  std::remove(key.c_str());
 }
 
 }  // namespace sgad

@@ -203,12 +203,13 @@ TEST_CASE("sgad-top shows a live session in a pseudo-terminal and quits cleanly"
     CHECK((policy[9] == "random" || policy[9] == "-"));
     CHECK(policy[11] == "off");
     CHECK(policy[12] == "-");          // no errors
-    // SIM STATE EP STEP HELD LATE D DMAX RTT CHUNKS H CLOCK TASK ...
+    // SIM STATE EP STEP HELD LATE D DMAX RTT CHUNKS H CLOCK TASK SAMPLER LAST ...
     const std::vector<std::string> lockstep = Fields(frame, "sim0");
-    REQUIRE(lockstep.size() >= 15);
+    REQUIRE(lockstep.size() >= 16);
     CHECK((lockstep[1] == "run" || lockstep[1] == "end"));
     CHECK(std::stoi(lockstep[2]) >= 1);  // 40-step episodes go by
-    CHECK(std::stod(lockstep[13]) >= 0);  // the score of its last episode
+    CHECK(lockstep[13] == "random");       // the sampler of the chunks it gets
+    CHECK(std::stod(lockstep[14]) >= 0);  // the score of its last episode
     CHECK(lockstep[4] == "0");           // nothing held
     CHECK(lockstep[6] == "0");           // lockstep: each chunk answers the newest observation
     CHECK(lockstep[10] == "8");
@@ -223,8 +224,8 @@ TEST_CASE("sgad-top shows a live session in a pseudo-terminal and quits cleanly"
     CHECK(std::stoi(realtime[6]) >= 0);  // the delay of its newest chunk, steps
     CHECK(std::stoi(realtime[6]) <= 2);
     CHECK(realtime[11] == "realtime");   // from the config it announces as each episode starts
-    CHECK(realtime.size() >= 15);        // ... LAST: the score of its last episode
-    CHECK(std::stod(realtime[13]) >= 0);
+    REQUIRE(realtime.size() >= 16);      // ... LAST: the score of its last episode
+    CHECK(std::stod(realtime[14]) >= 0);
   }
   {  // Ctrl-C
     PtyProcess p(top, 100, 30);

@@ -42,6 +42,7 @@ SimRow Sim(const std::string& id, int step) {
   s.state = "run";
   s.task = "push_t";
   s.clock = "realtime";
+  s.sampler = "selfgad";
   s.episode = 4;
   s.seed = 104;
   s.step = step;
@@ -98,10 +99,10 @@ TEST_CASE("the screen holds a policy table and a simulator table with every colu
   CHECK(Fields(LineStarting(lines, "policy0")) ==
         std::vector<std::string>{"policy0", "ok", "2", "20.0", "0.41", "1.25", "1", "1/2/2", "10.0",
                                  "selfgad", "3m05s", "on", "stale=3", "auth.bad_mac=7"});
-  CHECK(Fields(LineStarting(lines, "SIM ")).size() == 17);  // "RTT MS" is two words
+  CHECK(Fields(LineStarting(lines, "SIM ")).size() == 18);  // "RTT MS" is two words
   CHECK(Fields(LineStarting(lines, "sim1")) ==
         std::vector<std::string>{"sim1", "run", "4", "11", "2", "1", "1", "3", "2.50", "9", "8",
-                                 "realtime", "push_t", "0.500", "fail", "4", "104"});
+                                 "realtime", "push_t", "selfgad", "0.500", "fail", "4", "104"});
   CHECK(LineStarting(lines, "POLICIES (1)") == "POLICIES (1)");
   CHECK(LineStarting(lines, "SIMULATORS (2)") == "SIMULATORS (2)");
   CHECK(LineStarting(lines, "sgad-top  udpm://").find("auth off") != std::string::npos);
