@@ -19,18 +19,19 @@ constexpr size_t kMaxConfigValue = 64;
 
 double Seconds(int64_t us) { return static_cast<double>(us) / 1e6; }
 
-/// The scalar at `path` below `root` as a short string; empty if absent or not a scalar.
-std::string ScalarAt(const YAML::Node& root, std::initializer_list<const char*> path) {
-  YAML::Node node = root;
-  for (const char* key : path) {
-    if (!node.IsMap()) return {};
-    node = node[key];
-    if (!node) return {};
+/// The scalar at `path` (n keys) below `node` as a short string; empty if absent or not a
+/// scalar. Only const lookups: the document is never changed.
+std::string ScalarAt(const YAML::Node& node, const char* const* path, size_t n) {
+  if (n == 0) {
+    if (!node.IsScalar()) return {};
+    std::string value = node.Scalar();
+    if (value.size() > kMaxConfigValue) value.resize(kMaxConfigValue);
+    return value;
   }
-  if (!node.IsScalar()) return {};
-  std::string value = node.Scalar();
-  if (value.size() > kMaxConfigValue) value.resize(kMaxConfigValue);
-  return value;
+  if (!node.IsMap()) return {};
+  const YAML::Node child = node[path[0]];
+  if (!child) return {};
+  return ScalarAt(child, path + 1, n - 1);
 }
 
 }  // namespace
@@ -202,10 +203,13 @@ void TopModel::OnProcessConfig(const std::string& process, const std::string& in
   try {
     const YAML::Node root = YAML::Load(yaml);
     if (process == "sgad-sim") {
-      p.clock = ScalarAt(root, {"clock"});
-      p.task = ScalarAt(root, {"task"});
+      const char* clock[] = {"clock"};
+      const char* task[] = {"task"};
+      p.clock = ScalarAt(root, clock, 1);
+      p.task = ScalarAt(root, task, 1);
     } else {
-      p.sampler = ScalarAt(root, {"server", "sampler", "name"});
+      const char* sampler[] = {"server", "sampler", "name"};
+      p.sampler = ScalarAt(root, sampler, 3);
     }
   } catch (...) {
     // Not a config this monitor can read: shown without the values it would give.

@@ -188,7 +188,7 @@ TEST_CASE("bytes that are not messages are counted on every channel, never fatal
   CHECK_THAT(RenderScreen(s, 160, 30).back(), Catch::Contains("7 decode errors"));
 }
 
-TEST_CASE("with a deployment key it verifies what it reads; without one it cannot read keyed traffic",
+TEST_CASE("with a deployment key it verifies what it reads, without one it cannot read keyed traffic",
           "[top]") {
   const std::string key = "/tmp/sgad_top_test_" + std::to_string(getpid()) + ".key";
   std::remove(key.c_str());
