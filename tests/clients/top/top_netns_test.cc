@@ -183,7 +183,22 @@ TEST_CASE("sgad-top shows a live session in a pseudo-terminal and quits cleanly"
 
   {  // q after a few refreshes
     PtyProcess p(top, 160, 40);
+    // Refresh until every row has what the checks below read (two heartbeats for a chunk
+    // rate, an ended episode per simulator, sim1's clock announcement), or 60 s on a
+    // loaded machine; at least 3.3 s so several frames are drawn.
+    const auto deadline = Clock::now() + std::chrono::seconds(60);
     p.ReadFor(std::chrono::milliseconds(3300));
+    const auto ready = [](const std::vector<std::string>& f) {
+      const std::vector<std::string> pol = Fields(f, "policy0"), s0 = Fields(f, "sim0"),
+                                     s1 = Fields(f, "sim1");
+      return pol.size() >= 13 && pol[3] != "-" && std::atof(pol[3].c_str()) > 0 &&
+             std::atof(pol[5].c_str()) > 0 && s0.size() >= 16 && std::atoi(s0[2].c_str()) >= 1 &&
+             s0[11] == "lockstep" && s0[14] != "-" && s1.size() >= 16 && s1[11] == "realtime" &&
+             std::atoi(s1[2].c_str()) >= 1 && s1[14] != "-";
+    };
+    while (!ready(LastFrame(p.output())) && Clock::now() < deadline) {
+      p.ReadFor(std::chrono::milliseconds(500));
+    }
     p.Send("q");
     const int rc = p.Wait(std::chrono::seconds(10));
     CheckRestored(p, rc);
