@@ -26,6 +26,10 @@ struct Observation {
   int step = 0;              ///< control step within the episode, from 0
   int64_t sim_utime = 0;     ///< simulated time since episode start, microseconds
   std::vector<double> obs;   ///< observation vector
+  /// The obs vectors of the steps before this one, oldest first (steps step-k .. step-1,
+  /// fewer at the episode's start), each of obs.size() entries: the history the policy
+  /// conditions on, carried so that a lost observation changes no decision.
+  std::vector<std::vector<double>> history;
   /// Names of consecutive slices of `obs`, in order (robomimic obs keys, e.g.
   /// "agent_pos"); empty: unnamed. When named, the sizes add up to obs.size().
   std::vector<std::string> obs_keys;
@@ -122,6 +126,18 @@ struct EpisodeEvent {
   int64_t seq = 0;     ///< per-publisher sequence number
   EpisodeEventKind kind = EpisodeEventKind::kReset;  ///< what happened
   EpisodeOutcome outcome;  ///< the episode's ids and counters so far
+};
+
+/// An acknowledgement of an episode's END event (LCM: episode_ack_t, channel
+/// SGAD_EPISODE_ACK). With missing steps it is a request: the simulator re-publishes those
+/// observations and keeps re-sending END until a complete acknowledgement arrives.
+struct EpisodeAck {
+  int64_t utime = 0;        ///< publication time, microseconds since the Unix epoch
+  int64_t seq = 0;          ///< per-publisher sequence number
+  std::string sender;       ///< role of the acknowledging process, e.g. "rollout", "logger"
+  std::string client_id;    ///< simulator client whose episode it acknowledges
+  int64_t episode_id = 0;   ///< the episode acknowledged
+  std::vector<int> missing_steps;  ///< steps whose observation the sender lacks (empty: complete)
 };
 
 /// The kind of a simulator command.

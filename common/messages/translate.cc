@@ -44,6 +44,13 @@ void Check(const Observation& o) {
   SGAD_THROW_UNLESS(o.obs_keys.empty() || total == static_cast<int64_t>(o.obs.size()),
                     fmt::format("{}: obs_key_sizes add up to {} but obs_dim is {}", what, total,
                                 o.obs.size()));
+  for (size_t k = 0; k < o.history.size(); ++k) {
+    SGAD_THROW_UNLESS(o.history[k].size() == o.obs.size(),
+                      fmt::format("{}: history[{}] has {} entries but obs_dim is {}", what, k,
+                                  o.history[k].size(), o.obs.size()));
+  }
+  SGAD_THROW_UNLESS(o.history.empty() || static_cast<int64_t>(o.history.size()) <= o.step,
+                    fmt::format("{}: {} history entries at step {}", what, o.history.size(), o.step));
   SGAD_THROW_UNLESS(o.drift_offset.size() == o.drift_velocity.size(),
                     fmt::format("{}: drift_offset has {} entries, drift_velocity {}", what,
                                 o.drift_offset.size(), o.drift_velocity.size()));
@@ -85,6 +92,7 @@ void CopyObservationFields(const From& f, To& t) {
   t.step = f.step;
   t.sim_utime = f.sim_utime;
   t.obs = f.obs;
+  t.history = f.history;
   t.obs_keys = f.obs_keys;
   t.obs_key_sizes.assign(f.obs_key_sizes.begin(), f.obs_key_sizes.end());
   t.reward = f.reward;
@@ -154,6 +162,10 @@ void CopyOutcomeFields(const From& f, To& t) {
 Observation FromMessage(const observation_t& m) {
   const std::string what = Named("observation_t", m.client_id);
   CheckLength(what, "obs_dim", m.obs_dim, m.obs.size());
+  CheckLength(what, "num_history", m.num_history, m.history.size());
+  for (size_t k = 0; k < m.history.size(); ++k) {
+    CheckLength(what, fmt::format("obs_dim (history row {})", k).c_str(), m.obs_dim, m.history[k].size());
+  }
   CheckLength(what, "num_obs_keys", m.num_obs_keys, m.obs_keys.size());
   CheckLength(what, "num_obs_keys", m.num_obs_keys, m.obs_key_sizes.size());
   CheckLength(what, "action_dim", m.action_dim, m.action.size());
@@ -171,6 +183,7 @@ observation_t ToMessage(const Observation& o) {
   observation_t m{};
   CopyObservationFields(o, m);
   m.obs_dim = static_cast<int32_t>(o.obs.size());
+  m.num_history = static_cast<int32_t>(o.history.size());
   m.num_obs_keys = static_cast<int32_t>(o.obs_keys.size());
   m.action_dim = static_cast<int32_t>(o.action.size());
   m.state_dim = static_cast<int32_t>(o.state.size());
@@ -253,6 +266,38 @@ episode_event_t ToMessage(const EpisodeEvent& e) {
     case EpisodeEventKind::kStart: m.event = episode_event_t::START; break;
     case EpisodeEventKind::kEnd: m.event = episode_event_t::END; break;
   }
+  return m;
+}
+
+EpisodeAck FromMessage(const episode_ack_t& m) {
+  const std::string what = Named("episode_ack_t", m.client_id);
+  CheckLength(what, "num_missing", m.num_missing, m.missing_steps.size());
+  EpisodeAck a;
+  a.utime = m.utime;
+  a.seq = m.seq;
+  a.sender = m.sender;
+  a.client_id = m.client_id;
+  a.episode_id = m.episode_id;
+  a.missing_steps.assign(m.missing_steps.begin(), m.missing_steps.end());
+  for (int step : a.missing_steps) {
+    SGAD_THROW_UNLESS(step >= 0, fmt::format("{}: missing step {} is negative", what, step));
+  }
+  return a;
+}
+
+episode_ack_t ToMessage(const EpisodeAck& a) {
+  const std::string what = Named("episode_ack_t", a.client_id);
+  for (int step : a.missing_steps) {
+    SGAD_THROW_UNLESS(step >= 0, fmt::format("{}: missing step {} is negative", what, step));
+  }
+  episode_ack_t m{};
+  m.utime = a.utime;
+  m.seq = a.seq;
+  m.sender = a.sender;
+  m.client_id = a.client_id;
+  m.episode_id = a.episode_id;
+  m.num_missing = static_cast<int32_t>(a.missing_steps.size());
+  m.missing_steps.assign(a.missing_steps.begin(), a.missing_steps.end());
   return m;
 }
 

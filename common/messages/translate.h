@@ -14,6 +14,7 @@
 #include "common/messages/messages.h"
 #include "common/transport/transport.h"
 #include "sgad/action_chunk_t.hpp"
+#include "sgad/episode_ack_t.hpp"
 #include "sgad/episode_event_t.hpp"
 #include "sgad/observation_t.hpp"
 #include "sgad/sim_command_t.hpp"
@@ -40,6 +41,11 @@ EpisodeEvent FromMessage(const episode_event_t& m);
 /// Translates an episode event; throws std::invalid_argument if inconsistent.
 episode_event_t ToMessage(const EpisodeEvent& e);
 
+/// Translates a decoded episode_ack_t; throws std::invalid_argument if inconsistent.
+EpisodeAck FromMessage(const episode_ack_t& m);
+/// Translates an acknowledgement; throws std::invalid_argument if inconsistent.
+episode_ack_t ToMessage(const EpisodeAck& a);
+
 /// Translates a decoded sim_command_t; throws std::invalid_argument if inconsistent.
 SimCommand FromMessage(const sim_command_t& m);
 /// Translates a simulator command; throws std::invalid_argument if inconsistent.
@@ -57,6 +63,9 @@ struct LcmTypeOf<ActionChunk> { using type = action_chunk_t; };
 /// episode_event_t carries an EpisodeEvent.
 template <>
 struct LcmTypeOf<EpisodeEvent> { using type = episode_event_t; };
+/// episode_ack_t carries an EpisodeAck.
+template <>
+struct LcmTypeOf<EpisodeAck> { using type = episode_ack_t; };
 /// sim_command_t carries a SimCommand.
 template <>
 struct LcmTypeOf<SimCommand> { using type = sim_command_t; };

@@ -14,6 +14,8 @@ struct Channels {
   std::string episode = "SGAD_EPISODE";          ///< episode_event_t lifecycle
   std::string sim_command = "SGAD_SIM_CMD";      ///< sim_command_t to simulators
   std::string config = "SGAD_CONFIG";            ///< process_config_t of every process
+  std::string episode_ack = "SGAD_EPISODE_ACK";  ///< episode_ack_t: END acknowledged (or observations asked for)
+  std::string observation_fill = "SGAD_FILL";    ///< observation_t re-published for a logger that lacked them
 
   /// Lists the fields for config loading.
   template <typename Archive>
@@ -24,6 +26,8 @@ struct Channels {
     a.Field("episode", episode);
     a.Field("sim_command", sim_command);
     a.Field("config", config);
+    a.Field("episode_ack", episode_ack);
+    a.Field("observation_fill", observation_fill);
   }
 };
 

@@ -12,6 +12,7 @@
 #include "common/messages/translate.h"
 #include "common/transport/wire_check.h"
 #include "sgad/action_chunk_t.hpp"
+#include "sgad/episode_ack_t.hpp"
 #include "sgad/episode_event_t.hpp"
 #include "sgad/observation_t.hpp"
 #include "sgad/ping_t.hpp"
@@ -50,7 +51,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const uint8_t* msg = data + 1;
   const size_t n = size - 1;
-  switch (data[0] % 8) {
+  switch (data[0] % 9) {
     case 0: One<sgad::observation_t>(msg, n); break;
     case 1: One<sgad::action_chunk_t>(msg, n); break;
     case 2: One<sgad::sampler_settings_t>(msg, n); break;
@@ -58,7 +59,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     case 4: One<sgad::sim_command_t>(msg, n); break;
     case 5: One<sgad::policy_status_t>(msg, n); break;
     case 6: One<sgad::process_config_t>(msg, n); break;
-    default: One<sgad::ping_t>(msg, n); break;
+    case 7: One<sgad::ping_t>(msg, n); break;
+    default: One<sgad::episode_ack_t>(msg, n); break;
   }
   return 0;
 }

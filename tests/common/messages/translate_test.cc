@@ -22,6 +22,7 @@ Observation SomeObservation() {
   o.step = 12;
   o.sim_utime = 1200000;
   o.obs = {1.5, -2.25, 3.0, 4.0, 5.0};
+  o.history = {{1.0, -2.0, 3.0, 4.0, 5.5}, {1.25, -2.0, 3.0, 4.0, 5.25}};
   o.obs_keys = {"keypoint", "agent_pos"};
   o.obs_key_sizes = {3, 2};
   o.reward = 0.125;
@@ -89,7 +90,8 @@ bool Same(const Observation& a, const Observation& b) {
          a.obs_key_sizes == b.obs_key_sizes && a.reward == b.reward && a.success == b.success &&
          a.done == b.done && a.wants_chunk == b.wants_chunk && a.action_horizon == b.action_horizon &&
          a.action == b.action && a.held == b.held && a.state == b.state &&
-         a.drift_offset == b.drift_offset && a.drift_velocity == b.drift_velocity;
+         a.drift_offset == b.drift_offset && a.drift_velocity == b.drift_velocity &&
+         a.history == b.history;
 }
 
 bool Same(const ActionChunk& a, const ActionChunk& b) {
@@ -126,6 +128,51 @@ TEST_CASE("an observation round-trips with its named keys", "[messages]") {
   unnamed.drift_offset.clear();
   unnamed.drift_velocity.clear();
   CHECK(Same(unnamed, ThroughLcm(unnamed)));
+}
+
+TEST_CASE("an observation's history round-trips, and a history row of another size is refused",
+          "[messages]") {
+  const Observation o = SomeObservation();
+  const observation_t m = ToMessage(o);
+  CHECK(m.num_history == 2);
+  CHECK(Same(o, ThroughLcm(o)));
+  observation_t bad = m;
+  bad.history[1].pop_back();
+  Refused(bad, "obs_dim (history row 1) is 5 but its array has 4 entries");
+  bad = m;
+  bad.num_history = 3;
+  Refused(bad, "num_history is 3 but its array has 2 entries");
+  Observation wrong = SomeObservation();
+  wrong.history[0].push_back(1.0);
+  CHECK_THROWS_WITH(ToMessage(wrong), Catch::Contains("history[0] has 6 entries but obs_dim is 5"));
+  wrong = SomeObservation();
+  wrong.step = 1;  // two earlier steps cannot precede step 1
+  CHECK_THROWS_WITH(ToMessage(wrong), Catch::Contains("2 history entries at step 1"));
+}
+
+TEST_CASE("episode acknowledgements round-trip, and negative steps are refused", "[messages]") {
+  EpisodeAck a;
+  a.utime = 17;
+  a.seq = 3;
+  a.sender = "logger";
+  a.client_id = "sim3";
+  a.episode_id = 9;
+  a.missing_steps = {0, 4, 7};
+  const EpisodeAck back = ThroughLcm(a);
+  CHECK(back.utime == 17);
+  CHECK(back.seq == 3);
+  CHECK(back.sender == "logger");
+  CHECK(back.client_id == "sim3");
+  CHECK(back.episode_id == 9);
+  CHECK(back.missing_steps == a.missing_steps);
+  episode_ack_t m = ToMessage(a);
+  m.num_missing = 2;
+  Refused(m, "num_missing is 2 but its array has 3 entries");
+  m = ToMessage(a);
+  m.missing_steps[1] = -4;
+  Refused(m, "missing step -4 is negative");
+  a.missing_steps = {-1};
+  CHECK_THROWS_WITH(ToMessage(a), Catch::Contains("missing step -1 is negative"));
 }
 
 TEST_CASE("inconsistent observations are refused, naming what is wrong", "[messages]") {
