@@ -217,10 +217,40 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
     }
   }
   const std::vector<double>& obs = selected.empty() ? in.obs : selected;
-  const bool finite = std::all_of(obs.begin(), obs.end(), [](double v) { return std::isfinite(v); });
-  if (static_cast<int>(obs.size()) != pc.obs_dim || !finite || in.step < 0) {
+  const auto all_finite = [](const std::vector<double>& v) {
+    return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+  };
+  if (static_cast<int>(obs.size()) != pc.obs_dim || !all_finite(obs) || in.step < 0) {
     ++malformed_;
     return Rejection::kMalformed;
+  }
+  // The history the simulator saw, when the observation carries the To - 1 steps before
+  // it (fewer at the episode's start): the decision then does not depend on which
+  // observations arrived. Otherwise (a sender without history) the arrivals make it.
+  const int need = std::min(in.step, pc.obs_horizon - 1);
+  std::vector<std::vector<double>> carried;  // the last `need` carried frames, policy keys only
+  const bool use_carried = need > 0 && static_cast<int>(in.history.size()) >= need;
+  if (use_carried) {
+    for (size_t k = in.history.size() - static_cast<size_t>(need); k < in.history.size(); ++k) {
+      std::vector<double> frame;
+      if (!in.obs_keys.empty() && !pc.obs_keys.empty()) {
+        ObservationInput view;
+        view.obs = in.history[k];
+        view.obs_keys = in.obs_keys;
+        view.obs_key_sizes = in.obs_key_sizes;
+        if (!SelectKeys(view, pc.obs_keys, &frame)) {
+          ++malformed_;
+          return Rejection::kMalformed;
+        }
+      } else {
+        frame = in.history[k];
+      }
+      if (static_cast<int>(frame.size()) != pc.obs_dim || !all_finite(frame)) {
+        ++malformed_;
+        return Rejection::kMalformed;
+      }
+      carried.push_back(std::move(frame));
+    }
   }
   if (in.action_horizon < 1 || in.action_horizon > max_action_horizon()) {
     ++bad_action_horizon_;
@@ -285,10 +315,19 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
     p.arrival_utime = now_utime;
     // Pad the start of an episode with its first observation, as Diffusion Policy does.
     p.history.resize(pc.obs_dim, pc.obs_horizon);
-    const int have = static_cast<int>(c.history.size());
-    for (int k = 0; k < pc.obs_horizon; ++k) {
-      const int i = std::max(0, have - pc.obs_horizon + k);
-      p.history.col(k) = c.history[static_cast<size_t>(i)];
+    if (use_carried) {
+      const int have = need + 1;  // the carried frames, then this observation
+      for (int k = 0; k < pc.obs_horizon; ++k) {
+        const int i = std::max(0, have - pc.obs_horizon + k);
+        p.history.col(k) = i < need ? Eigen::Map<const Eigen::VectorXd>(carried[static_cast<size_t>(i)].data(), pc.obs_dim)
+                                    : Eigen::Map<const Eigen::VectorXd>(obs.data(), pc.obs_dim);
+      }
+    } else {
+      const int have = static_cast<int>(c.history.size());
+      for (int k = 0; k < pc.obs_horizon; ++k) {
+        const int i = std::max(0, have - pc.obs_horizon + k);
+        p.history.col(k) = c.history[static_cast<size_t>(i)];
+      }
     }
     // Every request is answered, in order: a client's next decision needs the chunk of
     // its previous one as its prior (a replayed stream then gets the same chunks).

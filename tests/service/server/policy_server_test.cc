@@ -503,3 +503,56 @@ TEST_CASE("100k distinct client ids leave at most max_clients with state", "[ser
 }
 
 }  // namespace sgad
+
+namespace sgad {
+
+// Loss: the history an observation carries decides the chunk, not the arrivals. A
+// server that missed the steps between two decisions answers the same chunk as one that
+// saw every step, and the same as the arrivals give without loss.
+TEST_CASE("a decision built from the carried history does not depend on what arrived", "[server]") {
+  const Policy p = MakePolicy();
+  auto with_history = [](ObservationInput o, const std::vector<ObservationInput>& before) {
+    for (const ObservationInput& b : before) o.history.push_back(b.obs);
+    return o;
+  };
+  std::vector<ObservationInput> steps;
+  for (int step = 0; step <= 4; ++step) {
+    steps.push_back(Obs("sim0", 0, step, step, step == 0 || step == 4, 0.1 + 0.01 * step));
+  }
+  // The sender carries up to 4 earlier steps, oldest first.
+  std::vector<ObservationInput> carried;
+  for (int step = 0; step <= 4; ++step) {
+    std::vector<ObservationInput> before(steps.begin() + std::max(0, step - 4), steps.begin() + step);
+    carried.push_back(with_history(steps[static_cast<size_t>(step)], before));
+  }
+  const auto run = [&](const std::vector<ObservationInput>& stream) {
+    PolicyServer s(Config("selfgad"), p);
+    std::vector<Eigen::MatrixXd> chunks;
+    for (const ObservationInput& o : stream) {
+      REQUIRE(s.Submit(o, kNow) == Rejection::kNone);
+      for (const ChunkOutput& c : s.Serve(kNow)) chunks.push_back(c.result.chunk);
+    }
+    return chunks;
+  };
+  const std::vector<Eigen::MatrixXd> lossless_arrivals = run(steps);  // no history carried
+  const std::vector<Eigen::MatrixXd> all = run(carried);
+  const std::vector<Eigen::MatrixXd> lossy = run({carried[0], carried[2], carried[4]});  // 1 and 3 lost
+  const std::vector<Eigen::MatrixXd> arrivals_lossy = run({steps[0], steps[2], steps[4]});
+  REQUIRE(all.size() == 2);
+  CHECK(all == lossless_arrivals);  // bit-identical to the arrivals without loss
+  CHECK(lossy == all);
+  CHECK(arrivals_lossy.at(1) != all.at(1));  // without the history, loss changes the chunk
+}
+
+TEST_CASE("a carried history with a bad entry is malformed", "[server]") {
+  const Policy p = MakePolicy();
+  PolicyServer s(Config(), p);
+  ObservationInput o = Obs("sim0", 0, 3, 3);
+  o.history = {{0.1, 0.2, std::numeric_limits<double>::quiet_NaN()}};
+  CHECK(s.Submit(o, kNow) == Rejection::kMalformed);
+  o.history = {{0.1, 0.2}};
+  CHECK(s.Submit(o, kNow) == Rejection::kMalformed);
+  CHECK(s.stats().malformed == 2);
+}
+
+}  // namespace sgad
