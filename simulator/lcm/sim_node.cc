@@ -1,5 +1,6 @@
 #include "simulator/lcm/sim_node.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -31,6 +32,10 @@ std::chrono::milliseconds Until(Clock::time_point t) {
 SimNode::SimNode(SimNodeConfig config, Transport& transport, std::string config_yaml)
     : config_(std::move(config)), config_yaml_(std::move(config_yaml)), transport_(transport) {
   ValidateConfig(config_);
+  for (const std::string& who : config_.end_ack_from) {
+    SGAD_THROW_UNLESS(who == "rollout" || who == "logger",
+                      fmt::format("end_ack_from: '{}' is not \"rollout\" or \"logger\"", who));
+  }
   task_ = MakeTask(config_.task, config_.task_config);
   noise_ = std::make_unique<ActionNoise>(config_.action_noise, task_->ActionLow(),
                                          task_->ActionHigh());
@@ -48,10 +53,32 @@ SimNode::SimNode(SimNodeConfig config, Transport& transport, std::string config_
           return;
         }
         // A runner re-sends a command it saw no answer to, unchanged; take each one once.
-        if (m.seq == last_command_seq_ && m.utime == last_command_utime_) return;
+        // A repeated RESET of the running episode means its START was lost: send it again.
+        if (m.seq == last_command_seq_ && m.utime == last_command_utime_) {
+          if (m.kind == SimCommandKind::kReset && start_event_ && m.seq == episode_command_seq_ &&
+              m.utime == episode_command_utime_) {
+            RepublishEvent(*start_event_);
+          }
+          return;
+        }
         last_command_seq_ = m.seq;
         last_command_utime_ = m.utime;
         commands_.push_back(m);
+      });
+  ack_sub_ = SubscribeMessages<EpisodeAck>(
+      transport_, config_.channels.episode_ack, [this](const EpisodeAck& m, const MessageInfo&) {
+        if (m.client_id != config_.client_id || m.episode_id != episode_id_) return;
+        if (m.missing_steps.empty()) {
+          // Bounded: only the roles this node waits for are kept.
+          if (std::find(config_.end_ack_from.begin(), config_.end_ack_from.end(), m.sender) !=
+              config_.end_ack_from.end()) {
+            acked_.insert(m.sender);
+          }
+          return;
+        }
+        for (int step : m.missing_steps) {
+          if (step >= 0 && static_cast<size_t>(step) < episode_obs_.size()) fill_requests_.insert(step);
+        }
       });
   PublishConfig();
 }
@@ -59,6 +86,7 @@ SimNode::SimNode(SimNodeConfig config, Transport& transport, std::string config_
 SimNode::~SimNode() {
   transport_.Unsubscribe(chunk_sub_);
   transport_.Unsubscribe(command_sub_);
+  transport_.Unsubscribe(ack_sub_);
 }
 
 void SimNode::RefuseChunk(const std::string& reason) {
@@ -102,7 +130,7 @@ void SimNode::AcceptChunk(const ActionChunk& m, int64_t arrival_utime) {
 
 int64_t SimNode::rejected_messages() const {
   int64_t n = 0;
-  for (SubscriptionId s : {chunk_sub_, command_sub_}) {
+  for (SubscriptionId s : {chunk_sub_, command_sub_, ack_sub_}) {
     const SubscriptionStats st = transport_.stats(s);
     n += st.decode_errors + st.handler_errors;
   }
@@ -130,6 +158,11 @@ void SimNode::PublishObservation(int step, const StepResult& last, const Eigen::
   m.sim_utime = static_cast<int64_t>(std::llround(step / task_->ControlHz() * 1e6));
   const Eigen::VectorXd obs = task_->Observation();
   m.obs.assign(obs.data(), obs.data() + obs.size());
+  m.history.assign(obs_window_.begin(), obs_window_.end());
+  if (config_.obs_history > 0) {
+    obs_window_.push_back(m.obs);
+    while (static_cast<int>(obs_window_.size()) > config_.obs_history) obs_window_.pop_front();
+  }
   for (const ObsKey& k : task_->ObservationKeys()) {
     m.obs_keys.push_back(k.name);
     m.obs_key_sizes.push_back(k.size);
@@ -151,6 +184,9 @@ void SimNode::PublishObservation(int step, const StepResult& last, const Eigen::
   }
   if (wants_chunk) last_obs_seq_ = m.seq;
   PublishMessage(transport_, config_.channels.observation_prefix + config_.client_id, m);
+  if (static_cast<size_t>(step) == episode_obs_.size()) {
+    episode_obs_.push_back(m);
+  }
   last_obs_ = std::move(m);
 }
 
@@ -160,13 +196,71 @@ void SimNode::ResendObservation() {
   PublishMessage(transport_, config_.channels.observation_prefix + config_.client_id, *last_obs_);
 }
 
-void SimNode::PublishEvent(EpisodeEventKind kind, const EpisodeOutcome& o) {
+EpisodeEvent SimNode::PublishEvent(EpisodeEventKind kind, const EpisodeOutcome& o) {
   EpisodeEvent m;
   m.utime = NowUtime();
   m.seq = event_seq_++;
   m.kind = kind;
   m.outcome = o;
   PublishMessage(transport_, config_.channels.episode, m);
+  return m;
+}
+
+void SimNode::RepublishEvent(EpisodeEvent& e) {
+  e.utime = NowUtime();
+  PublishMessage(transport_, config_.channels.episode, e);
+}
+
+void SimNode::ServeFills() {
+  if (fill_requests_.empty()) return;
+  spdlog::info("sgad-sim {}: re-publishing {} observation(s) of episode {} a logger asked for",
+               config_.client_id, fill_requests_.size(), episode_id_);
+  for (int step : fill_requests_) {
+    Observation& o = episode_obs_[static_cast<size_t>(step)];
+    SGAD_DEMAND(o.step == step);  // kept by step in PublishObservation
+    o.utime = NowUtime();
+    PublishMessage(transport_, config_.channels.observation_fill, o);
+    ++filled_;
+  }
+  fill_requests_.clear();
+}
+
+void SimNode::AwaitEndAcks(EpisodeEvent& end) {
+  if (config_.end_ack_from.empty()) return;
+  const auto seconds = [](double s) {
+    return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+  };
+  const auto deadline = Clock::now() + seconds(config_.end_ack_timeout_s);
+  auto next_resend = Clock::now() + seconds(config_.end_resend_s);
+  const auto all_acked = [&] {
+    return std::all_of(config_.end_ack_from.begin(), config_.end_ack_from.end(),
+                       [&](const std::string& who) { return acked_.count(who) > 0; });
+  };
+  // Commands that arrive meanwhile wait in the queue: only a stop ends the wait early.
+  // A runner sends a client its next command only after it took the client's END, so a
+  // queued command acknowledges END for the runner.
+  while (!stop_.load()) {
+    if (!commands_.empty()) acked_.insert("rollout");
+    if (all_acked()) break;
+    if (Clock::now() >= deadline) {
+      ++unacked_ends_;
+      std::string missing;
+      for (const std::string& who : config_.end_ack_from) {
+        if (!acked_.count(who)) missing += (missing.empty() ? "" : ", ") + who;
+      }
+      spdlog::warn("sgad-sim {}: END of episode {} not acknowledged by {} within {:g} s (counted)",
+                   config_.client_id, episode_id_, missing, config_.end_ack_timeout_s);
+      break;
+    }
+    HandleSurviving(transport_, std::min(Until(std::min(deadline, next_resend)), std::chrono::milliseconds(50)),
+                    "sgad-sim " + config_.client_id, &handler_errors_);
+    ServeFills();
+    if (!all_acked() && Clock::now() >= next_resend) {
+      RepublishEvent(end);
+      next_resend = Clock::now() + seconds(config_.end_resend_s);
+    }
+  }
+  fill_requests_.clear();
 }
 
 void SimNode::PublishConfig() {
@@ -195,6 +289,10 @@ EpisodeOutcome SimNode::RunEpisode(int64_t seed) {
   chunks_ = 0;
   refused_answer_seq_ = -1;
   refusals_logged_.clear();
+  obs_window_.clear();
+  episode_obs_.clear();
+  acked_.clear();
+  fill_requests_.clear();
   noise_->Reset();
   noise_rng_.seed(static_cast<uint64_t>(seed) ^ kNoiseStream);
   task_->Reset(static_cast<uint64_t>(seed));
@@ -209,7 +307,7 @@ EpisodeOutcome SimNode::RunEpisode(int64_t seed) {
   o.seed = seed;
   PublishConfig();
   PublishEvent(EpisodeEventKind::kReset, o);
-  PublishEvent(EpisodeEventKind::kStart, o);
+  start_event_ = PublishEvent(EpisodeEventKind::kStart, o);
   if (config_.clock == "lockstep") {
     RunLockstep(&o);
   } else {
@@ -220,7 +318,9 @@ EpisodeOutcome SimNode::RunEpisode(int64_t seed) {
   o.late_chunks = late_chunks_;
   o.chunks_refused = bad_chunks_;
   o.chunks_accepted = chunks_;
-  PublishEvent(EpisodeEventKind::kEnd, o);
+  EpisodeEvent end = PublishEvent(EpisodeEventKind::kEnd, o);
+  AwaitEndAcks(end);
+  start_event_.reset();
   return o;
 }
 
@@ -326,15 +426,25 @@ std::vector<EpisodeOutcome> SimNode::Run() {
     }
     return outcomes;
   }
+  // Idle, the config is announced again every second: a runner that missed it (a lost
+  // message) still sees this simulator come up.
+  auto next_announce = Clock::now() + std::chrono::seconds(1);
   while (!stop_.load()) {
     if (commands_.empty()) {
       HandleSurviving(transport_, std::chrono::milliseconds(100), "sgad-sim " + config_.client_id, &handler_errors_);
+      ServeFills();  // a logger may still ask for observations of the last episode
+      if (Clock::now() >= next_announce) {
+        PublishConfig();
+        next_announce = Clock::now() + std::chrono::seconds(1);
+      }
       continue;
     }
     const SimCommand c = commands_.front();
     commands_.pop_front();
     if (c.kind == SimCommandKind::kShutdown) break;
     if (c.kind == SimCommandKind::kReset && Reconfigure(c.overrides)) {
+      episode_command_seq_ = c.seq;
+      episode_command_utime_ = c.utime;
       outcomes.push_back(RunEpisode(c.seed));
     }
   }

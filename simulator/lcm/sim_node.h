@@ -60,6 +60,10 @@ class SimNode {
   /// bytes that did not decode, inconsistent messages, and handler errors (logged with
   /// their channel). Chunks that decode but do not fit the episode count as bad chunks.
   int64_t rejected_messages() const;
+  /// Observations re-published for a logger that lacked them, since start.
+  int64_t filled_observations() const { return filled_; }
+  /// END events whose acknowledgements did not all arrive within end_ack_timeout_s.
+  int64_t unacknowledged_ends() const { return unacked_ends_; }
   /// The task (read-only view).
   const Task& task() const { return *task_; }
 
@@ -82,7 +86,17 @@ class SimNode {
   /// Publishes the last observation again, unchanged but for its utime (a lost message
   /// or a restarted policy then still gets answered).
   void ResendObservation();
-  void PublishEvent(EpisodeEventKind kind, const EpisodeOutcome& o);
+  /// Publishes a new event and returns it (as sent, for re-sending).
+  EpisodeEvent PublishEvent(EpisodeEventKind kind, const EpisodeOutcome& o);
+  /// Publishes `e` again, unchanged but for its utime (receivers take it once by client,
+  /// episode and seq).
+  void RepublishEvent(EpisodeEvent& e);
+  /// With end_ack_from: re-sends END until every process named there acknowledged it
+  /// (or end_ack_timeout_s passed, logged and counted), re-publishing the observations a
+  /// logger asks for meanwhile.
+  void AwaitEndAcks(EpisodeEvent& end);
+  /// Re-publishes the observations asked for by a logger on the fill channel.
+  void ServeFills();
   void PublishConfig();
   /// Applies a RESET command's overrides; returns false (logged) if they are invalid.
   bool Reconfigure(const std::vector<std::string>& overrides);
@@ -98,7 +112,14 @@ class SimNode {
   std::unique_ptr<Task> task_;
   std::unique_ptr<ActionNoise> noise_;
   std::mt19937_64 noise_rng_;
-  SubscriptionId chunk_sub_ = 0, command_sub_ = 0;
+  SubscriptionId chunk_sub_ = 0, command_sub_ = 0, ack_sub_ = 0;
+  std::deque<std::vector<double>> obs_window_;  // obs of the last obs_history steps, oldest first
+  std::vector<Observation> episode_obs_;  // every observation of the current (or last) episode, by step
+  std::set<std::string> acked_;           // who acknowledged the current episode's END
+  std::set<int> fill_requests_;           // steps a logger asked for, not yet re-published
+  std::optional<EpisodeEvent> start_event_;  // the current episode's START, as sent
+  int64_t episode_command_seq_ = -1, episode_command_utime_ = 0;  // the command that started it
+  int64_t filled_ = 0, unacked_ends_ = 0;
   std::optional<Chunk> latest_;          // newest valid chunk of the current episode
   std::optional<Observation> last_obs_;  // the last observation published
   int64_t episode_id_ = -1;

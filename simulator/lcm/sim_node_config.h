@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "common/config/config.h"
 #include "common/transport/node_link.h"
@@ -23,6 +24,16 @@ struct SimNodeConfig : NodeLink {  // lcm, channels
   double chunk_timeout_s = 5.0;     ///< lockstep: hold after waiting this long for a chunk, s
   double resend_period_s = 0.25;    ///< lockstep: re-send an unanswered observation this often, s
   double realtime_factor = 1.0;     ///< realtime: simulated seconds per wall second
+  /// Earlier observations each observation carries (its history), so the policy sees
+  /// the history this simulator saw even when messages are lost; at least the policy's
+  /// To - 1 for that. 0: none (the policy then uses the observations that arrived).
+  int obs_history = 4;
+  /// Processes that must acknowledge each END ("rollout", "logger"): END is re-sent every
+  /// end_resend_s until each did (or end_ack_timeout_s passed), and a logger's request
+  /// for missing observations is answered meanwhile. Empty: END is sent once.
+  std::vector<std::string> end_ack_from;
+  double end_resend_s = 0.25;       ///< re-send an unacknowledged END this often, s
+  double end_ack_timeout_s = 30.0;  ///< give up waiting for END's acknowledgements after this, s
   int64_t seed = 0;                 ///< seed of the first episode; episode i uses seed + i
   int episodes = 1;                 ///< episodes to run, then exit; 0: run episodes on commands
 
@@ -39,6 +50,10 @@ struct SimNodeConfig : NodeLink {  // lcm, channels
     a.Field("chunk_timeout_s", chunk_timeout_s, AtLeast(0.001));
     a.Field("resend_period_s", resend_period_s, AtLeast(0.001));
     a.Field("realtime_factor", realtime_factor, AtLeast(0.01));
+    a.Field("obs_history", obs_history, InRange(0, 64));
+    a.Field("end_ack_from", end_ack_from);
+    a.Field("end_resend_s", end_resend_s, InRange(0.001, 60.0));
+    a.Field("end_ack_timeout_s", end_ack_timeout_s, InRange(0.01, 3600.0));
     a.Field("seed", seed);
     a.Field("episodes", episodes, InRange(0, 100000000));
   }

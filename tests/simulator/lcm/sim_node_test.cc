@@ -2,6 +2,8 @@
 
 #include "simulator/lcm/sim_node.h"
 
+#include "common/messages/translate.h"
+
 #include <functional>
 
 #include <catch2/catch.hpp>
@@ -343,6 +345,155 @@ TEST_CASE("an inconsistent chunk message is refused and counted", "[sim_node]") 
   const EpisodeOutcome o = node.Run().at(0);
   CHECK(o.held_steps == 4);
   CHECK(o.chunks_refused == requests);
+}
+
+}  // namespace sgad
+
+// ---- Loss: what a simulator does so that a lost message changes nothing ----
+
+namespace sgad {
+namespace {
+
+/// Publishes an acknowledgement of `episode` of sim0 from `sender`.
+void Ack(Transport& t, const std::string& sender, int64_t episode, std::vector<int> missing = {}) {
+  EpisodeAck a;
+  a.utime = NowUtime();
+  a.sender = sender;
+  a.client_id = "sim0";
+  a.episode_id = episode;
+  a.missing_steps = std::move(missing);
+  PublishMessage(t, "SGAD_EPISODE_ACK", a);
+}
+
+}  // namespace
+
+TEST_CASE("every observation carries the obs of the steps before it", "[sim_node]") {
+  SimNodeConfig config = Config(9);
+  config.episodes = 1;
+  config.obs_history = 3;
+  Transport transport(config.lcm);
+  Responder responder(transport);
+  SimNode node(config, transport, "yaml\n");
+  node.Run();
+  transport.Handle(std::chrono::milliseconds(10));  // the last observation
+  const std::vector<observation_t>& seen = responder.observations;
+  REQUIRE(seen.size() == 10);
+  for (size_t k = 0; k < seen.size(); ++k) {
+    INFO("step " << k);
+    const size_t first = k >= 3 ? k - 3 : 0;
+    REQUIRE(seen[k].num_history == static_cast<int>(k - first));
+    for (size_t j = first; j < k; ++j) CHECK(seen[k].history[j - first] == seen[j].obs);
+  }
+}
+
+TEST_CASE("END is re-sent, unchanged but for its time, until every process named acknowledges it",
+          "[sim_node]") {
+  SimNodeConfig config = Config(5);
+  config.episodes = 1;
+  config.end_ack_from = {"rollout", "logger"};
+  config.end_resend_s = 0.01;
+  Transport transport(config.lcm);
+  Responder responder(transport);
+  std::vector<EpisodeEvent> ends;
+  SubscribeMessages<EpisodeEvent>(transport, "SGAD_EPISODE", [&](const EpisodeEvent& e, const MessageInfo&) {
+    if (e.kind != EpisodeEventKind::kEnd) return;
+    ends.push_back(e);
+    if (ends.size() == 2) Ack(transport, "rollout", e.outcome.episode_id);
+    if (ends.size() == 2) Ack(transport, "stranger", e.outcome.episode_id);  // not waited for
+    if (ends.size() == 4) Ack(transport, "logger", e.outcome.episode_id + 1);  // another episode
+    if (ends.size() == 5) Ack(transport, "logger", e.outcome.episode_id);
+  });
+  SimNode node(config, transport, "yaml\n");
+  const std::vector<EpisodeOutcome> out = node.Run();
+  REQUIRE(out.size() == 1);
+  REQUIRE(ends.size() >= 5);
+  for (const EpisodeEvent& e : ends) {
+    CHECK(e.seq == ends[0].seq);  // receivers take it once by client, episode and seq
+    CHECK(e.outcome.steps == 5);
+  }
+  CHECK(node.unacknowledged_ends() == 0);
+}
+
+TEST_CASE("an END nobody acknowledges is given up after end_ack_timeout_s, counted", "[sim_node]") {
+  SimNodeConfig config = Config(4);
+  config.episodes = 2;
+  config.end_ack_from = {"rollout"};
+  config.end_resend_s = 0.02;
+  config.end_ack_timeout_s = 0.1;
+  Transport transport(config.lcm);
+  Responder responder(transport);
+  SimNode node(config, transport, "yaml\n");
+  const auto t0 = std::chrono::steady_clock::now();
+  CHECK(node.Run().size() == 2);
+  CHECK(std::chrono::steady_clock::now() - t0 >= std::chrono::milliseconds(200));
+  CHECK(node.unacknowledged_ends() == 2);
+}
+
+TEST_CASE("observations a logger asks for are re-published on the fill channel", "[sim_node]") {
+  SimNodeConfig config = Config(6);
+  config.episodes = 1;
+  config.end_ack_from = {"logger"};
+  config.end_resend_s = 0.01;
+  Transport transport(config.lcm);
+  Responder responder(transport);
+  std::vector<Observation> fills;
+  int64_t episode = -1;
+  SubscribeMessages<EpisodeEvent>(transport, "SGAD_EPISODE", [&](const EpisodeEvent& e, const MessageInfo&) {
+    if (e.kind != EpisodeEventKind::kEnd || episode >= 0) return;
+    episode = e.outcome.episode_id;
+    Ack(transport, "logger", episode, {1, 4, 99});  // 99: no such step, ignored
+  });
+  SubscribeMessages<Observation>(transport, "SGAD_FILL", [&](const Observation& o, const MessageInfo&) {
+    fills.push_back(o);
+    if (fills.size() == 2) Ack(transport, "logger", episode);
+  });
+  SimNode node(config, transport, "yaml\n");
+  node.Run();
+  REQUIRE(fills.size() == 2);
+  CHECK(node.filled_observations() == 2);
+  CHECK(node.unacknowledged_ends() == 0);
+  const std::vector<observation_t>& seen = responder.observations;
+  for (const Observation& f : fills) {
+    REQUIRE((f.step == 1 || f.step == 4));
+    const observation_t& original = seen.at(static_cast<size_t>(f.step));
+    CHECK(f.seq == original.seq);
+    CHECK(f.obs == original.obs);
+    CHECK(f.state == original.state);
+    CHECK(f.action == original.action);
+    CHECK(static_cast<int>(f.history.size()) == original.num_history);
+  }
+}
+
+TEST_CASE("a repeated RESET of the running episode gets its START again", "[sim_node]") {
+  SimNodeConfig config = Config(12);
+  config.episodes = 0;
+  Transport transport(config.lcm);
+  Responder responder(transport);
+  SimCommand reset;
+  reset.utime = NowUtime();
+  reset.seq = 3;
+  reset.client_id = "sim0";
+  reset.seed = 11;
+  std::vector<EpisodeEvent> starts;
+  SubscribeMessages<EpisodeEvent>(transport, "SGAD_EPISODE", [&](const EpisodeEvent& e, const MessageInfo&) {
+    if (e.kind == EpisodeEventKind::kStart) {
+      starts.push_back(e);
+      if (starts.size() == 1) PublishMessage(transport, "SGAD_SIM_CMD", reset);  // START "lost"
+    }
+    if (e.kind == EpisodeEventKind::kEnd) {
+      PublishMessage(transport, "SGAD_SIM_CMD", reset);  // after the episode: nothing again
+      SimCommand shutdown = reset;
+      shutdown.seq = 4;
+      shutdown.kind = SimCommandKind::kShutdown;
+      PublishMessage(transport, "SGAD_SIM_CMD", shutdown);
+    }
+  });
+  SimNode node(config, transport, "yaml\n");
+  PublishMessage(transport, "SGAD_SIM_CMD", reset);
+  REQUIRE(node.Run().size() == 1);
+  REQUIRE(starts.size() == 2);
+  CHECK(starts[1].seq == starts[0].seq);
+  CHECK(starts[1].outcome.seed == 11);
 }
 
 }  // namespace sgad
