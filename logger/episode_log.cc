@@ -1,5 +1,6 @@
 #include "logger/episode_log.h"
 
+#include <algorithm>
 #include <limits>
 #include <stdexcept>
 
@@ -14,7 +15,22 @@ EpisodeLog::EpisodeLog(std::string client_id, int64_t episode_id, std::string ta
     : client_id_(std::move(client_id)), episode_id_(episode_id), task_(std::move(task)) {}
 
 void EpisodeLog::AddObservation(Observation o) {
+  if (o.done && done_step_ < 0) done_step_ = o.step;
   observations_.emplace(o.step, std::move(o));  // keeps the first of a step
+}
+
+int EpisodeLog::final_step() const {
+  if (ended_) return outcome_.steps;
+  return done_step_;
+}
+
+std::vector<int> EpisodeLog::MissingSteps(size_t max) const {
+  std::vector<int> missing;
+  const int last = final_step();
+  for (int step = 0; step <= last && missing.size() < max; ++step) {
+    if (!observations_.count(step)) missing.push_back(step);
+  }
+  return missing;
 }
 
 void EpisodeLog::AddChunk(ActionChunk c) { chunks_.emplace(c.obs_seq, std::move(c)); }
@@ -143,13 +159,26 @@ RobomimicEpisode EpisodeLog::ToRobomimic(const std::vector<std::pair<std::string
   e.attributes["client_id"] = client_id_;
   e.attributes["episode_id"] = episode_id_;
   e.attributes["task"] = task_;
-  e.attributes["seed"] = outcome_.seed;
-  e.attributes["score"] = outcome_.score;
-  e.attributes["success"] = outcome_.success;
-  e.attributes["late_chunks"] = static_cast<int64_t>(outcome_.late_chunks);
-  e.attributes["held_steps"] = static_cast<int64_t>(outcome_.held_steps);
+  EpisodeOutcome outcome = outcome_;
+  if (!ended_) {
+    // END never arrived: what the observations say of the outcome.
+    outcome.seed = obs.front()->episode_seed;
+    outcome.score = 0.0;
+    for (const Observation* o : obs) {
+      outcome.score = std::max(outcome.score, o->reward);
+      outcome.success = outcome.success || o->success;
+      outcome.held_steps += o->held ? 1 : 0;
+    }
+  }
+  e.attributes["seed"] = outcome.seed;
+  e.attributes["score"] = outcome.score;
+  e.attributes["success"] = outcome.success;
+  e.attributes["end_event"] = ended_;
+  e.attributes["late_chunks"] = static_cast<int64_t>(outcome.late_chunks);
+  e.attributes["held_steps"] = static_cast<int64_t>(outcome.held_steps);
+  const int last = std::max(final_step(), obs.back()->step);
   e.attributes["missing_observations"] =
-      static_cast<int64_t>(obs.back()->step - obs.front()->step + 1 - static_cast<int>(obs.size()));
+      static_cast<int64_t>(last - std::min(0, obs.front()->step) + 1 - static_cast<int>(obs.size()));
   return e;
 }
 

@@ -45,6 +45,14 @@ class EpisodeLog {
   bool has_final_observation() const;
   /// Observations kept.
   int num_observations() const { return static_cast<int>(observations_.size()); }
+  /// True once an observation with `done` arrived.
+  bool has_done_observation() const { return done_step_ >= 0; }
+  /// The episode's last step: END's step count, else the step of its done observation;
+  /// -1 while neither arrived.
+  int final_step() const;
+  /// Steps in 0..final_step() whose observation has not arrived, ascending, at most `max`
+  /// of them (empty while final_step() is unknown).
+  std::vector<int> MissingSteps(size_t max) const;
 
   /// The robomimic demo: N = (observations - 1) samples pairing each observation with the
   /// next one; obs split by `keys` (name, size), or one key "obs" when they do not add up
@@ -52,7 +60,10 @@ class EpisodeLog {
   /// chunks/* holds every chunk's actions, timing, candidates and the h it reports.
   /// Typed attributes: client_id, task, sampler, chunk_shape (strings); episode_id, seed,
   /// late_chunks, held_steps, missing_observations, sampler_num_samples (int64); score,
-  /// sampler_beta (float64); success (bool).
+  /// sampler_beta (float64); success, end_event (bool). Without the END event (end_event
+  /// false) seed, success and held_steps come from the observations, score is the
+  /// largest reward and late_chunks 0. missing_observations counts the steps up to the
+  /// final one that never arrived.
   /// Throws std::runtime_error if fewer than two observations arrived.
   RobomimicEpisode ToRobomimic(const std::vector<std::pair<std::string, int>>& keys) const;
   /// The robomimic demo with obs split by the named keys the observations carry (one key
@@ -72,6 +83,7 @@ class EpisodeLog {
   std::map<int64_t, ActionChunk> chunks_;    // by obs_seq
   EpisodeOutcome outcome_;
   bool ended_ = false;
+  int done_step_ = -1;  // step of the first done observation, -1: none
   std::string sim_config_;
 };
 

@@ -1,5 +1,7 @@
 #include "logger/logger_node.h"
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
@@ -27,12 +29,16 @@ LoggerNode::LoggerNode(const LoggerConfig& config, Transport& transport, std::st
   SubscribeOptions regex;
   regex.regex = true;
 
-  subscriptions_.push_back(SubscribeMessages<Observation>(
-      transport_, ch.observation_prefix + ".*",
-      [this](const Observation& m, const MessageInfo&) {
-        if (EpisodeLog* e = Episode(m.client_id, m.episode_id, m.task)) e->AddObservation(m);
-      },
-      regex));
+  const auto on_observation = [this](const Observation& m, const MessageInfo& info) {
+    if (EpisodeLog* e = Episode(m.client_id, m.episode_id, m.task)) {
+      if (m.done) done_at_.emplace(EpisodeKey{m.client_id, m.episode_id}, info.recv_utime);
+      e->AddObservation(m);
+    }
+  };
+  subscriptions_.push_back(
+      SubscribeMessages<Observation>(transport_, ch.observation_prefix + ".*", on_observation, regex));
+  // Observations a simulator re-publishes because this logger asked for them.
+  subscriptions_.push_back(SubscribeMessages<Observation>(transport_, ch.observation_fill, on_observation));
   subscriptions_.push_back(SubscribeMessages<ActionChunk>(
       transport_, ch.action_prefix + ".*",
       [this](const ActionChunk& m, const MessageInfo&) {
@@ -43,10 +49,16 @@ LoggerNode::LoggerNode(const LoggerConfig& config, Transport& transport, std::st
       transport_, ch.episode, [this](const EpisodeEvent& m, const MessageInfo& info) {
         if (m.kind != EpisodeEventKind::kEnd) return;
         const EpisodeOutcome& o = m.outcome;
+        if (written_keys_.count({o.client_id, o.episode_id})) {
+          // A re-sent END of an episode written already: our acknowledgement was lost.
+          PublishAck({o.client_id, o.episode_id}, {});
+          return;
+        }
         EpisodeLog* e = Episode(o.client_id, o.episode_id, o.task);
         if (e == nullptr) return;
         e->SetOutcome(o);
-        ended_at_[{o.client_id, o.episode_id}] = info.recv_utime;
+        // The first END counts: re-sent ones do not put off giving up on missing steps.
+        ended_at_.emplace(EpisodeKey{o.client_id, o.episode_id}, info.recv_utime);
       }));
   subscriptions_.push_back(transport_.Subscribe<policy_status_t>(
       ch.status, [this](const policy_status_t& m, const MessageInfo&) {
@@ -100,6 +112,7 @@ LoggerNode::~LoggerNode() {
 EpisodeLog* LoggerNode::Episode(const std::string& client, int64_t episode,
                                 const std::string& task) {
   const EpisodeKey key{client, episode};
+  if (written_keys_.count(key)) return nullptr;  // late or re-sent messages of a written episode
   auto found = open_.find(key);
   if (found == open_.end() && static_cast<int>(open_.size()) >= config_.max_open_episodes) {
     ExpireOpen();
@@ -137,6 +150,8 @@ void LoggerNode::ExpireOpen() {
       spdlog::error("sgad-logger: {}: episode {} of {} dropped: no END and no message for {:.0f} s",
                     config_.out, it->first.second, it->first.first, config_.open_episode_timeout_s);
       active_at_.erase(it->first);
+      done_at_.erase(it->first);
+      requested_at_.erase(it->first);
       it = open_.erase(it);
     } else {
       ++it;
@@ -161,18 +176,73 @@ void LoggerNode::WriteMasks() {
   }
 }
 
+void LoggerNode::PublishAck(const EpisodeKey& key, const std::vector<int>& missing) {
+  EpisodeAck a;
+  a.utime = NowUtime();
+  a.seq = ack_seq_++;
+  a.sender = "logger";
+  a.client_id = key.first;
+  a.episode_id = key.second;
+  a.missing_steps = missing;
+  try {
+    PublishMessage(transport_, config_.channels.episode_ack, a);
+  } catch (const std::exception& ex) {
+    ++errors_;
+    spdlog::error("sgad-logger: acknowledgement of episode {} of {} not sent: {}", key.second,
+                  key.first, ex.what());
+  }
+}
+
+void LoggerNode::MarkWritten(const EpisodeKey& key) {
+  constexpr size_t kMaxWrittenKeys = 65536;
+  if (!written_keys_.insert(key).second) return;
+  written_order_.push_back(key);
+  if (written_order_.size() > kMaxWrittenKeys) {
+    written_keys_.erase(written_order_.front());
+    written_order_.pop_front();
+  }
+}
+
 void LoggerNode::WriteFinished(bool shutting_down) {
   const int64_t now = NowUtime();
+  const auto us = [](double s) { return static_cast<int64_t>(s * 1e6); };
+  // Requests name at most this many steps (a message well under the size limits).
+  constexpr size_t kMaxRequested = 4096;
   for (auto it = open_.begin(); it != open_.end();) {
     EpisodeLog& e = *it->second;
-    const auto ended = ended_at_.find(it->first);
-    const bool ready =
-        e.ended() && ended != ended_at_.end() &&
-        (shutting_down || e.has_final_observation() ||
-         now - ended->second > static_cast<int64_t>(config_.end_grace_s * 1e6));
+    const EpisodeKey key = it->first;
+    const auto ended = ended_at_.find(key);
+    const auto done = done_at_.find(key);
+    const std::vector<int> missing = e.MissingSteps(kMaxRequested);
+    const bool complete = e.final_step() >= 0 && missing.empty();
+    bool ready = false;
+    if (e.ended() && ended != ended_at_.end()) {
+      // Every observation up to END's step arrived, or they were asked for long enough.
+      ready = shutting_down || complete ||
+              now - ended->second > std::max(us(config_.end_grace_s), us(config_.fill_timeout_s));
+    } else if (e.has_done_observation() && done != done_at_.end()) {
+      // END lost (or not sent): the done observation and every one before it suffice.
+      ready = (complete && now - done->second > us(config_.end_timeout_s)) || shutting_down;
+    }
     if (!ready) {
+      if (!missing.empty()) {
+        auto& last = requested_at_[key];
+        if (now - last >= us(config_.fill_request_s)) {
+          PublishAck(key, missing);
+          last = now;
+          ++fill_requests_;
+        }
+      }
       ++it;
       continue;
+    }
+    if (!complete) {
+      ++gappy_;
+      std::string steps;
+      const std::vector<int> all = e.MissingSteps(64);
+      for (int s : all) steps += (steps.empty() ? "" : ",") + std::to_string(s);
+      spdlog::warn("sgad-logger: {}: episode {} of {} written with observations missing (steps {}{})",
+                   config_.out, key.second, key.first, steps, all.size() == 64 ? ",..." : "");
     }
     try {
       RobomimicEpisode episode = e.ToRobomimic();
@@ -190,8 +260,12 @@ void LoggerNode::WriteFinished(bool shutting_down) {
       spdlog::error("sgad-logger: {}: episode {} of {} not recorded: {}", config_.out, e.episode_id(),
                     e.client_id(), ex.what());
     }
-    ended_at_.erase(it->first);
-    active_at_.erase(it->first);
+    if (e.ended()) PublishAck(key, {});  // the simulator may stop re-sending END
+    MarkWritten(key);
+    ended_at_.erase(key);
+    active_at_.erase(key);
+    done_at_.erase(key);
+    requested_at_.erase(key);
     it = open_.erase(it);
     WriteStatus();
   }
@@ -223,6 +297,16 @@ void LoggerNode::SpinOnce(std::chrono::milliseconds timeout) {
     spdlog::error("sgad-logger: {}", e.what());
   }
   WriteFinished(false);
+  if (config_.announce_period_s > 0) {
+    const int64_t now = NowUtime();
+    if (next_announce_utime_ == 0) next_announce_utime_ = now + static_cast<int64_t>(config_.announce_period_s * 1e6);
+    if (now >= next_announce_utime_) {
+      // Again, for a runner that missed the first announcement (a lost message).
+      PublishProcessConfig(transport_, config_.channels.config, "sgad-logger", config_.out,
+                           configs_["sgad-logger:" + config_.out], 0);
+      next_announce_utime_ = now + static_cast<int64_t>(config_.announce_period_s * 1e6);
+    }
+  }
 }
 
 void LoggerNode::Run() {

@@ -8,8 +8,10 @@
 
 #include <atomic>
 #include <chrono>
+#include <deque>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -47,6 +49,10 @@ class LoggerNode {
   int episodes_written() const { return static_cast<int>(written_.size()); }
   /// Messages that could not be recorded (e.g. an episode too short to form a demo).
   int64_t errors() const { return errors_; }
+  /// Requests for missing observations sent (one per episode and request period).
+  int64_t fill_requests() const { return fill_requests_; }
+  /// Episodes written with observations missing (after fill_timeout_s).
+  int64_t episodes_with_gaps() const { return gappy_; }
   /// Episodes in progress (messages seen, not yet written or dropped).
   int open_episodes() const { return static_cast<int>(open_.size()); }
   /// Messages refused on the logger's subscriptions since start: bytes that did not
@@ -66,6 +72,11 @@ class LoggerNode {
   /// passed, or all ended ones when shutting down).
   void WriteFinished(bool shutting_down);
   void WriteStatus();
+  /// Publishes an acknowledgement of episode `key` (complete when `missing` is empty).
+  void PublishAck(const EpisodeKey& key, const std::vector<int>& missing);
+  /// Remembers that `key` was written (bounded), so its late messages are ignored and a
+  /// re-sent END is acknowledged again.
+  void MarkWritten(const EpisodeKey& key);
   /// The output, created on the first episode with that episode's env_args.
   RobomimicWriter& Writer(const std::string& env_args);
   /// Rewrites mask/train and mask/valid over every demo written so far.
@@ -79,6 +90,12 @@ class LoggerNode {
   std::map<EpisodeKey, std::unique_ptr<EpisodeLog>> open_;
   std::map<EpisodeKey, int64_t> ended_at_;  // utime the END event arrived
   std::map<EpisodeKey, int64_t> active_at_;  // utime of the last message of each open episode
+  std::map<EpisodeKey, int64_t> done_at_;    // utime the done observation arrived
+  std::map<EpisodeKey, int64_t> requested_at_;  // utime of the last request for missing observations
+  std::set<EpisodeKey> written_keys_;        // episodes written, bounded (oldest dropped)
+  std::deque<EpisodeKey> written_order_;     // written_keys_ in the order written
+  int64_t ack_seq_ = 0, fill_requests_ = 0, gappy_ = 0;
+  int64_t next_announce_utime_ = 0;
   bool refused_logged_ = false;
   std::vector<std::string> written_;
   std::map<std::string, std::string> configs_;     // "process:instance" -> YAML

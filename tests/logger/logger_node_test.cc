@@ -11,6 +11,7 @@
 #include <catch2/catch.hpp>
 
 #include "common/json/json.h"
+#include "common/messages/translate.h"
 #include "common/transport/process_config.h"
 #include "sgad/action_chunk_t.hpp"
 #include "sgad/episode_event_t.hpp"
@@ -357,6 +358,104 @@ TEST_CASE("open episodes are capped and expire without END", "[logger]") {
   setup.transport.Publish("SGAD_OBS_c", o);
   node.SpinOnce(std::chrono::milliseconds(50));
   CHECK(node.open_episodes() == 1);
+}
+
+}  // namespace sgad
+
+// ---- Loss: the logger holds every episode whatever messages were lost ----
+
+namespace sgad {
+namespace {
+
+/// Collects the logger's acknowledgements.
+struct AckEar {
+  explicit AckEar(Transport& t) {
+    SubscribeMessages<EpisodeAck>(t, "SGAD_EPISODE_ACK", [this](const EpisodeAck& a, const MessageInfo&) {
+      acks.push_back(a);
+    });
+  }
+  std::vector<EpisodeAck> acks;
+};
+
+/// Spins `node` until `done()` or 3 s pass.
+template <typename Done>
+void SpinUntil(LoggerNode& node, Done done) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  while (!done() && std::chrono::steady_clock::now() < deadline) node.SpinOnce(std::chrono::milliseconds(10));
+}
+
+}  // namespace
+
+TEST_CASE("an episode whose END is lost is written once its done observation and all before it arrived",
+          "[logger]") {
+  LoggerSetup setup("end_lost");
+  setup.config.end_timeout_s = 0.1;
+  LoggerNode node(setup.config, setup.transport, "out: here\n");
+  for (int step = 0; step <= 4; ++step) {
+    observation_t o = PushTObs(step, step == 4);
+    o.episode_seed = 77;
+    setup.transport.Publish("SGAD_OBS_sim0", o);
+  }
+  SpinUntil(node, [&] { return node.episodes_written() == 1; });
+  REQUIRE(node.episodes_written() == 1);
+  const RobomimicReader reader(setup.path);
+  const RobomimicEpisode e = reader.ReadEpisode(reader.DemoNames().at(0));
+  CHECK(e.NumSamples() == 4);
+  CHECK(e.attributes.at("end_event") == AttributeValue(false));
+  CHECK(e.attributes.at("seed") == AttributeValue(int64_t{77}));
+  CHECK(e.attributes.at("score") == AttributeValue(0.1 * 4));  // the largest reward
+  CHECK(e.attributes.at("missing_observations") == AttributeValue(int64_t{0}));
+}
+
+TEST_CASE("missing observations are asked for, and the episode is written complete once they arrive",
+          "[logger]") {
+  LoggerSetup setup("fill");
+  setup.config.fill_request_s = 0.02;
+  AckEar ear(setup.transport);
+  LoggerNode node(setup.config, setup.transport, "out: here\n");
+  for (int step : {0, 1, 3, 4}) setup.transport.Publish("SGAD_OBS_sim0", PushTObs(step, step == 4));
+  setup.transport.Publish("SGAD_EPISODE", End("sim0", "push_t", 4, 5));
+  SpinUntil(node, [&] { return !ear.acks.empty(); });
+  REQUIRE(!ear.acks.empty());
+  CHECK(ear.acks[0].sender == "logger");
+  CHECK(ear.acks[0].client_id == "sim0");
+  CHECK(ear.acks[0].missing_steps == std::vector<int>{2});
+  CHECK(node.episodes_written() == 0);
+  setup.transport.Publish("SGAD_FILL", PushTObs(2, false));  // what the simulator re-publishes
+  SpinUntil(node, [&] { return node.episodes_written() == 1 && ear.acks.back().missing_steps.empty(); });
+  REQUIRE(node.episodes_written() == 1);
+  CHECK(node.fill_requests() >= 1);
+  REQUIRE(ear.acks.back().missing_steps.empty());  // complete: the simulator may stop
+  const size_t acks = ear.acks.size();
+  // A re-sent END (our acknowledgement lost) is acknowledged again; late messages of the
+  // written episode open nothing.
+  setup.transport.Publish("SGAD_EPISODE", End("sim0", "push_t", 4, 5));
+  setup.transport.Publish("SGAD_OBS_sim0", PushTObs(3, false));
+  SpinUntil(node, [&] { return ear.acks.size() > acks; });
+  REQUIRE(ear.acks.size() == acks + 1);
+  CHECK(ear.acks.back().missing_steps.empty());
+  CHECK(node.open_episodes() == 0);
+  CHECK(node.episodes_written() == 1);
+  const RobomimicReader reader(setup.path);
+  const RobomimicEpisode e = reader.ReadEpisode(reader.DemoNames().at(0));
+  CHECK(e.NumSamples() == 4);
+  CHECK(e.attributes.at("missing_observations") == AttributeValue(int64_t{0}));
+  CHECK(e.attributes.at("end_event") == AttributeValue(true));
+}
+
+TEST_CASE("observations that never come are given up after fill_timeout_s, counted", "[logger]") {
+  LoggerSetup setup("gaps");
+  setup.config.fill_request_s = 0.02;
+  setup.config.fill_timeout_s = 0.2;
+  LoggerNode node(setup.config, setup.transport, "out: here\n");
+  for (int step : {0, 1, 3, 4}) setup.transport.Publish("SGAD_OBS_sim0", PushTObs(step, step == 4));
+  setup.transport.Publish("SGAD_EPISODE", End("sim0", "push_t", 4, 5));
+  SpinUntil(node, [&] { return node.episodes_written() == 1; });
+  REQUIRE(node.episodes_written() == 1);
+  CHECK(node.episodes_with_gaps() == 1);
+  const RobomimicReader reader(setup.path);
+  const RobomimicEpisode e = reader.ReadEpisode(reader.DemoNames().at(0));
+  CHECK(e.attributes.at("missing_observations") == AttributeValue(int64_t{1}));
 }
 
 }  // namespace sgad
