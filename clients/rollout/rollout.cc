@@ -375,6 +375,16 @@ void EpisodeDriver::WaitReady(const std::vector<std::string>& configured,
   }
 }
 
+void EpisodeDriver::Acknowledge(const std::string& client, int64_t episode_id) {
+  EpisodeAck a;
+  a.utime = NowUtime();
+  a.seq = ack_seq_++;
+  a.sender = "rollout";
+  a.client_id = client;
+  a.episode_id = episode_id;
+  PublishMessage(transport_, channels_.episode_ack, a);
+}
+
 void EpisodeDriver::Send(Pending& p) {
   // Re-sends are byte-identical (same seq and utime), which is how simulators spot them.
   PublishMessage(transport_, channels_.sim_command, p.command);
@@ -411,17 +421,24 @@ std::vector<EpisodeOutcome> EpisodeDriver::Run(const std::vector<std::string>& c
   for (Pending& p : pending) start_next(p);
 
   std::vector<EpisodeOutcome> results;
+  std::set<std::pair<std::string, int64_t>> taken;  // (client, episode) of every END taken
   auto last_progress = Clock::now();
   while (results.size() < seeds.size()) {
     HandleSurviving(transport_, std::chrono::milliseconds(20), "sgad-rollout", &handler_errors_);
     for (const EpisodeEvent& e : events_) {
       const EpisodeOutcome& r = e.outcome;
+      if (e.kind == EpisodeEventKind::kEnd && taken.count({r.client_id, r.episode_id})) {
+        Acknowledge(r.client_id, r.episode_id);  // a re-sent END: our acknowledgement was lost
+        continue;
+      }
       for (Pending& p : pending) {
         if (!p.active || p.client != r.client_id || p.seeds.front() != r.seed) continue;
         if (e.kind == EpisodeEventKind::kEnd) {
           // An END before this command's RESET/START is the end of an episode the
           // command interrupted.
           if (!p.started) continue;
+          taken.insert({r.client_id, r.episode_id});
+          Acknowledge(r.client_id, r.episode_id);
           results.push_back(r);
           last_progress = Clock::now();
           if (progress) progress(r, static_cast<int>(results.size()), static_cast<int>(seeds.size()));
@@ -643,6 +660,9 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
         sc.channels = config.channels;
         sc.client_id = id;
         sc.episodes = 0;  // command mode: this runner sends the seeds
+        // END is re-sent until this runner (and the logger) took it: no lost episode.
+        sc.end_ack_from = {"rollout"};
+        if (config.record) sc.end_ack_from.push_back("logger");
         sc = WithOverrides(sc, overrides);
         WriteFile(dir / (id + ".yaml"), ConfigToYaml(sc));
         procs.sims.push_back(std::make_unique<ChildProcess>(

@@ -214,8 +214,11 @@ class EpisodeDriver {
   void WaitReady(const std::vector<std::string>& configured, std::chrono::milliseconds timeout,
                  const Check& check);
   /// Runs episodes `seeds` on `clients` (seed i goes to client i mod M, in order), each
-  /// reset with `overrides`. Throws RolloutError when no episode ends for
-  /// `episode_timeout` or a client never acknowledges its RESET.
+  /// reset with `overrides`. Every END taken (and every re-sent END of one taken) is
+  /// acknowledged on the episode-ack channel, so a simulator that re-sends END until
+  /// acknowledged loses no episode to a lost message; a lost START is recovered by the
+  /// re-sent RESET. Throws RolloutError when no episode ends for `episode_timeout` or a
+  /// client never acknowledges its RESET.
   std::vector<EpisodeOutcome> Run(const std::vector<std::string>& clients,
                                  const std::vector<int64_t>& seeds,
                                  const std::vector<std::string>& overrides,
@@ -241,7 +244,11 @@ class EpisodeDriver {
   bool policy_seen_ = false;
   std::map<std::string, bool> configured_;
   std::map<std::string, std::string> served_;
+  /// Acknowledges the END of (client, episode) to its simulator.
+  void Acknowledge(const std::string& client, int64_t episode_id);
+
   std::vector<EpisodeEvent> events_;  // episode events received, not yet looked at
+  int64_t ack_seq_ = 0;
   HandlerErrorCount handler_errors_;
 };
 

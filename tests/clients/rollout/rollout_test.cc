@@ -10,6 +10,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <set>
 
 #include <catch2/catch.hpp>
 
@@ -183,6 +184,64 @@ TEST_CASE("the configuration hash changes with the sampler, the overrides and th
   CHECK(ConfigHash(c, a, {"action_horizon=1"}) != base);
   std::remove(ckpt.c_str());
   CHECK_THROWS_WITH(ConfigHash(c, a, {}), Catch::Contains(ckpt));
+}
+
+}  // namespace sgad
+
+// ---- The episode driver under loss (memq://, a scripted simulator in the same process) ----
+
+#include "common/messages/translate.h"
+
+namespace sgad {
+
+TEST_CASE("the driver acknowledges every END it takes, and a repeat of one, but no END before START",
+          "[rollout]") {
+  LcmConfig lcm;
+  lcm.url = "memq://";
+  Transport transport(lcm);
+  const Channels channels;
+  std::set<int64_t> seen;
+  std::vector<EpisodeAck> acks;
+  auto event = [&](EpisodeEventKind kind, int64_t seq) {
+    EpisodeEvent e;
+    e.utime = NowUtime();
+    e.seq = seq;
+    e.kind = kind;
+    e.outcome.client_id = "sim0";
+    e.outcome.task = "push_t";
+    e.outcome.episode_id = 0;
+    e.outcome.seed = 5;
+    e.outcome.steps = 3;
+    e.outcome.score = 0.25;
+    PublishMessage(transport, channels.episode, e);
+  };
+  SubscribeMessages<SimCommand>(transport, channels.sim_command, [&](const SimCommand& c, const MessageInfo&) {
+    if (c.kind != SimCommandKind::kReset) return;
+    if (seen.insert(c.seq).second) {
+      event(EpisodeEventKind::kEnd, 1);  // its START was lost: this END is not taken
+    } else {                             // the re-sent RESET: START again, END re-sent twice
+      event(EpisodeEventKind::kStart, 0);
+      event(EpisodeEventKind::kEnd, 1);
+      event(EpisodeEventKind::kEnd, 1);
+    }
+  });
+  SubscribeMessages<EpisodeAck>(transport, channels.episode_ack, [&](const EpisodeAck& a, const MessageInfo&) {
+    acks.push_back(a);
+  });
+  EpisodeDriver driver(transport, channels);
+  const std::vector<EpisodeOutcome> out =
+      driver.Run({"sim0"}, {5}, {}, std::chrono::seconds(5), std::chrono::milliseconds(30), {}, {});
+  transport.Handle(std::chrono::milliseconds(20));
+  REQUIRE(out.size() == 1);
+  CHECK(out[0].seed == 5);
+  CHECK(out[0].score == 0.25);
+  REQUIRE(acks.size() == 2);  // the END taken and its repeat
+  for (const EpisodeAck& a : acks) {
+    CHECK(a.sender == "rollout");
+    CHECK(a.client_id == "sim0");
+    CHECK(a.episode_id == 0);
+    CHECK(a.missing_steps.empty());
+  }
 }
 
 }  // namespace sgad
