@@ -25,3 +25,6 @@ add_dependencies(hostile_netns_test sgad-policy sgad-sim sgad-logger sgad-rollou
 sgad_add_catch_test(auth_netns_test SOURCES auth_netns_test.cc
                     LIBS sgad_test_support LABELS netns)
 add_dependencies(auth_netns_test sgad-policy sgad-sim sgad-rollout sgad-keygen sgad_test_attack)
+sgad_add_catch_test(loss_netns_test SOURCES loss_netns_test.cc
+                    LIBS sgad_test_support sgad_robomimic LABELS netns)
+add_dependencies(loss_netns_test sgad-policy sgad-sim sgad-logger sgad-rollout sgad_test_relay)

@@ -1,0 +1,76 @@
+#pragma once
+
+// A seeded user-space loss injector for tests (for kernels without sch_netem): a hub
+// between several LCM connections ("ports", e.g. one multicast group per process) that
+// forwards every message heard on one port to every other port, dropping each copy with
+// probability `loss` drawn from a generator seeded by the caller, optionally after a
+// fixed delay. Put each process on its own port and every message between two processes
+// crosses the hub, so every message type can be lost. Bytes are forwarded unchanged
+// (authentication trailers included). The hub's own copies come back on the port it sent
+// them to (multicast and memq loop back) and are recognised and not forwarded again.
+// Test code only.
+
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "common/transport/transport.h"
+
+namespace sgad {
+namespace testing {
+
+/// Counters of a relay. Plain data.
+struct LossyRelayStats {
+  int64_t received = 0;   ///< messages heard from senders (own copies not counted)
+  int64_t forwarded = 0;  ///< copies sent on to another port
+  int64_t dropped = 0;    ///< copies dropped by the loss draw
+  int64_t echoes = 0;     ///< own copies heard back and ignored
+};
+
+/// The hub. Not thread-safe: one thread calls Pump.
+class LossyRelay {
+ public:
+  /// Forwards between `ports` (at least two; they must outlive the relay). Each copy is
+  /// dropped with probability `loss` (0..1) drawn from a generator seeded with `seed`,
+  /// and sent `delay` after it was heard (0: at once). Throws std::invalid_argument for
+  /// fewer than two ports or a loss outside [0, 1].
+  LossyRelay(std::vector<Transport*> ports, double loss, uint64_t seed,
+             std::chrono::microseconds delay = std::chrono::microseconds(0));
+  ~LossyRelay();
+  LossyRelay(const LossyRelay&) = delete;
+  LossyRelay& operator=(const LossyRelay&) = delete;
+
+  /// Handles every port for up to `timeout` in all, forwards what arrived and sends the
+  /// delayed copies that are due. Returns the messages heard from senders.
+  int Pump(std::chrono::milliseconds timeout);
+  /// The counters so far.
+  const LossyRelayStats& stats() const { return stats_; }
+
+ private:
+  struct Copy {
+    std::chrono::steady_clock::time_point due;
+    size_t port;
+    std::string channel;
+    std::vector<uint8_t> bytes;
+  };
+  void Heard(size_t port, const uint8_t* data, size_t size, const MessageInfo& info);
+  void Send(const Copy& c);
+  void SendDue();
+
+  std::vector<Transport*> ports_;
+  std::vector<SubscriptionId> subs_;
+  double loss_;
+  std::chrono::microseconds delay_;
+  std::mt19937_64 rng_;
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  std::vector<std::map<uint64_t, int>> expected_echoes_;  // per port: hash -> copies sent there
+  std::deque<Copy> delayed_;
+  LossyRelayStats stats_;
+};
+
+}  // namespace testing
+}  // namespace sgad
