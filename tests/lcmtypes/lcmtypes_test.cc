@@ -21,7 +21,7 @@ namespace sgad {
 namespace {
 
 using AllTypes = std::tuple<observation_t, action_chunk_t, sampler_settings_t, episode_event_t,
-                            sim_command_t, policy_status_t, process_config_t, ping_t>;
+                            sim_command_t, policy_status_t, process_config_t, ping_t, episode_ack_t>;
 
 // ---- Field-by-field equality --------------------------------------------------------
 
@@ -42,7 +42,14 @@ bool Equal(const observation_t& a, const observation_t& b) {
          a.wants_chunk == b.wants_chunk && a.action_dim == b.action_dim && a.action == b.action &&
          a.held == b.held && a.state_dim == b.state_dim && a.state == b.state &&
          a.drift_dim == b.drift_dim && a.drift_offset == b.drift_offset &&
-         a.drift_velocity == b.drift_velocity;
+         a.drift_velocity == b.drift_velocity && a.num_history == b.num_history &&
+         a.history == b.history;
+}
+
+bool Equal(const episode_ack_t& a, const episode_ack_t& b) {
+  return a.utime == b.utime && a.seq == b.seq && a.sender == b.sender && a.client_id == b.client_id &&
+         a.episode_id == b.episode_id && a.num_missing == b.num_missing &&
+         a.missing_steps == b.missing_steps;
 }
 
 bool Equal(const action_chunk_t& a, const action_chunk_t& b) {

@@ -128,6 +128,8 @@ int main(int argc, char** argv) {
     o.wants_chunk = false;
     o.action_dim = step == 0 ? 0 : 2;
     if (step == 0) o.action.clear();
+    o.num_history = 0;  // no carried history, as before it existed
+    o.history.clear();
     o.num_obs_keys = 0;  // unnamed, so only the sizes differ
     o.obs_keys.clear();
     o.obs_key_sizes.clear();

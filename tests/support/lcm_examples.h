@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "sgad/action_chunk_t.hpp"
+#include "sgad/episode_ack_t.hpp"
 #include "sgad/episode_event_t.hpp"
 #include "sgad/observation_t.hpp"
 #include "sgad/ping_t.hpp"
@@ -40,6 +41,11 @@ inline void Fill(observation_t& m) {
   m.obs_dim = 20;
   m.obs.resize(20);
   for (int i = 0; i < 20; ++i) m.obs[i] = 10.5 * i - 3;
+  m.num_history = 2;
+  m.history.assign(2, std::vector<double>(20));
+  for (int k = 0; k < 2; ++k) {
+    for (int i = 0; i < 20; ++i) m.history[k][i] = 10.5 * i - 4 - k;
+  }
   m.num_obs_keys = 2;
   m.obs_keys = {"keypoint", "agent_pos"};
   m.obs_key_sizes = {18, 2};
@@ -91,6 +97,16 @@ inline void Fill(episode_event_t& m) {
   m.held_steps = 2;
   m.chunks_accepted = 30;
   m.chunks_refused = 1;
+}
+
+inline void Fill(episode_ack_t& m) {
+  m.utime = 12;
+  m.seq = 13;
+  m.sender = "logger";
+  m.client_id = "sim3";
+  m.episode_id = 14;
+  m.num_missing = 3;
+  m.missing_steps = {0, 5, 399};
 }
 
 inline void Fill(sim_command_t& m) {

@@ -20,7 +20,7 @@ namespace sgad {
 namespace {
 
 using AllTypes = std::tuple<observation_t, action_chunk_t, sampler_settings_t, episode_event_t,
-                            sim_command_t, policy_status_t, process_config_t, ping_t>;
+                            sim_command_t, policy_status_t, process_config_t, ping_t, episode_ack_t>;
 
 template <typename Msg>
 Msg Example() {
