@@ -37,34 +37,48 @@ struct SweepResult {
   std::string log;  ///< the processes' output, for failure messages
 };
 
-SweepResult Sweep(const std::string& ckpt, int h, double loss, const std::string& name) {
+SweepResult Sweep(const std::string& ckpt, int h, double loss, const std::string& name,
+                  const std::string& key_file = "") {
   NetLab lab;
   lab.AddHost("host");
   const std::string dir = fmt::format("/tmp/sgad_loss_{}_{}", name, getpid());
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string hdf5 = dir + "/session.hdf5";
+  // With a key every process authenticates what it sends and takes only what verifies;
+  // the relay forwards the bytes, trailers included, without a key of its own.
+  const auto url = [&](int role) {
+    std::vector<std::string> args = {"--set", "lcm.url=" + Url(role)};
+    if (!key_file.empty()) args.insert(args.end(), {"--set", "lcm.key_file=" + key_file});
+    return args;
+  };
+  const auto with = [](std::vector<std::string> argv, const std::vector<std::string>& more) {
+    argv.insert(argv.end(), more.begin(), more.end());
+    return argv;
+  };
 
   LabProcess& relay = lab.Spawn("host", {std::string(SGAD_BINARY_DIR) + "/tests/sgad_test_relay", "--url",
                                          Url(kSims), "--url", Url(kPolicy), "--url", Url(kLogger), "--url",
                                          Url(kRollout), "--loss", fmt::format("{}", loss), "--seed", "7"});
   REQUIRE(relay.WaitForOutput("relay ready", std::chrono::seconds(10)));
-  lab.Spawn("host", {kBinDir + "sgad-policy", "--checkpoint", ckpt, "--set", "lcm.url=" + Url(kPolicy)});
-  LabProcess& logger = lab.Spawn("host", {kBinDir + "sgad-logger", "--out", hdf5, "--set",
-                                          "lcm.url=" + Url(kLogger), "--set", "fill_request_s=0.1"});
+  lab.Spawn("host", with({kBinDir + "sgad-policy", "--checkpoint", ckpt}, url(kPolicy)));
+  LabProcess& logger =
+      lab.Spawn("host", with({kBinDir + "sgad-logger", "--out", hdf5, "--set", "fill_request_s=0.1"}, url(kLogger)));
   std::vector<LabProcess*> sims;
   for (const char* id : {"sim0", "sim1"}) {
-    sims.push_back(&lab.Spawn("host", {kBinDir + "sgad-sim", "--client", id, "--set", "lcm.url=" + Url(kSims), "--set",
-                       "episodes=0", "--set", "end_ack_from=[rollout,logger]", "--set",
-                       "resend_period_s=0.05", "--set", "end_resend_s=0.1"}));
+    sims.push_back(&lab.Spawn("host", with({kBinDir + "sgad-sim", "--client", id, "--set", "episodes=0", "--set",
+                                            "end_ack_from=[rollout,logger]", "--set", "resend_period_s=0.05",
+                                            "--set", "end_resend_s=0.1"},
+                                           url(kSims))));
   }
   std::string out;
   const int rc = lab.Run(
       "host",
-      {kBinDir + "sgad-rollout", "--set", "lcm.url=" + Url(kRollout), "--set", "spawn=false", "--set",
-       "clients=[sim0,sim1]", "--checkpoint", ckpt, "--sampler", "selfgad:beta=10", "--horizon",
-       std::to_string(h), "--episodes", "4", "--set", "sim_overrides=[task_config.horizon=16]",
-       "--set", "command_resend_s=0.3", "--set", "resume=false", "--out-dir", dir, "--json"},
+      with({kBinDir + "sgad-rollout", "--set", "spawn=false", "--set", "clients=[sim0,sim1]", "--checkpoint", ckpt,
+            "--sampler", "selfgad:beta=10", "--horizon", std::to_string(h), "--episodes", "4", "--set",
+            "sim_overrides=[task_config.horizon=16]", "--set", "command_resend_s=0.3", "--set", "resume=false",
+            "--out-dir", dir, "--json"},
+           url(kRollout)),
       &out, std::chrono::seconds(100));
   // As sgad-rollout does with the processes it starts: the logger stops once the
   // simulators have their acknowledgements, i.e. once it wrote every episode.
@@ -145,6 +159,24 @@ TEST_CASE("a lockstep sweep at h=8 under 10% and 30% loss gives the lossless epi
 
 TEST_CASE("a lockstep sweep at h=1 under 10% and 30% loss gives the lossless episodes, all logged", "[netns]") {
   CheckLossChangesNothing(1);
+}
+
+// Every message authenticated (the re-sent ones, acknowledgements and fills too): loss
+// still changes nothing, and nothing that crossed the relay is refused as a replay.
+TEST_CASE("with a deployment key, a sweep under 30% loss gives the lossless episodes", "[netns]") {
+  const std::string ckpt = WriteTinyCheckpoint("sgad_loss_key");
+  const std::string key = fmt::format("/tmp/sgad_loss_{}.key", getpid());
+  std::remove(key.c_str());
+  std::string out;
+  REQUIRE(RunCommand({kBinDir + "sgad-keygen", "--out", key}, &out) == 0);
+  const SweepResult clean = Sweep(ckpt, 8, 0.0, "key_clean");
+  const SweepResult keyed = Sweep(ckpt, 8, 0.3, "key_loss", key);
+  INFO(keyed.log);
+  CHECK(keyed.episodes == clean.episodes);
+  CheckSameDemos(keyed, clean);
+  CHECK(keyed.log.find("lcm auth: dropped") == std::string::npos);  // nothing refused
+  std::remove(key.c_str());
+  std::remove(ckpt.c_str());
 }
 
 }  // namespace sgad::testing
