@@ -23,8 +23,10 @@ int main(int argc, char** argv) {
     sgad::LoggerNode node(config, transport, sgad::ConfigToYaml(config));
     spdlog::info("sgad-logger: recording {} at {}", config.out, transport.url());
     sgad::RunUntilSignal(node);
-    spdlog::info("sgad-logger: {} episodes in {}; {} messages rejected, {} not recorded",
-                 node.episodes_written(), config.out, node.rejected_messages(), node.errors());
+    spdlog::info("sgad-logger: {} episodes in {}; {} messages rejected, {} not recorded, {} written "
+                 "with observations missing, {} requests for missing observations",
+                 node.episodes_written(), config.out, node.rejected_messages(), node.errors(),
+                 node.episodes_with_gaps(), node.fill_requests());
     return 0;
   });
 }

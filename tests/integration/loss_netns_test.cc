@@ -93,6 +93,7 @@ SweepResult Sweep(const std::string& ckpt, int h, double loss, const std::string
   INFO(r.log);
   REQUIRE(rc == 0);
   REQUIRE(logger_rc == 0);
+  CHECK(logger.Output().find(" 0 written with observations missing") != std::string::npos);
   std::ifstream in(dir + "/episodes.jsonl");
   for (std::string line; std::getline(in, line);) r.episodes.push_back(line);
   std::sort(r.episodes.begin(), r.episodes.end());
