@@ -1,4 +1,4 @@
-sgad_add_catch_test(rollout_test SOURCES rollout_test.cc child_process_test.cc LIBS sgad_rollout sgad_json)
+sgad_add_catch_test(rollout_test SOURCES rollout_test.cc child_process_test.cc LIBS sgad_rollout sgad_messages sgad_json)
 sgad_add_catch_test(slurm_test SOURCES slurm_test.cc LIBS sgad_rollout sgad_json)
 
 # A single-node Slurm cluster in a temporary folder runs a sweep as an array job and its
