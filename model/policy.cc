@@ -33,8 +33,10 @@ Matrix FlattenNormalized(const std::vector<Eigen::MatrixXd>& items, const Normal
 
 /// Columns per thread below which a forward pass is not split: a parallel region per
 /// denoising step costs more than it saves on small batches, and far more when the other
-/// cores are busy (a thread waiting at the region's end for a descheduled peer).
-constexpr Eigen::Index kMinShardColumns = 16;
+/// cores are busy (a thread waiting at the region's end for a descheduled peer). At 8 (one
+/// register block of columns), a DDPM-100 decision of 16 samples took 10.6-11.1 ms on two
+/// threads against 13.8-14.1 ms on one, and 32 samples 16.9-17.0 against 27.4-28.1 ms.
+constexpr Eigen::Index kMinShardColumns = 8;
 
 /// net.Forward on column shards of the batch, one per thread (OpenMP), each with its
 /// own tape so repeated calls reuse buffers. The network's float kernels compute every

@@ -355,9 +355,12 @@ namespace {
 /// rows (the tallest register tile), so no thread's share ends in a partial tile.
 constexpr int64_t kRowSplitVectors = 3;
 
-/// Multiply-adds of one MatMul below which it is not split: a parallel region costs a
-/// few microseconds, as much as about 2^18 multiply-adds on one core.
-constexpr int64_t kMinSplitWork = int64_t{1} << 19;
+/// Multiply-adds of one MatMul below which it is not split. A parallel region per product
+/// costs more than it saves on the networks here: on a 2-core VM, splitting every
+/// 256 x 256 x 16 product made a DDPM-100 decision of 16 samples 10-40% slower than one
+/// thread (about 1200 regions per decision), so only products of 8M multiply-adds or more
+/// (about 60 us on one core), e.g. 1024-wide layers at batch 8, are split.
+constexpr int64_t kMinSplitWork = int64_t{1} << 23;
 
 /// Threads MatMul splits its rows across: omp_get_max_threads() outside a parallel
 /// region when the product is large enough and has rows for two tiles per thread;

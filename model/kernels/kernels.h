@@ -25,7 +25,7 @@
 // order K * 2^-24 for MatMul and a few ulp for the elementwise functions, not bitwise.
 //
 // Threads. Called outside an OpenMP parallel region, MatMul splits the rows of C between
-// up to omp_get_max_threads() threads when the product has at least 2^19 multiply-adds
+// up to omp_get_max_threads() threads when the product has at least 2^23 multiply-adds
 // and two register tiles of rows per thread; each thread computes whole rows over the
 // full K with the one-thread instruction sequence, so the result is bitwise the same for
 // any thread count. Inside a parallel region (callers that split a batch by columns) it

@@ -223,8 +223,9 @@ TEST_CASE("MatMul splits its rows between threads without changing a bit") {
   const int before = omp_get_max_threads();
   for (int64_t target : AvailableTargets()) {
     SetTargetsForTest(target);
-    // Products large enough to be split, with a partial last vector of rows (1000, 77).
-    for (const auto& shape : {std::vector<int64_t>{256, 256, 16}, {1000, 64, 32}, {77, 512, 64}}) {
+    // Products large enough to be split (2^23 multiply-adds), with a partial last vector
+    // of rows (1000, 333) and a partial column block (17).
+    for (const auto& shape : {std::vector<int64_t>{1024, 1024, 8}, {1000, 512, 17}, {333, 1024, 32}}) {
       const int64_t m = shape[0], k = shape[1], n = shape[2];
       INFO("target " << TargetName() << " m " << m << " k " << k << " n " << n);
       const std::vector<float> a = Random(static_cast<size_t>(m * k), 31);
