@@ -8,6 +8,7 @@
 #include <iterator>
 #include <map>
 #include <set>
+#include <sstream>
 #include <thread>
 #include <utility>
 
@@ -128,9 +129,40 @@ std::string RunSpec::Label() const {
                      Guided(sampler) ? SettingsSuffix(sampler) : std::string());
 }
 
+/// The sampler's settings as they enter a configuration hash: its YAML, less the lines of
+/// settings added after results were first committed (the adaptive beta rule's) while they
+/// hold their defaults, so a sweep committed before they existed still resumes (its
+/// episodes keep their hash) and a run that uses them hashes differently.
+std::string HashedSamplerYaml(const SamplerConfig& sampler) {
+  static const std::set<std::string> kLate = {"beta_rule", "consistency_target", "consistency_gain",
+                                              "beta_factor_min", "beta_factor_max"};
+  const std::string defaults = ConfigToYaml(SamplerConfig(sampler.name, sampler.num_samples));
+  std::set<std::string> default_lines;
+  {
+    std::istringstream in(defaults);
+    for (std::string line; std::getline(in, line);) default_lines.insert(line);
+  }
+  const std::string yaml = ConfigToYaml(sampler);
+  std::istringstream in(yaml);
+  std::string out;
+  bool first = true;
+  for (std::string line; std::getline(in, line);) {
+    const size_t start = line.find_first_not_of(' '), colon = line.find(':');
+    const std::string key = start != std::string::npos && colon != std::string::npos && colon > start
+                                ? line.substr(start, colon - start)
+                                : std::string();
+    if (kLate.count(key) && default_lines.count(line)) continue;
+    if (!first) out += "\n";
+    out += line;
+    first = false;
+  }
+  if (!yaml.empty() && yaml.back() == '\n') out += "\n";
+  return out;
+}
+
 std::string ConfigHash(const RolloutConfig& config, const RunSpec& spec,
                        const std::vector<std::string>& sim_overrides) {
-  std::string text = "task=" + config.task + "\nsampler=" + ConfigToYaml(spec.sampler) + "\n";
+  std::string text = "task=" + config.task + "\nsampler=" + HashedSamplerYaml(spec.sampler) + "\n";
   for (const std::string& o : sim_overrides) text += "sim:" + o + "\n";
   for (const std::string* p : {&config.checkpoint, &config.weak_checkpoint, &config.policy_config}) {
     text += "file:";

@@ -244,4 +244,27 @@ TEST_CASE("the driver acknowledges every END it takes, and a repeat of one, but 
   }
 }
 
+
+TEST_CASE("a configuration hash keeps its value when later settings sit at their defaults",
+          "[rollout]") {
+  RolloutConfig config;
+  config.task = "push_t";
+  config.checkpoint.clear();
+  config.weak_checkpoint.clear();
+  config.policy_config.clear();
+  RunSpec spec;
+  spec.sampler = SamplerConfig("selfgad", 1);
+  spec.sampler.settings<SelfGadSettings>().beta = 250.0;
+  const std::string hash = ConfigHash(config, spec, {"task_config.horizon=400"});
+  // Pinned: committed sweeps (results/paper/) resume by this hash; a settings key added to
+  // a sampler must not change it while the key holds its default.
+  CHECK(hash == "a28d21381319585e");
+  RunSpec adaptive = spec;
+  adaptive.sampler.settings<SelfGadSettings>().beta_rule = "consistency";
+  CHECK(ConfigHash(config, adaptive, {"task_config.horizon=400"}) != hash);
+  RunSpec squared = spec;
+  squared.sampler.settings<SelfGadSettings>().squared_norm = true;
+  CHECK(ConfigHash(config, squared, {"task_config.horizon=400"}) != hash);
+}
+
 }  // namespace sgad
