@@ -8,9 +8,9 @@ set grid
 set yrange [0:1]
 set logscale x 2
 set title "drift 0"
-plot "results/paper/fig8/fig8.dat" index 0 using 1:2:3:4 with yerrorlines title "selfgad", 0.974717 with lines dashtype 2 title "random"
+plot "results/paper/fig8/fig8.dat" index 0 using 1:2:3:4 with yerrorlines title "selfgad", "results/paper/fig8/fig8.dat" index 2 using 1:2:3:4 with yerrorlines title "selfgad, squared norm", 0.974717 with lines dashtype 2 title "random"
 set title "drift 1"
-plot "results/paper/fig8/fig8.dat" index 2 using 1:2:3:4 with yerrorlines title "selfgad", 0.682398 with lines dashtype 2 title "random"
+plot "results/paper/fig8/fig8.dat" index 3 using 1:2:3:4 with yerrorlines title "selfgad", "results/paper/fig8/fig8.dat" index 5 using 1:2:3:4 with yerrorlines title "selfgad, squared norm", 0.682398 with lines dashtype 2 title "random"
 set title "drift 1.5"
-plot "results/paper/fig8/fig8.dat" index 4 using 1:2:3:4 with yerrorlines title "selfgad", 0.588092 with lines dashtype 2 title "random"
+plot "results/paper/fig8/fig8.dat" index 6 using 1:2:3:4 with yerrorlines title "selfgad", "results/paper/fig8/fig8.dat" index 8 using 1:2:3:4 with yerrorlines title "selfgad, squared norm", 0.588092 with lines dashtype 2 title "random"
 unset multiplot

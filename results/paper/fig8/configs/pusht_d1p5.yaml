@@ -13,6 +13,9 @@ samplers:
   - {name: selfgad, beta: 4000}
   - {name: selfgad, beta: 8000}
   - {name: random}
+  - {name: selfgad, beta: 2000, squared_norm: true}
+  - {name: selfgad, beta: 4000, squared_norm: true}
+  - {name: selfgad, beta: 8000, squared_norm: true}
 action_horizons: [1]
 drift_speeds: [1.5]
 sim_overrides: [task_config.horizon=400]
