@@ -114,7 +114,13 @@ void SimNode::AcceptChunk(const ActionChunk& m, int64_t arrival_utime) {
   for (int k = 0; k < m.horizon; ++k) {
     for (int d = 0; d < a; ++d) c.actions(d, k) = m.action(k, d);
   }
-  if (!c.actions.allFinite()) return RefuseChunk("non-finite actions");
+  // A refused answer to the newest observation ends a lockstep wait at once: the step
+  // holds (counted) and asks again, so a policy that cannot act on a state shows as held
+  // steps and refused chunks, not as a simulator waiting out its timeout at every step.
+  if (!c.actions.allFinite()) {
+    if (config_.clock == "lockstep" && m.obs_seq == last_obs_seq_) refused_answer_seq_ = m.obs_seq;
+    return RefuseChunk("non-finite actions");
+  }
   // Lockstep executes exactly h actions of each chunk: a shorter one is refused, never
   // run short (the step then holds and asks again).
   if (config_.clock == "lockstep" && m.usable() < config_.action_horizon) {

@@ -5,6 +5,7 @@
 #include "common/messages/translate.h"
 
 #include <functional>
+#include <limits>
 
 #include <catch2/catch.hpp>
 
@@ -494,6 +495,26 @@ TEST_CASE("a repeated RESET of the running episode gets its START again", "[sim_
   REQUIRE(starts.size() == 2);
   CHECK(starts[1].seq == starts[0].seq);
   CHECK(starts[1].outcome.seed == 11);
+}
+
+TEST_CASE("lockstep refuses a chunk with non-finite actions and holds at once", "[sim_node]") {
+  SimNodeConfig config = Config(6);
+  config.episodes = 1;
+  config.chunk_timeout_s = 30.0;  // a refused answer must not wait for this
+  Transport transport(config.lcm);
+  int requests = 0;
+  AnswerEdited(transport, &requests, [](action_chunk_t& c) {
+    c.actions.back().back() = std::numeric_limits<double>::quiet_NaN();
+  });
+  SimNode node(config, transport, "yaml\n");
+  const auto t0 = std::chrono::steady_clock::now();
+  const EpisodeOutcome o = node.Run().at(0);
+  CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10));
+  CHECK(o.steps == 6);
+  CHECK(o.held_steps == 6);
+  CHECK(requests == 6);
+  CHECK(o.chunks_refused == 6);
+  CHECK(o.chunks_accepted == 0);
 }
 
 }  // namespace sgad
