@@ -170,6 +170,14 @@ void PolicyNode::PublishStatus() {
   m.out_of_order = s.out_of_order;
   m.unknown_client = s.unknown_client;
   m.errors = s.errors;
+  if (s.history_from_arrivals > 0 && !warned_history_) {
+    warned_history_ = true;
+    spdlog::warn("sgad-policy: {} decision(s) built their observation history from the observations "
+                 "that arrived: the observations carried fewer than the policy's To - 1 = {} earlier "
+                 "steps (set the simulators' obs_history to at least that), so a lost observation "
+                 "would change them (logged once)",
+                 s.history_from_arrivals, strong_.config().obs_horizon - 1);
+  }
   const AuthCounts auth = transport_.stats(subscription_).auth;
   m.authenticated = transport_.authenticated();
   m.auth_missing = auth.missing;

@@ -68,6 +68,7 @@ class PolicyNode {
   int64_t channel_mismatch_ = 0;
   HandlerErrorCount handler_errors_;  // handler errors survived (also in the subscription stats)
   std::set<std::pair<std::string, std::string>> logged_;
+  bool warned_history_ = false;  // the history-from-arrivals warning was logged
   std::atomic<bool> stop_{false};
 };
 

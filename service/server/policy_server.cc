@@ -344,6 +344,8 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
                                     : Eigen::Map<const Eigen::VectorXd>(obs.data(), pc.obs_dim);
       }
     } else {
+      // Built from the observations that arrived: a lost one would change it.
+      if (need > 0) ++history_from_arrivals_;
       const int have = static_cast<int>(c.history.size());
       for (int k = 0; k < pc.obs_horizon; ++k) {
         const int i = std::max(0, have - pc.obs_horizon + k);
@@ -494,6 +496,7 @@ ServerStats PolicyServer::stats() const {
   s.unknown_client = unknown_client_ + over_capacity_;
   s.over_capacity = over_capacity_;
   s.expired_clients = expired_clients_;
+  s.history_from_arrivals = history_from_arrivals_;
   s.errors = errors_;
   const std::vector<int64_t> window(latencies_.begin(), latencies_.end());
   s.latency_p50_us = Quantile(window, 0.5);

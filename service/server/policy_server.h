@@ -79,6 +79,10 @@ struct ServerStats {
   int64_t bad_action_horizon = 0;  ///< observations whose action_horizon was out of range
   int64_t over_capacity = 0;  ///< observations of new clients refused at max_clients (in unknown_client too)
   int64_t expired_clients = 0;  ///< clients whose state expired after client_idle_s
+  /// Decisions whose observation history was built from the observations that arrived,
+  /// because the observation carried fewer than To - 1 earlier steps (a sender without
+  /// history, or obs_history below the policy's To - 1): loss could change them.
+  int64_t history_from_arrivals = 0;
   int64_t latency_p50_us = 0;  ///< over the last 1000 chunks, microseconds
   int64_t latency_p99_us = 0;  ///< over the last 1000 chunks, microseconds
   int queue_depth = 0;         ///< decisions waiting
@@ -204,6 +208,7 @@ class PolicyServer {
   int64_t chunks_served_ = 0;
   int64_t malformed_ = 0, stale_ = 0, out_of_order_ = 0, unknown_client_ = 0, errors_ = 0;
   int64_t bad_action_horizon_ = 0;
+  int64_t history_from_arrivals_ = 0;
   int64_t over_capacity_ = 0, expired_clients_ = 0;
   std::deque<int64_t> latencies_;
   int64_t last_arrival_utime_ = 0; // when the last observation was submitted

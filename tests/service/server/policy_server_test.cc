@@ -535,6 +535,14 @@ TEST_CASE("a decision built from the carried history does not depend on what arr
     return chunks;
   };
   const std::vector<Eigen::MatrixXd> lossless_arrivals = run(steps);  // no history carried
+  {  // Decisions built from arrivals are counted; the first decision of an episode needs none.
+    PolicyServer counted(Config("selfgad"), p);
+    for (const ObservationInput& o : steps) REQUIRE(counted.Submit(o, kNow) == Rejection::kNone);
+    CHECK(counted.stats().history_from_arrivals == 1);  // step 4's decision
+    PolicyServer carrying(Config("selfgad"), p);
+    for (const ObservationInput& o : carried) REQUIRE(carrying.Submit(o, kNow) == Rejection::kNone);
+    CHECK(carrying.stats().history_from_arrivals == 0);
+  }
   const std::vector<Eigen::MatrixXd> all = run(carried);
   const std::vector<Eigen::MatrixXd> lossy = run({carried[0], carried[2], carried[4]});  // 1 and 3 lost
   const std::vector<Eigen::MatrixXd> arrivals_lossy = run({steps[0], steps[2], steps[4]});
