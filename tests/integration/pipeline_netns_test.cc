@@ -180,7 +180,10 @@ TEST_CASE("observations replayed at full speed with the replay config give the s
     NetLab lab;
     lab.AddHost("host");
     LabProcess& recorder = lab.Spawn("host", {"lcm-logger", "-f", "--lcm-url=" + url, session});
-    lab.Spawn("host", policy);
+    LabProcess& service = lab.Spawn("host", policy);
+    // Both listening before the first observation (a loaded machine starts them slowly).
+    REQUIRE(service.WaitForOutput("serving", std::chrono::seconds(30)));
+    REQUIRE(recorder.WaitForOutput("Opening log file", std::chrono::seconds(30)));
     std::this_thread::sleep_for(std::chrono::milliseconds(400));
     // Realtime at 4x (25 ms per step) keeps the traffic paced as a real session is: a
     // lockstep flood of thousands of messages per second can overflow lcm-logger's queue.
@@ -195,12 +198,15 @@ TEST_CASE("observations replayed at full speed with the replay config give the s
     NetLab lab;
     lab.AddHost("host");
     LabProcess& recorder = lab.Spawn("host", {"lcm-logger", "-f", "--lcm-url=" + url, "--channel=SGAD_ACT_.*", replay});
-    lab.Spawn("host", policy);
+    LabProcess& service = lab.Spawn("host", policy);
+    REQUIRE(service.WaitForOutput("serving", std::chrono::seconds(30)));
+    REQUIRE(recorder.WaitForOutput("Opening log file", std::chrono::seconds(30)));
     std::this_thread::sleep_for(std::chrono::milliseconds(400));
     // At full speed (100x: the recording's observations back-to-back), as documented.
     CHECK(lab.Run("host", {"lcm-logplayer", "--speed=100", "--regexp=SGAD_OBS_.*",
                            "--lcm-url=" + url, session}) == 0);
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    // Every chunk answered and logged: the replay sends 8 decisions' observations.
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
     recorder.Signal(SIGINT);
     recorder.Wait(std::chrono::seconds(5));
   }
