@@ -12,7 +12,8 @@ const std::vector<SamplerInfo>& SamplerRegistry() {
   // The one list of samplers. Order is the order of --help and of error messages.
   static const std::vector<SamplerInfo> registry = {
       RandomSamplerInfo(),   EmaSamplerInfo(),       CoherenceSamplerInfo(),
-      ContrastSamplerInfo(), BidSamplerInfo(),       WarmstartSamplerInfo(),
+      ContrastSamplerInfo(), BidSamplerInfo(),       BidForkSamplerInfo(),
+      WarmstartSamplerInfo(),
       SelfGadSamplerInfo(),  SelfGadProximalSamplerInfo(),
   };
   return registry;

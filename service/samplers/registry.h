@@ -96,6 +96,7 @@ SamplerInfo EmaSamplerInfo();        ///< see RandomSamplerInfo
 SamplerInfo CoherenceSamplerInfo();  ///< see RandomSamplerInfo
 SamplerInfo ContrastSamplerInfo();   ///< see RandomSamplerInfo
 SamplerInfo BidSamplerInfo();        ///< see RandomSamplerInfo
+SamplerInfo BidForkSamplerInfo();    ///< see RandomSamplerInfo
 SamplerInfo WarmstartSamplerInfo();  ///< see RandomSamplerInfo
 SamplerInfo SelfGadSamplerInfo();    ///< see RandomSamplerInfo
 SamplerInfo SelfGadProximalSamplerInfo();  ///< see RandomSamplerInfo

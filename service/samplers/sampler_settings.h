@@ -82,6 +82,21 @@ struct ContrastSettings : ModeSettings {};
 /// its mode count.
 struct BidSettings : ModeSettings {};
 
+/// Settings of `bid_fork`, the variant of BID the paper's reference code runs: the
+/// coherence decay and its `factor` (candidates kept by coherence; contrast over the
+/// nearest N / factor of each policy).
+struct BidForkSettings : CoherenceDecaySetting {
+  /// Strong candidates kept by coherence with the prior; the contrast compares each with
+  /// its nearest N / factor - 1 other strong candidates and N / factor weak ones.
+  int factor = 3;
+  /// Lists the fields for config loading: the coherence decay, then factor.
+  template <typename Archive>
+  void Visit(Archive& a) {
+    CoherenceDecaySetting::Visit(a);
+    a.Field("factor", factor, InRange(1, 1024));
+  }
+};
+
 /// Settings of warm starting. It reports nothing (NoSettings::Report): the strength is
 /// not part of the chunk message.
 struct WarmstartSettings : NoSettings {

@@ -118,4 +118,28 @@ BidChoice SelectBid(const std::vector<Eigen::MatrixXd>& strong,
   return choice;
 }
 
+BidChoice SelectBidFork(const std::vector<Eigen::MatrixXd>& strong,
+                        const std::vector<Eigen::MatrixXd>& weak, const Eigen::MatrixXd* prior,
+                        const ChunkOverlap& overlap, double decay, int factor) {
+  if (strong.empty()) throw std::invalid_argument("SelectBidFork: no strong candidates");
+  if (factor < 1) throw std::invalid_argument("SelectBidFork: factor must be >= 1");
+  const int n = static_cast<int>(strong.size());
+  const int group = n / factor;
+  const std::vector<double> contrast =
+      ContrastScores(strong, weak, std::max(1, group - 1), std::max(1, group));
+  BidChoice choice;
+  choice.scores.assign(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
+  if (prior) {
+    const std::vector<double> d_prior = PriorDistances(strong, *prior, overlap, decay);
+    for (int i : SmallestIndices(d_prior, std::min(factor, n))) {
+      choice.scores[static_cast<size_t>(i)] =
+          d_prior[static_cast<size_t>(i)] + contrast[static_cast<size_t>(i)];
+    }
+  } else {
+    choice.scores = contrast;
+  }
+  choice.index = ArgMin(choice.scores);
+  return choice;
+}
+
 }  // namespace sgad

@@ -48,4 +48,16 @@ BidChoice SelectBid(const std::vector<Eigen::MatrixXd>& strong,
                     const std::vector<Eigen::MatrixXd>& weak, const Eigen::MatrixXd* prior,
                     const ChunkOverlap& overlap, double decay, int num_modes);
 
+/// The BID variant of the paper's reference code: the contrast of every strong candidate
+/// over all candidates, d_pos over its nearest max(1, N/factor - 1) other strong ones and
+/// d_neg over its nearest max(1, N/factor) weak ones (nothing filtered first); with a prior,
+/// keep the `factor` strong candidates nearest the prior and among them minimize d_prior +
+/// d_pos - d_neg; without one, minimize d_pos - d_neg over all. (The reference's counts are
+/// N/factor - 1 and N/factor; for N < 2 factor its positive term is an empty mean, so at
+/// least one of each is used here.) Throws std::invalid_argument for no strong candidates
+/// or factor < 1.
+BidChoice SelectBidFork(const std::vector<Eigen::MatrixXd>& strong,
+                        const std::vector<Eigen::MatrixXd>& weak, const Eigen::MatrixXd* prior,
+                        const ChunkOverlap& overlap, double decay, int factor);
+
 }  // namespace sgad

@@ -80,4 +80,27 @@ TEST_CASE("BID keeps the most coherent third, then contrasts them", "[samplers]"
   CHECK(free.index == 0);
 }
 
+TEST_CASE("the reference code's BID contrasts every candidate, then keeps factor by coherence",
+          "[samplers]") {
+  Eigen::MatrixXd prior = Flat(0);
+  const ChunkOverlap o = ChunkOverlap::Of(6, 2, 1);
+  const std::vector<Eigen::MatrixXd> strong = {Flat(3), Flat(1), Flat(4), Flat(0.5), Flat(6), Flat(5)};
+  const std::vector<Eigen::MatrixXd> weak = {Flat(7), Flat(0.9), Flat(8), Flat(2), Flat(9), Flat(10)};
+  // N = 6, factor 3: contrast over N/3 - 1 = 1 other strong and N/3 = 2 weak, all of them;
+  // the 3 strong candidates nearest the prior (0.5, 1, 3) compete.
+  const BidChoice c = SelectBidFork(strong, weak, &prior, o, 0.5, 3);
+  CHECK(c.scores[3] == Approx(0.5 + 0.5 - (0.4 + 1.5) / 2));  // 0.05
+  CHECK(c.scores[1] == Approx(1.0 + 0.5 - (0.1 + 1.0) / 2));  // 0.95
+  CHECK(c.scores[0] == Approx(3.0 + 1.0 - (1.0 + 2.1) / 2));  // 2.45: weak 2 unfiltered counts
+  CHECK(std::isinf(c.scores[2]));
+  CHECK(std::isinf(c.scores[4]));
+  CHECK(c.index == 3);
+  // Without a prior: the contrast alone, over all, with at least one neighbour of each.
+  const BidChoice free = SelectBidFork({Flat(0), Flat(0.2), Flat(3)}, {Flat(3.1)}, nullptr, o, 0.5, 3);
+  CHECK(free.scores[0] == Approx(0.2 - 3.1));
+  CHECK(free.scores[2] == Approx(2.8 - 0.1));
+  CHECK(free.index == 0);
+  CHECK_THROWS_WITH(SelectBidFork(strong, weak, &prior, o, 0.5, 0), Catch::Contains("factor"));
+}
+
 }  // namespace sgad
