@@ -13,6 +13,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "tests/support/capture_stderr.h"
+
 namespace sgad::hdf5 {
 namespace {
 
@@ -20,24 +22,10 @@ std::string TempPath(const std::string& name) {
   return std::string(SGAD_BINARY_DIR) + "/hdf5_test_" + std::to_string(getpid()) + "_" + name;
 }
 
-/// Runs `f` with stderr sent to a file; returns what was written there.
+/// Runs `f` with stderr sent to a scratch file; returns what was written there.
 template <typename F>
 std::string CaptureStderr(F&& f) {
-  const std::string file = TempPath("stderr.txt");
-  std::fflush(stderr);
-  const int saved = dup(2);
-  const int fd = open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  dup2(fd, 2);
-  close(fd);
-  f();
-  std::fflush(stderr);
-  dup2(saved, 2);
-  close(saved);
-  std::ifstream in(file);
-  std::stringstream text;
-  text << in.rdbuf();
-  std::remove(file.c_str());
-  return text.str();
+  return testing::CaptureStderr(TempPath("stderr.txt"), f);
 }
 
 TEST_CASE("typed attributes and datasets round-trip", "[hdf5]") {

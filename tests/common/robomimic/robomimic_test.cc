@@ -14,6 +14,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "tests/support/capture_stderr.h"
+
 #include "tests/support/h5py_check.h"
 
 namespace sgad {
@@ -282,24 +284,10 @@ print("ok")
 namespace sgad {
 namespace {
 
-/// Runs `f` with stderr sent to a file; returns what was written there.
+/// Runs `f` with stderr sent to a scratch file; returns what was written there.
 template <typename F>
 std::string CaptureStderr(F&& f) {
-  const std::string file = TempPath("robomimic_stderr_" + std::to_string(getpid()) + ".txt");
-  std::fflush(stderr);
-  const int saved = dup(2);
-  const int fd = open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  dup2(fd, 2);
-  close(fd);
-  f();
-  std::fflush(stderr);
-  dup2(saved, 2);
-  close(saved);
-  std::ifstream in(file);
-  std::stringstream text;
-  text << in.rdbuf();
-  std::remove(file.c_str());
-  return text.str();
+  return testing::CaptureStderr(TempPath("robomimic_stderr_" + std::to_string(getpid()) + ".txt"), f);
 }
 
 TEST_CASE("a recording whose dataset claims compact data it does not hold is refused", "[robomimic]") {
