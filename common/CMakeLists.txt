@@ -2,6 +2,7 @@
 #   check/      sgad_check      SGAD_THROW_UNLESS and SGAD_DEMAND (header only)
 #   config/     sgad_config     strict layered YAML configs and their command-line options
 #   hdf5/       sgad_hdf5       RAII handles over HDF5: typed attributes and datasets
+#   isolate/    sgad_isolate    parsers of untrusted files run in a child process
 #   json/       sgad_json       JSON lines through nlohmann-json (header only)
 #   transport/  sgad_transport  the only code that talks to LCM
 #   robomimic/  sgad_robomimic  robomimic-format HDF5 datasets and logs
@@ -11,6 +12,7 @@
 add_subdirectory(check)
 add_subdirectory(config)
 add_subdirectory(hdf5)
+add_subdirectory(isolate)
 add_subdirectory(json)
 add_subdirectory(transport)
 add_subdirectory(robomimic)

@@ -8,6 +8,7 @@
 #include <fmt/ranges.h>
 
 #include "common/hdf5/hdf5.h"
+#include "common/isolate/isolate.h"
 #include "model/denoiser.h"
 
 namespace sgad {
@@ -210,7 +211,12 @@ void SaveCheckpoint(const std::string& path, const Checkpoint& ckpt) {
   }
 }
 
-Checkpoint LoadCheckpoint(const std::string& path) {
+namespace {
+
+/// Reads checkpoint `path` in this process with libhdf5, which trusts the file's
+/// structure; LoadCheckpoint runs it in an isolated child. `config_yaml` receives the
+/// config attribute as stored.
+Checkpoint ReadCheckpointFile(const std::string& path, std::string* config_yaml) {
   if (std::FILE* probe = std::fopen(path.c_str(), "rb")) {
     std::fclose(probe);
   } else {
@@ -234,7 +240,8 @@ Checkpoint LoadCheckpoint(const std::string& path) {
   Checkpoint ckpt;
   std::unique_ptr<Denoiser> net;
   try {
-    ckpt.config = ParseConfig<TrainingRunConfig>(f.ReadStringAttr("config"), path + ":config");
+    *config_yaml = f.ReadStringAttr("config");
+    ckpt.config = ParseConfig<TrainingRunConfig>(*config_yaml, path + ":config");
     CheckPolicyConfig(ckpt.config.policy);
     net = MakeDenoiser<float>(ckpt.config.policy.network, ShapeOf(ckpt.config.policy), 0);
   } catch (const CheckpointError&) {
@@ -255,6 +262,101 @@ Checkpoint LoadCheckpoint(const std::string& path) {
     ckpt.train_state = std::move(ts);
   }
   return ckpt;
+}
+
+
+/// The checkpoint as the bytes the isolated reader sends back.
+std::string EncodeCheckpoint(const std::string& config_yaml, const Checkpoint& c) {
+  ByteWriter w;
+  w.Str(config_yaml);
+  for (const Normalizer* n : {&c.obs_normalizer, &c.action_normalizer}) {
+    w.U64(static_cast<uint64_t>(n->min().size()));
+    w.F64s(n->min().data(), static_cast<size_t>(n->min().size()));
+    w.F64s(n->max().data(), static_cast<size_t>(n->max().size()));
+  }
+  const auto vec = [&](const Vector& v) {
+    w.U64(static_cast<uint64_t>(v.size()));
+    w.F32s(v.data(), static_cast<size_t>(v.size()));
+  };
+  vec(c.params);
+  vec(c.ema);
+  w.U64(c.train_state ? 1 : 0);
+  if (c.train_state) {
+    w.I64(c.train_state->step);
+    vec(c.train_state->adam_m);
+    vec(c.train_state->adam_v);
+  }
+  return w.Take();
+}
+
+/// The checkpoint EncodeCheckpoint wrote, checked again here: the config parsed and
+/// checked, every size equal to what the config's network needs, weights finite.
+Checkpoint DecodeCheckpoint(const std::string& path, const std::string& bytes) {
+  const auto fail = [&](const std::string& what) -> CheckpointError {
+    return CheckpointError(fmt::format("checkpoint '{}': {}", path, what));
+  };
+  Checkpoint ckpt;
+  try {
+    ByteReader r(bytes, "the isolated reader's answer");
+    ckpt.config = ParseConfig<TrainingRunConfig>(r.Str(64ull << 20), path + ":config");
+    CheckPolicyConfig(ckpt.config.policy);
+    const std::unique_ptr<Denoiser> net =
+        MakeDenoiser<float>(ckpt.config.policy.network, ShapeOf(ckpt.config.policy), 0);
+    const uint64_t size = static_cast<uint64_t>(net->layout().size());
+    const auto normalizer = [&](int dim, const char* name) {
+      if (r.U64() != static_cast<uint64_t>(dim)) throw fail(fmt::format("{} normalizer has the wrong size", name));
+      r.Need(2 * static_cast<uint64_t>(dim) * sizeof(double));
+      Eigen::VectorXd lo(dim), hi(dim);
+      r.F64s(lo.data(), static_cast<size_t>(dim));
+      r.F64s(hi.data(), static_cast<size_t>(dim));
+      return Normalizer(lo, hi);
+    };
+    ckpt.obs_normalizer = normalizer(ckpt.config.policy.obs_dim, "obs");
+    ckpt.action_normalizer = normalizer(ckpt.config.policy.action_dim, "action");
+    const auto vec = [&](const char* name) {
+      if (r.U64() != size) throw fail(fmt::format("{} has the wrong size", name));
+      r.Need(size * sizeof(float));
+      Vector v(static_cast<Eigen::Index>(size));
+      r.F32s(v.data(), static_cast<size_t>(size));
+      if (!v.allFinite()) throw fail(fmt::format("{} holds NaN or Inf", name));
+      return v;
+    };
+    ckpt.params = vec("params");
+    ckpt.ema = vec("ema");
+    const uint64_t has_state = r.U64();
+    if (has_state > 1) throw fail("malformed train_state flag");
+    if (has_state == 1) {
+      TrainState ts;
+      ts.step = r.I64();
+      ts.adam_m = vec("adam_m");
+      ts.adam_v = vec("adam_v");
+      ckpt.train_state = std::move(ts);
+    }
+    r.ExpectEnd();
+  } catch (const CheckpointError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw fail(e.what());
+  }
+  return ckpt;
+}
+
+}  // namespace
+
+Checkpoint LoadCheckpoint(const std::string& path) {
+  std::string bytes;
+  try {
+    bytes = RunIsolated([&] {
+      std::string config_yaml;
+      const Checkpoint c = ReadCheckpointFile(path, &config_yaml);
+      return EncodeCheckpoint(config_yaml, c);
+    });
+  } catch (const IsolationError& e) {
+    if (e.failure() == IsolationFailure::kThrew) throw CheckpointError(e.what());
+    throw CheckpointError(fmt::format("checkpoint '{}': {}: the file is damaged or was not written by sgad",
+                                      path, e.what()));
+  }
+  return DecodeCheckpoint(path, bytes);
 }
 
 }  // namespace sgad

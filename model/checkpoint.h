@@ -55,8 +55,11 @@ struct Checkpoint {
 void SaveCheckpoint(const std::string& path, const Checkpoint& ckpt);
 
 /// Reads a checkpoint, checking the format, schema version, config and the shape of
-/// every tensor against the network the config describes. Never prints HDF5 error
-/// stacks. Not thread-safe with other HDF5 use in the process. Throws CheckpointError.
+/// every tensor against the network the config describes. The file is parsed in an
+/// isolated child process (common/isolate), so a damaged or crafted file that crashes or
+/// hangs libhdf5 becomes a CheckpointError here; what comes back is checked again. Never
+/// prints HDF5 error stacks. Not thread-safe with other HDF5 use in the process. Throws
+/// CheckpointError.
 Checkpoint LoadCheckpoint(const std::string& path);
 
 }  // namespace sgad

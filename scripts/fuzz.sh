@@ -29,13 +29,17 @@ for t in "${targets[@]}"; do
   if [ -d "tests/fuzz/corpus/$t" ]; then cp -r "tests/fuzz/corpus/$t/." "$work/"; fi
   log="$build/fuzz-$t.log"
   max_len=65536
-  case "$t" in fuzz_checkpoint|fuzz_dataset) max_len=262144 ;; esac  # whole seed files
+  malloc_limit=()
+  # Whole seed files. The file readers parse in an isolated child (common/isolate), where
+  # libFuzzer's malloc limit would record the child's allocations as the target's own: the
+  # child is bounded by the reader instead, the parent still by -rss_limit_mb.
+  case "$t" in fuzz_checkpoint|fuzz_dataset) max_len=262144; malloc_limit=(-malloc_limit_mb=1048576) ;; esac
   # Leak checking stays on; HDF5's own global caches are not leaks of ours, so the
   # readers' targets run with the suppressions of tests/fuzz/lsan.supp.
   set +e
   LSAN_OPTIONS="suppressions=$PWD/tests/fuzz/lsan.supp:print_suppressions=0" \
   UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
-    "$build/fuzz/$t" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2048 -max_len="$max_len" \
+    "$build/fuzz/$t" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2048 "${malloc_limit[@]}" -max_len="$max_len" \
       -print_final_stats=1 -artifact_prefix="$crashes/" "$work" > "$log" 2>&1
   rc=$?
   set -e

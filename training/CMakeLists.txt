@@ -14,4 +14,4 @@ add_library(sgad_training
 target_include_directories(sgad_training PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sgad_training
   PUBLIC sgad_model sgad_config Eigen3::Eigen OpenMP::OpenMP_CXX
-  PRIVATE sgad_robomimic fmt::fmt)
+  PRIVATE sgad_robomimic sgad_isolate fmt::fmt)

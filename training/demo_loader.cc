@@ -3,11 +3,15 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "common/isolate/isolate.h"
 #include "common/robomimic/robomimic.h"
 
 namespace sgad {
+namespace {
 
-EpisodeDataset LoadRobomimicEpisodes(const std::string& path, const std::vector<std::string>& obs_keys) {
+/// Reads the demos in this process with libhdf5, which trusts the file's structure;
+/// LoadRobomimicEpisodes runs it in an isolated child.
+EpisodeDataset ReadEpisodesFile(const std::string& path, const std::vector<std::string>& obs_keys) {
   EpisodeDataset data;
   try {
     const RobomimicReader reader(path);
@@ -55,6 +59,66 @@ EpisodeDataset LoadRobomimicEpisodes(const std::string& path, const std::vector<
   try {
     data.Validate();
   } catch (const DatasetError& e) {
+    throw DatasetError(fmt::format("dataset '{}': {}", path, e.what()));
+  }
+  return data;
+}
+
+
+/// The episodes as the bytes the isolated reader sends back.
+std::string EncodeEpisodes(const EpisodeDataset& data) {
+  ByteWriter w;
+  w.U64(data.episodes.size());
+  for (const Episode& e : data.episodes) {
+    w.Str(e.name);
+    for (const Eigen::MatrixXd* m : {&e.obs, &e.actions}) {
+      w.U64(static_cast<uint64_t>(m->rows()));
+      w.U64(static_cast<uint64_t>(m->cols()));
+      w.F64s(m->data(), static_cast<size_t>(m->size()));
+    }
+  }
+  return w.Take();
+}
+
+/// The episodes EncodeEpisodes wrote; every size is checked against the bytes left
+/// before anything is allocated for it.
+EpisodeDataset DecodeEpisodes(const std::string& bytes) {
+  ByteReader r(bytes, "the isolated reader's answer");
+  EpisodeDataset data;
+  const uint64_t n = r.Count(bytes.size() / 40, "episode count");
+  data.episodes.reserve(static_cast<size_t>(n));
+  for (uint64_t i = 0; i < n; ++i) {
+    Episode e;
+    e.name = r.Str(4096);
+    for (Eigen::MatrixXd* m : {&e.obs, &e.actions}) {
+      const uint64_t rows = r.Count(1u << 20, "rows");
+      const uint64_t cols = r.Count(1u << 30, "columns");
+      r.Need(rows * cols * sizeof(double));
+      m->resize(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
+      r.F64s(m->data(), static_cast<size_t>(rows * cols));
+    }
+    data.episodes.push_back(std::move(e));
+  }
+  r.ExpectEnd();
+  return data;
+}
+
+}  // namespace
+
+EpisodeDataset LoadRobomimicEpisodes(const std::string& path, const std::vector<std::string>& obs_keys) {
+  std::string bytes;
+  try {
+    bytes = RunIsolated([&] { return EncodeEpisodes(ReadEpisodesFile(path, obs_keys)); });
+  } catch (const IsolationError& e) {
+    if (e.failure() == IsolationFailure::kThrew) throw DatasetError(e.what());
+    throw DatasetError(fmt::format("dataset '{}': {}: the file is damaged or not a robomimic dataset", path,
+                                   e.what()));
+  }
+  EpisodeDataset data;
+  try {
+    data = DecodeEpisodes(bytes);
+    data.Validate();
+  } catch (const std::exception& e) {
     throw DatasetError(fmt::format("dataset '{}': {}", path, e.what()));
   }
   return data;

@@ -12,7 +12,9 @@ namespace sgad {
 /// Loads every data/demo_<i> of `path`: observations are obs/<key> for `obs_keys`
 /// concatenated in that order, actions are `actions`. Fails with DatasetError naming the
 /// file, demo and key on a missing or unreadable file, a missing key (listing the keys
-/// present), no keys requested, no demos, or data the dataset's Validate() rejects.
+/// present), no keys requested, no demos, or data the dataset's Validate() rejects. The
+/// file is parsed in an isolated child process (common/isolate), so a damaged or crafted
+/// file that crashes or hangs libhdf5 becomes a DatasetError here.
 /// Not thread-safe (HDF5).
 EpisodeDataset LoadRobomimicEpisodes(const std::string& path, const std::vector<std::string>& obs_keys);
 

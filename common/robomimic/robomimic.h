@@ -116,7 +116,11 @@ class DiskFullError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Reads a robomimic HDF5 file (ours, or robomimic's). Not thread-safe.
+/// Reads a robomimic HDF5 file (ours, or robomimic's) in this process. Every dataset is
+/// checked before libhdf5 reads it, but libhdf5 decodes object headers unchecked: a
+/// crafted file can crash it. Files from elsewhere go through LoadRobomimicEpisodes
+/// (training/demo_loader.h), which runs this reader in an isolated child process.
+/// Not thread-safe.
 class RobomimicReader {
  public:
   /// Opens `path` read-only. Throws std::runtime_error naming the path on failure or when

@@ -1,5 +1,6 @@
 add_subdirectory(config)
 add_subdirectory(hdf5)
+add_subdirectory(isolate)
 add_subdirectory(transport)
 add_subdirectory(robomimic)
 add_subdirectory(stats)

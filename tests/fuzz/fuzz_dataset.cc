@@ -1,25 +1,21 @@
-// libFuzzer target: the robomimic dataset readers (the trainer's loader and the reader)
-// on arbitrary file bytes (seeded with real recordings). Data or an exception, never a
-// crash.
+// libFuzzer target: the trainer's dataset loader on arbitrary file bytes (seeded with real
+// recordings). Episodes or a DatasetError, never a crash of the caller: the file is
+// parsed by libhdf5 in an isolated child, whose crashes come back as errors; what the
+// child sends is checked again here.
 
 #include <cstddef>
 #include <cstdint>
 #include <exception>
 
-#include "common/robomimic/robomimic.h"
 #include "tests/fuzz/fuzz_file_support.h"
 #include "training/demo_loader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = sgad::fuzz::AsFile(data, size, "dataset");
   try {
-    sgad::RobomimicReader reader(path);
-    for (const std::string& demo : reader.DemoNames()) (void)reader.ReadEpisode(demo);
+    (void)sgad::LoadRobomimicEpisodes(path, {"agent_pos", "keypoint"});
   } catch (const std::exception&) {
-  }
-  try {
-    (void)sgad::LoadRobomimicEpisodes(path, {});
-  } catch (const std::exception&) {
+    // refused with a message: fine
   }
   return 0;
 }

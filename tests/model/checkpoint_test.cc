@@ -137,6 +137,24 @@ TEST_CASE("Truncated, foreign and missing files give errors, not crashes") {
   CHECK_THROWS_WITH(LoadCheckpoint(TempPath("absent.h5").string()), Catch::Contains("cannot open"));
 }
 
+// A fuzzed checkpoint (bytes of the root group's attribute messages overwritten) on which
+// libhdf5 1.10.8 copies between overlapping buffers while it looks an attribute up: the
+// sanitizers stop the reader there, a plain build reads garbage that the checks refuse.
+// Either way the caller gets a CheckpointError and goes on.
+TEST_CASE("A checkpoint that makes libhdf5 misbehave is refused and the caller goes on") {
+  const std::string bad = std::string(SGAD_SOURCE_DIR) + "/tests/model/data/fuzz_crash_attribute_overlap.h5";
+  try {
+    (void)LoadCheckpoint(bad);
+    FAIL("the damaged checkpoint loaded");
+  } catch (const CheckpointError& e) {
+    INFO(e.what());
+    CHECK_THAT(e.what(), Catch::StartsWith("checkpoint '" + bad + "': "));
+  }
+  const fs::path good = TempPath("after_bad.h5");
+  SaveCheckpoint(good.string(), MakeCheckpoint());
+  CHECK(LoadCheckpoint(good.string()).params == MakeCheckpoint().params);
+}
+
 TEST_CASE("A checkpoint whose config has num_train_steps 2000000000 is refused at load") {
   const fs::path path = TempPath("huge_steps.h5");
   SaveCheckpoint(path.string(), MakeCheckpoint());

@@ -3,6 +3,7 @@ sgad_add_catch_tests(sgad_training_
   TESTS
     adamw_test
     dataset_test
+    demo_loader_test
     ema_test
     trainer_test
   LIBS sgad_training sgad_model sgad_robomimic HDF5::HDF5)
