@@ -343,14 +343,14 @@ Checkpoint DecodeCheckpoint(const std::string& path, const std::string& bytes) {
 
 }  // namespace
 
-Checkpoint LoadCheckpoint(const std::string& path) {
+Checkpoint LoadCheckpoint(const std::string& path, const IsolationLimits& limits) {
   std::string bytes;
   try {
     bytes = RunIsolated([&] {
       std::string config_yaml;
       const Checkpoint c = ReadCheckpointFile(path, &config_yaml);
       return EncodeCheckpoint(config_yaml, c);
-    });
+    }, limits);
   } catch (const IsolationError& e) {
     if (e.failure() == IsolationFailure::kThrew) throw CheckpointError(e.what());
     throw CheckpointError(fmt::format("checkpoint '{}': {}: the file is damaged or was not written by sgad",

@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/isolate/isolate.h"
 #include "model/normalizer.h"
 #include "model/parameters.h"
 #include "model/policy_config.h"
@@ -59,7 +60,7 @@ void SaveCheckpoint(const std::string& path, const Checkpoint& ckpt);
 /// isolated child process (common/isolate), so a damaged or crafted file that crashes or
 /// hangs libhdf5 becomes a CheckpointError here; what comes back is checked again. Never
 /// prints HDF5 error stacks. Not thread-safe with other HDF5 use in the process. Throws
-/// CheckpointError.
-Checkpoint LoadCheckpoint(const std::string& path);
+/// CheckpointError. `limits` bound the child (time, memory, size of what it sends back).
+Checkpoint LoadCheckpoint(const std::string& path, const IsolationLimits& limits = {});
 
 }  // namespace sgad

@@ -105,10 +105,11 @@ EpisodeDataset DecodeEpisodes(const std::string& bytes) {
 
 }  // namespace
 
-EpisodeDataset LoadRobomimicEpisodes(const std::string& path, const std::vector<std::string>& obs_keys) {
+EpisodeDataset LoadRobomimicEpisodes(const std::string& path, const std::vector<std::string>& obs_keys,
+                                     const IsolationLimits& limits) {
   std::string bytes;
   try {
-    bytes = RunIsolated([&] { return EncodeEpisodes(ReadEpisodesFile(path, obs_keys)); });
+    bytes = RunIsolated([&] { return EncodeEpisodes(ReadEpisodesFile(path, obs_keys)); }, limits);
   } catch (const IsolationError& e) {
     if (e.failure() == IsolationFailure::kThrew) throw DatasetError(e.what());
     throw DatasetError(fmt::format("dataset '{}': {}: the file is damaged or not a robomimic dataset", path,

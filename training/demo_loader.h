@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "common/isolate/isolate.h"
 #include "training/dataset.h"
 
 namespace sgad {
@@ -15,7 +16,9 @@ namespace sgad {
 /// present), no keys requested, no demos, or data the dataset's Validate() rejects. The
 /// file is parsed in an isolated child process (common/isolate), so a damaged or crafted
 /// file that crashes or hangs libhdf5 becomes a DatasetError here.
+/// `limits` bound the child (time, memory, size of what it sends back).
 /// Not thread-safe (HDF5).
-EpisodeDataset LoadRobomimicEpisodes(const std::string& path, const std::vector<std::string>& obs_keys);
+EpisodeDataset LoadRobomimicEpisodes(const std::string& path, const std::vector<std::string>& obs_keys,
+                                     const IsolationLimits& limits = {});
 
 }  // namespace sgad

@@ -211,6 +211,9 @@ std::vector<std::string> Group::AttributeNames() const {
   return names;
 }
 
+/// The longest fixed-length string attribute read, bytes (a config YAML is a few KiB).
+constexpr size_t kMaxFixedStringBytes = 64u << 20;
+
 /// Opens attribute `name` of `g` and its type, or throws naming it.
 static std::pair<Id, Id> OpenAttribute(const Group& g, const std::string& name,
                                        const std::string& where) {
@@ -222,9 +225,17 @@ static std::pair<Id, Id> OpenAttribute(const Group& g, const std::string& name,
   return {std::move(a), std::move(type)};
 }
 
-/// Reads the open attribute `a` (named `name`, at `where`) as `mem_type` into `v`, or throws.
+/// Reads the open attribute `a` (named `name`, at `where`) as `mem_type` into `v`, one
+/// value, or throws. An attribute whose dataspace holds any other number of values is
+/// refused before libhdf5 reads it: it would write them all into `v`.
 static void ReadAttributeValue(hid_t a, hid_t mem_type, void* v, const std::string& name,
                                const std::string& where) {
+  const Id space(H5Aget_space(a), H5Sclose);
+  if (!space.valid()) Fail(where, "cannot read the dataspace of attribute '" + name + "'");
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  if (n != 1) {
+    Fail(where, "attribute '" + name + "' holds " + std::to_string(n) + " values, not one");
+  }
   if (H5Aread(a, mem_type, v) < 0) Fail(where, "cannot read attribute '" + name + "'");
 }
 
@@ -318,6 +329,10 @@ std::string Group::ReadStringAttribute(const std::string& name) const {
     H5free_memory(s);
   } else {
     const size_t size = H5Tget_size(type.get());
+    if (size == 0 || size > kMaxFixedStringBytes) {
+      Fail(Where(""), "attribute '" + name + "' is a fixed-length string of " + std::to_string(size) +
+                          " bytes (at most " + std::to_string(kMaxFixedStringBytes) + ")");
+    }
     std::vector<char> buf(size + 1, '\0');
     ReadAttributeValue(a.get(), type.get(), buf.data(), name, Where(""));
     out.assign(buf.data(), strnlen(buf.data(), size));

@@ -11,7 +11,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = sgad::fuzz::AsFile(data, size, "checkpoint");
   try {
-    (void)sgad::LoadCheckpoint(path);
+    (void)sgad::LoadCheckpoint(path, sgad::fuzz::kReaderLimits);
   } catch (const std::exception&) {
     // refused with a message: fine
   }

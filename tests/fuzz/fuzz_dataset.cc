@@ -13,7 +13,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = sgad::fuzz::AsFile(data, size, "dataset");
   try {
-    (void)sgad::LoadRobomimicEpisodes(path, {"agent_pos", "keypoint"});
+    (void)sgad::LoadRobomimicEpisodes(path, {"agent_pos", "keypoint"}, sgad::fuzz::kReaderLimits);
   } catch (const std::exception&) {
     // refused with a message: fine
   }

@@ -9,7 +9,17 @@
 #include <cstdio>
 #include <string>
 
+#include "common/isolate/isolate.h"
+
 namespace sgad::fuzz {
+
+/// The isolated readers' bounds under fuzzing: a child still busy after 5 s is stopped
+/// and refused (an error, the property under test), well inside libFuzzer's -timeout.
+inline const IsolationLimits kReaderLimits = [] {
+  IsolationLimits l;
+  l.timeout_s = 5.0;
+  return l;
+}();
 
 /// Writes `data` to a per-process file under /dev/shm (or /tmp) and returns its path.
 inline std::string AsFile(const uint8_t* data, size_t size, const char* name) {

@@ -51,5 +51,20 @@ TEST_CASE("a recording that crashes libhdf5 is refused and the caller goes on") 
   CHECK(LoadRobomimicEpisodes(kRecording, {"agent_pos", "keypoint"}).episodes.size() > 0);
 }
 
+// A fuzzed recording on which libhdf5 1.10.8 spends minutes reading one variable-length
+// string attribute from the global heap: the child is stopped at the time limit.
+TEST_CASE("a recording that keeps libhdf5 busy is stopped at the time limit") {
+  const std::string hang = std::string(SGAD_SOURCE_DIR) + "/tests/training/data/fuzz_hang_vlen_attribute.hdf5";
+  IsolationLimits limits;
+  limits.timeout_s = 2.0;
+  try {
+    (void)LoadRobomimicEpisodes(hang, {"agent_pos", "keypoint"}, limits);
+    FAIL("the damaged recording loaded");
+  } catch (const DatasetError& e) {
+    INFO(e.what());
+    CHECK_THAT(e.what(), Catch::Contains("fuzz_hang_vlen_attribute.hdf5': ") && Catch::Contains("took longer than 2 s"));
+  }
+}
+
 }  // namespace
 }  // namespace sgad

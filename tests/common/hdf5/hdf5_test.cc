@@ -161,6 +161,41 @@ std::string Le64(uint64_t v) {
   return s;
 }
 
+TEST_CASE("an attribute holding more than one value is refused before libhdf5 reads it", "[hdf5]") {
+  // Read as one value, libhdf5 would write every element into it (and a fuzzed file with
+  // millions of variable-length strings there kept it busy for minutes).
+  const std::string path = TempPath("array_attrs.h5");
+  {
+    Id f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    const hsize_t three = 3;
+    const Id space(H5Screate_simple(1, &three, nullptr), H5Sclose);
+    const int64_t ints[3] = {1, 2, 3};
+    Id a(H5Acreate2(f.get(), "ints", H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    REQUIRE(H5Awrite(a.get(), H5T_NATIVE_INT64, ints) >= 0);
+    Id vstr(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(vstr.get(), H5T_VARIABLE);
+    const char* texts[3] = {"a", "b", "c"};
+    Id b(H5Acreate2(f.get(), "texts", vstr.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    REQUIRE(H5Awrite(b.get(), vstr.get(), texts) >= 0);
+    const Id null_space(H5Screate(H5S_NULL), H5Sclose);
+    Id c(H5Acreate2(f.get(), "empty", H5T_STD_I64LE, null_space.get(), H5P_DEFAULT, H5P_DEFAULT),
+         H5Aclose);
+    const hsize_t one = 1;
+    const Id one_space(H5Screate_simple(1, &one, nullptr), H5Sclose);
+    Id d(H5Acreate2(f.get(), "single", H5T_STD_I64LE, one_space.get(), H5P_DEFAULT, H5P_DEFAULT),
+         H5Aclose);
+    REQUIRE(H5Awrite(d.get(), H5T_NATIVE_INT64, ints + 1) >= 0);
+  }
+  const File f = File::Open(path);
+  const Group root = f.Root();
+  CHECK_THROWS_WITH(root.ReadIntAttribute("ints"), Catch::Contains("attribute 'ints' holds 3 values, not one"));
+  CHECK_THROWS_WITH(root.ReadStringAttribute("texts"),
+                    Catch::Contains("attribute 'texts' holds 3 values, not one"));
+  CHECK_THROWS_WITH(root.ReadIntAttribute("empty"), Catch::Contains("attribute 'empty' holds 0 values"));
+  CHECK(root.ReadIntAttribute("single") == 2);  // a one-element array is one value
+  std::remove(path.c_str());
+}
+
 TEST_CASE("every numeric file type and layout reads exactly as H5Dread reads it", "[hdf5]") {
   const std::string path = TempPath("types.h5");
   const hid_t file_types[] = {H5T_IEEE_F64LE, H5T_IEEE_F64BE, H5T_IEEE_F32LE, H5T_IEEE_F32BE,
