@@ -6,6 +6,7 @@
 #   transport/  sgad_transport  the only code that talks to LCM
 #   robomimic/  sgad_robomimic  robomimic-format HDF5 datasets and logs
 #   stats/      sgad_stats      means and rates of repeated trials with 95% intervals
+#   pool/       sgad_pool       persistent worker threads for fork-join jobs (spin, then sleep)
 #   messages/   sgad_messages   LCM types <-> plain message structs (sgad_message_types: the
 #                               plain structs alone, header only)
 add_subdirectory(check)
@@ -15,4 +16,5 @@ add_subdirectory(json)
 add_subdirectory(transport)
 add_subdirectory(robomimic)
 add_subdirectory(stats)
+add_subdirectory(pool)
 add_subdirectory(messages)
