@@ -23,4 +23,4 @@ target_include_directories(sgad_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(sgad_model PUBLIC EIGEN_DONT_PARALLELIZE)
 target_link_libraries(sgad_model
   PUBLIC sgad_config sgad_kernels Eigen3::Eigen OpenMP::OpenMP_CXX
-  PRIVATE sgad_hdf5 fmt::fmt)
+  PRIVATE sgad_hdf5 sgad_pool fmt::fmt)

@@ -3,9 +3,13 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
+#include <functional>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
+#include "common/pool/worker_pool.h"
 #include "model/checkpoint.h"
 #include "model/inpainting.h"
 
@@ -31,52 +35,116 @@ Matrix FlattenNormalized(const std::vector<Eigen::MatrixXd>& items, const Normal
   return out;
 }
 
-/// Columns per thread below which a forward pass is not split: a parallel region per
-/// denoising step costs more than it saves on small batches, and far more when the other
-/// cores are busy (a thread waiting at the region's end for a descheduled peer). At 8 (one
-/// register block of columns), a DDPM-100 decision of 16 samples took 10.6-11.1 ms on two
-/// threads against 13.8-14.1 ms on one, and 32 samples 16.9-17.0 against 27.4-28.1 ms.
+/// Columns per shard below which a forward pass is not split: each shard streams all the
+/// network's weights, so a shard narrower than one register block of columns (8 on
+/// AVX-512) costs nearly what the whole batch does.
 constexpr Eigen::Index kMinShardColumns = 8;
 
-/// net.Forward on column shards of the batch, one per thread (OpenMP), each with its
-/// own tape so repeated calls reuse buffers. The network's float kernels compute every
-/// column as in a batch of one, so a column's result is independent of the split and of
-/// the batch; a batch is split by columns only, never inside a reduction.
+/// Threads a batch may be split across on the calling thread: its OpenMP budget
+/// (omp_get_max_threads: OMP_NUM_THREADS, omp_set_num_threads; 1 inside a WorkerPool
+/// share), and 1 inside an OpenMP parallel region.
+int ThreadBudget() { return omp_in_parallel() ? 1 : std::max(1, omp_get_max_threads()); }
+
+/// Sets the calling thread's OpenMP budget to one thread for its scope, so the matrix
+/// products of a batch computed on the caller do not start threads of their own.
+class OneThreadScope {
+ public:
+  OneThreadScope() : before_(omp_get_max_threads()) { omp_set_num_threads(1); }
+  ~OneThreadScope() { omp_set_num_threads(before_); }
+  OneThreadScope(const OneThreadScope&) = delete;
+  OneThreadScope& operator=(const OneThreadScope&) = delete;
+
+ private:
+  const int before_;
+};
+
+}  // namespace
+
+namespace internal {
+
+/// A policy's column pool, started at the first batch that is split and kept for the
+/// policy's life. Thread-safe.
+struct PolicyThreads {
+  std::mutex mu;
+  std::unique_ptr<WorkerPool> pool;
+  std::atomic<int64_t> parallel_evaluations{0};
+
+  /// The pool, started with at least `shares` - 1 workers (one per further core).
+  WorkerPool* Get(int shares) {
+    std::lock_guard<std::mutex> lock(mu);
+    if (!pool) pool = std::make_unique<WorkerPool>(std::max(shares, omp_get_num_procs()) - 1);
+    return pool.get();
+  }
+};
+
+}  // namespace internal
+
+namespace {
+
+/// net.Forward on column shards of the batch, share s on thread s of `pool` (share 0 on
+/// the caller), each with its own tape so repeated calls reuse buffers. The network's
+/// float kernels compute every column as in a batch of one, so a column's result is
+/// independent of the split and of the batch; a batch is split by columns only, never
+/// inside a reduction. When the pool is busy with another caller's batch the whole batch
+/// runs on the caller, with the same bits.
 class ShardedForward {
  public:
-  ShardedForward(const Denoiser& net, const Matrix& obs) : net_(net), obs_(obs) {
+  ShardedForward(const Denoiser& net, const Matrix& obs, internal::PolicyThreads* threads)
+      : net_(net), obs_(obs), threads_(threads) {
     const Eigen::Index batch = obs.cols();
-    shards_ = static_cast<int>(std::clamp<Eigen::Index>(
-        batch / kMinShardColumns, 1, static_cast<Eigen::Index>(omp_get_max_threads())));
+    shards_ = static_cast<int>(std::clamp<Eigen::Index>(batch / kMinShardColumns, 1, ThreadBudget()));
+    if (shards_ > 1) {
+      pool_ = threads_->Get(shards_);
+      shards_ = std::min(shards_, pool_->size());
+    }
     for (int s = 0; s < shards_; ++s) {
       tapes_.push_back(net.NewTape());
       parts_.emplace_back();
     }
+    shard_ = [this](int s) { RunShard(s); };
   }
+  ShardedForward(const ShardedForward&) = delete;
+  ShardedForward& operator=(const ShardedForward&) = delete;
 
   void operator()(const Matrix& x, const Vector& level, Matrix* out) {
     if (shards_ == 1) {
       net_.Forward(x, obs_, level, out, tapes_[0].get());
       return;
     }
-    const Eigen::Index batch = x.cols();
-    out->resize(x.rows(), batch);
-#pragma omp parallel for num_threads(shards_) schedule(static, 1)
-    for (int s = 0; s < shards_; ++s) {
-      const Eigen::Index begin = batch * s / shards_, n = batch * (s + 1) / shards_ - begin;
-      Matrix& part = parts_[static_cast<size_t>(s)];
-      net_.Forward(x.middleCols(begin, n), obs_.middleCols(begin, n), level.segment(begin, n),
-                   &part, tapes_[static_cast<size_t>(s)].get());
-      out->middleCols(begin, n) = part;
+    out->resize(x.rows(), x.cols());
+    x_ = &x;
+    level_ = &level;
+    out_ = out;
+    if (pool_->TryRun(shards_, shard_)) {
+      threads_->parallel_evaluations.fetch_add(1, std::memory_order_relaxed);
+    } else {
+      const OneThreadScope one_thread;
+      net_.Forward(x, obs_, level, out, tapes_[0].get());
     }
   }
 
  private:
+  void RunShard(int s) {
+    const Eigen::Index batch = x_->cols();
+    const Eigen::Index begin = batch * s / shards_, n = batch * (s + 1) / shards_ - begin;
+    Matrix& part = parts_[static_cast<size_t>(s)];
+    net_.Forward(x_->middleCols(begin, n), obs_.middleCols(begin, n), level_->segment(begin, n),
+                 &part, tapes_[static_cast<size_t>(s)].get());
+    out_->middleCols(begin, n) = part;
+  }
+
   const Denoiser& net_;
   const Matrix& obs_;
+  internal::PolicyThreads* threads_;
+  WorkerPool* pool_ = nullptr;
   int shards_ = 1;
   std::vector<std::unique_ptr<Denoiser::Tape>> tapes_;
   std::vector<Matrix> parts_;
+  std::function<void(int)> shard_;
+  // The evaluation in progress.
+  const Matrix* x_ = nullptr;
+  const Vector* level_ = nullptr;
+  Matrix* out_ = nullptr;
 };
 
 bool SameTraining(const std::string& a, const std::string& b) {
@@ -92,7 +160,8 @@ Policy::Policy(const PolicyConfig& config, Normalizer obs_normalizer, Normalizer
       obs_normalizer_(std::move(obs_normalizer)),
       action_normalizer_(std::move(action_normalizer)),
       network_(std::move(network)),
-      scheduler_(MakeScheduler(config.scheduler)) {
+      scheduler_(MakeScheduler(config.scheduler)),
+      threads_(std::make_unique<internal::PolicyThreads>()) {
   const DenoiserShape shape = ShapeOf(config_);
   if (!network_ || network_->shape().sample_dim() != shape.sample_dim() ||
       network_->shape().cond_dim() != shape.cond_dim()) {
@@ -104,6 +173,14 @@ Policy::Policy(const PolicyConfig& config, Normalizer obs_normalizer, Normalizer
                                 " action dims, config says " + std::to_string(config_.obs_dim) +
                                 " / " + std::to_string(config_.action_dim));
   }
+}
+
+Policy::~Policy() = default;
+Policy::Policy(Policy&&) noexcept = default;
+Policy& Policy::operator=(Policy&&) noexcept = default;
+
+int64_t Policy::parallel_evaluations() const {
+  return threads_ ? threads_->parallel_evaluations.load(std::memory_order_relaxed) : 0;
 }
 
 Policy Policy::Load(const std::string& path, bool use_ema) {
@@ -149,7 +226,7 @@ Matrix Policy::SampleNormalized(const Matrix& obs, const std::vector<uint64_t>& 
   for (uint64_t s : seeds) rngs.emplace_back(s);
   const int dim = network_->shape().sample_dim();
   if (!config_.inpaints_obs()) {
-    ShardedForward forward(*network_, obs);
+    ShardedForward forward(*network_, obs, threads_.get());
     const ModelFn model = [&forward](const Matrix& x, const Vector& level, Matrix* out) {
       forward(x, level, out);
     };
@@ -160,7 +237,7 @@ Matrix Policy::SampleNormalized(const Matrix& obs, const std::vector<uint64_t>& 
   const Matrix no_cond(0, obs.cols());
   const ObservationInpainting inpainting(config_.action_dim, config_.obs_dim,
                                          config_.obs_horizon, obs);
-  ShardedForward forward(*network_, no_cond);
+  ShardedForward forward(*network_, no_cond, threads_.get());
   Matrix input;
   const ModelFn model = [&](const Matrix& x, const Vector& level, Matrix* out) {
     input = x;

@@ -18,8 +18,24 @@
 
 namespace sgad {
 
+namespace internal {
+struct PolicyThreads;
+}  // namespace internal
+
 /// A trained diffusion policy. Sampling is const and thread-safe (the network is only
 /// read); construction and SetScheduler are not.
+///
+/// Threads. A batch of at least 16 columns is split into contiguous column shards, one
+/// per thread of the calling thread's budget: its OpenMP budget (omp_get_max_threads(),
+/// i.e. OMP_NUM_THREADS or omp_set_num_threads), at most the pool's size. Shard 0 runs
+/// on the caller, the others on a pool of worker threads the policy starts at its first
+/// split batch (one worker per further core) and keeps; between network evaluations
+/// they spin briefly, then sleep (common/pool/worker_pool.h). Each shard runs with a
+/// budget of one thread, so its matrix products never start threads of their own. A
+/// caller whose budget is one thread (inside a WorkerPool share, e.g. the service's
+/// request shares, or inside an OpenMP region) computes its whole batch itself, and so
+/// does a caller that finds the pool busy with another caller's evaluation: no wait, no
+/// deadlock, and never more busy threads than the larger budget.
 class Policy {
  public:
   /// From its parts; the normalizers must match config.obs_dim / action_dim and the
@@ -29,6 +45,12 @@ class Policy {
   /// Loads a checkpoint (see checkpoint.h); `use_ema` picks the EMA weights (the default,
   /// as Diffusion Policy evaluates) or the raw ones. Throws CheckpointError.
   static Policy Load(const std::string& path, bool use_ema = true);
+  /// Stops the policy's worker threads; no Sample may be running.
+  ~Policy();
+  /// Moves the policy (and its worker threads, if started); no Sample may be running.
+  Policy(Policy&&) noexcept;
+  /// Move assignment; no Sample may be running on either policy.
+  Policy& operator=(Policy&&) noexcept;
 
   /// Replaces the sampling scheduler by one trained the same way ("ddpm" <-> "ddim", or
   /// other settings of the same type); throws std::invalid_argument otherwise.
@@ -38,7 +60,7 @@ class Policy {
   /// first; seeds[b] seeds request b's noise alone, so equal (obs, seed) pairs give
   /// bit-identical chunks in any batch, at any position in it and with any number of
   /// threads (the network's kernels compute each column as in a batch of one, and a
-  /// batch is split across threads by columns).
+  /// batch is split across threads by columns; see the class comment).
   /// Returns B chunks (A x H). `options.initial` (if any) is normalized (A*H x B), see
   /// NormalizeChunks. Throws std::invalid_argument on bad shapes.
   std::vector<Eigen::MatrixXd> Sample(const std::vector<Eigen::MatrixXd>& obs,
@@ -73,12 +95,16 @@ class Policy {
   const Normalizer& obs_normalizer() const { return obs_normalizer_; }
   /// Action normalizer (A dims).
   const Normalizer& action_normalizer() const { return action_normalizer_; }
+  /// Network evaluations whose batch ran as column shards on several threads since
+  /// construction (for tests and benchmarks). Thread-safe.
+  int64_t parallel_evaluations() const;
 
  private:
   PolicyConfig config_;
   Normalizer obs_normalizer_, action_normalizer_;
   std::unique_ptr<Denoiser> network_;
   std::unique_ptr<Scheduler> scheduler_;
+  std::unique_ptr<internal::PolicyThreads> threads_;  // the column pool, started on demand
 
   std::vector<Eigen::MatrixXd> UnnormalizeChunkRows(const Matrix& chunks) const;
 };

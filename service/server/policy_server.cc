@@ -6,116 +6,37 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
-#include <exception>
 #include <functional>
 #include <iterator>
-#include <mutex>
 #include <set>
 #include <stdexcept>
 #include <thread>
 
 #include "common/check/check.h"
+#include "common/pool/worker_pool.h"
 #include "common/stats/stats.h"
 #include "model/rng.h"
 
 namespace sgad {
-namespace internal {
-
-/// Persistent worker threads that run shares 1..n-1 of a job while the caller runs share
-/// 0; workers sleep on a condition variable between jobs (no spinning, so a busy machine
-/// costs one wake-up per batch, not one per denoising step). Each share runs with one
-/// OpenMP thread, so shares never nest parallel regions. Run is for one thread at a time.
-class ShardPool {
- public:
-  explicit ShardPool(int workers) {
-    for (int i = 0; i < workers; ++i) threads_.emplace_back([this, i] { Work(i + 1); });
-  }
-  ~ShardPool() {
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      stop_ = true;
-    }
-    start_.notify_all();
-    for (std::thread& t : threads_) t.join();
-  }
-  ShardPool(const ShardPool&) = delete;
-  ShardPool& operator=(const ShardPool&) = delete;
-
-  /// Shares a job can have: the workers and the caller.
-  int size() const { return static_cast<int>(threads_.size()) + 1; }
-
-  /// Runs fn(0), ..., fn(n - 1), n <= size(), and returns when all are done; rethrows the
-  /// first exception a share threw.
-  void Run(int n, const std::function<void(int)>& fn) {
-    SGAD_DEMAND(n >= 1 && n <= size());
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      fn_ = &fn;
-      shares_ = n;
-      remaining_ = n - 1;
-      error_ = nullptr;
-      ++generation_;
-    }
-    start_.notify_all();
-    std::exception_ptr mine;
-    RunShare(fn, 0, &mine);
-    std::unique_lock<std::mutex> lock(mu_);
-    done_.wait(lock, [this] { return remaining_ == 0; });
-    fn_ = nullptr;
-    if (mine) std::rethrow_exception(mine);
-    if (error_) std::rethrow_exception(error_);
-  }
-
- private:
-  /// fn(share) with one OpenMP thread (restored after); an exception goes to *error.
-  static void RunShare(const std::function<void(int)>& fn, int share, std::exception_ptr* error) {
-    const int before = omp_get_max_threads();
-    omp_set_num_threads(1);
-    try {
-      fn(share);
-    } catch (...) {
-      *error = std::current_exception();
-    }
-    omp_set_num_threads(before);
-  }
-
-  void Work(int share) {
-    int64_t seen = 0;
-    std::unique_lock<std::mutex> lock(mu_);
-    while (true) {
-      start_.wait(lock, [&] { return stop_ || generation_ != seen; });
-      if (stop_) return;
-      seen = generation_;
-      if (share >= shares_) continue;
-      const std::function<void(int)>* fn = fn_;
-      lock.unlock();
-      std::exception_ptr error;
-      RunShare(*fn, share, &error);
-      lock.lock();
-      if (error && !error_) error_ = error;
-      if (--remaining_ == 0) done_.notify_one();
-    }
-  }
-
-  std::mutex mu_;
-  std::condition_variable start_, done_;
-  const std::function<void(int)>* fn_ = nullptr;  // the job, while one runs
-  int shares_ = 0;
-  int remaining_ = 0;  // worker shares of the job not yet done
-  int64_t generation_ = 0;
-  bool stop_ = false;
-  std::exception_ptr error_;
-  std::vector<std::thread> threads_;
-};
-
-}  // namespace internal
-
 namespace {
 
 // Requests per thread below which a batch is not split: a share's wake-up must cost far
 // less than its decisions.
 constexpr size_t kMinShareRequests = 4;
+
+/// Sets the calling thread's OpenMP budget (what Policy splits a batch by) for its scope.
+class ThreadBudgetScope {
+ public:
+  explicit ThreadBudgetScope(int threads) : before_(omp_get_max_threads()) {
+    omp_set_num_threads(threads);
+  }
+  ~ThreadBudgetScope() { omp_set_num_threads(before_); }
+  ThreadBudgetScope(const ThreadBudgetScope&) = delete;
+  ThreadBudgetScope& operator=(const ThreadBudgetScope&) = delete;
+
+ private:
+  const int before_;
+};
 
 constexpr size_t kLatencyWindow = 1000;
 // Batch sizes kept for the status, at most (the newest).
@@ -193,7 +114,8 @@ PolicyServer::PolicyServer(ServerConfig config, const Policy& strong, const Poli
   const int threads = config_.threads > 0
                           ? config_.threads
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  if (threads > 1) pool_ = std::make_unique<internal::ShardPool>(threads - 1);
+  threads_ = threads;
+  if (threads > 1) pool_ = std::make_unique<WorkerPool>(threads - 1);
 }
 
 PolicyServer::~PolicyServer() = default;
@@ -203,9 +125,15 @@ std::vector<SamplerResult> PolicyServer::DecideSplit(const std::vector<SamplerRe
   const int shares = pool_ ? static_cast<int>(std::min<size_t>(static_cast<size_t>(pool_->size()),
                                                                n / kMinShareRequests))
                            : 1;
-  if (shares <= 1) return sampler_.Decide(requests);
+  if (shares <= 1) {
+    // One share: the caller decides the whole batch, and the policy may split its columns
+    // over up to server.threads threads of its own pool (this pool's workers sleep).
+    const ThreadBudgetScope budget(threads_);
+    return sampler_.Decide(requests);
+  }
   // Contiguous shares in request order: each request's chunk is what a batch of one
-  // gives, so the split never changes a bit.
+  // gives, so the split never changes a bit. Each share runs with a budget of one thread
+  // (WorkerPool), so the policy computes its columns on the share's thread.
   std::vector<std::vector<SamplerResult>> parts(static_cast<size_t>(shares));
   pool_->Run(shares, [&](int s) {
     const size_t begin = n * static_cast<size_t>(s) / static_cast<size_t>(shares);

@@ -22,9 +22,7 @@
 
 namespace sgad {
 
-namespace internal {
-class ShardPool;
-}  // namespace internal
+class WorkerPool;
 
 /// One observation as the core sees it: the message struct itself. When both its
 /// obs_keys and the policy's are given, the policy's keys are taken out of `obs` by name,
@@ -110,8 +108,12 @@ class PolicyServer {
   Rejection Submit(const ObservationInput& obs, int64_t now_utime);
 
   /// Decides the oldest queued decision of each client (up to max_batch clients) in one
-  /// batched evaluation (split by requests across server.threads, which never changes a
-  /// chunk's bits), and updates each client's prior. Call again while pending() > 0.
+  /// batched evaluation, and updates each client's prior. Threads (server.threads, T): a
+  /// batch of at least 4 T requests is split by requests, share 0 on the calling thread
+  /// and the others on the server's T - 1 workers, each share's policy evaluation on its
+  /// own thread; a smaller batch is decided on the calling thread, whose policy splits
+  /// its columns over up to T threads of the policy's own pool. Either way at most T
+  /// threads compute, and the split never changes a chunk's bits. Call again while pending() > 0.
   /// `now_utime` (microseconds since the Unix epoch) is the batch's start; the latency
   /// counts from each decision's arrival to the end of the evaluation.
   std::vector<ChunkOutput> Serve(int64_t now_utime);
@@ -202,7 +204,8 @@ class PolicyServer {
   ServerConfig config_;
   const Policy& strong_;  // non-owning
   Sampler sampler_;
-  std::unique_ptr<internal::ShardPool> pool_;  // null with one thread
+  int threads_ = 1;                  // server.threads resolved (0: one per core)
+  std::unique_ptr<WorkerPool> pool_;  // threads_ - 1 workers; null with one thread
   std::map<std::string, Client> clients_;
   std::deque<Pending> queue_;
   int64_t chunks_served_ = 0;

@@ -4,6 +4,9 @@
 
 #include <omp.h>
 
+#include <cmath>
+#include <thread>
+
 #include <catch2/catch.hpp>
 
 #include "tests/support/test_policies.h"
@@ -170,6 +173,94 @@ TEST_CASE("Warm start from a prior chunk given in environment units") {
   const double moved = (out[0] - prior).cwiseAbs().maxCoeff();
   CHECK(moved > 0);
   CHECK(moved < 0.35 * 512);
+}
+
+/// `n` PushT observation histories (20 x 2) spread over the normalizer's range.
+std::vector<Eigen::MatrixXd> PushTHistories(const Policy& policy, int n) {
+  const Eigen::VectorXd lo = policy.obs_normalizer().min(), hi = policy.obs_normalizer().max();
+  std::vector<Eigen::MatrixXd> out;
+  for (int i = 0; i < n; ++i) {
+    Eigen::MatrixXd h(lo.size(), 2);
+    for (Eigen::Index r = 0; r < lo.size(); ++r) {
+      for (int k = 0; k < 2; ++k) {
+        const double u = 0.5 + 0.45 * std::sin(1.7 * i + 0.31 * static_cast<double>(r) + 0.9 * k);
+        h(r, k) = lo(r) + u * (hi(r) - lo(r));
+      }
+    }
+    out.push_back(h);
+  }
+  return out;
+}
+
+TEST_CASE("One and two threads give bitwise-equal chunks for DDPM and DDIM at odd batch sizes") {
+  // The committed PushT model (its layers are wide enough that a shard's columns run the
+  // padded edge blocks of the kernels), sampled at batch sizes that split into unequal,
+  // odd shards. With two threads every network evaluation must run on the pool.
+  Policy policy = Policy::Load(SGAD_SOURCE_DIR "/models/pusht_strong.h5");
+  const auto histories = PushTHistories(policy, 49);
+  const int before = omp_get_max_threads();
+  for (const std::string scheduler : {"ddpm", "ddim"}) {
+    SchedulerConfig sc = policy.config().scheduler;
+    sc.type = scheduler;
+    policy.SetScheduler(sc);
+    for (const size_t batch : {17u, 25u, 33u, 49u}) {
+      CAPTURE(scheduler, batch);
+      const std::vector<Eigen::MatrixXd> obs(histories.begin(), histories.begin() + static_cast<long>(batch));
+      std::vector<uint64_t> seeds(batch);
+      for (size_t i = 0; i < batch; ++i) seeds[i] = 500 + 7 * i;
+      omp_set_num_threads(1);
+      const int64_t p0 = policy.parallel_evaluations();
+      const auto one = policy.Sample(obs, seeds);
+      CHECK(policy.parallel_evaluations() == p0);
+      omp_set_num_threads(2);
+      const auto two = policy.Sample(obs, seeds);
+      CHECK(policy.parallel_evaluations() == p0 + policy.scheduler().evaluations());
+      omp_set_num_threads(before);
+      REQUIRE(one.size() == batch);
+      REQUIRE(two.size() == batch);
+      for (size_t i = 0; i < batch; ++i) {
+        CAPTURE(i);
+        CHECK(one[i] == two[i]);  // bitwise
+      }
+      // The last column of the larger shard is what a batch of one gives.
+      const auto alone = policy.Sample({obs[batch - 1]}, {seeds[batch - 1]});
+      CHECK(alone[0] == two[batch - 1]);
+    }
+  }
+  omp_set_num_threads(before);
+}
+
+TEST_CASE("Callers sampling one policy at once get the bits of one caller and never wait forever") {
+  // Two threads with a budget of two each race for the policy's pool: each evaluation
+  // runs on the pool or, when the other caller holds it, on the caller alone.
+  const Policy policy = testing::SmallUntrainedPolicy("ddpm", 5);
+  const auto obs = Histories(33);
+  std::vector<uint64_t> seeds(33);
+  for (size_t i = 0; i < seeds.size(); ++i) seeds[i] = 40 + i;
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const auto reference = policy.Sample(obs, seeds);
+  omp_set_num_threads(before);
+  const int64_t p0 = policy.parallel_evaluations();
+  constexpr int kRepeats = 5;
+  std::vector<std::vector<std::vector<Eigen::MatrixXd>>> got(2);
+  std::vector<std::thread> callers;
+  for (int t = 0; t < 2; ++t) {
+    callers.emplace_back([&, t] {
+      omp_set_num_threads(2);
+      for (int r = 0; r < kRepeats; ++r) got[static_cast<size_t>(t)].push_back(policy.Sample(obs, seeds));
+    });
+  }
+  for (std::thread& c : callers) c.join();
+  for (const auto& runs : got) {
+    REQUIRE(runs.size() == kRepeats);
+    for (const auto& chunks : runs) {
+      REQUIRE(chunks.size() == reference.size());
+      for (size_t i = 0; i < chunks.size(); ++i) CHECK(chunks[i] == reference[i]);
+    }
+  }
+  CHECK(policy.parallel_evaluations() > p0);
+  CHECK(policy.parallel_evaluations() <= p0 + 2 * kRepeats * policy.scheduler().evaluations());
 }
 
 }  // namespace

@@ -563,4 +563,46 @@ TEST_CASE("a carried history with a bad entry is malformed", "[server]") {
   CHECK(s.stats().malformed == 2);
 }
 
+TEST_CASE("server threads split large batches by requests and small ones by the policy's columns",
+          "[server]") {
+  // Coherence with 16 candidates: one client's batch is too small to split by requests, so
+  // the policy splits its 16 columns over server.threads threads of its own pool; nine
+  // clients' batch is split by requests, and each share's policy evaluation stays on the
+  // share's thread. Chunks are bitwise those of one thread either way.
+  const Policy p = MakePolicy();
+  const auto run = [&](int clients, int threads, int64_t* parallel) {
+    ServerConfig c = Config("coherence");
+    c.sampler.num_samples = 16;
+    c.threads = threads;
+    PolicyServer s(c, p);
+    const int64_t before = p.parallel_evaluations();
+    std::vector<Eigen::MatrixXd> chunks;
+    for (int step = 0; step < 8; ++step) {
+      for (int k = 0; k < clients; ++k) {
+        ObservationInput o = Obs("sim" + std::to_string(k), 0, step, step, step % 4 == 0, 0.1 * k);
+        o.episode_seed = 30 + k;
+        REQUIRE(s.Submit(o, kNow) == Rejection::kNone);
+      }
+      while (s.pending() > 0) {
+        for (const ChunkOutput& out : s.Serve(kNow)) chunks.push_back(out.result.chunk);
+      }
+    }
+    *parallel = p.parallel_evaluations() - before;
+    return chunks;
+  };
+  int64_t parallel = -1;
+  const std::vector<Eigen::MatrixXd> one_client_1 = run(1, 1, &parallel);
+  CHECK(parallel == 0);
+  const std::vector<Eigen::MatrixXd> one_client_2 = run(1, 2, &parallel);
+  CHECK(parallel == 2 * p.scheduler().evaluations());  // both decisions on the policy's pool
+  const std::vector<Eigen::MatrixXd> nine_clients_1 = run(9, 1, &parallel);
+  CHECK(parallel == 0);
+  const std::vector<Eigen::MatrixXd> nine_clients_2 = run(9, 2, &parallel);
+  CHECK(parallel == 0);  // split by requests: each share computes its own columns
+  REQUIRE(one_client_1.size() == 2);
+  REQUIRE(nine_clients_1.size() == 18);
+  CHECK(one_client_2 == one_client_1);
+  CHECK(nine_clients_2 == nine_clients_1);
+}
+
 }  // namespace sgad
