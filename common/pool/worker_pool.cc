@@ -55,50 +55,17 @@ bool SpinUntil(std::chrono::microseconds spin, const Done& done) {
   }
 }
 
-}  // namespace
+constexpr uint64_t kShareMask = 0xffff;
 
-WorkerPool::WorkerPool(int workers, std::chrono::microseconds spin) : spin_(spin) {
-  SGAD_THROW_UNLESS(workers >= 0, "WorkerPool: workers must be >= 0, got " + std::to_string(workers));
-  SGAD_THROW_UNLESS(spin.count() >= 0,
-                    "WorkerPool: spin must be >= 0 us, got " + std::to_string(spin.count()));
-  slots_ = std::make_unique<Slot[]>(static_cast<size_t>(workers));
-  workers_.reserve(static_cast<size_t>(workers));
-  for (int i = 0; i < workers; ++i) workers_.emplace_back([this, i] { Work(i + 1); });
+uint32_t JobOf(uint64_t claim) { return static_cast<uint32_t>(claim >> 32); }
+int SharesOf(uint64_t claim) { return static_cast<int>((claim >> 16) & kShareMask); }
+int NextOf(uint64_t claim) { return static_cast<int>(claim & kShareMask); }
+uint64_t Claim(uint32_t job, int shares) {
+  return (static_cast<uint64_t>(job) << 32) | (static_cast<uint64_t>(shares) << 16);
 }
 
-WorkerPool::~WorkerPool() {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    stop_.store(true);
-  }
-  start_.notify_all();
-  for (std::thread& t : workers_) t.join();
-}
-
-bool WorkerPool::InShare() { return tls_share_depth > 0; }
-
-void WorkerPool::Run(int n, const std::function<void(int)>& fn) {
-  SGAD_THROW_UNLESS(n >= 1 && n <= size(), "WorkerPool::Run: " + std::to_string(n) +
-                                               " shares, the pool runs 1 to " +
-                                               std::to_string(size()));
-  // A worker (or the caller inside its own job) waiting for this pool would wait forever.
-  SGAD_DEMAND(!Inside(this));
-  std::lock_guard<std::mutex> lock(run_mu_);
-  RunLocked(n, fn);
-}
-
-bool WorkerPool::TryRun(int n, const std::function<void(int)>& fn) {
-  SGAD_THROW_UNLESS(n >= 1 && n <= size(), "WorkerPool::TryRun: " + std::to_string(n) +
-                                               " shares, the pool runs 1 to " +
-                                               std::to_string(size()));
-  if (Inside(this)) return false;
-  std::unique_lock<std::mutex> lock(run_mu_, std::try_to_lock);
-  if (!lock.owns_lock()) return false;
-  RunLocked(n, fn);
-  return true;
-}
-
-std::exception_ptr WorkerPool::RunShare(const std::function<void(int)>& fn, int share) {
+/// fn(share) with an OpenMP budget of one thread; returns its exception, if any.
+std::exception_ptr RunShare(const std::function<void(int)>& fn, int share) {
   const int budget = omp_get_max_threads();
   omp_set_num_threads(1);
   ++tls_share_depth;
@@ -113,64 +80,129 @@ std::exception_ptr WorkerPool::RunShare(const std::function<void(int)>& fn, int 
   return error;
 }
 
+}  // namespace
+
+WorkerPool::WorkerPool(int workers, std::chrono::microseconds spin) : spin_(spin) {
+  SGAD_THROW_UNLESS(workers >= 0, "WorkerPool: workers must be >= 0, got " + std::to_string(workers));
+  SGAD_THROW_UNLESS(spin.count() >= 0,
+                    "WorkerPool: spin must be >= 0 us, got " + std::to_string(spin.count()));
+  workers_.reserve(static_cast<size_t>(workers));
+  for (int i = 0; i < workers; ++i) workers_.emplace_back([this] { Work(); });
+}
+
+WorkerPool::~WorkerPool() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_.store(true);
+  }
+  start_.notify_all();
+  for (std::thread& t : workers_) t.join();
+}
+
+bool WorkerPool::InShare() { return tls_share_depth > 0; }
+
+void WorkerPool::Run(int n, const std::function<void(int)>& fn) {
+  SGAD_THROW_UNLESS(n >= 1 && n <= kMaxShares, "WorkerPool::Run: " + std::to_string(n) +
+                                                   " shares, a job has 1 to " +
+                                                   std::to_string(kMaxShares));
+  // A thread inside this pool's job waiting for the pool would wait forever.
+  SGAD_DEMAND(!Inside(this));
+  std::lock_guard<std::mutex> lock(run_mu_);
+  RunLocked(n, fn);
+}
+
+bool WorkerPool::TryRun(int n, const std::function<void(int)>& fn) {
+  SGAD_THROW_UNLESS(n >= 1 && n <= kMaxShares, "WorkerPool::TryRun: " + std::to_string(n) +
+                                                   " shares, a job has 1 to " +
+                                                   std::to_string(kMaxShares));
+  if (Inside(this)) return false;
+  std::unique_lock<std::mutex> lock(run_mu_, std::try_to_lock);
+  if (!lock.owns_lock()) return false;
+  RunLocked(n, fn);
+  return true;
+}
+
+int WorkerPool::RunClaimed(uint32_t job) {
+  int ran = 0;
+  uint64_t claim = claim_.load(std::memory_order_acquire);
+  while (JobOf(claim) == job && NextOf(claim) < SharesOf(claim)) {
+    if (!claim_.compare_exchange_weak(claim, claim + 1, std::memory_order_acq_rel,
+                                      std::memory_order_acquire)) {
+      continue;  // `claim` was reloaded
+    }
+    // The share is ours: the job cannot end (nor fn_ change) before it is counted done.
+    const int share = NextOf(claim);
+    const int shares = SharesOf(claim);
+    if (std::exception_ptr error = RunShare(*fn_, share)) {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (!error_) error_ = error;
+    }
+    ++ran;
+    if (done_shares_.fetch_add(1, std::memory_order_acq_rel) + 1 == shares) {
+      // The last share: wake the caller if it sleeps (taking mu_ orders this after its
+      // check of done_shares_, or before it).
+      { std::lock_guard<std::mutex> lock(mu_); }
+      done_.notify_one();
+    }
+    claim = claim_.load(std::memory_order_acquire);
+  }
+  return ran;
+}
+
 void WorkerPool::RunLocked(int n, const std::function<void(int)>& fn) {
   const InsideScope inside(this);
-  if (n == 1) {
-    if (std::exception_ptr error = RunShare(fn, 0)) std::rethrow_exception(error);
+  if (n == 1 || workers_.empty()) {
+    // No one to share with: run the shares in order on the caller.
+    std::exception_ptr first;
+    for (int s = 0; s < n; ++s) {
+      std::exception_ptr error = RunShare(fn, s);
+      if (error && !first) first = error;
+    }
+    if (first) std::rethrow_exception(first);
     return;
   }
-  remaining_.store(n - 1, std::memory_order_relaxed);
-  const uint64_t job = ++jobs_;
-  for (int s = 1; s < n; ++s) {
-    Slot& slot = slots_[static_cast<size_t>(s - 1)];
-    slot.fn = &fn;
-    slot.error = nullptr;
-    slot.posted.store(job, std::memory_order_release);
-  }
-  // A worker about to sleep checks its slot under mu_: taking mu_ here orders this job
+  jobs_ = jobs_ == UINT32_MAX ? 1 : jobs_ + 1;  // 0 is no job
+  const uint32_t job = jobs_;
+  fn_ = &fn;
+  error_ = nullptr;
+  done_shares_.store(0, std::memory_order_relaxed);
+  claim_.store(Claim(job, n), std::memory_order_release);
+  // A worker about to sleep checks claim_ under mu_: taking mu_ here orders this job
   // before that check or the notification after its wait began.
   { std::lock_guard<std::mutex> lock(mu_); }
   start_.notify_all();
-  const std::exception_ptr mine = RunShare(fn, 0);
-  const auto done = [this] { return remaining_.load(std::memory_order_acquire) == 0; };
+  RunClaimed(job);
+  const auto done = [this, n] { return done_shares_.load(std::memory_order_acquire) == n; };
   if (!SpinUntil(spin_, done)) {
     std::unique_lock<std::mutex> lock(mu_);
     done_.wait(lock, done);
   }
   parallel_jobs_.fetch_add(1, std::memory_order_relaxed);
-  if (mine) std::rethrow_exception(mine);
-  for (int s = 1; s < n; ++s) {
-    Slot& slot = slots_[static_cast<size_t>(s - 1)];
-    if (slot.error) {
-      const std::exception_ptr error = slot.error;
-      slot.error = nullptr;
-      std::rethrow_exception(error);
-    }
+  std::exception_ptr error;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    error = error_;
+    error_ = nullptr;
   }
+  if (error) std::rethrow_exception(error);
 }
 
-void WorkerPool::Work(int share) {
+void WorkerPool::Work() {
   const InsideScope inside(this);
-  Slot& slot = slots_[static_cast<size_t>(share - 1)];
-  uint64_t seen = 0;
+  uint32_t seen = 0;
   const auto ready = [&] {
     return stop_.load(std::memory_order_acquire) ||
-           slot.posted.load(std::memory_order_acquire) != seen;
+           JobOf(claim_.load(std::memory_order_acquire)) != seen;
   };
   while (true) {
     if (!SpinUntil(spin_, ready)) {
       std::unique_lock<std::mutex> lock(mu_);
       start_.wait(lock, ready);
     }
-    const uint64_t job = slot.posted.load(std::memory_order_acquire);
-    if (job == seen) return;  // stopped with no job posted
-    seen = job;
-    slot.error = RunShare(*slot.fn, share);
-    // The slot is the caller's again once this share is counted.
-    if (remaining_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
-      { std::lock_guard<std::mutex> lock(mu_); }
-      done_.notify_one();
-    }
+    if (stop_.load(std::memory_order_acquire)) return;
+    seen = JobOf(claim_.load(std::memory_order_acquire));
+    const int ran = RunClaimed(seen);
+    if (ran > 0) worker_shares_.fetch_add(ran, std::memory_order_relaxed);
   }
 }
 

@@ -20,25 +20,41 @@ namespace {
 
 using std::chrono::microseconds;
 
-TEST_CASE("every share of a job runs once, share 0 on the caller, the others on workers") {
+TEST_CASE("every share of a job runs exactly once, more shares than threads included") {
   for (const microseconds spin : {microseconds(0), WorkerPool::kDefaultSpin}) {
     CAPTURE(spin.count());
     WorkerPool pool(3, spin);
     REQUIRE(pool.size() == 4);
-    for (int n = 1; n <= 4; ++n) {
-      std::vector<int> runs(4, 0);
-      std::vector<std::thread::id> ids(4);
-      pool.Run(n, [&](int s) {
-        ++runs[static_cast<size_t>(s)];
-        ids[static_cast<size_t>(s)] = std::this_thread::get_id();
-      });
-      for (int s = 0; s < 4; ++s) CHECK(runs[static_cast<size_t>(s)] == (s < n ? 1 : 0));
-      CHECK(ids[0] == std::this_thread::get_id());
-      const std::set<std::thread::id> distinct(ids.begin(), ids.begin() + n);
-      CHECK(static_cast<int>(distinct.size()) == n);
+    for (int n = 1; n <= 9; ++n) {
+      std::vector<std::atomic<int>> runs(9);
+      pool.Run(n, [&](int s) { runs[static_cast<size_t>(s)].fetch_add(1); });
+      for (int s = 0; s < 9; ++s) CHECK(runs[static_cast<size_t>(s)].load() == (s < n ? 1 : 0));
     }
-    CHECK(pool.parallel_jobs() == 3);
+    CHECK(pool.parallel_jobs() == 8);
   }
+}
+
+TEST_CASE("a worker runs a share while the caller runs another") {
+  // Each share waits (up to 2 s) until the other one started: only two threads at once
+  // get both going without the timeout.
+  WorkerPool pool(1);
+  std::atomic<int> started{0};
+  std::vector<std::thread::id> ids(2);
+  std::vector<int> met(2, 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  pool.Run(2, [&](int s) {
+    ids[static_cast<size_t>(s)] = std::this_thread::get_id();
+    started.fetch_add(1);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+    while (started.load() < 2 && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(microseconds(50));
+    }
+    met[static_cast<size_t>(s)] = started.load() == 2 ? 1 : 0;
+  });
+  CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::seconds(2));
+  CHECK(met == std::vector<int>{1, 1});
+  CHECK(ids[0] != ids[1]);
+  CHECK(pool.worker_shares() == 1);
 }
 
 TEST_CASE("many short jobs in a row each run every share exactly once") {
@@ -72,14 +88,14 @@ TEST_CASE("a share's exception reaches the caller and the pool keeps working") {
 
 TEST_CASE("bad share counts and spins are refused with a message") {
   WorkerPool pool(1);
-  CHECK_THROWS_WITH(pool.Run(0, [](int) {}), Catch::Contains("0 shares") && Catch::Contains("1 to 2"));
-  CHECK_THROWS_WITH(pool.TryRun(3, [](int) {}), Catch::Contains("3 shares"));
+  CHECK_THROWS_WITH(pool.Run(0, [](int) {}), Catch::Contains("0 shares") && Catch::Contains("1 to 65535"));
+  CHECK_THROWS_WITH(pool.TryRun(70000, [](int) {}), Catch::Contains("70000 shares"));
   CHECK_THROWS_WITH(WorkerPool(-1), Catch::Contains("workers must be >= 0"));
   CHECK_THROWS_WITH(WorkerPool(1, microseconds(-5)), Catch::Contains("spin must be >= 0"));
   WorkerPool none(0);
   int ran = 0;
-  none.Run(1, [&](int s) { ran += s + 1; });
-  CHECK(ran == 1);
+  none.Run(3, [&](int s) { ran += s + 1; });
+  CHECK(ran == 6);
 }
 
 TEST_CASE("inside a share the OpenMP budget is one thread, restored after") {
