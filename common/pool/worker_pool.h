@@ -37,7 +37,7 @@ class WorkerPool {
   /// How long a worker spins after a job, and a caller for shares still running, before
   /// sleeping, by default: longer than the gap between two denoising steps, far shorter
   /// than a scheduler time slice.
-  static constexpr std::chrono::microseconds kDefaultSpin{100};
+  static constexpr std::chrono::microseconds kDefaultSpin{20};
   /// The most shares one job can have.
   static constexpr int kMaxShares = 65535;
 

@@ -177,7 +177,7 @@ TEST_CASE("two pools nested, and callers racing for one pool, do not deadlock") 
 TEST_CASE("idle workers sleep: a pool waiting for work uses almost no CPU") {
   // After the spin, workers block; over 200 ms of waiting the process's CPU time grows far
   // less than 200 ms per worker.
-  WorkerPool pool(2, microseconds(100));
+  WorkerPool pool(2, microseconds(20));
   pool.Run(3, [](int) {});
   const std::clock_t c0 = std::clock();
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
