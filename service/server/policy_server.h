@@ -109,11 +109,12 @@ class PolicyServer {
 
   /// Decides the oldest queued decision of each client (up to max_batch clients) in one
   /// batched evaluation, and updates each client's prior. Threads (server.threads, T): a
-  /// batch of at least 4 T requests is split by requests, share 0 on the calling thread
-  /// and the others on the server's T - 1 workers, each share's policy evaluation on its
-  /// own thread; a smaller batch is decided on the calling thread, whose policy splits
-  /// its columns over up to T threads of the policy's own pool. Either way at most T
-  /// threads compute, and the split never changes a chunk's bits. Call again while pending() > 0.
+  /// batch of n >= 8 requests (with T > 1) is split by requests into min(T, n / 4)
+  /// shares, run by the calling thread and the server's T - 1 workers, each share's
+  /// policy evaluation on the thread that runs it; a smaller batch is decided on the
+  /// calling thread, whose policy splits its columns over up to T threads of the policy's
+  /// own pool. Either way at most T threads compute, and the split never changes a
+  /// chunk's bits. Call again while pending() > 0.
   /// `now_utime` (microseconds since the Unix epoch) is the batch's start; the latency
   /// counts from each decision's arrival to the end of the evaluation.
   std::vector<ChunkOutput> Serve(int64_t now_utime);
