@@ -5,6 +5,7 @@
 //   sgad-rollout --checkpoint models/pusht_strong.h5 --sampler random --sampler selfgad:beta=40
 //                --horizon 8 --drift 0 --episodes 50 --sims 2
 //   sgad-rollout --config ... --slurm [--dry-run] [--slurm-wait SECONDS]   (a Slurm array job)
+//   sgad-rollout --config ... --print-hashes   (each configuration's label and hash; runs nothing)
 
 #include <unistd.h>
 
@@ -66,7 +67,7 @@ int main(int argc, char** argv) {
   std::vector<int> horizons;
   std::vector<double> drifts;
   int episodes = 0, sims = 0;
-  bool json = false, quiet = false, slurm = false, dry_run = false, slurm_merge = false;
+  bool json = false, quiet = false, slurm = false, dry_run = false, slurm_merge = false, print_hashes = false;
   int slurm_wait = 0;
   app.add_option("--checkpoint", checkpoint, "strong policy checkpoint (config 'checkpoint')");
   app.add_option("--weak-checkpoint", weak, "weak checkpoint for bid/contrast (config 'weak_checkpoint')");
@@ -89,6 +90,9 @@ int main(int argc, char** argv) {
                  "with --slurm: wait up to this many seconds for the jobs, then name any failed shard (exit 1)");
   app.add_flag("--slurm-merge", slurm_merge,
                "merge the shards of a Slurm sweep in out_dir into episodes.jsonl and results.jsonl (the merge job)");
+  app.add_flag("--print-hashes", print_hashes,
+               "print one JSON line per configuration, {\"run\": label, \"config\": hash}, the configuration "
+               "hash its episodes carry in episodes.jsonl, and exit without running anything");
   return tool.Run(argc, argv, [&] {
     std::vector<std::string>& o = options.overrides;
     std::vector<std::string> cli;
@@ -112,6 +116,11 @@ int main(int argc, char** argv) {
     SGAD_THROW_UNLESS(slurm_wait == 0 || slurm, "--slurm-wait goes with --slurm");
     SGAD_THROW_UNLESS(slurm_wait >= 0, "--slurm-wait: seconds must be >= 0");
     SGAD_THROW_UNLESS(!(slurm && slurm_merge), "--slurm and --slurm-merge exclude each other");
+    SGAD_THROW_UNLESS(!(print_hashes && (slurm || slurm_merge)), "--print-hashes excludes --slurm and --slurm-merge");
+    if (print_hashes) {
+      std::cout << sgad::PlannedHashesJson(sgad::PlanRuns(config)) << std::flush;
+      return 0;
+    }
     const auto print_runs = [&](const std::vector<sgad::RunSummary>& runs) {
       const std::string table = sgad::FormatTable(runs) + sgad::FormatPaired(sgad::PairedDifferences(runs));
       if (json) {

@@ -246,6 +246,12 @@ RunSummary Summarize(const std::string& task, const RunSpec& spec, std::vector<E
   return s;
 }
 
+std::string PlannedHashesJson(const std::vector<PlannedRun>& runs) {
+  std::string out;
+  for (const PlannedRun& r : runs) out += JsonLine(sgad::Json{{"run", r.label}, {"config", r.config_hash}}) + "\n";
+  return out;
+}
+
 std::string EpisodeJson(const EpisodeOutcome& e, const std::string& run, const std::string& config_hash) {
   sgad::Json j = {{"run", run}};
   if (!config_hash.empty()) j["config"] = config_hash;

@@ -154,6 +154,11 @@ struct PlannedRun {
 /// RolloutError if a file to hash cannot be read.
 std::vector<PlannedRun> PlanRuns(const RolloutConfig& config);
 
+/// One JSON line per planned configuration, in sweep order, each `{"run": label,
+/// "config": hash}`: the run label and configuration hash its episodes carry in
+/// episodes.jsonl (and resume by). Runs nothing. Thread-safe.
+std::string PlannedHashesJson(const std::vector<PlannedRun>& runs);
+
 /// One-line JSON of an episode of configuration `run` (episodes.jsonl): run, config (the
 /// configuration hash, when given), client, seed, steps, score (full precision), success,
 /// held_steps, late_chunks. Thread-safe.

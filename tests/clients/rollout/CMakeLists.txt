@@ -15,3 +15,12 @@ add_test(NAME "rollout: --slurm --dry-run prints the batch scripts"
                  --set slurm.shard_episodes=2 --set slurm.partition=short --slurm --dry-run)
 set_tests_properties("rollout: --slurm --dry-run prints the batch scripts" PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "#SBATCH --array=0-2\n.*#SBATCH --partition=short\n.*random_n1_h8_d0 seeds 100004-100004.*--dependency=afterok:<the array job>.*--slurm-merge")
+# --print-hashes prints each configuration's label and hash and runs nothing (no LCM, no
+# processes; the committed model is only hashed).
+add_test(NAME "rollout: --print-hashes prints each configuration's label and hash"
+         COMMAND ${PROJECT_BINARY_DIR}/bin/sgad-rollout
+                 --checkpoint ${PROJECT_SOURCE_DIR}/models/pusht_strong.h5 --sampler random
+                 --sampler selfgad:beta=250 --horizon 1 --episodes 5
+                 --out-dir ${PROJECT_BINARY_DIR}/tests/print_hashes_nonexistent --print-hashes)
+set_tests_properties("rollout: --print-hashes prints each configuration's label and hash" PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "^{\"run\":\"random_n1_h1_d0\",\"config\":\"[0-9a-f]+\"}\n{\"run\":\"selfgad_n1_b250_h1_d0\",\"config\":\"[0-9a-f]+\"}\n$")

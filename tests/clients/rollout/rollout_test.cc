@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <fstream>
 #include <set>
+#include <sstream>
 
 #include <catch2/catch.hpp>
 
@@ -265,6 +266,48 @@ TEST_CASE("a configuration hash keeps its value when later settings sit at their
   RunSpec squared = spec;
   squared.sampler.settings<SelfGadSettings>().squared_norm = true;
   CHECK(ConfigHash(config, squared, {"task_config.horizon=400"}) != hash);
+}
+
+}  // namespace sgad
+
+namespace sgad {
+
+TEST_CASE("the planned hashes are one JSON line per configuration, as its episodes carry them",
+          "[rollout]") {
+  RolloutConfig config;
+  config.task = "push_t";
+  config.spawn = false;
+  config.checkpoint.clear();
+  config.weak_checkpoint.clear();
+  config.policy_config.clear();
+  config.samplers = {SamplerConfig("random", 1), SamplerConfig("selfgad", 4)};
+  config.samplers[1].settings<SelfGadSettings>().beta = 250.0;
+  config.action_horizons = {1, 8};
+  config.drift_speeds = {0.0};
+  const std::vector<PlannedRun> runs = PlanRuns(config);
+  REQUIRE(runs.size() == 4);
+  const std::string text = PlannedHashesJson(runs);
+  std::istringstream in(text);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  REQUIRE(lines.size() == runs.size());
+  CHECK(text.back() == '\n');
+  std::set<std::string> hashes;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const Json j = Json::parse(lines[i]);
+    CHECK(j.size() == 2);
+    CHECK(j.at("run").get<std::string>() == runs[i].label);
+    const std::string hash = j.at("config").get<std::string>();
+    CHECK(hash.size() == 16);
+    CHECK(hash == ConfigHash(config, runs[i].spec, runs[i].sim_overrides));
+    // The line carries the same hash as an episode of that run.
+    CHECK(Json::parse(EpisodeJson(Episode(100000, 0.5), runs[i].label, runs[i].config_hash)).at("config") ==
+          j.at("config"));
+    hashes.insert(hash);
+  }
+  CHECK(Json::parse(lines[2]).at("run") == "selfgad_n4_b250_h1_d0");
+  CHECK(hashes.size() == runs.size());  // h and the sampler enter the hash
+  CHECK(PlannedHashesJson({}).empty());
 }
 
 }  // namespace sgad
