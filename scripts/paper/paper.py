@@ -527,6 +527,10 @@ def compare(fig, check, root):
             print("DIFFERS %s seed %s: committed %s, now %s" % (e["run"], e["seed"], r["score"], e["score"]))
     print("%s: %d episodes bit-identical to the committed ones, %d differ, %d not committed" %
           (fig, same, differ, absent))
+    if absent:
+        print("%s: an episode counts as committed only with the same configuration hash; if the committed "
+              "runs carry other hashes, `scripts/paper/rehash.py check %s` says so and `rehash.py compare` "
+              "checks them on (group, run, seed)" % (fig, fig))
     return 1 if differ else 0
 
 
