@@ -21,6 +21,11 @@ samplers:
   - {name: bid, num_samples: 8}
   - {name: bid, num_samples: 12}
   - {name: bid, num_samples: 16}
+  - {name: bid_fork, num_samples: 1}
+  - {name: bid_fork, num_samples: 4}
+  - {name: bid_fork, num_samples: 8}
+  - {name: bid_fork, num_samples: 12}
+  - {name: bid_fork, num_samples: 16}
 action_horizons: [1]
 drift_speeds: [0]
 sim_overrides: [task_config.horizon=400]
