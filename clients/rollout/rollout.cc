@@ -632,19 +632,49 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
   std::ofstream episodes_log(episodes_path, std::ios::app);
   if (!episodes_log) throw RolloutError("cannot write results into " + out.string());
   // results.jsonl: the lines of other sweeps' runs stay (several sweeps may share out_dir);
-  // this sweep's runs are rewritten after each of them.
+  // this sweep's runs are rewritten after each of them, and the earlier line of a run not
+  // reached yet stays until it is. A run's wall_s adds this invocation's time to that of
+  // the earlier line with the same configuration hash, so resuming loses none of it.
   std::vector<std::string> other_results;
+  std::map<std::string, std::string> earlier_line;  // this sweep's runs, by label (same hash)
+  std::map<std::string, double> earlier_wall;
+  std::map<std::string, uint64_t> earlier_episodes;
   if (config.resume) {
-    std::set<std::string> mine;
-    for (const PlannedRun& r : runs) mine.insert(r.label);
+    std::map<std::string, std::string> mine;  // label -> configuration hash
+    for (const PlannedRun& r : runs) mine[r.label] = r.config_hash;
     std::ifstream in(results_path);
     for (std::string line; std::getline(in, line);) {
       const Json j = Json::parse(line, nullptr, /*allow_exceptions=*/false);
       if (j.is_discarded() || !j.is_object()) continue;  // e.g. a line cut short
-      if (!j.contains("run") || !mine.count(j["run"].get<std::string>())) other_results.push_back(line);
+      const auto it = j.contains("run") && j["run"].is_string() ? mine.find(j["run"].get<std::string>())
+                                                                : mine.end();
+      if (it == mine.end()) {
+        other_results.push_back(line);
+        continue;
+      }
+      if (j.contains("config") && j["config"].is_string() && j["config"].get<std::string>() == it->second) {
+        earlier_line[it->first] = line;
+        if (j.contains("wall_s") && j["wall_s"].is_number() && j.contains("episodes") &&
+            j["episodes"].is_number_unsigned()) {
+          earlier_wall[it->first] = std::max(0.0, j["wall_s"].get<double>());
+          earlier_episodes[it->first] = j["episodes"].get<uint64_t>();
+        }
+      }
     }
   }
-  WriteFile(results_path, "");
+  /// The file: other runs' lines, this sweep's summaries so far, then the earlier lines of
+  /// its runs not summarized yet.
+  const auto write_results = [&](const std::vector<RunSummary>& summaries) {
+    std::string text;
+    for (const std::string& line : other_results) text += line + "\n";
+    for (const RunSummary& r : summaries) text += r.Json() + "\n";
+    for (size_t i = summaries.size(); i < runs.size(); ++i) {
+      const auto it = earlier_line.find(runs[i].label);
+      if (it != earlier_line.end()) text += it->second + "\n";
+    }
+    WriteFile(results_path, text);
+  };
+  write_results({});
 
   Transport transport(config.lcm);
   EpisodeDriver driver(transport, config.channels);
@@ -762,6 +792,11 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
     }
     RunSummary summary = Summarize(config.task, spec, std::move(results));
     summary.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    // The earlier time counts when its episodes are among these (not for a shorter re-run).
+    if (const auto it = earlier_wall.find(label);
+        it != earlier_wall.end() && earlier_episodes[label] <= summary.episodes.size()) {
+      summary.wall_s += it->second;
+    }
     summary.record_path = record_path;
     for (const std::string& c : clients) {
       const auto it = driver.served_samplers().find(c);
@@ -773,10 +808,7 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
     }
     summary.config_hash = hash;
     summaries.push_back(std::move(summary));
-    std::string text;
-    for (const std::string& line : other_results) text += line + "\n";
-    for (const RunSummary& r : summaries) text += r.Json() + "\n";
-    WriteFile(results_path, text);
+    write_results(summaries);
   }
   spdlog::info("sgad-rollout: {} messages rejected on its subscriptions", driver.rejected_messages());
   return summaries;

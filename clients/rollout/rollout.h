@@ -174,7 +174,8 @@ struct RunSummary {
   RateInterval success;                 ///< success rate and its Wilson interval
   int held_steps = 0;                   ///< summed over episodes
   int late_chunks = 0;                  ///< summed over episodes
-  double wall_s = 0.0;                  ///< wall time of the configuration, s
+  double wall_s = 0.0;                  ///< wall time of the configuration, s, summed over
+                                        ///< the resumed invocations that ran its episodes
   std::string record_path;              ///< the HDF5 recording, if any
   /// The sampler as the chunks reported it (name, num_samples, beta), empty if none seen.
   std::string served_sampler;

@@ -8,7 +8,7 @@ sgad_add_catch_test(pipeline_netns_test SOURCES pipeline_netns_test.cc
 add_dependencies(pipeline_netns_test sgad-policy sgad-sim sgad-logger)
 
 sgad_add_catch_test(rollout_netns_test SOURCES rollout_netns_test.cc
-                    LIBS sgad_test_support sgad_robomimic LABELS netns)
+                    LIBS sgad_test_support sgad_robomimic sgad_json LABELS netns)
 add_dependencies(rollout_netns_test sgad-rollout sgad-policy sgad-sim sgad-logger)
 
 sgad_add_catch_test(lan_netns_test SOURCES lan_netns_test.cc

@@ -14,6 +14,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "common/json/json.h"
 #include "common/robomimic/robomimic.h"
 #include "tests/support/netns_lab.h"
 #include "tests/support/output_lines.h"
@@ -228,9 +229,20 @@ TEST_CASE("a killed sweep resumes where it stopped and ends bit-identical to an 
   REQUIRE(a.size() == 12);
   CHECK(a == b);  // 6 kept + 6 new lines: nothing was run twice
   CHECK(ResultLines(out_whole) == ResultLines(out_rest));
-  // Everything done: nothing runs, the same results.
+  // Everything done: nothing runs, the same results, and the time the episodes took is
+  // still in results.jsonl.
   REQUIRE(scene.Rollout(with({"--episodes", "6", "--out-dir", scene.dir}), &out_again) == 0);
   CHECK(ResultLines(out_again) == ResultLines(out_whole));
+  {
+    std::ifstream in(scene.dir + "/results.jsonl");
+    int lines = 0;
+    for (std::string line; std::getline(in, line); ++lines) {
+      const Json j = Json::parse(line);
+      INFO(line);
+      CHECK(j.at("wall_s").get<double>() > 0.0);
+    }
+    CHECK(lines == 2);
+  }
   CHECK(SortedEpisodes(scene.dir) == a);
   // resume=false starts afresh.
   REQUIRE(scene.Rollout(with({"--episodes", "2", "--out-dir", scene.dir, "--set", "resume=false"}),
