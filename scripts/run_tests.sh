@@ -4,7 +4,8 @@
 # tests labelled slow (they train models first; under the sanitizers they take minutes).
 # Network-namespace tests (label netns) and the single-node Slurm test (label slurm) need
 # root; without it the Slurm test reports itself skipped. SGAD_SANITIZE_TESTS=0 skips the
-# sanitizer pass; SGAD_SANITIZE_SLOW=1 includes the slow tests in it.
+# sanitizer pass; SGAD_SANITIZE_SLOW=1 includes the slow tests in it; SGAD_FUZZ_SECONDS
+# sets the seconds each fuzz target runs at the end (default 30, 0 skips fuzzing).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/install_deps.sh"
@@ -23,5 +24,10 @@ if [ "${SGAD_SANITIZE_TESTS:-1}" != 0 ]; then
   if [ "${SGAD_SANITIZE_SLOW:-0}" = 1 ]; then exclude=(-LE slurm); fi
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir "$root/build-asan" -j"$jobs" --timeout 1800 --output-on-failure "${exclude[@]}"
+fi
+# Then every libFuzzer target for a bounded time (clang, ASan+UBSan, in build-fuzz/):
+# SGAD_FUZZ_SECONDS per target, default 30; 0 skips it.
+if [ "${SGAD_FUZZ_SECONDS:-30}" != 0 ]; then
+  "$root/scripts/fuzz.sh" "${SGAD_FUZZ_SECONDS:-30}"
 fi
 echo "run_tests: all tests passed"
