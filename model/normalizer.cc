@@ -30,10 +30,22 @@ Normalizer::Normalizer(Eigen::VectorXd min, Eigen::VectorXd max)
   }
 }
 
-Normalizer Normalizer::Fit(const Eigen::MatrixXd& data) {
+Normalizer Normalizer::Fit(const Eigen::MatrixXd& data, double min_range) {
   if (data.cols() == 0) throw std::invalid_argument("Normalizer::Fit: no samples");
   if (!data.allFinite()) throw std::invalid_argument("Normalizer::Fit: data is not finite");
-  return Normalizer(data.rowwise().minCoeff(), data.rowwise().maxCoeff());
+  if (!std::isfinite(min_range) || min_range < 0.0) {
+    throw std::invalid_argument("Normalizer::Fit: min_range must be finite and >= 0, got " +
+                                std::to_string(min_range));
+  }
+  Eigen::VectorXd lo = data.rowwise().minCoeff(), hi = data.rowwise().maxCoeff();
+  for (Eigen::Index i = 0; i < lo.size(); ++i) {
+    const double range = hi[i] - lo[i];
+    if (range < kRangeEps || range >= min_range) continue;  // constant, or wide enough
+    const double mid = 0.5 * (lo[i] + hi[i]);
+    lo[i] = mid - 0.5 * min_range;
+    hi[i] = mid + 0.5 * min_range;
+  }
+  return Normalizer(std::move(lo), std::move(hi));
 }
 
 Eigen::MatrixXd Normalizer::Normalize(const Eigen::MatrixXd& x) const {

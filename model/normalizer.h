@@ -20,7 +20,10 @@ class Normalizer {
   /// From per-dimension limits; sizes must match and min <= max (throws otherwise).
   Normalizer(Eigen::VectorXd min, Eigen::VectorXd max);
   /// Fits the limits to `data` (dim x samples); throws on no samples or non-finite data.
-  static Normalizer Fit(const Eigen::MatrixXd& data);
+  /// A dimension whose range is at least kRangeEps but below `min_range` (data units) has
+  /// its limits widened about their midpoint to `min_range`, so a value slightly outside
+  /// what training saw does not map far outside [-1, 1]; 0 keeps the fitted limits.
+  static Normalizer Fit(const Eigen::MatrixXd& data, double min_range = 0.0);
 
   /// Number of dimensions.
   int dim() const { return static_cast<int>(min_.size()); }

@@ -179,6 +179,10 @@ struct TrainConfig {
   int val_batches = 4;             ///< batches averaged per validation loss
   int64_t checkpoint_every = 5000; ///< steps between checkpoints; 0 = only at the end
   int num_shards = 2;              ///< batch shards computed in parallel (fixed: determinism)
+  /// Smallest range of an observation dimension's normalizer limits, data units: a
+  /// non-constant dimension narrower than this in the training data has its limits
+  /// widened about their midpoint to this (0: the fitted limits, Diffusion Policy's).
+  double obs_min_range = 0.0;
   OptimizerConfig optimizer;       ///< AdamW
   EmaConfig ema;                   ///< EMA of weights
   template <typename Archive>
@@ -192,6 +196,7 @@ struct TrainConfig {
     a.Field("val_batches", val_batches, InRange(1, 1 << 20));
     a.Field("checkpoint_every", checkpoint_every, AtLeast<int64_t>(0));
     a.Field("num_shards", num_shards, InRange(1, 1024));
+    a.Field("obs_min_range", obs_min_range, InRange(0.0, 1e6));
     a.Field("optimizer", optimizer);
     a.Field("ema", ema);
   }

@@ -7,7 +7,8 @@
 # half-width, success rate and its 95% Wilson interval); results also go to
 # BUILD_DIR/measure_models/<model>_<strong|weak>/.
 # Usage: sudo scripts/measure_models.sh [--task MODEL]... [--build DIR] [--only strong|weak] [--models DIR]
-#   MODEL as scripts/train_models.sh takes it (default: every model with a rollout config);
+#   MODEL as scripts/train_models.sh takes it (default: every model with a rollout config;
+#   a flow head such as pusht_flow is <base>_flow.h5 on <base>'s config, strong only);
 #   --models: where the checkpoints are (default models/, e.g. train_models.sh --out DIR).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -19,7 +20,7 @@ while (($#)); do
     --build) build="$2"; shift 2 ;;
     --only) variants=("$2"); shift 2 ;;
     --models) models="$2"; shift 2 ;;
-    -h|--help) sed -n '9,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '9,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "measure_models.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -41,13 +42,17 @@ netns_require_root
 cd "$root"
 netns_host measure
 for model in "${todo[@]}"; do
-  config="configs/rollout/${model}_static.yaml"
+  # A flow-matching head <base>_flow (one model, no weak one) runs <base>'s rollout config.
+  base="${model%_flow}" model_variants=("${variants[@]}")
+  [[ "$base" != "$model" ]] && model_variants=(flow)
+  config="configs/rollout/${base}_static.yaml"
   [[ -f "$config" ]] || { echo "measure_models.sh: no $config" >&2; exit 2; }
-  for variant in "${variants[@]}"; do
+  for variant in "${model_variants[@]}"; do
     ckpt="$models/${model}_${variant}.h5"
+    [[ "$variant" == flow ]] && ckpt="$models/${model}.h5"
     [[ -f "$ckpt" ]] || { echo "measure_models.sh: no $ckpt" >&2; exit 2; }
-    weak="$models/${model}_weak.h5"
-    [[ -f "$weak" ]] || weak="$ckpt"  # only bid and contrast use it
+    weak="$models/${base}_weak.h5"
+    [[ -f "$weak" && "$variant" != flow ]] || weak="$ckpt"  # only bid and contrast use it
     echo "== $model $variant: sgad-rollout --config $config --checkpoint $ckpt ==" >&2
     netns_exec measure env LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0" \
       "$build/bin/sgad-rollout" --config "$config" --checkpoint "$ckpt" --weak-checkpoint "$weak" \

@@ -37,7 +37,7 @@ Trainer::Trainer(const TrainingRunConfig& config, const EpisodeDataset& data) : 
   const TrainConfig& tc = config_.train;
   auto [train_ids, val_ids] = SplitEpisodes(static_cast<int>(data.episodes.size()), tc.val_ratio,
                                             static_cast<uint64_t>(tc.seed));
-  obs_norm_ = Normalizer::Fit(data.StackObs(train_ids));
+  obs_norm_ = Normalizer::Fit(data.StackObs(train_ids), tc.obs_min_range);
   action_norm_ = Normalizer::Fit(data.StackActions(train_ids));
   const int pad_before = pc.obs_horizon - 1, pad_after = pc.action_horizon - 1;
   train_ = std::make_unique<SequenceWindows>(data, train_ids, pc.horizon, pc.obs_horizon, pad_before,

@@ -3,6 +3,11 @@
 # (configs/policy/lift_ddpm.yaml: network, data, optimizer, EMA, 8000 steps) with only the
 # scheduler changed. models/lift_flow.h5 is this config on the Lift model's 500 scripted
 # demonstrations, variance low (scripts/train_models.sh --task lift_flow).
+# One change from the DDPM recipe's training: train.obs_min_range 0.1. The demonstrations
+# keep the cube upright, so its quaternion's x and y span 4.6e-4 and the fitted
+# normalizer scales them by about 4400; a cube the gripper tips then puts the network's
+# input in the thousands and the flow head (which has no clip of its estimate, unlike
+# DDPM) overflowed to non-finite actions. Widened to 0.1, those dimensions scale by 20.
 policy:
   obs_horizon: 2
   horizon: 16
@@ -20,5 +25,6 @@ train:
   val_ratio: 0.02
   val_every: 1000
   checkpoint_every: 2000
+  obs_min_range: 0.1
   optimizer: {lr: 5.0e-4, beta1: 0.95, beta2: 0.999, eps: 1.0e-8, weight_decay: 1.0e-6}
   ema: {power: 0.75, inv_gamma: 1.0, min_decay: 0.0, max_decay: 0.9999}

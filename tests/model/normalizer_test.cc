@@ -27,6 +27,32 @@ TEST_CASE("Normalizer maps each dim's [min, max] to [-1, 1] and back") {
   CHECK(n.Normalize(off)(2, 0) == Approx(1));
 }
 
+TEST_CASE("Normalizer::Fit widens a narrow dimension to min_range about its midpoint") {
+  Eigen::MatrixXd data(3, 3);
+  data << 0, 10, 5,            // range 10: wide enough, kept
+      0.2, 0.2005, 0.2002,     // range 5e-4: widened to 0.1
+      7, 7, 7;                 // constant: stays constant
+  const Normalizer n = Normalizer::Fit(data, 0.1);
+  CHECK(n.min()[0] == 0.0);
+  CHECK(n.max()[0] == 10.0);
+  CHECK(n.min()[1] == Approx(0.20025 - 0.05));
+  CHECK(n.max()[1] == Approx(0.20025 + 0.05));
+  CHECK(n.scale()[1] == Approx(20.0));  // 2 / 0.1, not 2 / 5e-4 = 4000
+  CHECK(n.scale()[2] == 1.0);
+  // A value 0.1 past the largest training value maps to about 2 ...
+  Eigen::MatrixXd off(3, 1);
+  off << 5, 0.3005, 7;
+  CHECK(n.Normalize(off)(1, 0) == Approx(2.005).epsilon(1e-9));
+  // ... where the fitted limits put it at about 400.
+  CHECK(Normalizer::Fit(data).Normalize(off)(1, 0) == Approx(401.0).epsilon(1e-6));
+  // 0 keeps the fitted limits bit for bit.
+  const Normalizer plain = Normalizer::Fit(data), zero = Normalizer::Fit(data, 0.0);
+  CHECK(plain.scale() == zero.scale());
+  CHECK(plain.offset() == zero.offset());
+  CHECK_THROWS_AS(Normalizer::Fit(data, -1.0), std::invalid_argument);
+  CHECK_THROWS_AS(Normalizer::Fit(data, std::nan("")), std::invalid_argument);
+}
+
 TEST_CASE("Normalizer rejects bad input") {
   CHECK_THROWS_AS(Normalizer::Fit(Eigen::MatrixXd(2, 0)), std::invalid_argument);
   Eigen::MatrixXd nan(1, 2);

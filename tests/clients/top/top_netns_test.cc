@@ -115,11 +115,9 @@ class PtyProcess {
   std::string output_;
 };
 
-/// The lines of the last full frame written: after the last cursor-home, up to its
+/// The lines of the frame that starts at the cursor-home at `home`, up to its
 /// clear-to-end, without line clears and carriage returns.
-std::vector<std::string> LastFrame(const std::string& out) {
-  const size_t home = out.rfind("\x1b[H");
-  if (home == std::string::npos) return {};
+std::vector<std::string> FrameAt(const std::string& out, size_t home) {
   const size_t end = out.find("\x1b[J", home);
   std::string frame = out.substr(home + 3, end == std::string::npos ? std::string::npos : end - home - 3);
   std::string clean;
@@ -134,6 +132,22 @@ std::vector<std::string> LastFrame(const std::string& out) {
   std::istringstream in(clean);
   for (std::string l; std::getline(in, l);) lines.push_back(l);
   return lines;
+}
+
+/// The lines of the last full frame written.
+std::vector<std::string> LastFrame(const std::string& out) {
+  const size_t home = out.rfind("\x1b[H");
+  if (home == std::string::npos) return {};
+  return FrameAt(out, home);
+}
+
+/// Every frame written, oldest first.
+std::vector<std::vector<std::string>> AllFrames(const std::string& out) {
+  std::vector<std::vector<std::string>> frames;
+  for (size_t at = out.find("\x1b[H"); at != std::string::npos; at = out.find("\x1b[H", at + 3)) {
+    frames.push_back(FrameAt(out, at));
+  }
+  return frames;
 }
 
 std::vector<std::string> Fields(const std::vector<std::string>& lines, const std::string& id) {
@@ -193,8 +207,8 @@ TEST_CASE("sgad-top shows a live session in a pseudo-terminal and quits cleanly"
                                      s1 = Fields(f, "sim1");
       return pol.size() >= 13 && pol[3] != "-" && std::atof(pol[3].c_str()) > 0 &&
              std::atof(pol[5].c_str()) > 0 && s0.size() >= 16 && std::atoi(s0[2].c_str()) >= 1 &&
-             s0[11] == "lockstep" && s0[14] != "-" && s1.size() >= 16 && s1[11] == "realtime" &&
-             std::atoi(s1[2].c_str()) >= 1 && s1[14] != "-";
+             s0[11] == "lockstep" && s0[14] != "-" && s0[6] != "-" && s1.size() >= 16 &&
+             s1[11] == "realtime" && std::atoi(s1[2].c_str()) >= 1 && s1[14] != "-";
     };
     while (!ready(LastFrame(p.output())) && Clock::now() < deadline) {
       p.ReadFor(std::chrono::milliseconds(500));
@@ -226,7 +240,16 @@ TEST_CASE("sgad-top shows a live session in a pseudo-terminal and quits cleanly"
     CHECK(lockstep[13] == "random");       // the sampler of the chunks it gets
     CHECK(std::stod(lockstep[14]) >= 0);  // the score of its last episode
     CHECK(lockstep[4] == "0");           // nothing held
-    CHECK(lockstep[6] == "0");           // lockstep: each chunk answers the newest observation
+    // Lockstep: each chunk answers the newest observation, in every frame drawn. A frame
+    // drawn between an episode's first observation and its first chunk shows "-".
+    int delay_frames = 0;
+    for (const std::vector<std::string>& f : AllFrames(out)) {
+      const std::vector<std::string> s0 = Fields(f, "sim0");
+      if (s0.size() < 16 || s0[6] == "-") continue;
+      CHECK(s0[6] == "0");
+      ++delay_frames;
+    }
+    CHECK(delay_frames >= 1);
     CHECK(lockstep[10] == "8");
     CHECK(lockstep[11] == "lockstep");
     CHECK(lockstep[12] == "push_t");
