@@ -8,6 +8,10 @@
 # normalizer scales them by about 4400; a cube the gripper tips then puts the network's
 # input in the thousands and the flow head (which has no clip of its estimate, unlike
 # DDPM) overflowed to non-finite actions. Widened to 0.1, those dimensions scale by 20.
+# Measured (static Lift, random sampler, h=8, 50 episodes, configs/rollout/lift_static.yaml,
+# sudo scripts/measure_models.sh --task lift_flow): with obs_min_range 0.1, val loss 0.063
+# at step 8000, success 1.00 [0.93, 1.00], 0 held steps; without it, success 0.90 [0.79,
+# 0.96] with 1824 held steps (non-finite chunks refused).
 policy:
   obs_horizon: 2
   horizon: 16

@@ -3,6 +3,9 @@
 # (configs/policy/pusht_ddpm.yaml: network, data, optimizer, EMA, 60k steps) with only
 # the scheduler changed. models/pusht_flow.h5 is this config on the PushT model's 500
 # scripted demonstrations (scripts/train_models.sh --task pusht_flow).
+# Measured (static PushT, random sampler, h=8, 50 episodes, configs/rollout/pusht_static.yaml,
+# sudo scripts/measure_models.sh --task pusht_flow): score 0.948 +- 0.030, success 0.38
+# [0.26, 0.52], 0 held steps (the DDPM model: 0.961 +- 0.013, 0.32).
 policy:
   obs_horizon: 2
   horizon: 16
