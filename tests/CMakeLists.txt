@@ -87,3 +87,11 @@ add_test(NAME "links: no logger/ file includes a simulator/ header"
          COMMAND grep -rn "include \"simulator/" ${PROJECT_SOURCE_DIR}/logger)
 set_tests_properties("links: no logger/ file includes a simulator/ header" PROPERTIES LABELS unit
                      WILL_FAIL TRUE)
+
+# The paper scripts' own logic (standard-library Python).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME "scripts: paper.py gives each result row its plot series"
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/paper/paper_test.py)
+  set_tests_properties("scripts: paper.py gives each result row its plot series" PROPERTIES LABELS unit)
+endif()

@@ -207,17 +207,24 @@ def settings_parts(sampler):
     return parts
 
 
-def series_for(candidates, run, default):
+def series_for(candidates, run, default, beta=None):
     """The series of the spec sampler whose settings parts all appear in the run name (the
-    one with the most parts: a plain sampler matches only runs without them)."""
-    best = None
-    for parts, series in candidates:
-        if all(p in run for p in parts) and (best is None or len(parts) > len(best[0])):
-            best = (parts, series)
+    one with the most parts: a plain sampler matches only runs without them). A spec
+    sampler with a numeric beta matches only runs with that beta, and is preferred over one
+    without ("@best" or none) among those with as many parts."""
+    best, best_rank = None, None
+    for parts, series, spec_beta in candidates:
+        if not all(p in run for p in parts):
+            continue
+        if spec_beta is not None and (beta is None or abs(float(beta) - spec_beta) > 1e-9 * max(1.0, spec_beta)):
+            continue
+        rank = (len(parts), spec_beta is not None)
+        if best is None or rank > best_rank:
+            best, best_rank = (parts, series), rank
     if best is None:
         return default
     # A plain spec sampler must not claim a run with settings of a more specific series.
-    if not best[0] and any(parts and all(p in run for p in parts) for parts, _ in candidates):
+    if not best[0] and any(parts and all(p in run for p in parts) for parts, _, _ in candidates):
         return default
     return best[1]
 
@@ -231,8 +238,10 @@ def collect(fig, root):
     series_of = {}  # (group, sampler, samples) -> [(settings suffix parts, series)]
     for g in spec["groups"]:
         for s in g["samplers"]:
+            beta = s.get("beta")
             series_of.setdefault((g["name"], s["name"], s.get("num_samples", 1)), []).append(
-                (settings_parts(s), s.get("series", s["name"])))
+                (settings_parts(s), s.get("series", s["name"]),
+                 float(beta) if isinstance(beta, (int, float)) and not isinstance(beta, bool) else None))
     groups = sorted(os.listdir(runs_dir)) if os.path.isdir(runs_dir) else []
     for name in groups:
         base = next((g for g in spec["groups"] if name == g["name"] or name.startswith(g["name"] + "_d")), None)
@@ -247,7 +256,7 @@ def collect(fig, root):
             r["group"] = name
             r["x"] = base.get("x")
             r["series"] = series_for(series_of.get((base["name"], r["sampler"], r["samples"]), []),
-                                     r.get("run", ""), r["sampler"])
+                                     r.get("run", ""), r["sampler"], r.get("beta"))
             r["scores"] = {e["seed"]: e["score"] for e in seen.values()}
             r["successes"] = {e["seed"]: bool(e.get("success")) for e in seen.values()}
             rows.append(r)
