@@ -2,7 +2,7 @@
 checkpoint: models/pusht_strong.h5
 task: push_t
 sims: 2
-episodes: 10
+episodes: 100
 seed: 100000
 clock: lockstep
 samplers:
