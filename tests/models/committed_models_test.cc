@@ -27,32 +27,46 @@ std::filesystem::path SourcePath(const std::string& relative) {
   return std::filesystem::path(SGAD_SOURCE_DIR) / relative;
 }
 
-/// A committed model pair: files models/<name>_{strong,weak}.h5, trained by
-/// configs/policy/<name>_ddpm.yaml and measured on `task` by
-/// configs/rollout/<name>_static.yaml.
+/// A committed model: the pair models/<name>_{strong,weak}.h5 trained by
+/// configs/policy/<name>_ddpm.yaml, or a flow-matching head models/<name>.h5 (<name> =
+/// <base>_flow, one file, no weak model) trained by configs/policy/<name>.yaml; either is
+/// measured on `task` by configs/rollout/<base>_static.yaml (<base> = <name> for a pair).
 struct CommittedModel {
   std::string name;
   std::string task;
+  std::string config;                 ///< the training config, relative to the source tree
+  std::vector<std::string> variants;  ///< file suffixes: "_strong", "_weak", or "" (flow head)
 };
 
-/// Every model pair in models/, found by its file names; the task is the one its rollout
+bool EndsWith(const std::string& text, const std::string& suffix) {
+  return text.size() > suffix.size() && text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+/// Every model in models/, found by its file names; the task is the one its rollout
 /// config names.
 std::vector<CommittedModel> CommittedModels() {
-  std::set<std::string> names;
+  std::set<std::string> pairs, flows;
   for (const auto& entry : std::filesystem::directory_iterator(SourcePath("models"))) {
     const std::string file = entry.path().filename().string();
     for (const std::string suffix : {"_strong.h5", "_weak.h5"}) {
-      if (file.size() > suffix.size() && file.compare(file.size() - suffix.size(), suffix.size(), suffix) == 0) {
-        names.insert(file.substr(0, file.size() - suffix.size()));
-      }
+      if (EndsWith(file, suffix)) pairs.insert(file.substr(0, file.size() - suffix.size()));
     }
+    if (EndsWith(file, "_flow.h5")) flows.insert(file.substr(0, file.size() - 3));
   }
   std::vector<CommittedModel> models;
-  for (const std::string& name : names) {
-    const std::filesystem::path rollout = SourcePath("configs/rollout/" + name + "_static.yaml");
+  const auto add = [&](const std::string& name, const std::string& base, const std::string& config,
+                       std::vector<std::string> variants) {
+    const std::filesystem::path rollout = SourcePath("configs/rollout/" + base + "_static.yaml");
     INFO(rollout.string());
     REQUIRE(std::filesystem::exists(rollout));
-    models.push_back({name, YAML::LoadFile(rollout.string())["task"].as<std::string>()});
+    models.push_back({name, YAML::LoadFile(rollout.string())["task"].as<std::string>(), config,
+                      std::move(variants)});
+  };
+  for (const std::string& name : pairs) {
+    add(name, name, "configs/policy/" + name + "_ddpm.yaml", {"_strong", "_weak"});
+  }
+  for (const std::string& name : flows) {
+    add(name, name.substr(0, name.size() - 5), "configs/policy/" + name + ".yaml", {""});
   }
   return models;
 }
@@ -74,7 +88,7 @@ Eigen::MatrixXd ObservationHistory(const Task& task, const std::vector<std::stri
   return obs.replicate(1, obs_horizon);
 }
 
-TEST_CASE("models/ holds strong and weak pairs, PushT and Lift among them", "[models]") {
+TEST_CASE("models/ holds strong and weak pairs and flow heads, PushT and Lift among them", "[models]") {
   std::set<std::string> found, expected;
   for (const auto& entry : std::filesystem::directory_iterator(SourcePath("models"))) {
     if (entry.path().extension() == ".h5") found.insert(entry.path().filename().string());
@@ -82,24 +96,25 @@ TEST_CASE("models/ holds strong and weak pairs, PushT and Lift among them", "[mo
   std::set<std::string> names;
   for (const CommittedModel& m : CommittedModels()) {
     names.insert(m.name);
-    expected.insert(m.name + "_strong.h5");
-    expected.insert(m.name + "_weak.h5");
+    for (const std::string& variant : m.variants) expected.insert(m.name + variant + ".h5");
   }
-  CHECK(found == expected);
+  CHECK(found == expected);  // every file is a complete pair or a flow head
   CHECK(names.count("pusht") == 1);
   CHECK(names.count("lift") == 1);
+  CHECK(names.count("pusht_flow") == 1);
+  CHECK(names.count("lift_flow") == 1);
 }
 
 TEST_CASE("Committed models fit their task's observation and action", "[models]") {
   for (const CommittedModel& m : CommittedModels()) {
-    const TrainingRunConfig trained =
-        LoadConfig<TrainingRunConfig>(SourcePath("configs/policy/" + m.name + "_ddpm.yaml").string());
+    INFO(m.config);
+    const TrainingRunConfig trained = LoadConfig<TrainingRunConfig>(SourcePath(m.config).string());
     std::unique_ptr<Task> task = MakeTask(m.task);
     std::map<std::string, int> task_keys;
     for (const ObsKey& key : task->ObservationKeys()) task_keys[key.name] = key.size;
 
-    for (const std::string variant : {"strong", "weak"}) {
-      const std::string path = SourcePath("models/" + m.name + "_" + variant + ".h5").string();
+    for (const std::string& variant : m.variants) {
+      const std::string path = SourcePath("models/" + m.name + variant + ".h5").string();
       INFO(path);
       const Checkpoint ckpt = LoadCheckpoint(path);
       CHECK_FALSE(ckpt.train_state.has_value());  // inference-only
@@ -135,9 +150,12 @@ TEST_CASE("Committed models fit their task's observation and action", "[models]"
       const Eigen::VectorXd low = task->ActionLow(), high = task->ActionHigh();
       for (int a = 0; a < chunk.rows(); ++a) {
         INFO("action dim " << a);
-        // The normalizer clips to the demonstrations' range, which lies inside the bounds;
-        // allow float rounding of the [-1, 1] round trip.
-        const double slack = 1e-5 * (1.0 + high(a) - low(a));
+        // DDPM clips its estimate to the demonstrations' range, which lies inside the
+        // bounds: allow float rounding of the [-1, 1] round trip. A flow head has no clip
+        // (the task clamps each executed action to its bounds): allow 10% of the range,
+        // which a diverging head exceeds.
+        const bool flow_head = m.variants.front().empty();
+        const double slack = flow_head ? 0.1 * (high(a) - low(a)) : 1e-5 * (1.0 + high(a) - low(a));
         CHECK(chunk.row(a).minCoeff() >= low(a) - slack);
         CHECK(chunk.row(a).maxCoeff() <= high(a) + slack);
       }
