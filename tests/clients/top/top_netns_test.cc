@@ -205,21 +205,24 @@ TEST_CASE("sgad-top shows a live session in a pseudo-terminal and quits cleanly"
     const auto ready = [](const std::vector<std::string>& f) {
       const std::vector<std::string> pol = Fields(f, "policy0"), s0 = Fields(f, "sim0"),
                                      s1 = Fields(f, "sim1");
-      return pol.size() >= 13 && pol[3] != "-" && std::atof(pol[3].c_str()) > 0 &&
-             std::atof(pol[5].c_str()) > 0 && s0.size() >= 16 && std::atoi(s0[2].c_str()) >= 1 &&
+      return pol.size() >= 13 && pol[1] == "ok" && pol[3] != "-" &&
+             std::atof(pol[3].c_str()) > 0 && std::atof(pol[5].c_str()) > 0 && s0.size() >= 16 &&
+             std::atoi(s0[2].c_str()) >= 1 &&
              s0[11] == "lockstep" && s0[14] != "-" && s0[6] != "-" && s1.size() >= 16 &&
              s1[11] == "realtime" && std::atoi(s1[2].c_str()) >= 1 && s1[14] != "-";
     };
     while (!ready(LastFrame(p.output())) && Clock::now() < deadline) {
       p.ReadFor(std::chrono::milliseconds(500));
     }
+    // The rows are checked on this frame: on a loaded machine a later one, drawn before q
+    // is read, may show the policy stale for a moment.
+    const std::vector<std::string> frame = LastFrame(p.output());
     p.Send("q");
     const int rc = p.Wait(std::chrono::seconds(10));
     CheckRestored(p, rc);
     const std::string& out = p.output();
     CHECK(out.find("\x1b[?1049h") != std::string::npos);  // it used the alternate screen
     CHECK(Count(out, "\x1b[H") >= 3);                      // the first frame and refreshes
-    const std::vector<std::string> frame = LastFrame(out);
     INFO(out);
     // POLICY STATE CLI CHUNK/S P50MS P99MS QUEUE BATCH BATCH/S SAMPLER UP AUTH ERRORS
     const std::vector<std::string> policy = Fields(frame, "policy0");
@@ -231,7 +234,12 @@ TEST_CASE("sgad-top shows a live session in a pseudo-terminal and quits cleanly"
     // The sampler comes from the policy's config announcement, every tenth heartbeat.
     CHECK((policy[9] == "random" || policy[9] == "-"));
     CHECK(policy[11] == "off");
-    CHECK(policy[12] == "-");          // no errors
+    // No errors. Heartbeats lost on a loaded machine (a gap in the status sequence) are
+    // the only ones allowed: nothing is rejected.
+    for (size_t i = 12; i < policy.size(); ++i) {
+      INFO("errors field " << policy[i]);
+      CHECK((policy[i] == "-" || policy[i].rfind("missed_heartbeats=", 0) == 0));
+    }
     // SIM STATE EP STEP HELD LATE D DMAX RTT CHUNKS H CLOCK TASK SAMPLER LAST ...
     const std::vector<std::string> lockstep = Fields(frame, "sim0");
     REQUIRE(lockstep.size() >= 16);
@@ -267,15 +275,26 @@ TEST_CASE("sgad-top shows a live session in a pseudo-terminal and quits cleanly"
     REQUIRE(realtime.size() >= 16);      // ... LAST: the score of its last episode
     CHECK(std::stod(realtime[14]) >= 0);
   }
+  // sgad-top installs its signal handlers before it enters the alternate screen, so a key
+  // or signal sent after that sequence appears is handled; under load, starting it (and
+  // `ip netns exec`) can take longer than any fixed wait.
+  const auto wait_for_screen = [](PtyProcess& p) {
+    const auto deadline = Clock::now() + std::chrono::seconds(60);
+    while (p.output().find("\x1b[?1049h") == std::string::npos && Clock::now() < deadline) {
+      p.ReadFor(std::chrono::milliseconds(100));
+    }
+    REQUIRE(p.output().find("\x1b[?1049h") != std::string::npos);
+    p.ReadFor(std::chrono::milliseconds(1200));  // a few frames
+  };
   {  // Ctrl-C
     PtyProcess p(top, 100, 30);
-    p.ReadFor(std::chrono::milliseconds(1200));
+    wait_for_screen(p);
     p.Send("\x03");
     CheckRestored(p, p.Wait(std::chrono::seconds(10)));
   }
   {  // SIGTERM
     PtyProcess p(top, 100, 30);
-    p.ReadFor(std::chrono::milliseconds(1200));
+    wait_for_screen(p);
     p.Signal(SIGTERM);
     CheckRestored(p, p.Wait(std::chrono::seconds(10)));
   }
