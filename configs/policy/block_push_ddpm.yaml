@@ -11,7 +11,27 @@
 # (p2 0.70), so no BlockPush model is committed: the pusher heads straight for the
 # target zones, brushing the first block, and wanders there without ever getting
 # behind a block. The loss stays 4x PushT's (the two blocks x two orders are four
-# modes); a longer run is the next thing to try.
+# modes).
+# Checked afterwards (no mismatch found): the demonstrations' actions replayed open-loop
+# through the simulator reproduce all 300 successes (the action is the same delta of the
+# effector target in demos and rollouts); the expert succeeds 300/300 and 1000/1000
+# (mean 44 steps an episode); observation keys, order and units agree with the task's.
+# Then tried (in-process rollouts of 50 episodes, random, h=8, unless named otherwise):
+# this file retrained (val 0.128): p1 0.00; the four orientation keys dropped (random
+# yaws the expert never uses) on 1000 demonstrations, 8000 steps: val 0.120, p1 0.02;
+# the same for 40000 steps: val 0.076, p1 0.08 (h=1: 0.06), p2 0.00, and with
+# configs/rollout/block_push_static.yaml (sgad-rollout): score 0.040 +- 0.048, p1 0.06,
+# p2 0.02 [0.00, 0.10]. So the loss falls but the rollouts barely move. Why: the four
+# modes are blurred. From one reset state, the expert's pusher is at one of four points
+# after 6 steps (which block first x straight or crossed target, 4 to 6 cm apart),
+# while 40 samples of the 40000-step policy's first chunk spread continuously between
+# the straight and crossed points of each block; the pusher meets the block 1 to 2 cm
+# off the line through its centre, the block slides off, and the next chunks push on
+# past it towards the targets. On its own training demonstrations the policy's executed
+# actions (each window's first 8 from the demo's observations) are off by 1.2 cm RMS,
+# about 70% of the actions' own RMS, at 8000 and at 40000 steps alike. A denoiser that separates these modes (wider,
+# or the temporal U-Net), or an expert with fewer, farther-apart modes, is the next
+# thing to try; longer training of this recipe alone is not enough.
 policy:
   obs_horizon: 2
   horizon: 16

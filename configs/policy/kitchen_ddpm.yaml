@@ -11,6 +11,26 @@
 # step 12000 (this file's end) val 0.063, score 0.240 +- 0.048, p4 0.00 [0.00, 0.07].
 # BELOW THE BAR (p4 0.60), so no Kitchen model is committed: the policy completes about
 # one sub-task per episode, as early in training as at its end.
+# Checked afterwards (no mismatch found): the demonstrations' actions replayed open-loop
+# through the simulator reproduce all 300 successes; no eef quaternion sign flips in the
+# demonstrations. Narrow observation ranges exist (kettle z 0.0014 m, kettle quaternion
+# x, y, w 0.015, 0.007, 0.0013, the three unused objects' joints 0.02: start jitter
+# only), so train.obs_min_range 0.1 was tried: 12000 steps val 0.063, in-process (50
+# episodes, random, h=8) score 0.185, p1 0.56, p2 0.18, p4 0.00: no change. The same
+# for 40000 steps: val 0.057 (step 10000), 0.039 (step 20000), 0.031 (step 40000); step
+# 10000 p1 0.62, p2 0.12; step 20000 p2 0.20, p3 0.06, p4 0.02; step 40000 with
+# configs/rollout/kitchen_static.yaml (sgad-rollout): score 0.315 +- 0.069, p1 0.78, p2
+# 0.36, p3 0.10, p4 0.02 [0.00, 0.10]. Longer training helps slowly; the bar is far.
+# Why: the four first sub-tasks are averaged, not chosen. The reset state barely varies,
+# so the first chunk must pick one of four destinations: 40 expert episodes from one
+# reset are, after 12 steps, at one of four points (kettle, microwave, slide cabinet,
+# light switch, 0.2 to 0.8 m apart), while 40 samples of the policy's first chunk (step
+# 10000) mostly end near the middle of them, (-0.05, 0.42, 1.74), where no object is; in
+# rollouts the gripper closes on nothing there and makes the kettle's motion beside the
+# kettle. On its own training demonstrations the policy's executed actions are off by
+# 82 to 98% of the actions' RMS at step 12000 (the gripper command 0.83 of 1.0) and 56
+# to 72% (gripper 0.54) at step 40000. A denoiser that keeps these modes apart (wider,
+# or the temporal U-Net) is the next thing to try.
 policy:
   obs_horizon: 2
   horizon: 16
