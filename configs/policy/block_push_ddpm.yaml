@@ -29,9 +29,10 @@
 # off the line through its centre, the block slides off, and the next chunks push on
 # past it towards the targets. On its own training demonstrations the policy's executed
 # actions (each window's first 8 from the demo's observations) are off by 1.2 cm RMS,
-# about 70% of the actions' own RMS, at 8000 and at 40000 steps alike. A denoiser that separates these modes (wider,
-# or the temporal U-Net), or an expert with fewer, farther-apart modes, is the next
-# thing to try; longer training of this recipe alone is not enough.
+# about 70% of the actions' own RMS, at 8000 and at 40000 steps alike. A denoiser that
+# separates these modes (wider, or the temporal U-Net), or an expert with fewer,
+# farther-apart modes, is the next thing to try; longer training of this recipe alone
+# is not enough.
 policy:
   obs_horizon: 2
   horizon: 16
