@@ -91,7 +91,7 @@ void ThrowOnWarnings(const mjData& data, const std::string& context) {
               " (last info " + std::to_string(data.warning[i].lastinfo) + ");";
     }
   }
-  throw std::runtime_error(what);
+  throw SimulationWarning(what);
 }
 
 }  // namespace sgad

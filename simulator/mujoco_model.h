@@ -4,6 +4,7 @@
 
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include <mujoco/mujoco.h>
@@ -53,7 +54,14 @@ MjDataPtr MakeData(const mjModel& model);
 /// (sum of mjData::warning[i].number). Thread-safe for concurrent readers.
 int WarningCount(const mjData& data);
 
-/// Throws std::runtime_error naming each MuJoCo warning type recorded in `data`,
+/// MuJoCo recorded a warning (an unstable simulation, bad positions or velocities, a
+/// full contact buffer) while it ran: what() names each warning type.
+class SimulationWarning : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Throws SimulationWarning naming each MuJoCo warning type recorded in `data`,
 /// prefixed by `context`; does nothing when there is none.
 void ThrowOnWarnings(const mjData& data, const std::string& context);
 

@@ -77,6 +77,7 @@ void Task::Reset(uint64_t seed) {
   step_ = 0;
   reset_ = true;
   done_ = false;
+  divergence_.clear();
   max_reward_ = Reward();
 }
 
@@ -92,7 +93,19 @@ StepResult Task::Step(const Eigen::VectorXd& action) {
   if (!action.allFinite()) {
     throw std::invalid_argument("task '" + Name() + "': action has a non-finite entry");
   }
-  DoControlStep(action.cwiseMax(low).cwiseMin(high));
+  try {
+    DoControlStep(action.cwiseMax(low).cwiseMin(high));
+  } catch (const SimulationWarning& e) {
+    // MuJoCo has reset its data: nothing after this step means anything. The episode
+    // ends, failed, keeping the score it had.
+    ++step_;
+    divergence_ = e.what();
+    done_ = true;
+    StepResult result;
+    result.done = true;
+    result.diverged = true;
+    return result;
+  }
   if (config_.drift.Active()) {
     ApplyDrift(config_.drift.target, config_.drift.velocity_x, config_.drift.velocity_y);
     mj_forward(model_.get(), data_.get());

@@ -31,6 +31,10 @@ struct StepResult {
   double reward = 0.0;   ///< the task's reward after the step
   bool success = false;  ///< the task's success test after the step
   bool done = false;     ///< episode over: success where the task ends on it, or horizon reached
+  /// The physics diverged during this step (MuJoCo warned, e.g. of an unstable
+  /// acceleration, and reset its data): the episode ends here, failed, with the score it
+  /// had before this step (Task::divergence() says what MuJoCo reported).
+  bool diverged = false;
 };
 
 /// What identifies a task and sets its clock: fixed per task type. Plain data.
@@ -84,8 +88,12 @@ class Task {
   void Reset(uint64_t seed);
   /// Applies one action (clipped to the bounds) for one control step, then the drift.
   /// Throws std::invalid_argument on a wrong size or a non-finite entry, and
-  /// std::logic_error if called before Reset() or after the episode ended.
+  /// std::logic_error if called before Reset() or after the episode ended. A step whose
+  /// physics diverges (any action can drive a contact-rich model unstable) does not
+  /// throw: it ends the episode, failed (StepResult::diverged).
   StepResult Step(const Eigen::VectorXd& action);
+  /// What MuJoCo reported when the episode's physics diverged; empty if it did not.
+  const std::string& divergence() const { return divergence_; }
 
   /// The reward of the current state.
   virtual double Reward() const = 0;
@@ -162,7 +170,7 @@ class Task {
   int ObjectId(mjtObj type, const std::string& name) const {
     return ModelObjectId(*model_, type, name, Name() + " model");
   }
-  /// One mj_step; throws std::runtime_error on any MuJoCo warning.
+  /// One mj_step; throws SimulationWarning on any MuJoCo warning.
   void PhysicsStep();
 
   MjModelPtr model_;
@@ -175,6 +183,7 @@ class Task {
   bool reset_ = false;
   bool done_ = false;
   double max_reward_ = 0.0;
+  std::string divergence_;
 };
 
 }  // namespace sgad

@@ -321,6 +321,10 @@ EpisodeOutcome SimNode::RunEpisode(int64_t seed) {
   }
   o.steps = task_->StepCount();
   o.score = task_->Score();
+  if (!task_->divergence().empty()) {
+    spdlog::warn("sgad-sim {}: episode {} (seed {}) ended at step {}, failed: the physics diverged ({})",
+                 config_.client_id, episode_id_, seed, o.steps, task_->divergence());
+  }
   o.late_chunks = late_chunks_;
   o.chunks_refused = bad_chunks_;
   o.chunks_accepted = chunks_;

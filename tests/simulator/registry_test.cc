@@ -98,5 +98,41 @@ TEST_CASE_METHOD(MujocoWarningFixture, "Smoke: every task steps with random acti
   }
 }
 
+// Any action can drive a contact-rich model unstable (a policy did, on Square). Every
+// task then ends the episode, failed, with the score it had, and does not throw: a
+// simulator process must outlive its worst episode.
+TEST_CASE("Every task ends an episode whose physics diverges, failed, without throwing", "[registry]") {
+  for (const std::string& name : TaskNames()) {
+    INFO("task " << name);
+    std::unique_ptr<Task> task = MakeTask(name);
+    task->Reset(5);
+    StepResult first = task->Step(task->HoldAction());
+    REQUIRE_FALSE(first.diverged);
+    REQUIRE_FALSE(first.done);
+    const double score = task->Score();
+    CHECK(task->divergence().empty());
+    // Positions and velocities beyond MuJoCo's limit make its next step warn and reset its
+    // data (a quasi-static task zeroes the velocities itself; the positions still count).
+    Eigen::VectorXd state = task->State();
+    const int nq = task->model().nq, nv = task->model().nv;
+    state.segment(1, nq + nv).setConstant(1e12);
+    task->SetState(state);
+    StepResult r;
+    REQUIRE_NOTHROW(r = task->Step(task->HoldAction()));
+    CHECK(r.diverged);
+    CHECK(r.done);
+    CHECK_FALSE(r.success);
+    CHECK(task->Done());
+    CHECK(task->StepCount() == 2);
+    CHECK(task->Score() == score);
+    CHECK(task->divergence().find("MuJoCo warnings") != std::string::npos);
+    CHECK_THROWS_AS(task->Step(task->HoldAction()), std::logic_error);  // the episode is over
+    // The next episode starts clean.
+    task->Reset(6);
+    CHECK(task->divergence().empty());
+    CHECK_FALSE(task->Step(task->HoldAction()).diverged);
+  }
+}
+
 }  // namespace
 }  // namespace sgad
