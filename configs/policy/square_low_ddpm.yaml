@@ -13,7 +13,13 @@
 # misses, and keeps re-grasping; its gripper command is fractional where the expert's
 # is 0 or 1. That run was underfitted (80 passes over the 25675 windows, against about
 # 270 for Lift and PushT). num_steps 30000: val 0.018, success 0.22 [0.13, 0.35] (still
-# below). This file's 80000 steps is the next try, not yet measured.
+# below). This file's 80000 steps (2026-12-15): val 0.0137 at step 40000 and 0.0114 at
+# 80000; success 0.44 [0.31, 0.58] at the step-40000 checkpoint and 0.42 [0.29, 0.56] at
+# the end (sudo scripts/measure_models.sh --task square_low --models <train_models.sh
+# --out dir>; 1 of the 50 episodes ended when the policy's actions made the physics
+# diverge). STILL BELOW THE BAR: past 40000 steps the loss falls and success does not.
+# BlockPush and Kitchen show the same (their configs' comments: the residual MLP averages
+# the expert's modes); a wider denoiser or the temporal U-Net is the next thing to try.
 policy:
   obs_horizon: 2
   horizon: 16
