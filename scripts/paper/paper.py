@@ -207,6 +207,13 @@ def settings_parts(sampler):
     return parts
 
 
+def series_candidate(sampler):
+    """(settings parts, series, numeric beta or None) of a spec sampler, for series_for."""
+    beta = sampler.get("beta")
+    numeric = isinstance(beta, (int, float)) and not isinstance(beta, bool)
+    return settings_parts(sampler), sampler.get("series", sampler["name"]), float(beta) if numeric else None
+
+
 def series_for(candidates, run, default, beta=None):
     """The series of the spec sampler whose settings parts all appear in the run name (the
     one with the most parts: a plain sampler matches only runs without them). A spec
@@ -238,10 +245,8 @@ def collect(fig, root):
     series_of = {}  # (group, sampler, samples) -> [(settings suffix parts, series)]
     for g in spec["groups"]:
         for s in g["samplers"]:
-            beta = s.get("beta")
             series_of.setdefault((g["name"], s["name"], s.get("num_samples", 1)), []).append(
-                (settings_parts(s), s.get("series", s["name"]),
-                 float(beta) if isinstance(beta, (int, float)) and not isinstance(beta, bool) else None))
+                series_candidate(s))
     groups = sorted(os.listdir(runs_dir)) if os.path.isdir(runs_dir) else []
     for name in groups:
         base = next((g for g in spec["groups"] if name == g["name"] or name.startswith(g["name"] + "_d")), None)

@@ -9,13 +9,8 @@ import paper  # noqa: E402
 
 
 def candidates(*samplers):
-    """The (parts, series, beta) list collect() builds from spec samplers."""
-    out = []
-    for s in samplers:
-        beta = s.get("beta")
-        out.append((paper.settings_parts(s), s.get("series", s["name"]),
-                    float(beta) if isinstance(beta, (int, float)) and not isinstance(beta, bool) else None))
-    return out
+    """The candidate list collect() builds from spec samplers."""
+    return [paper.series_candidate(s) for s in samplers]
 
 
 class SeriesForTest(unittest.TestCase):
