@@ -29,8 +29,14 @@
 # rollouts the gripper closes on nothing there and makes the kettle's motion beside the
 # kettle. On its own training demonstrations the policy's executed actions are off by
 # 82 to 98% of the actions' RMS at step 12000 (the gripper command 0.83 of 1.0) and 56
-# to 72% (gripper 0.54) at step 40000. A denoiser that keeps these modes apart (wider,
-# or the temporal U-Net) is the next thing to try.
+# to 72% (gripper 0.54) at step 40000. A wider residual MLP was tried next (2026-12-15,
+# hidden_dim 512, num_blocks 4: 2.70M parameters against 0.61M; obs_min_range 0.1; the same
+# demonstrations; in-process rollouts, 50 episodes, random, h=8): validation loss 0.0434 at
+# step 5000 and 0.0244 at 12000 (the 256-wide run: 0.057 at 10000, 0.031 at 40000), but
+# rollouts did not follow: score 0.320, p1 0.76, p2 0.38, p3 0.14, p4 0.00 from the step-6000
+# checkpoint and 0.225, p1 0.58, p2 0.26, p3 0.06, p4 0.00 from step 12000. Width alone fits
+# the data faster without choosing among the modes; the temporal U-Net (network.type unet1d)
+# is the next thing to try.
 policy:
   obs_horizon: 2
   horizon: 16
