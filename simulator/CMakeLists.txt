@@ -65,7 +65,7 @@ add_library(sgad_simulator
   ${_embedded_sources})
 target_include_directories(sgad_simulator PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sgad_simulator PUBLIC mujoco::mujoco Eigen3::Eigen sgad_config sgad_json sgad_sim_config
-                      sgad_task_catalog sgad_robomimic PRIVATE sgad_check sgad_stats fmt::fmt)
+                      sgad_task_catalog sgad_robomimic PRIVATE sgad_check sgad_stats fmt::fmt spdlog::spdlog)
 
 # The LCM process around the library.
 add_subdirectory(lcm)

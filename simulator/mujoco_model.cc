@@ -3,6 +3,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <spdlog/spdlog.h>
+
 namespace sgad {
 namespace {
 
@@ -28,7 +30,19 @@ const char* WarningName(int i) {
   }
 }
 
+void LogMujocoWarning(const char* message) { spdlog::warn("MuJoCo: {}", message); }
+
+/// RouteMujocoWarningsToLog, once per process (thread-safe through the static's guard).
+void RouteOnce() {
+  static const bool routed = (RouteMujocoWarningsToLog(), true);
+  (void)routed;
+}
+
 }  // namespace
+
+void RouteMujocoWarningsToLog() {
+  if (mju_user_warning == nullptr) mju_user_warning = &LogMujocoWarning;
+}
 
 MjModelPtr LoadModelFromString(const std::string& xml, const std::string& name) {
   return LoadModelFromStrings(name, {{name, xml}});
@@ -39,6 +53,7 @@ MjModelPtr LoadModelFromStrings(const std::string& main,
   if (files.count(main) == 0) {
     throw std::runtime_error("LoadModelFromStrings: main file '" + main + "' is not in the set");
   }
+  RouteOnce();
   std::unique_ptr<mjVFS, VfsDeleter> vfs(new mjVFS);
   mj_defaultVFS(vfs.get());
   for (const auto& [name, text] : files) {
@@ -64,6 +79,7 @@ int ModelObjectId(const mjModel& model, mjtObj type, const std::string& name,
 }
 
 MjModelPtr LoadModelFromFile(const std::string& path) {
+  RouteOnce();
   char error[1024] = "";
   MjModelPtr model(mj_loadXML(path.c_str(), nullptr, error, sizeof(error)));
   if (!model) throw std::runtime_error("MJCF file '" + path + "' failed to compile: " + error);

@@ -38,6 +38,14 @@ MjModelPtr LoadModelFromString(const std::string& xml, const std::string& name =
 MjModelPtr LoadModelFromStrings(const std::string& main,
                                 const std::map<std::string, std::string>& files);
 
+/// Routes MuJoCo's warning messages (an unstable simulation, a full contact buffer) to
+/// this process's log (spdlog, level warn, prefixed "MuJoCo: ") instead of MuJoCo's
+/// default, which prints to stdout and appends to MUJOCO_LOG.TXT in the working directory.
+/// Does nothing when a warning hook is already installed (a test fixture's, say). The model
+/// loaders below call it once per process. Not thread-safe with other writers of MuJoCo's
+/// process-wide hooks.
+void RouteMujocoWarningsToLog();
+
 /// Compiles an MJCF file from disk. Throws std::runtime_error naming the file and
 /// MuJoCo's message on failure. Thread-safe.
 MjModelPtr LoadModelFromFile(const std::string& path);

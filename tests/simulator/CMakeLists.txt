@@ -19,6 +19,6 @@ sgad_add_catch_test(sgad_simulator_test
     tasks/push_t/push_t_expert_test.cc
     tasks/square/square_test.cc
     tasks/square/square_expert_test.cc
-  LIBS sgad_simulator sgad_robomimic)
+  LIBS sgad_simulator sgad_robomimic spdlog::spdlog)
 
 add_subdirectory(lcm)

@@ -6,9 +6,17 @@
 #include <stdexcept>
 #include <string>
 
+#include <unistd.h>
+
+#include <filesystem>
+#include <sstream>
+
 #include <catch2/catch.hpp>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 
 #include "tests/simulator/mujoco_test_support.h"
+#include "tests/support/temp_path.h"
 
 namespace sgad {
 namespace {
@@ -78,6 +86,48 @@ TEST_CASE_METHOD(MujocoWarningFixture, "MuJoCo warnings are counted and reported
   const std::vector<std::string> seen = ExpectWarnings();
   REQUIRE(seen.size() == 1);
   CHECK_THAT(seen[0], Catch::Contains("qpos", Catch::CaseSensitive::No));
+}
+
+TEST_CASE("MuJoCo's warnings go to the log, not to stdout or MUJOCO_LOG.TXT", "[mujoco]") {
+  // No fixture here: this checks the hook a process gets by default.
+  const auto previous_hook = mju_user_warning;
+  mju_user_warning = nullptr;
+  RouteMujocoWarningsToLog();
+  REQUIRE(mju_user_warning != nullptr);
+
+  std::ostringstream captured;
+  auto logger = std::make_shared<spdlog::logger>(
+      "mujoco_capture", std::make_shared<spdlog::sinks::ostream_sink_mt>(captured));
+  const auto previous_logger = spdlog::default_logger();
+  spdlog::set_default_logger(logger);
+  const std::filesystem::path dir = testing::TestTempPath("mujoco_log", "cwd");
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path previous_cwd = std::filesystem::current_path();
+  std::filesystem::current_path(dir);
+
+  MjModelPtr model = LoadModelFromString(kFallingBall, "ball.xml");
+  MjDataPtr data = MakeData(*model);
+  data->qpos[0] = std::numeric_limits<double>::quiet_NaN();
+  mj_step(model.get(), data.get());
+
+  std::filesystem::current_path(previous_cwd);
+  spdlog::set_default_logger(previous_logger);
+  mju_user_warning = previous_hook;
+  CHECK(WarningCount(*data) > 0);
+  CHECK_THAT(captured.str(), Catch::Contains("MuJoCo: ") &&
+                                 Catch::Contains("qpos", Catch::CaseSensitive::No));
+  CHECK_FALSE(std::filesystem::exists(dir / "MUJOCO_LOG.TXT"));
+  std::filesystem::remove_all(dir.parent_path());
+}
+
+TEST_CASE("RouteMujocoWarningsToLog keeps a hook already installed", "[mujoco]") {
+  const auto previous_hook = mju_user_warning;
+  static int calls = 0;
+  mju_user_warning = [](const char*) { ++calls; };
+  const auto installed = mju_user_warning;
+  RouteMujocoWarningsToLog();
+  CHECK(mju_user_warning == installed);
+  mju_user_warning = previous_hook;
 }
 
 }  // namespace
