@@ -134,8 +134,10 @@ std::string RunSpec::Label() const {
 /// hold their defaults, so a sweep committed before they existed still resumes (its
 /// episodes keep their hash) and a run that uses them hashes differently.
 std::string HashedSamplerYaml(const SamplerConfig& sampler) {
-  static const std::set<std::string> kLate = {"beta_rule", "consistency_target", "consistency_gain",
-                                              "beta_factor_min", "beta_factor_max"};
+  static const std::set<std::string> kLate = {"beta_rule",        "consistency_target",
+                                              "consistency_gain", "beta_factor_min",
+                                              "beta_factor_max",  "motion_gain",
+                                              "motion_leak",      "motion_smoothing"};
   const std::string defaults = ConfigToYaml(SamplerConfig(sampler.name, sampler.num_samples));
   std::set<std::string> default_lines;
   {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "common/check/check.h"
 
@@ -55,6 +56,44 @@ double NextBetaFactor(const GuidanceSettings& config, double factor, double dist
   const double next =
       factor * std::exp(config.consistency_gain * (distance / config.consistency_target - 1.0));
   return std::clamp(next, config.beta_factor_min, config.beta_factor_max);
+}
+
+double ObservedMotion(const Eigen::MatrixXd& obs) {
+  SGAD_THROW_UNLESS(obs.rows() >= 1 && obs.cols() >= 1,
+                    "motion rule: the observation history is empty");
+  SGAD_THROW_UNLESS(obs.allFinite(), "motion rule: the observation history is not finite");
+  if (obs.cols() < 2) return 0.0;
+  std::vector<double> change(static_cast<size_t>(obs.rows()));
+  for (Eigen::Index i = 0; i < obs.rows(); ++i) {
+    change[static_cast<size_t>(i)] = std::abs(obs(i, obs.cols() - 1) - obs(i, obs.cols() - 2));
+  }
+  std::sort(change.begin(), change.end());
+  const size_t n = change.size();
+  return n % 2 == 1 ? change[n / 2] : 0.5 * (change[n / 2 - 1] + change[n / 2]);
+}
+
+BetaRuleState NextBetaState(const GuidanceSettings& config, const BetaRuleState& state,
+                            bool has_prior, double distance, const Eigen::MatrixXd& obs) {
+  if (config.beta_rule == "fixed") return state;
+  if (config.beta_rule == "consistency") {
+    if (!has_prior) return state;
+    BetaRuleState next = state;
+    next.factor = NextBetaFactor(config, state.factor, distance);
+    return next;
+  }
+  SGAD_THROW_UNLESS(config.beta_rule == "motion" || config.beta_rule == "motion_mean",
+                    "beta_rule must be 'fixed', 'consistency', 'motion' or 'motion_mean', not '" +
+                        config.beta_rule + "'");
+  const double c = ObservedMotion(obs);
+  BetaRuleState next;
+  if (config.beta_rule == "motion") {
+    next.signal = std::min(c, state.signal + config.motion_leak);
+  } else {
+    next.signal = (1.0 - config.motion_smoothing) * state.signal + config.motion_smoothing * c;
+  }
+  next.factor = std::clamp(std::exp(config.motion_gain * next.signal), config.beta_factor_min,
+                           config.beta_factor_max);
+  return next;
 }
 
 SelfGuidance::SelfGuidance(const GuidanceSettings& config, int action_dim,

@@ -71,18 +71,35 @@ struct GuidanceSettings {
   /// start <= step/num_steps < end are guided. Default: all.
   double guidance_start = 0.0;
   double guidance_end = 1.0;  ///< see guidance_start
-  /// "fixed": beta for every decision. "consistency": per client, beta times a factor f
-  /// that a multiplicative controller moves after each decision toward the prior distance
-  /// `consistency_target`: f <- clamp(f * exp(consistency_gain * (d / target - 1)),
-  /// beta_factor_min, beta_factor_max), d the executed chunk's distance to its prior
-  /// (task units, the coherence distance chunks report); f = 1 at episode start.
+  /// "fixed": beta for every decision. The adaptive rules scale it per client by a factor
+  /// f, 1 at episode start, clamped to [beta_factor_min, beta_factor_max], and updated
+  /// after each decision for the next one (BetaRuleState, NextBetaState):
+  ///  - "consistency": a multiplicative controller toward the prior distance
+  ///    `consistency_target`: f <- f * exp(consistency_gain * (d / target - 1)), d the
+  ///    executed chunk's distance to its prior (task units, the coherence distance chunks
+  ///    report).
+  ///  - "motion": f = exp(motion_gain * m), m a floor of the exogenous motion: with
+  ///    c the median over observation dims of |o_t - o_{t-1}| (task units per control step),
+  ///    m <- min(c, m + motion_leak), 0 at episode start. The median ignores the few dims
+  ///    the action drives (the agent) and is 0 whenever the rest of the world stands
+  ///    still, so m tracks how fast the world moves on its own.
+  ///  - "motion_mean": the same with m an exponential mean of c,
+  ///    m <- (1 - motion_smoothing) m + motion_smoothing c.
   std::string beta_rule = "fixed";
   /// The prior distance (task units) the consistency rule aims for.
   double consistency_target = 1.0;
   /// Step of the consistency rule's controller (log of f per unit of relative error).
   double consistency_gain = 0.5;
-  double beta_factor_min = 1.0 / 16.0;  ///< lower bound of the consistency rule's factor
-  double beta_factor_max = 16.0;        ///< upper bound of the consistency rule's factor
+  double beta_factor_min = 1.0 / 16.0;  ///< lower bound of an adaptive rule's factor
+  double beta_factor_max = 16.0;        ///< upper bound of an adaptive rule's factor
+  /// The motion rules' log-factor per unit of motion (per task unit per control step):
+  /// f = exp(motion_gain * m).
+  double motion_gain = 1.0;
+  /// The "motion" rule's largest rise of its motion floor per decision (task units per
+  /// control step, per decision); it falls at once.
+  double motion_leak = 0.05;
+  /// The "motion_mean" rule's weight of the newest motion in its exponential mean, (0, 1].
+  double motion_smoothing = 0.1;
 
   /// Lists the fields for config loading.
   template <typename Archive>
@@ -97,11 +114,14 @@ struct GuidanceSettings {
     a.Field("guidance_init", guidance_init, OneOf({"noise", "prior"}));
     a.Field("guidance_start", guidance_start, InRange(0.0, 1.0));
     a.Field("guidance_end", guidance_end, InRange(0.0, 1.0));
-    a.Field("beta_rule", beta_rule, OneOf({"fixed", "consistency"}));
+    a.Field("beta_rule", beta_rule, OneOf({"fixed", "consistency", "motion", "motion_mean"}));
     a.Field("consistency_target", consistency_target, InRange(1e-9, 1e9));
     a.Field("consistency_gain", consistency_gain, InRange(0.0, 10.0));
     a.Field("beta_factor_min", beta_factor_min, InRange(1e-6, 1.0));
     a.Field("beta_factor_max", beta_factor_max, InRange(1.0, 1e6));
+    a.Field("motion_gain", motion_gain, InRange(0.0, 100.0));
+    a.Field("motion_leak", motion_leak, InRange(0.0, 1e6));
+    a.Field("motion_smoothing", motion_smoothing, InRange(1e-6, 1.0));
   }
 };
 
@@ -136,9 +156,31 @@ GuidanceSpan MakeGuidanceSpan(const GuidanceTarget& target, int action_dim,
 double PerSampleScale(const GuidanceSettings& config, const Eigen::VectorXd& weights);
 
 /// The consistency rule's next factor (see GuidanceSettings::beta_rule) from the factor
-/// `factor` and the chosen chunk's prior distance `distance`; `factor` itself under the
-/// fixed rule. Thread-safe.
+/// `factor` and the chosen chunk's prior distance `distance`; `factor` itself under any
+/// other rule. Thread-safe.
 double NextBetaFactor(const GuidanceSettings& config, double factor, double distance);
+
+/// What an adaptive beta rule remembers of one client between decisions. Plain value;
+/// the default is the state at episode start.
+struct BetaRuleState {
+  double factor = 1.0;  ///< multiplier of the guidance scale for the next decision
+  double signal = 0.0;  ///< the rule's own statistic (the motion rules' m, task units/step)
+};
+
+/// The exogenous motion of one decision's observation history `obs` (O x To, oldest
+/// first, task units): the median over the O dims of |newest - the one before| (the mean
+/// of the two middle values for even O); 0 for To < 2. Throws std::invalid_argument for
+/// an empty or non-finite history. Thread-safe.
+double ObservedMotion(const Eigen::MatrixXd& obs);
+
+/// The rule state for the client's next decision after a decision with observation
+/// history `obs` (task units) whose executed chunk has prior distance `distance` (task
+/// units; only read when `has_prior`). The fixed rule returns `state` unchanged; the
+/// consistency rule moves only after decisions with a prior; the motion rules after every
+/// decision. Throws std::invalid_argument for a non-finite or negative distance or
+/// observation change. Thread-safe.
+BetaRuleState NextBetaState(const GuidanceSettings& config, const BetaRuleState& state,
+                            bool has_prior, double distance, const Eigen::MatrixXd& obs);
 
 /// The Self-GAD step hook for one batched sampling run. Not thread-safe; make one per
 /// run. Columns of the sampled batch map one-to-one to `targets`.

@@ -38,6 +38,7 @@ void ClientState::Reset() {
   trajectory.resize(0);
   executed = 0;
   beta_factor = 1.0;
+  beta_signal = 0.0;
 }
 
 void ClientState::Accept(const Eigen::MatrixXd& chunk, int executed_steps,
@@ -53,7 +54,10 @@ uint64_t CandidateSeed(uint64_t seed, uint64_t stream, int index) {
   return Rng::Mix(Rng::Mix(seed, stream), static_cast<uint64_t>(index));
 }
 
-double SamplerPlugin::NextBetaFactor(double factor, double) const { return factor; }
+BetaRuleState SamplerPlugin::NextBetaState(const BetaRuleState& state, bool, double,
+                                           const Eigen::MatrixXd&) const {
+  return state;
+}
 
 std::unique_ptr<StepHook> SamplerPlugin::Guidance(int, std::vector<GuidanceTarget>) const {
   return nullptr;
@@ -225,11 +229,14 @@ std::vector<SamplerResult> Sampler::Decide(const std::vector<SamplerRequest>& re
     if (!trajectories.empty()) result.trajectory = trajectories[b][static_cast<size_t>(result.chosen)];
     plugin_->Adjust(result.chunk, view);
     result.beta_factor = state ? state->beta_factor : 1.0;
-    result.next_beta_factor =
-        view.has_prior && traits_.guides
-            ? plugin_->NextBetaFactor(result.beta_factor,
-                                      result.prior_distances[static_cast<size_t>(result.chosen)])
-            : result.beta_factor;
+    BetaRuleState rule{result.beta_factor, state ? state->beta_signal : 0.0};
+    if (traits_.guides) {
+      const double distance =
+          view.has_prior ? result.prior_distances[static_cast<size_t>(result.chosen)] : 0.0;
+      rule = plugin_->NextBetaState(rule, view.has_prior, distance, requests[b].obs);
+    }
+    result.next_beta_factor = rule.factor;
+    result.next_beta_signal = rule.signal;
   }
   const double us =
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();

@@ -31,8 +31,10 @@ struct ClientState {
   /// (GuidanceSettings::beta_rule) from the previous decisions; 1 at episode start and
   /// always 1 under the fixed rule.
   double beta_factor = 1.0;
+  /// The adaptive beta rule's own statistic (BetaRuleState::signal); 0 at episode start.
+  double beta_signal = 0.0;
 
-  /// Forgets the prior (and the beta factor), e.g. at episode start.
+  /// Forgets the prior (and the beta rule's state), e.g. at episode start.
   void Reset();
   /// Makes `chunk` (and its normalized `trajectory`, if the policy predicts
   /// observations) the prior of the next decision, which comes after `executed_steps`.
@@ -57,6 +59,7 @@ struct SamplerResult {
   double time_us = 0.0;                 ///< wall time of the whole batched call, microseconds
   double beta_factor = 1.0;             ///< the factor this decision's guidance scale used
   double next_beta_factor = 1.0;        ///< the factor for the client's next decision
+  double next_beta_signal = 0.0;        ///< the beta rule's statistic for the next decision
   /// The chosen candidate's normalized trajectory (D*H) when the policy predicts
   /// observations with actions; empty otherwise. Pass it to ClientState::Accept.
   Eigen::VectorXf trajectory;
@@ -106,10 +109,12 @@ class SamplerPlugin {
   virtual int Choose(const Candidates& c) const;
   /// Adjusts the chosen chunk (A x H, task units) in place (default: nothing).
   virtual void Adjust(Eigen::MatrixXd& chunk, const Candidates& c) const;
-  /// The client's beta factor for its next decision, from the factor this decision used
-  /// and the chosen candidate's prior distance (task units); only called for a decision
-  /// with a prior. Default: the factor unchanged (a fixed beta).
-  virtual double NextBetaFactor(double factor, double chosen_distance) const;
+  /// The client's beta rule state for its next decision, from the state this decision
+  /// used, whether it had a prior, the chosen candidate's prior distance (task units; 0
+  /// without a prior) and its observation history `obs` (O x To, task units); only called
+  /// for samplers that guide. Default: the state unchanged (a fixed beta).
+  virtual BetaRuleState NextBetaState(const BetaRuleState& state, bool has_prior,
+                                      double chosen_distance, const Eigen::MatrixXd& obs) const;
 };
 
 /// The coherence decay of prior distances for samplers without a setting of their own.

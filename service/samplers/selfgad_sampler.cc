@@ -25,8 +25,9 @@ class SelfGadSampler final : public PluginWithSettings<SelfGadSettings> {
   int Choose(const Candidates& c) const override {
     return c.num_samples > 1 && c.has_prior ? ArgMin(*c.prior_distances) : 0;
   }
-  double NextBetaFactor(double factor, double chosen_distance) const override {
-    return sgad::NextBetaFactor(settings_, factor, chosen_distance);
+  BetaRuleState NextBetaState(const BetaRuleState& state, bool has_prior, double chosen_distance,
+                              const Eigen::MatrixXd& obs) const override {
+    return sgad::NextBetaState(settings_, state, has_prior, chosen_distance, obs);
   }
 };
 

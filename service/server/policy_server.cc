@@ -336,6 +336,7 @@ std::vector<ChunkOutput> PolicyServer::Serve(int64_t now_utime) {
     Client& c = clients_.at(p.client_id);
     c.state.Accept(results[i].chunk, 0, results[i].trajectory);
     c.state.beta_factor = results[i].next_beta_factor;
+    c.state.beta_signal = results[i].next_beta_signal;
     c.last_answer.reset();
     --c.queued;
     c.awaited = c.queued == 0;

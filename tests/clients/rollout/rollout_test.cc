@@ -263,6 +263,12 @@ TEST_CASE("a configuration hash keeps its value when later settings sit at their
   RunSpec adaptive = spec;
   adaptive.sampler.settings<SelfGadSettings>().beta_rule = "consistency";
   CHECK(ConfigHash(config, adaptive, {"task_config.horizon=400"}) != hash);
+  RunSpec motion = spec;
+  motion.sampler.settings<SelfGadSettings>().beta_rule = "motion";
+  const std::string motion_hash = ConfigHash(config, motion, {"task_config.horizon=400"});
+  CHECK(motion_hash != hash);
+  motion.sampler.settings<SelfGadSettings>().motion_gain = 1.5;
+  CHECK(ConfigHash(config, motion, {"task_config.horizon=400"}) != motion_hash);
   RunSpec squared = spec;
   squared.sampler.settings<SelfGadSettings>().squared_norm = true;
   CHECK(ConfigHash(config, squared, {"task_config.horizon=400"}) != hash);

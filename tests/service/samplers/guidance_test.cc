@@ -322,6 +322,86 @@ TEST_CASE("the consistency rule moves beta's factor toward its target prior dist
                     Catch::Contains("prior distance must be finite"));
 }
 
+TEST_CASE("the observed motion is the median over dims of the newest observation change",
+          "[samplers]") {
+  Eigen::MatrixXd obs(5, 2);
+  // Changes 0, 0, 1.5, -1.5, 30 (one dim, the agent, moves far): median |change| 1.5.
+  obs << 0, 0,  //
+      7, 7,     //
+      1, 2.5,   //
+      4, 2.5,   //
+      100, 130;
+  CHECK(ObservedMotion(obs) == 1.5);
+  // The world stands still, only the agent moves: 0.
+  Eigen::MatrixXd still(5, 3);
+  still << 1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4, 0, 10, 20;
+  CHECK(ObservedMotion(still) == 0.0);
+  // Only the two newest steps count; an even count takes the mean of the middle two.
+  Eigen::MatrixXd even(4, 3);
+  even << 50, 0, 1, 50, 0, 2, 50, 0, 4, 50, 0, 8;
+  CHECK(ObservedMotion(even) == Approx(0.5 * (2.0 + 4.0)));
+  CHECK(ObservedMotion(Eigen::MatrixXd::Ones(3, 1)) == 0.0);  // a single step: no change yet
+  CHECK_THROWS_WITH(ObservedMotion(Eigen::MatrixXd(0, 2)), Catch::Contains("history is empty"));
+  Eigen::MatrixXd bad = obs;
+  bad(2, 1) = std::nan("");
+  CHECK_THROWS_WITH(ObservedMotion(bad), Catch::Contains("not finite"));
+}
+
+TEST_CASE("the motion rules turn the observed motion into beta's factor", "[samplers]") {
+  // Motion 1.5 per step (as above) and none.
+  Eigen::MatrixXd moving(3, 2), still(3, 2);
+  moving << 0, 1.5, 0, -1.5, 0, 1.5;
+  still << 2, 2, 3, 3, 4, 4;
+  GuidanceSettings m = Config(1.0);
+  m.beta_rule = "motion";
+  m.motion_gain = 2.0;
+  m.motion_leak = 0.5;
+  m.beta_factor_max = 100.0;
+  // The floor rises by at most the leak per decision, and falls at once.
+  BetaRuleState s;
+  s = NextBetaState(m, s, false, 0.0, moving);  // also without a prior (first decision)
+  CHECK(s.signal == 0.5);
+  CHECK(s.factor == Approx(std::exp(2.0 * 0.5)));
+  s = NextBetaState(m, s, true, 123.0, moving);  // the prior distance is not read
+  CHECK(s.signal == 1.0);
+  s = NextBetaState(m, s, true, 0.0, moving);
+  CHECK(s.signal == 1.5);
+  s = NextBetaState(m, s, true, 0.0, moving);
+  CHECK(s.signal == 1.5);  // at the observed motion: held
+  CHECK(s.factor == Approx(std::exp(3.0)));
+  s = NextBetaState(m, s, true, 0.0, still);
+  CHECK(s.signal == 0.0);
+  CHECK(s.factor == 1.0);
+  // Clamped to the factor bounds.
+  m.beta_factor_max = 2.0;
+  s = NextBetaState(m, BetaRuleState{1.0, 1.5}, true, 0.0, moving);
+  CHECK(s.factor == 2.0);
+
+  GuidanceSettings e = Config(1.0);
+  e.beta_rule = "motion_mean";
+  e.motion_gain = 1.0;
+  e.motion_smoothing = 0.25;
+  BetaRuleState t = NextBetaState(e, BetaRuleState{}, false, 0.0, moving);
+  CHECK(t.signal == Approx(0.25 * 1.5));
+  CHECK(t.factor == Approx(std::exp(0.25 * 1.5)));
+  t = NextBetaState(e, t, true, 0.0, still);
+  CHECK(t.signal == Approx(0.75 * 0.25 * 1.5));
+
+  // The fixed rule leaves the state alone; the consistency rule moves only with a prior.
+  const BetaRuleState odd{0.7, 3.0};
+  const BetaRuleState fixed = NextBetaState(Config(1.0), odd, true, 50.0, moving);
+  CHECK(fixed.factor == 0.7);
+  CHECK(fixed.signal == 3.0);
+  GuidanceSettings c = Config(1.0);
+  c.beta_rule = "consistency";
+  c.consistency_target = 2.0;
+  CHECK(NextBetaState(c, odd, false, 4.0, moving).factor == 0.7);
+  CHECK(NextBetaState(c, odd, true, 4.0, moving).factor == Approx(0.7 * std::exp(0.5)));
+  GuidanceSettings bad = Config(1.0);
+  bad.beta_rule = "sometimes";
+  CHECK_THROWS_WITH(NextBetaState(bad, odd, true, 1.0, moving), Catch::Contains("beta_rule"));
+}
+
 TEST_CASE("a target's beta factor multiplies its per-sample scale", "[samplers]") {
   GuidanceTarget doubled = Target();
   doubled.beta_factor = 2.0;

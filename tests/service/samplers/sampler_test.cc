@@ -360,4 +360,51 @@ TEST_CASE("the consistency rule carries a beta factor from decision to decision;
   CHECK(sa.beta_factor == 1.0);
 }
 
+TEST_CASE("the motion rule carries its floor from decision to decision and forgets it at an "
+          "episode start; under the fixed rule nothing changes", "[samplers]") {
+  const Policy p = MakePolicy("ddim");
+  SamplerConfig fixed = Config("selfgad", 1, 1000.0);
+  SamplerConfig adaptive = fixed;
+  SelfGadSettings& a = adaptive.settings<SelfGadSettings>();
+  a.beta_rule = "motion";
+  a.motion_gain = 1.0;
+  a.motion_leak = 0.5;
+  const Sampler s_fixed(fixed, p), s_adaptive(adaptive, p);
+  // Every observation dim moved by 2 between the two steps of the history.
+  Eigen::MatrixXd obs = Obs(0.3);
+  obs.col(1) = obs.col(0).array() + 2.0;
+  ClientState sf, sa;
+  sf.Accept(Prior(), 1);
+  sa.Accept(Prior(), 1);
+  const SamplerResult rf = s_fixed.Decide({SamplerRequest{obs, &sf, 5}}).at(0);
+  const SamplerResult ra = s_adaptive.Decide({SamplerRequest{obs, &sa, 5}}).at(0);
+  CHECK(rf.next_beta_factor == 1.0);  // the fixed rule: exactly 1, no statistic
+  CHECK(rf.next_beta_signal == 0.0);
+  CHECK(ra.beta_factor == 1.0);
+  CHECK(ra.chunk.isApprox(rf.chunk, 0.0));  // same factor: the same chunk, bit for bit
+  CHECK(ra.next_beta_signal == 0.5);        // the floor rose by the leak
+  CHECK(ra.next_beta_factor == Approx(std::exp(0.5)));
+  sa.beta_factor = ra.next_beta_factor;
+  sa.beta_signal = ra.next_beta_signal;
+  const SamplerResult ra2 = s_adaptive.Decide({SamplerRequest{obs, &sa, 6}}).at(0);
+  const SamplerResult rf2 = s_fixed.Decide({SamplerRequest{obs, &sf, 6}}).at(0);
+  CHECK(ra2.beta_factor == Approx(std::exp(0.5)));
+  CHECK(ra2.next_beta_signal == 1.0);
+  CHECK(ra2.prior_distances[0] < rf2.prior_distances[0]);  // the raised factor pulls harder
+  // A first decision (no prior) still updates the floor; an episode start forgets it.
+  ClientState fresh;
+  const SamplerResult first = s_adaptive.Decide({SamplerRequest{obs, &fresh, 7}}).at(0);
+  CHECK(first.next_beta_signal == 0.5);
+  sa.Reset();
+  CHECK(sa.beta_factor == 1.0);
+  CHECK(sa.beta_signal == 0.0);
+  // A sampler that does not guide never touches the rule state.
+  ClientState sr;
+  sr.Accept(Prior(), 1);
+  sr.beta_signal = 0.25;
+  const SamplerResult rr = Sampler(Config("random"), p).Decide({SamplerRequest{obs, &sr, 5}}).at(0);
+  CHECK(rr.next_beta_signal == 0.25);
+  CHECK(rr.next_beta_factor == 1.0);
+}
+
 }  // namespace sgad
