@@ -220,8 +220,10 @@ def series_for(candidates, run, default, beta=None):
     sampler with a numeric beta matches only runs with that beta, and is preferred over one
     without ("@best" or none) among those with as many parts."""
     best, best_rank = None, None
+    tokens = set(run.split("_"))
+    has = lambda parts: all(p[1:] in tokens for p in parts)  # whole "_key-value" parts only
     for parts, series, spec_beta in candidates:
-        if not all(p in run for p in parts):
+        if not has(parts):
             continue
         if spec_beta is not None and (beta is None or abs(float(beta) - spec_beta) > 1e-9 * max(1.0, spec_beta)):
             continue
@@ -231,7 +233,7 @@ def series_for(candidates, run, default, beta=None):
     if best is None:
         return default
     # A plain spec sampler must not claim a run with settings of a more specific series.
-    if not best[0] and any(parts and all(p in run for p in parts) for parts, _, _ in candidates):
+    if not best[0] and any(parts and has(parts) for parts, _, _ in candidates):
         return default
     return best[1]
 
@@ -324,8 +326,9 @@ def plot(fig, spec, fig_dir, rows):
                     if r["series"] != s or (panel_key and r[panel_key] != panel):
                         continue
                     x = r[xkey]
-                    if p.get("logx") and not x > 0:
-                        # e.g. random (beta 0) on a log axis: a horizontal line
+                    if (p.get("logx") and not x > 0) or s in p.get("flat_series", []):
+                        # e.g. random (beta 0) on a log axis, or an adaptive beta rule (no
+                        # single beta): a horizontal line
                         flat.setdefault(panel, []).append((s, mean_ci(list(r["scores"].values()))[0]))
                         continue
                     if categorical:
@@ -372,7 +375,8 @@ def plot(fig, spec, fig_dir, rows):
                     continue
                 plots.append('"%s" index %d using 1:2:3:4 with yerrorlines title "%s"' % (dat, idx, s))
             for s_name, y in flat.get(panel, []):
-                plots.append('%f with lines dashtype 2 title "%s"' % (y, s_name))
+                style = "linewidth 2 dashtype 3" if s_name in p.get("flat_series", []) else "dashtype 2"
+                plots.append('%f with lines %s title "%s"' % (y, style, s_name))
             f.write("plot " + ", ".join(plots) + "\n")
         f.write("unset multiplot\n")
     try:
@@ -414,6 +418,64 @@ def verdict(m, ci, expect):
     if m + ci < 0:
         return "contradicted (difference < 0 at 95%)"
     return "inconclusive (interval contains 0)"
+
+
+def adaptive_claim(rows, c):
+    """The claims-table row of an adaptive beta rule (`series`) against the fixed betas of
+    `fixed_series` over `groups` (one per drift speed): per group the paired difference to
+    that group's best fixed beta (the goal: within `margin`, default 0.01), and the paired
+    difference to the best single beta across groups (the one of the best mean over the
+    groups; per seed, the mean over the groups of the differences). Selecting the best
+    fixed beta on the same episodes favours the fixed betas."""
+    groups, margin = c["groups"], c.get("margin", 0.01)
+    label = "| %s | %s | " % (c["text"], c["paper"])
+    ours = [r for r in rows if r["series"] == c["series"] and r["group"] in groups]
+    fixed = [r for r in rows if r["series"] == c["fixed_series"] and r["group"] in groups]
+    if len({r["group"] for r in ours}) < len(groups) or not fixed:
+        return label + "no results | pending |"
+    adaptive = {r["group"]: r for r in ours}
+    parts, within, within_95, below_95 = [], True, True, False
+    for g in groups:
+        cands = [r for r in fixed if r["group"] == g]
+        best = max(cands, key=lambda r: mean_ci(list(r["scores"].values()))[0])
+        dm, dci, n = paired(adaptive[g], best)
+        within &= dm >= -margin
+        within_95 &= dm - dci >= -margin
+        below_95 |= dm + dci < -margin
+        parts.append("%s: %.3f vs G %g %.3f, %+.3f ± %.3f (n=%d)" % (
+            g, mean_ci(list(adaptive[g]["scores"].values()))[0], best["beta"],
+            mean_ci(list(best["scores"].values()))[0], dm, dci, n))
+    betas = sorted({r["beta"] for r in fixed if all(
+        any(f["group"] == g and f["beta"] == r["beta"] for f in fixed) for g in groups)})
+    def mean_over_groups(beta):
+        return sum(mean_ci(list(next(f for f in fixed if f["group"] == g and f["beta"] == beta)
+                                ["scores"].values()))[0] for g in groups) / len(groups)
+    single = max(betas, key=mean_over_groups)
+    seeds = sorted(set.intersection(*[set(adaptive[g]["scores"]) for g in groups] + [
+        set(next(f for f in fixed if f["group"] == g and f["beta"] == single)["scores"]) for g in groups]))
+    diffs = [sum(adaptive[g]["scores"][s] - next(f for f in fixed if f["group"] == g and f["beta"] == single)
+                 ["scores"][s] for g in groups) / len(groups) for s in seeds]
+    sm, sci = mean_ci(diffs)
+    ours_mean = sum(mean_ci(list(adaptive[g]["scores"].values()))[0] for g in groups) / len(groups)
+    parts.append("mean over drifts %.3f vs best single G %g %.3f, %+.3f ± %.3f (n=%d, per-seed mean over drifts)" %
+                 (ours_mean, single, mean_over_groups(single), sm, sci, len(seeds)))
+    if below_95:
+        w = "not met: below the best fixed G by more than %g at 95%% at some drift" % margin
+    elif within_95:
+        w = "met at 95%% at every drift (interval above -%g)" % margin
+    elif within:
+        w = "met on the means at every drift (intervals reach below -%g)" % margin
+    else:
+        w = "not met on the means at some drift (within the intervals)"
+    if sm - sci > 0:
+        v = "beats the best single G (difference > 0 at 95%)"
+    elif sm > 0:
+        v = "above the best single G on the means (interval contains 0)"
+    elif sm + sci < 0:
+        v = "below the best single G at 95%"
+    else:
+        v = "not above the best single G (interval contains 0)"
+    return label + "; ".join(parts) + " | within %g of the best fixed G: %s; %s |" % (margin, w, v)
 
 
 def load_rows(fig, root):
@@ -500,6 +562,9 @@ def report(root):
             lines.append("")
         lines += ["| claim | paper | ours (relative; paired difference) | verdict |", "|---|---|---|---|"]
         for c in spec.get("claims", []):
+            if c.get("kind") == "adaptive":
+                lines.append(adaptive_claim(rows, c))
+                continue
             a, b = find_row(rows, c["a"]), find_row(rows, c["b"]) if "b" in c else None
             if a is None or ("b" in c and b is None):
                 lines.append("| %s | %s | no results | pending |" % (c["text"], c["paper"]))
