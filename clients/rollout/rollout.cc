@@ -137,7 +137,7 @@ std::string HashedSamplerYaml(const SamplerConfig& sampler) {
   static const std::set<std::string> kLate = {"beta_rule",        "consistency_target",
                                               "consistency_gain", "beta_factor_min",
                                               "beta_factor_max",  "motion_gain",
-                                              "motion_leak",      "motion_smoothing"};
+                                              "motion_step",      "motion_smoothing"};
   const std::string defaults = ConfigToYaml(SamplerConfig(sampler.name, sampler.num_samples));
   std::set<std::string> default_lines;
   {

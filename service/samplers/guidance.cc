@@ -87,7 +87,7 @@ BetaRuleState NextBetaState(const GuidanceSettings& config, const BetaRuleState&
   const double c = ObservedMotion(obs);
   BetaRuleState next;
   if (config.beta_rule == "motion") {
-    next.signal = std::min(c, state.signal + config.motion_leak);
+    next.signal = state.signal + std::clamp(c - state.signal, -config.motion_step, config.motion_step);
   } else {
     next.signal = (1.0 - config.motion_smoothing) * state.signal + config.motion_smoothing * c;
   }

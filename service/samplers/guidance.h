@@ -78,11 +78,12 @@ struct GuidanceSettings {
   ///    `consistency_target`: f <- f * exp(consistency_gain * (d / target - 1)), d the
   ///    executed chunk's distance to its prior (task units, the coherence distance chunks
   ///    report).
-  ///  - "motion": f = exp(motion_gain * m), m a floor of the exogenous motion: with
-  ///    c the median over observation dims of |o_t - o_{t-1}| (task units per control step),
-  ///    m <- min(c, m + motion_leak), 0 at episode start. The median ignores the few dims
-  ///    the action drives (the agent) and is 0 whenever the rest of the world stands
-  ///    still, so m tracks how fast the world moves on its own.
+  ///  - "motion": f = exp(motion_gain * m), m a running median of the exogenous motion:
+  ///    with c the median over observation dims of |o_t - o_{t-1}| (task units per control
+  ///    step), m <- m + clamp(c - m, -motion_step, motion_step), 0 at episode start (a
+  ///    sign-like step toward c, which settles at c's median over time). The median over
+  ///    dims ignores the few dims the action drives (the agent) and is 0 whenever the rest
+  ///    of the world stands still, so m tracks how fast the world moves on its own.
   ///  - "motion_mean": the same with m an exponential mean of c,
   ///    m <- (1 - motion_smoothing) m + motion_smoothing c.
   std::string beta_rule = "fixed";
@@ -94,10 +95,10 @@ struct GuidanceSettings {
   double beta_factor_max = 16.0;        ///< upper bound of an adaptive rule's factor
   /// The motion rules' log-factor per unit of motion (per task unit per control step):
   /// f = exp(motion_gain * m).
-  double motion_gain = 1.0;
-  /// The "motion" rule's largest rise of its motion floor per decision (task units per
-  /// control step, per decision); it falls at once.
-  double motion_leak = 0.05;
+  double motion_gain = 1.2;
+  /// The "motion" rule's largest change of its running median per decision (task units
+  /// per control step, per decision).
+  double motion_step = 0.05;
   /// The "motion_mean" rule's weight of the newest motion in its exponential mean, (0, 1].
   double motion_smoothing = 0.1;
 
@@ -120,7 +121,7 @@ struct GuidanceSettings {
     a.Field("beta_factor_min", beta_factor_min, InRange(1e-6, 1.0));
     a.Field("beta_factor_max", beta_factor_max, InRange(1.0, 1e6));
     a.Field("motion_gain", motion_gain, InRange(0.0, 100.0));
-    a.Field("motion_leak", motion_leak, InRange(0.0, 1e6));
+    a.Field("motion_step", motion_step, InRange(0.0, 1e6));
     a.Field("motion_smoothing", motion_smoothing, InRange(1e-6, 1.0));
   }
 };

@@ -355,9 +355,9 @@ TEST_CASE("the motion rules turn the observed motion into beta's factor", "[samp
   GuidanceSettings m = Config(1.0);
   m.beta_rule = "motion";
   m.motion_gain = 2.0;
-  m.motion_leak = 0.5;
+  m.motion_step = 0.5;
   m.beta_factor_max = 100.0;
-  // The floor rises by at most the leak per decision, and falls at once.
+  // The running median moves toward the observed motion by at most the step per decision.
   BetaRuleState s;
   s = NextBetaState(m, s, false, 0.0, moving);  // also without a prior (first decision)
   CHECK(s.signal == 0.5);
@@ -369,9 +369,19 @@ TEST_CASE("the motion rules turn the observed motion into beta's factor", "[samp
   s = NextBetaState(m, s, true, 0.0, moving);
   CHECK(s.signal == 1.5);  // at the observed motion: held
   CHECK(s.factor == Approx(std::exp(3.0)));
+  // One still step lowers it by one step only (a push against the motion does not reset it).
   s = NextBetaState(m, s, true, 0.0, still);
+  CHECK(s.signal == 1.0);
+  CHECK(s.factor == Approx(std::exp(2.0)));
+  for (int i = 0; i < 5; ++i) s = NextBetaState(m, s, true, 0.0, still);
   CHECK(s.signal == 0.0);
   CHECK(s.factor == 1.0);
+  // Between two values it settles at their median: 1.5 twice for each 0, so above 1.
+  BetaRuleState q;
+  for (int i = 0; i < 30; ++i) {
+    q = NextBetaState(m, q, true, 0.0, i % 3 == 2 ? still : moving);
+  }
+  CHECK(q.signal >= 1.0);
   // Clamped to the factor bounds.
   m.beta_factor_max = 2.0;
   s = NextBetaState(m, BetaRuleState{1.0, 1.5}, true, 0.0, moving);

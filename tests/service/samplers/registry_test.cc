@@ -144,20 +144,20 @@ TEST_CASE("selfgad defaults to the reference code's operator, selfgad_proximal t
                     Catch::Contains("reference_batch"));
   // The adaptive beta rules and their parameters: documented defaults, bounds checked.
   CHECK(paper.beta_rule == "fixed");
-  CHECK(paper.motion_gain == 1.0);
-  CHECK(paper.motion_leak == 0.05);
+  CHECK(paper.motion_gain == 1.2);
+  CHECK(paper.motion_step == 0.05);
   CHECK(paper.motion_smoothing == 0.1);
   const SamplerConfig m = ParseConfig<SamplerConfig>(
-      "name: selfgad\nbeta_rule: motion\nmotion_gain: 1.3\nmotion_leak: 0.1\n");
+      "name: selfgad\nbeta_rule: motion\nmotion_gain: 1.3\nmotion_step: 0.1\n");
   CHECK(m.settings<SelfGadSettings>().beta_rule == "motion");
   CHECK(m.settings<SelfGadSettings>().motion_gain == 1.3);
-  CHECK(m.settings<SelfGadSettings>().motion_leak == 0.1);
+  CHECK(m.settings<SelfGadSettings>().motion_step == 0.1);
   CHECK_THROWS_WITH(ParseConfig<SamplerConfig>("name: selfgad\nbeta_rule: drift\n"),
                     Catch::Contains("beta_rule") && Catch::Contains("motion_mean"));
   CHECK_THROWS_WITH(ParseConfig<SamplerConfig>("name: selfgad\nmotion_gain: -1\n"),
                     Catch::Contains("motion_gain"));
-  CHECK_THROWS_WITH(ParseConfig<SamplerConfig>("name: selfgad\nmotion_leak: -0.1\n"),
-                    Catch::Contains("motion_leak"));
+  CHECK_THROWS_WITH(ParseConfig<SamplerConfig>("name: selfgad\nmotion_step: -0.1\n"),
+                    Catch::Contains("motion_step"));
   CHECK_THROWS_WITH(ParseConfig<SamplerConfig>("name: selfgad\nmotion_smoothing: 0\n"),
                     Catch::Contains("motion_smoothing"));
   CHECK_THROWS_WITH(ParseConfig<SamplerConfig>("name: selfgad\nmotion_smoothing: 1.5\n"),

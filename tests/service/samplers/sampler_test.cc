@@ -360,7 +360,7 @@ TEST_CASE("the consistency rule carries a beta factor from decision to decision;
   CHECK(sa.beta_factor == 1.0);
 }
 
-TEST_CASE("the motion rule carries its floor from decision to decision and forgets it at an "
+TEST_CASE("the motion rule carries its running median from decision to decision and forgets it at an "
           "episode start; under the fixed rule nothing changes", "[samplers]") {
   const Policy p = MakePolicy("ddim");
   SamplerConfig fixed = Config("selfgad", 1, 1000.0);
@@ -368,7 +368,7 @@ TEST_CASE("the motion rule carries its floor from decision to decision and forge
   SelfGadSettings& a = adaptive.settings<SelfGadSettings>();
   a.beta_rule = "motion";
   a.motion_gain = 1.0;
-  a.motion_leak = 0.5;
+  a.motion_step = 0.5;
   const Sampler s_fixed(fixed, p), s_adaptive(adaptive, p);
   // Every observation dim moved by 2 between the two steps of the history.
   Eigen::MatrixXd obs = Obs(0.3);
@@ -382,7 +382,7 @@ TEST_CASE("the motion rule carries its floor from decision to decision and forge
   CHECK(rf.next_beta_signal == 0.0);
   CHECK(ra.beta_factor == 1.0);
   CHECK(ra.chunk.isApprox(rf.chunk, 0.0));  // same factor: the same chunk, bit for bit
-  CHECK(ra.next_beta_signal == 0.5);        // the floor rose by the leak
+  CHECK(ra.next_beta_signal == 0.5);        // the running median rose by one step
   CHECK(ra.next_beta_factor == Approx(std::exp(0.5)));
   sa.beta_factor = ra.next_beta_factor;
   sa.beta_signal = ra.next_beta_signal;
@@ -391,7 +391,7 @@ TEST_CASE("the motion rule carries its floor from decision to decision and forge
   CHECK(ra2.beta_factor == Approx(std::exp(0.5)));
   CHECK(ra2.next_beta_signal == 1.0);
   CHECK(ra2.prior_distances[0] < rf2.prior_distances[0]);  // the raised factor pulls harder
-  // A first decision (no prior) still updates the floor; an episode start forgets it.
+  // A first decision (no prior) still updates the estimate; an episode start forgets it.
   ClientState fresh;
   const SamplerResult first = s_adaptive.Decide({SamplerRequest{obs, &fresh, 7}}).at(0);
   CHECK(first.next_beta_signal == 0.5);
