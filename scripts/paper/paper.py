@@ -506,8 +506,11 @@ def headline(root):
             out.append("| random | - | %d | %.3f ± %.3f | - | - |" % (len(r["scores"]), m, ci))
             continue
         dm, dci, n = paired(r, base)
-        out.append("| %s | %g | %d | %.3f ± %.3f | %+.1f%% | %+.3f ± %.3f (n=%d) |" %
-                   (r["sampler"], r["beta"], len(r["scores"]), m, ci, (m / base["score"] - 1) * 100, dm, dci, n))
+        name, g = r["sampler"], "%g" % r["beta"]
+        if r.get("series", "").startswith("adaptive"):  # an adaptive beta rule: beta is its static G
+            name, g = "%s (`%s`)" % (r["sampler"], r["series"]), "%g x factor" % r["beta"]
+        out.append("| %s | %s | %d | %.3f ± %.3f | %+.1f%% | %+.3f ± %.3f (n=%d) |" %
+                   (name, g, len(r["scores"]), m, ci, (m / base["score"] - 1) * 100, dm, dci, n))
     return out + [""]
 
 

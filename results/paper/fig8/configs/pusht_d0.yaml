@@ -16,6 +16,8 @@ samplers:
   - {name: selfgad, beta: 2000, squared_norm: true}
   - {name: selfgad, beta: 4000, squared_norm: true}
   - {name: selfgad, beta: 8000, squared_norm: true}
+  - {name: selfgad, beta: 250, beta_rule: motion, beta_factor_max: 5}
+  - {name: selfgad, beta: 100, beta_rule: motion_mean, beta_factor_max: 12}
 action_horizons: [1]
 drift_speeds: [0]
 sim_overrides: [task_config.horizon=400]
