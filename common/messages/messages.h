@@ -14,6 +14,10 @@
 
 namespace sgad {
 
+/// The largest inference delay an observation may report (Observation::delay_steps),
+/// control steps.
+constexpr int kMaxDelaySteps = 1024;
+
 /// One observation of one client at one control step (LCM: observation_t, channel
 /// SGAD_OBS_<client_id>). Units are the task's (PushT: mm).
 struct Observation {
@@ -39,6 +43,10 @@ struct Observation {
   bool done = false;         ///< the episode ends with this observation
   bool wants_chunk = true;   ///< a chunk answering it will be executed
   int action_horizon = 0;    ///< h: actions the client executes of each chunk
+  /// d: the client's measured inference delay in control steps (the max over its last
+  /// chunks of the step the chunk was taken into execution minus its obs_step); 0 in
+  /// lockstep and before the first chunk, at most kMaxDelaySteps.
+  int delay_steps = 0;
   std::vector<double> action;  ///< the action executed to reach it (empty at step 0)
   bool held = false;         ///< that action was the hold action (no chunk in time)
   std::vector<double> state;           ///< flattened simulator state (robomimic "states")

@@ -55,6 +55,9 @@ void Check(const Observation& o) {
                     fmt::format("{}: drift_offset has {} entries, drift_velocity {}", what,
                                 o.drift_offset.size(), o.drift_velocity.size()));
   CheckCount(what, "action_horizon", o.action_horizon);
+  SGAD_THROW_UNLESS(o.delay_steps >= 0 && o.delay_steps <= kMaxDelaySteps,
+                    fmt::format("{}: delay_steps is {}, must be in 0..{}", what, o.delay_steps,
+                                kMaxDelaySteps));
 }
 
 void Check(const ActionChunk& c) {
@@ -100,6 +103,7 @@ void CopyObservationFields(const From& f, To& t) {
   t.done = f.done;
   t.wants_chunk = f.wants_chunk;
   t.action_horizon = f.action_horizon;
+  t.delay_steps = f.delay_steps;
   t.action = f.action;
   t.held = f.held;
   t.state = f.state;

@@ -39,7 +39,8 @@ bool Equal(const observation_t& a, const observation_t& b) {
          a.obs_key_sizes == b.obs_key_sizes &&
          a.sim_utime == b.sim_utime && a.obs_dim == b.obs_dim && a.obs == b.obs &&
          a.reward == b.reward && a.success == b.success && a.done == b.done &&
-         a.wants_chunk == b.wants_chunk && a.action_dim == b.action_dim && a.action == b.action &&
+         a.wants_chunk == b.wants_chunk && a.delay_steps == b.delay_steps &&
+         a.action_dim == b.action_dim && a.action == b.action &&
          a.held == b.held && a.state_dim == b.state_dim && a.state == b.state &&
          a.drift_dim == b.drift_dim && a.drift_offset == b.drift_offset &&
          a.drift_velocity == b.drift_velocity && a.num_history == b.num_history &&
@@ -78,6 +79,7 @@ bool Equal(const sim_command_t& a, const sim_command_t& b) {
 bool Equal(const policy_status_t& a, const policy_status_t& b) {
   return a.utime == b.utime && a.seq == b.seq && a.service_id == b.service_id &&
          a.uptime_us == b.uptime_us && a.num_clients == b.num_clients && a.clients == b.clients &&
+         a.client_delay_steps == b.client_delay_steps &&
          a.chunks_served == b.chunks_served && a.latency_p50_us == b.latency_p50_us &&
          a.latency_p99_us == b.latency_p99_us && a.queue_depth == b.queue_depth &&
          a.malformed == b.malformed && a.stale == b.stale && a.out_of_order == b.out_of_order &&

@@ -53,6 +53,7 @@ inline void Fill(observation_t& m) {
   m.success = true;
   m.done = true;
   m.wants_chunk = true;
+  m.delay_steps = 3;
   m.action_dim = 2;
   m.action = {250.0, 260.5};
   m.held = true;
@@ -126,6 +127,7 @@ inline void Fill(policy_status_t& m) {
   m.uptime_us = 60000000;
   m.num_clients = 2;
   m.clients = {"sim0", "sim1"};
+  m.client_delay_steps = {0, 2};
   m.chunks_served = 1000;
   m.latency_p50_us = 800;
   m.latency_p99_us = 2500;

@@ -30,6 +30,7 @@ Observation SomeObservation() {
   o.done = false;
   o.wants_chunk = false;
   o.action_horizon = 3;
+  o.delay_steps = 2;
   o.action = {100.0, 200.5};
   o.held = true;
   o.state = {0.0, 1.0, 2.0};
@@ -89,7 +90,7 @@ bool Same(const Observation& a, const Observation& b) {
          a.sim_utime == b.sim_utime && a.obs == b.obs && a.obs_keys == b.obs_keys &&
          a.obs_key_sizes == b.obs_key_sizes && a.reward == b.reward && a.success == b.success &&
          a.done == b.done && a.wants_chunk == b.wants_chunk && a.action_horizon == b.action_horizon &&
-         a.action == b.action && a.held == b.held && a.state == b.state &&
+         a.delay_steps == b.delay_steps && a.action == b.action && a.held == b.held && a.state == b.state &&
          a.drift_offset == b.drift_offset && a.drift_velocity == b.drift_velocity &&
          a.history == b.history;
 }
@@ -210,6 +211,15 @@ TEST_CASE("inconsistent observations are refused, naming what is wrong", "[messa
   m = good;
   m.action_horizon = -2;
   Refused(m, "action_horizon is -2");
+  m = good;
+  m.delay_steps = -1;
+  Refused(m, "delay_steps is -1, must be in 0..1024");
+  m = good;
+  m.delay_steps = 1025;
+  Refused(m, "delay_steps is 1025, must be in 0..1024");
+  m = good;
+  m.delay_steps = 1024;
+  CHECK(FromMessage(m).delay_steps == 1024);
 
   Observation o = SomeObservation();  // the same checks guard what is sent
   o.obs_key_sizes = {4, 2};
