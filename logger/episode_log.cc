@@ -85,7 +85,7 @@ RobomimicEpisode EpisodeLog::ToRobomimic(const std::vector<std::pair<std::string
   e.rewards.resize(n);
   e.dones.assign(static_cast<size_t>(n), 0);
   e.states.resize(n, static_cast<Eigen::Index>(obs[0]->state.size()));
-  RowMatrix steps(n, 1), held(n, 1);
+  RowMatrix steps(n, 1), held(n, 1), delay(n, 1);
   for (Eigen::Index t = 0; t < n; ++t) {
     const Observation& now = *obs[static_cast<size_t>(t)];
     const Observation& next = *obs[static_cast<size_t>(t) + 1];
@@ -100,6 +100,7 @@ RobomimicEpisode EpisodeLog::ToRobomimic(const std::vector<std::pair<std::string
     e.states.row(t) = Eigen::Map<const Eigen::RowVectorXd>(now.state.data(), e.states.cols());
     steps(t, 0) = now.step;
     held(t, 0) = next.held ? 1.0 : 0.0;
+    delay(t, 0) = now.delay_steps;
   }
   int offset = 0;
   for (const auto& [name, size] : split) {
@@ -113,6 +114,7 @@ RobomimicEpisode EpisodeLog::ToRobomimic(const std::vector<std::pair<std::string
   }
   e.extras["sim"]["step"] = steps;
   e.extras["sim"]["held"] = held;
+  e.extras["sim"]["delay_steps"] = delay;
   if (!obs[0]->drift_offset.empty()) {
     const Eigen::Index d = static_cast<Eigen::Index>(obs[0]->drift_offset.size());
     RowMatrix off(n, d), vel(n, d);

@@ -56,7 +56,8 @@ class EpisodeLog {
 
   /// The robomimic demo: N = (observations - 1) samples pairing each observation with the
   /// next one; obs split by `keys` (name, size), or one key "obs" when they do not add up
-  /// to the observation size. Extras: chunks/*, sim/* (step, held), drift/* when present.
+  /// to the observation size. Extras: chunks/*, sim/* (step, held, delay_steps: the
+  /// delay d each step's observation reported, control steps), drift/* when present.
   /// chunks/* holds every chunk's actions, timing, candidates and the h it reports.
   /// Typed attributes: client_id, task, sampler, chunk_shape (strings); episode_id, seed,
   /// late_chunks, held_steps, missing_observations, sampler_num_samples (int64); score,

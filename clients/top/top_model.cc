@@ -118,6 +118,12 @@ void TopModel::OnObservation(const Observation& obs, const std::string& channel_
   sim->seed = obs.episode_seed;
   sim->step = obs.step;
   sim->action_horizon = obs.action_horizon;
+  // The delay the client measured itself (its observations carry it), once it took a
+  // chunk of this episode: 0 before, as in lockstep.
+  if (sim->chunks > 0 || obs.delay_steps > 0) {
+    sim->delay = obs.delay_steps;
+    sim->delay_max = std::max(sim->delay_max, obs.delay_steps);
+  }
   if (obs.held && !sim->ended) ++sim->held;
   sim->recent_obs.emplace_back(obs.seq, recv_utime);
   while (sim->recent_obs.size() > kRecentObservations) sim->recent_obs.pop_front();
@@ -135,10 +141,9 @@ void TopModel::OnChunk(const ActionChunk& chunk, const std::string& channel_clie
   sim.last_chunk_obs_seq = chunk.obs_seq;
   sim.sampler = chunk.sampler.name.substr(0, kMaxConfigValue);
   // The chunk answers the observation of step obs_step; the client has meanwhile
-  // published observations up to sim.step: that many steps ran before it arrived.
+  // published observations up to sim.step: it is late if steps ran before it arrived.
+  // (The delay column is the client's own measurement, from its observations.)
   const int delay = std::max(0, sim.step - chunk.obs_step);
-  sim.delay = delay;
-  sim.delay_max = std::max(sim.delay_max, delay);
   if (!sim.ended) {
     ++sim.chunks;
     if (delay > 0) ++sim.late;

@@ -105,8 +105,8 @@ struct SimRow {
   int held = 0;             ///< steps held for lack of a chunk
   int late = 0;             ///< chunks that arrived after the step they answer had passed
   int chunks = 0;           ///< chunks answering this episode's observations
-  /// Delay of the newest chunk: control steps between the observation it answers and the
-  /// newest observation of the client when it arrived (-1: none yet).
+  /// The inference delay d the client reported with its newest observation
+  /// (observation_t.delay_steps), control steps (-1: no chunk of the episode seen yet).
   int delay = -1;
   int delay_max = -1;       ///< the largest delay of the episode (-1: none yet)
   double rtt_ms = -1;       ///< newest observation-to-chunk time as heard here, ms (-1: unknown)

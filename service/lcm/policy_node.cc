@@ -156,6 +156,7 @@ void PolicyNode::PublishStatus() {
   m.uptime_us = m.utime - start_utime_;
   m.num_clients = static_cast<int32_t>(s.clients.size());
   m.clients = s.clients;
+  m.client_delay_steps.assign(s.client_delay_steps.begin(), s.client_delay_steps.end());
   m.chunks_served = s.chunks_served;
   m.latency_p50_us = s.latency_p50_us;
   m.latency_p99_us = s.latency_p99_us;

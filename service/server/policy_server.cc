@@ -201,6 +201,10 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
       carried.push_back(std::move(frame));
     }
   }
+  if (in.delay_steps < 0 || in.delay_steps > kMaxDelaySteps) {
+    ++malformed_;
+    return Rejection::kMalformed;
+  }
   if (in.action_horizon < 1 || in.action_horizon > max_action_horizon()) {
     ++bad_action_horizon_;
     return Rejection::kBadActionHorizon;
@@ -249,6 +253,7 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
     c.history.clear();
   }
   c.last_step = in.step;
+  c.delay_steps = in.delay_steps;
   c.history.push_back(Eigen::Map<const Eigen::VectorXd>(obs.data(), pc.obs_dim));
   while (static_cast<int>(c.history.size()) > pc.obs_horizon) c.history.pop_front();
 
@@ -260,6 +265,7 @@ Rejection PolicyServer::Submit(const ObservationInput& in, int64_t now_utime) {
     p.seq = in.seq;
     p.step = in.step;
     p.action_horizon = in.action_horizon;
+    p.delay_steps = in.delay_steps;
     p.session = c.session;
     p.arrival_utime = now_utime;
     // Pad the start of an episode with its first observation, as Diffusion Policy does.
@@ -324,7 +330,7 @@ std::vector<ChunkOutput> PolicyServer::Serve(int64_t now_utime) {
     if (c.state.has_prior) c.state.executed = p.action_horizon;
     requests.push_back(SamplerRequest{
         p.history, &c.state,
-        DecisionSeed(static_cast<uint64_t>(config_.seed), p.episode_seed, p.step)});
+        DecisionSeed(static_cast<uint64_t>(config_.seed), p.episode_seed, p.step), p.delay_steps});
   }
   const auto start = std::chrono::steady_clock::now();
   std::vector<SamplerResult> results = DecideSplit(requests);
@@ -415,7 +421,10 @@ void PolicyServer::ExpireIdleClients(int64_t now_utime) {
 
 ServerStats PolicyServer::stats() const {
   ServerStats s;
-  for (const auto& [id, c] : clients_) s.clients.push_back(id);
+  for (const auto& [id, c] : clients_) {
+    s.clients.push_back(id);
+    s.client_delay_steps.push_back(c.delay_steps);
+  }
   s.chunks_served = chunks_served_;
   s.malformed = malformed_ + bad_action_horizon_;
   s.bad_action_horizon = bad_action_horizon_;

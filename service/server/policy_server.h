@@ -71,6 +71,9 @@ struct BatchSizeStats {
 /// Counters and latency figures of a server.
 struct ServerStats {
   std::vector<std::string> clients;  ///< clients seen, sorted
+  /// The delay d (control steps) each of `clients` reported with its last accepted
+  /// observation (Observation::delay_steps); same order.
+  std::vector<int> client_delay_steps;
   int64_t chunks_served = 0;
   /// Refusals by reason; `malformed` includes the `bad_action_horizon` ones.
   int64_t malformed = 0, stale = 0, out_of_order = 0, unknown_client = 0, errors = 0;
@@ -186,6 +189,7 @@ class PolicyServer {
     int64_t answered_utime = 0;   // end of the batch that answered it last
     int64_t think_us = -1;        // from an answer to its next request, last seen (-1: none)
     int64_t last_seen_utime = 0;  // arrival of its last accepted-for-state observation
+    int delay_steps = 0;          // d its last accepted observation reported, control steps
   };
   struct Pending {
     std::string client_id;
@@ -194,6 +198,7 @@ class PolicyServer {
     int64_t seq = 0;
     int step = 0;
     int action_horizon = 0;
+    int delay_steps = 0;  // d the observation reported, control steps
     int64_t session = 0;
     int64_t arrival_utime = 0;
     Eigen::MatrixXd history;  // O x To, oldest first

@@ -143,6 +143,15 @@ int64_t SimNode::rejected_messages() const {
   return n;
 }
 
+void SimNode::RecordDelay(int step, int obs_step) {
+  delays_.push_back(std::clamp(step - obs_step, 0, kMaxDelaySteps));
+  while (static_cast<int>(delays_.size()) > config_.delay_window) delays_.pop_front();
+}
+
+int SimNode::delay_steps() const {
+  return delays_.empty() ? 0 : *std::max_element(delays_.begin(), delays_.end());
+}
+
 bool SimNode::Interrupted() const {
   return stop_.load() || (config_.episodes == 0 && !commands_.empty());
 }
@@ -178,6 +187,7 @@ void SimNode::PublishObservation(int step, const StepResult& last, const Eigen::
   m.done = task_->Done();
   m.wants_chunk = wants_chunk;
   m.action_horizon = config_.action_horizon;
+  m.delay_steps = delay_steps();
   if (action) m.action.assign(action->data(), action->data() + action->size());
   m.held = held;
   const Eigen::VectorXd state = task_->State();
@@ -291,6 +301,7 @@ EpisodeOutcome SimNode::RunEpisode(int64_t seed) {
   ++episode_id_;
   latest_.reset();
   late_chunks_ = 0;
+  delays_.clear();
   bad_chunks_ = 0;
   chunks_ = 0;
   refused_answer_seq_ = -1;
@@ -357,7 +368,9 @@ void SimNode::RunLockstep(EpisodeOutcome* o) {
         }
       }
       if (answered()) {
-        const Chunk& c = *latest_;
+        Chunk& c = *latest_;
+        if (!c.taken) RecordDelay(task_->StepCount(), c.obs_step);  // 0: it answers this step
+        c.taken = true;
         SGAD_DEMAND(c.start_index + config_.action_horizon <= c.actions.cols());  // AcceptChunk
         for (int i = 0; i < config_.action_horizon; ++i) queue.push_back(c.actions.col(c.start_index + i));
       }
@@ -388,6 +401,8 @@ void SimNode::RunRealtime(EpisodeOutcome* o) {
     bool held = true;
     Eigen::VectorXd action;
     if (latest_) {
+      if (!latest_->taken) RecordDelay(t, latest_->obs_step);
+      latest_->taken = true;
       const int index = latest_->start_index + (t - latest_->obs_step);
       if (index >= 0 && index < latest_->actions.cols()) {
         action = Perturb(latest_->actions.col(index));

@@ -66,6 +66,9 @@ class SimNode {
   int64_t unacknowledged_ends() const { return unacked_ends_; }
   /// The task (read-only view).
   const Task& task() const { return *task_; }
+  /// The inference delay d the next observation reports, control steps (see
+  /// SimNodeConfig::delay_window).
+  int delay_steps() const;
 
  private:
   struct Chunk {
@@ -73,8 +76,13 @@ class SimNode {
     int obs_step = 0;
     int start_index = 0;
     int64_t arrival_utime = 0;
+    bool taken = false;       // taken into execution (its delay recorded)
     Eigen::MatrixXd actions;  // A x H
   };
+
+  /// Records the delay of a chunk answering step `obs_step` taken into execution at
+  /// control step `step`.
+  void RecordDelay(int step, int obs_step);
 
   /// Keeps `m` as the freshest chunk if it is valid for the current episode; counts and
   /// logs a refusal otherwise. `arrival_utime` is when it was received.
@@ -131,6 +139,7 @@ class SimNode {
   int bad_chunks_ = 0;
   int chunks_ = 0;
   int late_chunks_ = 0;
+  std::deque<int> delays_;  // delays of the last delay_window chunks taken, steps, oldest first
   Eigen::Vector2d drift_origin_ = Eigen::Vector2d::Zero();
   std::deque<SimCommand> commands_;
   int64_t last_command_seq_ = -1, last_command_utime_ = 0;  // the last command taken

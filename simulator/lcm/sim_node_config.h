@@ -28,6 +28,11 @@ struct SimNodeConfig : NodeLink {  // lcm, channels
   /// the history this simulator saw even when messages are lost; at least the policy's
   /// To - 1 for that. 0: none (the policy then uses the observations that arrived).
   int obs_history = 4;
+  /// The inference delay d each observation reports (observation_t.delay_steps) is the
+  /// largest of (step the chunk was taken into execution - its obs_step) over the last
+  /// delay_window chunks taken, capped at kMaxDelaySteps; 1: the last chunk's alone.
+  /// Lockstep always measures 0.
+  int delay_window = 4;
   /// Processes that must acknowledge each END ("rollout", "logger"): END is re-sent every
   /// end_resend_s until each did (or end_ack_timeout_s passed), and a logger's request
   /// for missing observations is answered meanwhile. Empty: END is sent once.
@@ -51,6 +56,7 @@ struct SimNodeConfig : NodeLink {  // lcm, channels
     a.Field("resend_period_s", resend_period_s, AtLeast(0.001));
     a.Field("realtime_factor", realtime_factor, AtLeast(0.01));
     a.Field("obs_history", obs_history, InRange(0, 64));
+    a.Field("delay_window", delay_window, InRange(1, 1024));
     a.Field("end_ack_from", end_ack_from);
     a.Field("end_resend_s", end_resend_s, InRange(0.001, 60.0));
     a.Field("end_ack_timeout_s", end_ack_timeout_s, InRange(0.01, 3600.0));

@@ -171,6 +171,7 @@ void PublishEpisode(Transport& transport, int64_t episode, int64_t seed, bool su
     observation_t o = PushTObs(s, s == 4);
     o.seq = episode * 10 + s;
     o.episode_id = episode;
+    o.delay_steps = s == 0 ? 0 : static_cast<int32_t>(episode + s % 2);  // the delay the client measured
     transport.Publish("SGAD_OBS_sim0", o);
   }
   episode_event_t end{};
@@ -259,6 +260,9 @@ assert kw["horizon"] == 250 and kw["drift"] == {"target": "block", "velocity_x":
 assert kw["action_noise"] == {"type": "gaussian", "sigma": 0.1, "correlation": 0.9}, kw
 assert json.loads(f["data/demo_2"].attrs["env_args"])["env_kwargs"]["horizon"] == 120
 assert f["data"].attrs["total"] == 12
+# The delay each step's observation reported, a per-step dataset beside the robomimic ones:
+d = f["data/demo_1/sim/delay_steps"][:]
+assert d.shape == (4, 1) and list(d[:, 0]) == [0, 2, 1, 2], d
 print("ok")
 )",
                                                     path);

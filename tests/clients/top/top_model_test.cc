@@ -123,6 +123,9 @@ TEST_CASE("simulator rows: step, held steps, and the delay and lateness of each 
   // The answer to step 1 comes when the client is at step 3: two steps late.
   model.OnChunk(Chunk("sim0", 0, 1, 1), "sim0", kT0 + 310'000);
   model.OnChunk(Chunk("sim0", 0, 1, 1), "sim0", kT0 + 320'000);  // answered again: not new
+  Observation next = Obs("sim0", 0, 4, 3);  // the client took it at step 3: d = 2
+  next.delay_steps = 2;
+  model.OnObservation(next, "sim0", kT0 + 320'000);
   s = model.Snapshot(kT0 + 320'000);
   const SimRow& r = s.simulators[0];
   CHECK(r.state == "run");

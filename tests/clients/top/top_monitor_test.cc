@@ -113,6 +113,9 @@ TEST_CASE("published statuses, observations and chunks become the rows of the ta
     PublishMessage(transport, "SGAD_OBS_sim1", Obs("sim1", step, step, false));
   }
   PublishMessage(transport, "SGAD_ACT_sim1", Chunk("sim1", 0, 0));
+  Observation taken = Obs("sim1", 3, 3, false);  // it took that chunk at step 2: d = 2
+  taken.delay_steps = 2;
+  PublishMessage(transport, "SGAD_OBS_sim1", taken);
   transport.Publish("SGAD_POLICY_STATUS", Status(1, 2'000'000, 30));
   Drain(monitor);
 
@@ -120,7 +123,7 @@ TEST_CASE("published statuses, observations and chunks become the rows of the ta
   CHECK(s.url == "memq://");
   CHECK_FALSE(s.authenticated);
   CHECK(s.decode_errors == 0);
-  CHECK(s.received == 16);
+  CHECK(s.received == 17);
   REQUIRE(s.policies.size() == 1);
   const PolicyRow& p = s.policies[0];
   CHECK(p.id == "policy0");
@@ -158,7 +161,7 @@ TEST_CASE("published statuses, observations and chunks become the rows of the ta
   };
   CHECK_THAT(row("policy0"), Catch::Matches("policy0 +ok +2 +20\\.0 +0\\.80 +2\\.50 .*coherence.*out_of_order=6"));
   CHECK_THAT(row("sim0"), Catch::Matches("sim0 +run +0 +2 +1 +0 +0 +0 .*"));
-  CHECK_THAT(row("sim1"), Catch::Matches("sim1 +run +0 +2 +0 +1 +2 +2 .*realtime +push_t.*"));
+  CHECK_THAT(row("sim1"), Catch::Matches("sim1 +run +0 +3 +0 +1 +2 +2 .*realtime +push_t.*"));
 }
 
 TEST_CASE("bytes that are not messages are counted on every channel, never fatal", "[top]") {
