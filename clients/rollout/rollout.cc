@@ -130,11 +130,11 @@ std::string RunSpec::Label() const {
 }
 
 /// The sampler's settings as they enter a configuration hash: its YAML, less the lines of
-/// settings added after results were first committed (the adaptive beta rule's) while they
+/// settings added after results were first committed (the adaptive beta rule's, delay_aware) while they
 /// hold their defaults, so a sweep committed before they existed still resumes (its
 /// episodes keep their hash) and a run that uses them hashes differently.
 std::string HashedSamplerYaml(const SamplerConfig& sampler) {
-  static const std::set<std::string> kLate = {"beta_rule", "consistency_target", "consistency_gain",
+  static const std::set<std::string> kLate = {"beta_rule", "consistency_target", "consistency_gain", "delay_aware",
                                               "beta_factor_min", "beta_factor_max"};
   const std::string defaults = ConfigToYaml(SamplerConfig(sampler.name, sampler.num_samples));
   std::set<std::string> default_lines;

@@ -111,6 +111,9 @@ struct GuidanceTarget {
   ChunkOverlap overlap;   ///< alignment with the prior (shift = h, steps executed since it)
   Eigen::VectorXf prior;  ///< the prior chunk, normalized and flattened (A*H), unshifted
   double beta_factor = 1.0;  ///< multiplier of the per-sample scale (adaptive beta rules)
+  /// d: the client's inference delay, control steps (SamplerRequest::delay_steps); used by
+  /// delay-aware samplers only (service/samplers/realtime.h).
+  int delay = 0;
 };
 
 /// The compared indices of one column: new index k in [first, last] is pulled toward

@@ -14,7 +14,7 @@ const std::vector<SamplerInfo>& SamplerRegistry() {
       RandomSamplerInfo(),   EmaSamplerInfo(),       CoherenceSamplerInfo(),
       ContrastSamplerInfo(), BidSamplerInfo(),       BidForkSamplerInfo(),
       WarmstartSamplerInfo(),
-      SelfGadSamplerInfo(),  SelfGadProximalSamplerInfo(),
+      SelfGadSamplerInfo(),  SelfGadProximalSamplerInfo(), RtcSamplerInfo(),
   };
   return registry;
 }

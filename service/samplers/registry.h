@@ -98,6 +98,7 @@ SamplerInfo ContrastSamplerInfo();   ///< see RandomSamplerInfo
 SamplerInfo BidSamplerInfo();        ///< see RandomSamplerInfo
 SamplerInfo BidForkSamplerInfo();    ///< see RandomSamplerInfo
 SamplerInfo WarmstartSamplerInfo();  ///< see RandomSamplerInfo
+SamplerInfo RtcSamplerInfo();        ///< see RandomSamplerInfo
 SamplerInfo SelfGadSamplerInfo();    ///< see RandomSamplerInfo
 SamplerInfo SelfGadProximalSamplerInfo();  ///< see RandomSamplerInfo
 

@@ -90,6 +90,8 @@ void Sampler::Validate(const SamplerRequest& r) const {
   SGAD_THROW_UNLESS(r.obs.rows() == c.obs_dim && r.obs.cols() == c.obs_horizon,
                     "observation history is " + Shape(r.obs) + ", expected " +
                         std::to_string(c.obs_dim) + "x" + std::to_string(c.obs_horizon));
+  SGAD_THROW_UNLESS(r.delay_steps >= 0,
+                    "delay_steps is " + std::to_string(r.delay_steps) + ", must be >= 0");
   const bool has_prior = r.state && r.state->has_prior;
   SGAD_THROW_UNLESS(!has_prior || (r.state->prior.rows() == c.action_dim &&
                                    r.state->prior.cols() == c.horizon),
@@ -138,6 +140,7 @@ std::vector<std::vector<Eigen::MatrixXd>> Sampler::Draw(
         target.overlap = ChunkOverlap::Of(c.horizon, c.obs_horizon, r.state->executed);
         target.prior = joint ? r.state->trajectory : policy.NormalizeChunks({r.state->prior}).col(0);
         target.beta_factor = r.state->beta_factor;
+        target.delay = r.delay_steps;
       }
       for (int i = 0; i < n; ++i) {
         obs.push_back(r.obs);
@@ -213,6 +216,7 @@ std::vector<SamplerResult> Sampler::Decide(const std::vector<SamplerRequest>& re
     view.state = state;
     view.has_prior = state && state->has_prior;
     view.num_samples = config_.num_samples;
+    view.delay_steps = requests[b].delay_steps;
     if (view.has_prior) {
       view.overlap = ChunkOverlap::Of(c.horizon, c.obs_horizon, state->executed);
       result.prior_distances =

@@ -45,6 +45,10 @@ struct SamplerRequest {
   Eigen::MatrixXd obs;                 ///< observation history (O x To), oldest first, task units
   const ClientState* state = nullptr;  ///< non-owning view of the client's state; null: no prior
   uint64_t seed = 0;                   ///< seeds all of this decision's noise
+  /// d: the client's measured inference delay, control steps (observation_t.delay_steps):
+  /// the new chunk's first d executed actions will have run as the prior's by the time it
+  /// arrives. Only delay-aware samplers (rtc, selfgad with delay_aware) use it; >= 0.
+  int delay_steps = 0;
 };
 
 /// A decision and its diagnostics.
@@ -79,6 +83,7 @@ struct Candidates {
   ChunkOverlap overlap;                                  ///< alignment with the prior
   const std::vector<double>* prior_distances = nullptr;  ///< per candidate; empty without prior
   int num_samples = 1;                                   ///< N
+  int delay_steps = 0;                                   ///< the request's delay d, steps
 };
 
 /// One sampling method: how it draws (guided or warm-started) and how it chooses among

@@ -113,17 +113,47 @@ struct WarmstartSettings : NoSettings {
 /// reference code's defaults, and the coherence decay that chooses among N > 1 guided
 /// samples.
 struct SelfGadSettings : GuidanceSettings, CoherenceDecaySetting {
-  /// Lists the fields for config loading: the guidance's, then the coherence decay.
+  /// Delay awareness for real-time execution: the first d executed actions of each new
+  /// chunk (d the client's measured delay) are frozen to the prior's aligned actions, in
+  /// the denoised estimate at every step and exactly in the result; the guidance keeps
+  /// its own weights and beta. false: d is ignored (every result as without it).
+  bool delay_aware = false;
+  /// Lists the fields for config loading: the guidance's, the coherence decay, then
+  /// delay_aware.
   template <typename Archive>
   void Visit(Archive& a) {
     GuidanceSettings::Visit(a);
     CoherenceDecaySetting::Visit(a);
+    a.Field("delay_aware", delay_aware);
   }
   /// Reports beta (as configured, on its beta_scale) and the guidance decay.
   SamplerReport Report() const {
     SamplerReport r;
     r.beta = beta;
     r.decay = guidance_decay;
+    return r;
+  }
+};
+
+/// Settings of `rtc`, Real-Time Chunking's guidance (service/samplers/realtime.h): the
+/// largest guidance weight, the prefix schedule, and the coherence decay that chooses
+/// among N > 1 guided samples.
+struct RtcSettings : CoherenceDecaySetting {
+  /// The largest guidance weight (the reference's max_guidance_weight), unitless.
+  double beta = 5.0;
+  /// RTC's prefix schedule of the soft weights: "exp" (published), "linear", "ones", "zeros".
+  std::string prefix_schedule = "exp";
+  /// Lists the fields for config loading: beta, the schedule, then the coherence decay.
+  template <typename Archive>
+  void Visit(Archive& a) {
+    a.Field("beta", beta, AtLeast(0.0));
+    a.Field("prefix_schedule", prefix_schedule, OneOf({"exp", "linear", "ones", "zeros"}));
+    CoherenceDecaySetting::Visit(a);
+  }
+  /// Reports beta (the largest guidance weight); decay 0 (no geometric decay).
+  SamplerReport Report() const {
+    SamplerReport r;
+    r.beta = beta;
     return r;
   }
 };

@@ -1,9 +1,11 @@
 // Self-GAD: N samples guided toward the prior at every denoising step; with N > 1 the
-// one nearest the prior is executed. Two registered names share the plug-in and the
+// one nearest the prior is executed. With delay_aware, the first d executed actions are
+// frozen to the prior (service/samplers/realtime.h). Two registered names share the plug-in and the
 // settings type: `selfgad` (the reference code's operator by default) and
 // `selfgad_proximal` (this project's own, SelfGadProximalDefaults).
 
 #include "common/check/check.h"
+#include "service/samplers/realtime.h"
 #include "service/samplers/registry.h"
 #include "service/samplers/selection.h"
 
@@ -19,7 +21,16 @@ class SelfGadSampler final : public PluginWithSettings<SelfGadSettings> {
   }
   std::unique_ptr<StepHook> Guidance(int step_dim,
                                      std::vector<GuidanceTarget> targets) const override {
-    return std::make_unique<SelfGuidance>(settings_, step_dim, std::move(targets));
+    if (!settings_.delay_aware) {
+      return std::make_unique<SelfGuidance>(settings_, step_dim, std::move(targets));
+    }
+    auto inner = std::make_unique<SelfGuidance>(settings_, step_dim, targets);
+    return std::make_unique<FrozenPrefix>(std::move(inner), step_dim, std::move(targets));
+  }
+  void Adjust(Eigen::MatrixXd& chunk, const Candidates& c) const override {
+    if (settings_.delay_aware && c.has_prior) {
+      FreezePrefix(chunk, c.state->prior, c.overlap, c.delay_steps);
+    }
   }
   bool StartsFromPrior() const override { return settings_.guidance_init == "prior"; }
   int Choose(const Candidates& c) const override {
