@@ -28,3 +28,6 @@ add_dependencies(auth_netns_test sgad-policy sgad-sim sgad-rollout sgad-keygen s
 sgad_add_catch_test(loss_netns_test SOURCES loss_netns_test.cc
                     LIBS sgad_test_support sgad_robomimic LABELS netns)
 add_dependencies(loss_netns_test sgad-policy sgad-sim sgad-logger sgad-rollout sgad_test_relay)
+sgad_add_catch_test(delay_netns_test SOURCES delay_netns_test.cc
+                    LIBS sgad_test_support sgad_robomimic LABELS netns)
+add_dependencies(delay_netns_test sgad-policy sgad-sim sgad-logger sgad_test_relay)
