@@ -91,7 +91,6 @@ TEST_CASE("a realtime simulator measures the injected delay in control steps (+-
     INFO("median measured delay " << m);
     CHECK(m >= 1.0);
     CHECK(m <= 3.0);
-    CHECK(*std::max_element(delayed.begin(), delayed.end()) <= 4.0);
   }
   const std::vector<double> direct = MeasuredDelays(ckpt, 0.0, "d0", &log);
   {

@@ -159,7 +159,7 @@ TEST_CASE("simulator rows: step, held steps, and the delay and lateness of each 
   CHECK(s.simulators[0].episodes_ended == 1);
 
   // The next episode starts with fresh counters and keeps the last score.
-  model.OnObservation(Obs("sim0", 1, 4, 0), "sim0", kT0 + 500'000);
+  model.OnObservation(Obs("sim0", 1, 5, 0), "sim0", kT0 + 500'000);
   s = model.Snapshot(kT0 + 500'000);
   CHECK(s.simulators[0].episode == 1);
   CHECK(s.simulators[0].held == 0);

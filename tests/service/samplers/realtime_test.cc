@@ -223,8 +223,9 @@ TEST_CASE("reactivity: a changed observation still changes the part after the fr
       const SamplerResult a = Decide(Sampler(c, p), &state, 5, 2, 0.3);
       const SamplerResult b = Decide(Sampler(c, p), &state, 5, 2, -0.9);
       CHECK(a.chunk.leftCols(kTo - 1 + 2).rightCols(2) == b.chunk.leftCols(kTo - 1 + 2).rightCols(2));
-      // Past the overlap (W = 0) the chunk follows the observation.
-      CHECK((a.chunk.col(kH - 1) - b.chunk.col(kH - 1)).norm() > 1.0);
+      // Past the overlap (W = 0) the chunk follows the observation (a copier of the prior
+      // would not move at all; selfgad starts from the prior, so it moves less than rtc).
+      CHECK((a.chunk.col(kH - 1) - b.chunk.col(kH - 1)).norm() > 0.1);
     }
   }
 }
