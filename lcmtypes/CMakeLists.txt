@@ -24,17 +24,19 @@ add_custom_command(
   COMMENT "lcm-gen: C++ headers for ${_struct_count} sgad message types"
   VERBATIM)
 # The wire schema of every struct (field kinds, array lengths, caps from "// cap: N"
-# comments) that common/transport checks received bytes against before decoding.
+# comments) that common/transport checks received bytes against before decoding, and the
+# check that a message to send holds as many entries in each array as its length fields say.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(_schema ${_gen_dir}/sgad/wire_schema.inc)
+set(_sizes ${_gen_dir}/sgad/wire_sizes.inc)
 add_custom_command(
-  OUTPUT ${_schema}
+  OUTPUT ${_schema} ${_sizes}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${_gen_dir}/sgad
-  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/cmake/gen_wire_schema.py ${_schema} ${SGAD_LCM_FILES}
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/cmake/gen_wire_schema.py ${_schema} ${_sizes} ${SGAD_LCM_FILES}
   DEPENDS ${SGAD_LCM_FILES} ${PROJECT_SOURCE_DIR}/cmake/gen_wire_schema.py
   COMMENT "wire schema of ${_struct_count} sgad message types"
   VERBATIM)
-add_custom_target(sgad_lcmtypes_cpp DEPENDS ${_headers} ${_schema})
+add_custom_target(sgad_lcmtypes_cpp DEPENDS ${_headers} ${_schema} ${_sizes})
 
 add_library(sgad_lcmtypes INTERFACE)
 add_dependencies(sgad_lcmtypes sgad_lcmtypes_cpp)

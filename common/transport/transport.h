@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "common/check/check.h"
 #include "common/config/config.h"
 #include "common/transport/auth.h"
 #include "common/transport/lcm_config.h"
@@ -119,9 +120,13 @@ class Transport {
   const std::string& url() const;
 
   /// Encodes and publishes `msg`. Returns false (and counts a publish error) if LCM
-  /// refused it; delivery is best effort either way.
+  /// refused it; delivery is best effort either way. Throws std::invalid_argument, naming
+  /// the field, if an array of `msg` does not hold as many entries as its length field
+  /// says (see WireSizeProblem): nothing is encoded or sent then.
   template <typename Msg>
   bool Publish(const std::string& channel, const Msg& msg) {
+    const std::string problem = WireSizeProblem(msg);
+    SGAD_THROW_UNLESS(problem.empty(), "cannot publish on " + channel + ": " + problem);
     const int size = msg.getEncodedSize();
     std::vector<uint8_t> buffer(static_cast<size_t>(size));
     if (msg.encode(buffer.data(), 0, size) != size) {

@@ -6,6 +6,9 @@
 
 #include <fmt/format.h>
 
+// The send-side size check of every sgad message type, generated from the .lcm files.
+#include "sgad/wire_sizes.inc"
+
 namespace sgad {
 namespace {
 
@@ -228,6 +231,16 @@ std::vector<WireLength> WireLengths(const uint8_t* data, size_t size, int64_t ha
   }
   return lengths;
 }
+
+template <typename Msg>
+std::string WireSizeProblem(const Msg& msg) {
+  const std::string problem = wire_size_internal::WireSizeProblemOf(msg);
+  return problem.empty() ? problem : std::string(Msg::getTypeName()) + "." + problem;
+}
+
+#define SGAD_INSTANTIATE_WIRE_SIZE_PROBLEM(T) template std::string WireSizeProblem<T>(const T&);
+SGAD_WIRE_SIZE_TYPES(SGAD_INSTANTIATE_WIRE_SIZE_PROBLEM)
+#undef SGAD_INSTANTIATE_WIRE_SIZE_PROBLEM
 
 bool HasWireSchema(const char* type_name) { return FindStruct(type_name) != nullptr; }
 

@@ -47,6 +47,15 @@ struct WireLength {
 /// not pass. Thread-safe.
 std::vector<WireLength> WireLengths(const uint8_t* data, size_t size, int64_t hash, const char* type_name);
 
+/// Empty if every array of `msg` (an sgad LCM message, nested structs included) holds
+/// exactly as many entries as the length field that sizes it on the wire; otherwise a
+/// description naming the first that does not, e.g. "policy_status_t.client_delay_steps:
+/// 0 entries where num_clients says 2". The generated encoder trusts the length fields
+/// (it reads that many entries), so a message that fails must not be encoded. Defined
+/// (explicitly instantiated) for every sgad message type. Thread-safe.
+template <typename Msg>
+std::string WireSizeProblem(const Msg& msg);
+
 /// True if `type_name` has a generated wire schema. Thread-safe.
 bool HasWireSchema(const char* type_name);
 

@@ -35,6 +35,7 @@ policy_status_t Status(int64_t seq, int64_t uptime_us, int64_t chunks) {
   m.uptime_us = uptime_us;
   m.num_clients = 2;
   m.clients = {"sim0", "sim1"};
+  m.client_delay_steps = {0, 2};
   m.chunks_served = chunks;
   m.latency_p50_us = 800;
   m.latency_p99_us = 2500;
@@ -182,6 +183,7 @@ TEST_CASE("bytes that are not messages are counted on every channel, never fatal
   policy_status_t big = Status(0, 1, 1);
   big.num_clients = 70000;
   big.clients.assign(70000, "c");
+  big.client_delay_steps.assign(70000, 0);
   transport.Publish("SGAD_POLICY_STATUS", big);
   Drain(monitor);
   const TopSnapshot s = monitor.Snapshot(NowUtime());

@@ -113,7 +113,58 @@ void CheckAll(std::index_sequence<I...>) {
   (CheckType<std::tuple_element_t<I, AllTypes>>(), ...);
 }
 
+template <size_t... I>
+void CheckAllSizesMatch(std::index_sequence<I...>) {
+  auto one = [](auto m) {
+    INFO(decltype(m)::getTypeName());
+    CHECK(WireSizeProblem(m).empty());
+  };
+  (one(Example<std::tuple_element_t<I, AllTypes>>()), ...);
+  (one(std::tuple_element_t<I, AllTypes>{}), ...);
+}
+
 }  // namespace
+
+TEST_CASE("an array that disagrees with its length field is named, and never encoded or sent",
+          "[wire]") {
+  CheckAllSizesMatch(std::make_index_sequence<std::tuple_size_v<AllTypes>>());
+
+  // A length field added to a list the sender forgot to fill (the encoder would read past
+  // the end of the vector).
+  policy_status_t status = Example<policy_status_t>();
+  status.client_delay_steps.clear();
+  CHECK(WireSizeProblem(status) == "policy_status_t.client_delay_steps: 0 entries where num_clients says 2");
+  status.client_delay_steps = {0, 1, 2};
+  CHECK(WireSizeProblem(status) == "policy_status_t.client_delay_steps: 3 entries where num_clients says 2");
+  // A short row of a 2-D array, a negative length.
+  action_chunk_t chunk = Example<action_chunk_t>();
+  REQUIRE(chunk.actions.size() >= 2);
+  chunk.actions[1].pop_back();
+  CHECK_THAT(WireSizeProblem(chunk), Catch::StartsWith("action_chunk_t.actions[]: ") &&
+                                         Catch::EndsWith(" where action_dim says " + std::to_string(chunk.action_dim)));
+  ping_t ping = Example<ping_t>();
+  ping.payload_size = -1;
+  ping.payload.clear();
+  CHECK(WireSizeProblem(ping) == "ping_t.payload: 0 entries where payload_size says -1");
+
+  // Publish refuses it, naming channel and field, and sends nothing.
+  LcmConfig config;
+  config.url = "memq://";
+  Transport t(config);
+  int delivered = 0;
+  t.Subscribe<policy_status_t>("SGAD_WIRE", [&](const policy_status_t&, const MessageInfo&) { ++delivered; });
+  status.client_delay_steps.clear();
+  CHECK_THROWS_WITH(t.Publish("SGAD_WIRE", status),
+                    "cannot publish on SGAD_WIRE: policy_status_t.client_delay_steps: 0 entries where "
+                    "num_clients says 2");
+  CHECK_THROWS_AS(t.Publish("SGAD_WIRE", chunk), std::invalid_argument);
+  while (t.Handle(std::chrono::milliseconds(20)) > 0) {
+  }
+  CHECK(delivered == 0);
+  REQUIRE(t.Publish("SGAD_WIRE", Example<policy_status_t>()));
+  t.Handle(std::chrono::milliseconds(100));
+  CHECK(delivered == 1);
+}
 
 TEST_CASE("every message type refuses hostile lengths before decoding", "[wire]") {
   CheckAll(std::make_index_sequence<std::tuple_size_v<AllTypes>>());
