@@ -35,6 +35,7 @@ policy_status_t Status(int64_t seq, int64_t uptime_us, int64_t chunks) {
   m.uptime_us = uptime_us;
   m.num_clients = 2;
   m.clients = {"sim0", "sim1"};
+  m.client_delay_steps = {0, 2};
   m.chunks_served = chunks;
   m.latency_p50_us = 800;
   m.latency_p99_us = 2500;
@@ -113,6 +114,9 @@ TEST_CASE("published statuses, observations and chunks become the rows of the ta
     PublishMessage(transport, "SGAD_OBS_sim1", Obs("sim1", step, step, false));
   }
   PublishMessage(transport, "SGAD_ACT_sim1", Chunk("sim1", 0, 0));
+  Observation taken = Obs("sim1", 3, 3, false);  // it took that chunk at step 2: d = 2
+  taken.delay_steps = 2;
+  PublishMessage(transport, "SGAD_OBS_sim1", taken);
   transport.Publish("SGAD_POLICY_STATUS", Status(1, 2'000'000, 30));
   Drain(monitor);
 
@@ -120,7 +124,7 @@ TEST_CASE("published statuses, observations and chunks become the rows of the ta
   CHECK(s.url == "memq://");
   CHECK_FALSE(s.authenticated);
   CHECK(s.decode_errors == 0);
-  CHECK(s.received == 16);
+  CHECK(s.received == 17);
   REQUIRE(s.policies.size() == 1);
   const PolicyRow& p = s.policies[0];
   CHECK(p.id == "policy0");
@@ -158,7 +162,7 @@ TEST_CASE("published statuses, observations and chunks become the rows of the ta
   };
   CHECK_THAT(row("policy0"), Catch::Matches("policy0 +ok +2 +20\\.0 +0\\.80 +2\\.50 .*coherence.*out_of_order=6"));
   CHECK_THAT(row("sim0"), Catch::Matches("sim0 +run +0 +2 +1 +0 +0 +0 .*"));
-  CHECK_THAT(row("sim1"), Catch::Matches("sim1 +run +0 +2 +0 +1 +2 +2 .*realtime +push_t.*"));
+  CHECK_THAT(row("sim1"), Catch::Matches("sim1 +run +0 +3 +0 +1 +2 +2 .*realtime +push_t.*"));
 }
 
 TEST_CASE("bytes that are not messages are counted on every channel, never fatal", "[top]") {
@@ -179,6 +183,7 @@ TEST_CASE("bytes that are not messages are counted on every channel, never fatal
   policy_status_t big = Status(0, 1, 1);
   big.num_clients = 70000;
   big.clients.assign(70000, "c");
+  big.client_delay_steps.assign(70000, 0);
   transport.Publish("SGAD_POLICY_STATUS", big);
   Drain(monitor);
   const TopSnapshot s = monitor.Snapshot(NowUtime());
