@@ -12,5 +12,6 @@ sgad_add_catch_tests(sgad_model_
     policy_config_test
     policy_test
     scheduler_test
+    unet_denoiser_test
   LIBS sgad_model sgad_training sgad_robomimic HDF5::HDF5)
 add_subdirectory(kernels)
