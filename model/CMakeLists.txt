@@ -16,6 +16,7 @@ add_library(sgad_model
   inpainting.cc
   policy_config.cc
   scheduler.cc
+  unet_denoiser.cc
 )
 target_include_directories(sgad_model PUBLIC ${PROJECT_SOURCE_DIR})
 # Parallelism is explicit (batch shards in Learner and Policy); Eigen's own GEMM threading

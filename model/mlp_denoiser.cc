@@ -3,6 +3,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "model/unet_denoiser.h"
+
 namespace sgad {
 
 // ---- FilmResidualBlock ---------------------------------------------------------------
@@ -191,6 +193,7 @@ std::unique_ptr<DenoiserT<S>> MakeDenoiser(const NetworkConfig& config, const De
   if (config.type == "residual_mlp") {
     return std::make_unique<ResidualMlpDenoiser<S>>(config, shape, seed);
   }
+  if (config.type == "unet1d") return std::make_unique<UnetDenoiser<S>>(config, shape, seed);
   throw std::invalid_argument("MakeDenoiser: unknown network type '" + config.type + "'");
 }
 

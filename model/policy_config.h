@@ -14,16 +14,30 @@ namespace sgad {
 
 /// The denoiser network.
 struct NetworkConfig {
-  std::string type = "residual_mlp";  ///< network family; only "residual_mlp" exists so far
-  int hidden_dim = 256;               ///< width of the residual stream
-  int num_blocks = 3;                 ///< residual blocks, each FiLM-conditioned
+  /// Network family: "residual_mlp" (model/mlp_denoiser.h) or "unet1d" (the conditional
+  /// 1-D temporal U-Net, model/unet_denoiser.h).
+  std::string type = "residual_mlp";
+  int hidden_dim = 256;               ///< residual_mlp: width of the residual stream
+  int num_blocks = 3;                 ///< residual_mlp: residual blocks, each FiLM-conditioned
   int time_embed_dim = 64;            ///< sinusoidal timestep/sigma embedding size (even)
+  /// unet1d: channels of each resolution level, finest first; horizon must be divisible
+  /// by 2^(levels - 1).
+  std::vector<int> down_dims = {64, 128, 256};
+  int kernel_size = 5;                ///< unet1d: width of the convolutions (odd)
+  int n_groups = 8;                   ///< unet1d: GroupNorm groups; divides every down_dims entry
   template <typename Archive>
   void Visit(Archive& a) {
-    a.Field("type", type, OneOf{std::vector<std::string>{"residual_mlp"}});
+    a.Field("type", type, OneOf{std::vector<std::string>{"residual_mlp", "unet1d"}});
     a.Field("hidden_dim", hidden_dim, InRange(1, 16384));
     a.Field("num_blocks", num_blocks, InRange(0, 256));
     a.Field("time_embed_dim", time_embed_dim, InRange(2, 4096));
+    // The unet1d keys exist only for that type (read after "type"), so a residual_mlp
+    // config serializes, and hashes, exactly as before they were added.
+    if (type == "unet1d") {
+      a.Field("down_dims", down_dims, InRange(1, 8192));
+      a.Field("kernel_size", kernel_size, InRange(1, 63));
+      a.Field("n_groups", n_groups, InRange(1, 8192));
+    }
   }
 };
 

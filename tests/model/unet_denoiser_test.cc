@@ -1,7 +1,8 @@
-// Layers of the temporal U-Net denoiser: per-layer gradient checks (double precision)
-// and convolution values.
+// Temporal U-Net denoiser and its layers: per-layer and whole-network gradient checks
+// (double precision), convolution values, float against double, batch invariance,
+// multiply-add and parameter counts.
 
-#include "model/conv_layers.h"
+#include "model/unet_denoiser.h"
 
 #include <catch2/catch.hpp>
 
@@ -19,6 +20,28 @@ using Vec = Eigen::VectorXd;
 constexpr double kTol = 1e-4;
 
 Vec Flat(const Mat& m) { return Eigen::Map<const Vec>(m.data(), m.size()); }
+
+/// The tiny network of the whole-network checks: down_dims [4, 8], 2 groups.
+NetworkConfig TinyUnet(int kernel = 3) {
+  NetworkConfig c;
+  c.type = "unet1d";
+  c.time_embed_dim = 6;
+  c.down_dims = {4, 8};
+  c.kernel_size = kernel;
+  c.n_groups = 2;
+  return c;
+}
+
+const DenoiserShape kShape{2, 8, 3, 2};  // D=2, H=8, O=3, To=2
+
+/// Coordinates to check: up to `per_tensor` from every tensor, so every layer is covered.
+std::vector<Eigen::Index> EveryTensor(const ParameterLayout& layout, int per_tensor, Rng& rng) {
+  std::vector<Eigen::Index> out;
+  for (const TensorSpec& t : layout.tensors()) {
+    for (Eigen::Index i : SampleIndices(t.size(), per_tensor, rng)) out.push_back(t.offset + i);
+  }
+  return out;
+}
 
 // ---- layers ---------------------------------------------------------------------------
 
@@ -200,6 +223,190 @@ TEST_CASE("Conditional residual block gradients match finite differences") {
     CHECK(MaxRelativeError([&](const Vec& v) { return run(params, x, Eigen::Map<const Mat>(v.data(), cond_dim, batch)); },
                            Flat(cond), Flat(dcond), SampleIndices(cond.size(), 1000, rng)) < kTol);
   }
+}
+
+// ---- the network ----------------------------------------------------------------------
+
+TEST_CASE("U-Net has the documented tensors, parameter count and multiply-adds") {
+  UnetDenoiser<float> net(TinyUnet(), kShape, 1);
+  std::vector<std::string> names;
+  for (const TensorSpec& t : net.layout().tensors()) {
+    if (t.name.size() > 7 && t.name.compare(t.name.size() - 7, 7, "/weight") == 0) {
+      names.push_back(t.name.substr(0, t.name.size() - 7));
+    }
+  }
+  const auto res = [](const std::string& b, bool residual) {
+    std::vector<std::string> v{b + "/conv0", b + "/norm0", b + "/film", b + "/conv1", b + "/norm1"};
+    if (residual) v.push_back(b + "/residual");
+    return v;
+  };
+  std::vector<std::string> expected{"time/fc1", "time/fc2"};
+  for (const auto& part : {res("down/0/res/0", true), res("down/0/res/1", false),
+                           std::vector<std::string>{"down/0/downsample"}, res("down/1/res/0", true),
+                           res("down/1/res/1", false), res("mid/0", false), res("mid/1", false),
+                           res("up/0/res/0", true), res("up/0/res/1", false),
+                           std::vector<std::string>{"up/0/upsample", "final/conv", "final/norm", "final/out"}}) {
+    expected.insert(expected.end(), part.begin(), part.end());
+  }
+  CHECK(names == expected);
+  CHECK(2 * names.size() == net.layout().tensors().size());  // each with a bias
+  const auto shape_of = [&](const std::string& name) {
+    for (const TensorSpec& t : net.layout().tensors()) {
+      if (t.name == name) return std::make_pair(t.rows, t.cols);
+    }
+    return std::make_pair(-1, -1);
+  };
+  CHECK(shape_of("down/0/res/0/conv0/weight") == std::make_pair(4, 3 * 2));
+  CHECK(shape_of("down/0/res/0/film/weight") == std::make_pair(8, 6 + 3 * 2));
+  CHECK(shape_of("up/0/res/0/conv0/weight") == std::make_pair(4, 3 * 16));
+  CHECK(shape_of("up/0/res/0/residual/weight") == std::make_pair(4, 16));
+  CHECK(shape_of("final/out/weight") == std::make_pair(2, 4));
+  CHECK(net.layout().size() == UnetParameterCount(TinyUnet(), 2, 6));
+  CHECK(UnetParameterCount(TinyUnet(5), 2, 6) == UnetDenoiser<float>(TinyUnet(5), kShape, 1).layout().size());
+
+  // Multiply-adds per sample, counted by hand (k = 3, condition 12 = 6 + 3 * 2):
+  // a conv is cout * cin * k per output position, a FiLM projection 12 * 2 * cout.
+  const int64_t time = 6 * 24 + 24 * 6;
+  const int64_t down0 = (4 * 2 * 3 * 8 + 12 * 8 + 4 * 4 * 3 * 8 + 4 * 2 * 8) +
+                        (4 * 4 * 3 * 8 + 12 * 8 + 4 * 4 * 3 * 8) + 4 * 4 * 3 * 4;
+  const int64_t down1 = (8 * 4 * 3 * 4 + 12 * 16 + 8 * 8 * 3 * 4 + 8 * 4 * 4) +
+                        (8 * 8 * 3 * 4 + 12 * 16 + 8 * 8 * 3 * 4);
+  const int64_t mid = 2 * (8 * 8 * 3 * 4 + 12 * 16 + 8 * 8 * 3 * 4);
+  const int64_t up0 = (4 * 16 * 3 * 4 + 12 * 8 + 4 * 4 * 3 * 4 + 4 * 16 * 4) +
+                      (4 * 4 * 3 * 4 + 12 * 8 + 4 * 4 * 3 * 4) + 4 * 4 * 3 * 8;
+  const int64_t fin = 4 * 4 * 3 * 8 + 2 * 4 * 8;
+  CHECK(net.MultiplyAddsPerSample() == time + down0 + down1 + mid + up0 + fin);
+}
+
+void CheckWholeNetworkGradients(const NetworkConfig& config, const DenoiserShape& shape) {
+  Rng rng(17);
+  UnetDenoiser<double> net(config, shape, 3);
+  // Move GroupNorm's gamma and beta off 1 and 0 so their gradients are tested in general.
+  net.mutable_params() += 0.05 * RandomMatrix(net.params().size(), 1, rng);
+  const int b = 3;
+  const Mat x = RandomMatrix(shape.sample_dim(), b, rng), obs = RandomMatrix(shape.cond_dim(), b, rng);
+  const Mat r = RandomMatrix(shape.sample_dim(), b, rng);
+  Vec level(b);
+  level << 0, 17, 93;
+  auto tape = net.NewTape();
+  Mat out, dx;
+  net.Forward(x, obs, level, &out, tape.get());
+  REQUIRE(out.rows() == shape.sample_dim());
+  Vec grad = Vec::Zero(net.layout().size());
+  net.Backward(tape.get(), r, &grad, &dx);
+  UnetDenoiser<double> probe = net;
+  const auto loss_p = [&](const Vec& p) {
+    probe.mutable_params() = p;
+    Mat o;
+    probe.Forward(x, obs, level, &o, nullptr);
+    return (o.array() * r.array()).sum();
+  };
+  CHECK(MaxRelativeError(loss_p, net.params(), grad, EveryTensor(net.layout(), 12, rng)) < kTol);
+  const auto loss_x = [&](const Vec& v) {
+    Mat o;
+    net.Forward(Eigen::Map<const Mat>(v.data(), x.rows(), b), obs, level, &o, nullptr);
+    return (o.array() * r.array()).sum();
+  };
+  CHECK(MaxRelativeError(loss_x, Flat(x), Flat(dx), SampleIndices(x.size(), 1000, rng)) < kTol);
+  // A second backward through the same tape adds the same gradient again.
+  Vec grad2 = grad;
+  net.Backward(tape.get(), r, &grad2, nullptr);
+  CHECK((grad2 - 2 * grad).cwiseAbs().maxCoeff() < 1e-9 * (1 + grad.cwiseAbs().maxCoeff()));
+}
+
+TEST_CASE("U-Net gradients w.r.t. every tensor and the input match finite differences") {
+  SECTION("down_dims [4, 8], k 3") { CheckWholeNetworkGradients(TinyUnet(3), kShape); }
+  SECTION("down_dims [4, 8], k 5") { CheckWholeNetworkGradients(TinyUnet(5), kShape); }
+  SECTION("three levels") {
+    NetworkConfig c = TinyUnet(3);
+    c.down_dims = {2, 4, 6};
+    CheckWholeNetworkGradients(c, kShape);
+  }
+  SECTION("one level") {
+    NetworkConfig c = TinyUnet(3);
+    c.down_dims = {4};
+    CheckWholeNetworkGradients(c, DenoiserShape{2, 5, 3, 2});
+  }
+  SECTION("without conditioning") { CheckWholeNetworkGradients(TinyUnet(3), DenoiserShape{5, 8, 0, 2}); }
+}
+
+TEST_CASE("U-Net in float agrees with double") {
+  Rng rng(21);
+  UnetDenoiser<float> f(TinyUnet(5), kShape, 4);
+  UnetDenoiser<double> d(TinyUnet(5), kShape, 4);
+  CHECK((f.params().cast<double>() - d.params()).cwiseAbs().maxCoeff() < 1e-7);
+  d.mutable_params() = f.params().cast<double>();
+  const Mat x = RandomMatrix(16, 6, rng), obs = RandomMatrix(6, 6, rng);
+  Vec level = Vec::LinSpaced(6, 0, 99);
+  Matrix of;
+  Mat od;
+  f.Forward(x.cast<float>(), obs.cast<float>(), level.cast<float>(), &of, nullptr);
+  d.Forward(x, obs, level, &od, nullptr);
+  INFO("max |float - double| " << (of.cast<double>() - od).cwiseAbs().maxCoeff());
+  CHECK((of.cast<double>() - od).cwiseAbs().maxCoeff() < 1e-4 * (1 + od.cwiseAbs().maxCoeff()));
+  // Gradients too.
+  auto tf = f.NewTape();
+  auto td = d.NewTape();
+  f.Forward(x.cast<float>(), obs.cast<float>(), level.cast<float>(), &of, tf.get());
+  d.Forward(x, obs, level, &od, td.get());
+  const Mat r = RandomMatrix(16, 6, rng);
+  Vector gf = Vector::Zero(f.layout().size());
+  Vec gd = Vec::Zero(d.layout().size());
+  f.Backward(tf.get(), r.cast<float>(), &gf, nullptr);
+  d.Backward(td.get(), r, &gd, nullptr);
+  CHECK((gf.cast<double>() - gd).cwiseAbs().maxCoeff() < 1e-3 * (1 + gd.cwiseAbs().maxCoeff()));
+}
+
+TEST_CASE("A U-Net sample's output is bitwise the same in any batch and run") {
+  NetworkConfig c = TinyUnet(5);
+  c.down_dims = {16, 32, 64};
+  c.n_groups = 8;
+  c.time_embed_dim = 16;
+  const DenoiserShape shape{2, 16, 5, 2};
+  UnetDenoiser<float> net(c, shape, 8);
+  Rng rng(22);
+  const int n = 17;
+  const Matrix x = RandomMatrix(32, n, rng).cast<float>(), obs = RandomMatrix(10, n, rng).cast<float>();
+  Vector level(n);
+  for (int i = 0; i < n; ++i) level[i] = static_cast<float>((7 * i) % 100);
+  std::vector<Matrix> alone(n);
+  for (int i = 0; i < n; ++i) net.Forward(x.col(i), obs.col(i), level.segment(i, 1), &alone[static_cast<size_t>(i)], nullptr);
+  auto tape = net.NewTape();  // a reused tape must not change anything either
+  for (int b = 1; b <= n; ++b) {
+    for (const int start : {0, n - b}) {
+      CAPTURE(b, start);
+      Matrix out;
+      net.Forward(x.middleCols(start, b), obs.middleCols(start, b), level.segment(start, b), &out, tape.get());
+      bool same = true;
+      for (int j = 0; j < b; ++j) same = same && out.col(j) == alone[static_cast<size_t>(start + j)];
+      CHECK(same);
+    }
+  }
+  Matrix again;
+  net.Forward(x.col(3), obs.col(3), level.segment(3, 1), &again, nullptr);
+  CHECK(again == alone[3]);
+  const Matrix wrong = Matrix::Zero(31, 2);
+  CHECK_THROWS_WITH(net.Forward(wrong, obs.leftCols(2), level.head(2), &again, nullptr),
+                    Catch::Contains("expected x (32 x B)"));
+}
+
+TEST_CASE("U-Net initialization is seeded and PyTorch-like") {
+  UnetDenoiser<float> a(TinyUnet(), kShape, 4), b(TinyUnet(), kShape, 4), c(TinyUnet(), kShape, 5);
+  CHECK(a.params() == b.params());
+  CHECK(a.params() != c.params());
+  for (const TensorSpec& t : a.layout().tensors()) {
+    CAPTURE(t.name);
+    const auto v = TensorView(a.params(), t);
+    if (t.name.find("norm") != std::string::npos) {
+      CHECK((t.name.find("/weight") != std::string::npos ? v.isOnes() : v.isZero()));
+    } else {
+      const int fan_in = t.name.find("/bias") != std::string::npos
+                             ? -1 : t.cols;
+      if (fan_in > 0) CHECK(v.cwiseAbs().maxCoeff() <= 1.0f / std::sqrt(static_cast<float>(fan_in)));
+    }
+  }
+  const auto made = MakeDenoiser<float>(TinyUnet(), kShape, 4);
+  CHECK(made->params() == a.params());
 }
 
 }  // namespace
