@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include "model/unet_denoiser.h"
+
 namespace sgad {
 namespace {
 
@@ -33,6 +35,9 @@ void CheckPolicyConfig(const PolicyConfig& c) {
   if (c.network.time_embed_dim % 2 != 0) {
     Fail("policy.network.time_embed_dim", "must be even");
   }
+  if (c.network.type == "unet1d") {
+    ValidateUnetConfig(c.network, c.horizon, "policy.network.", "policy.horizon");
+  }
   const DiffusionConfig& d = c.scheduler.diffusion;
   if (d.ddim_steps > d.num_train_steps) {
     Fail("policy.scheduler.diffusion.ddim_steps",
@@ -48,6 +53,25 @@ void CheckPolicyConfig(const PolicyConfig& c) {
 }
 
 MemoryEstimate EstimateMemory(const PolicyConfig& c, int64_t batch) {
+  if (c.network.type == "unet1d") {
+    // Exact parameter count; activations: per level, about 14 maps of d_i x L_i per
+    // residual block (four per level with the up path and mid) and an im2col copy.
+    MemoryEstimate m;
+    const int cond = c.obs_as_global_cond ? c.obs_horizon * c.obs_dim : 0;
+    m.parameters = static_cast<double>(UnetParameterCount(c.network, c.step_dim(), cond));
+    constexpr double kFloat = 4;
+    if (batch <= 0) {
+      m.bytes = 2 * m.parameters * kFloat;
+    } else {
+      double per_sample = 0, len = c.horizon;
+      for (int d : c.network.down_dims) {
+        per_sample += d * len * (4 * 14 + 2.0 * c.network.kernel_size);
+        len /= 2;
+      }
+      m.bytes = 6 * m.parameters * kFloat + static_cast<double>(batch) * per_sample * kFloat;
+    }
+    return m;
+  }
   // The residual MLP: time embedding e -> 4e -> e, input S -> w, blocks of two w x w
   // layers and a FiLM projection of the condition (e + To*O) to 2w, output w -> S.
   const double e = c.network.time_embed_dim, w = c.network.hidden_dim, k = c.network.num_blocks;
@@ -77,7 +101,7 @@ void CheckFitsInMemory(const PolicyConfig& c, int64_t batch, const std::string& 
   const MemoryEstimate m = EstimateMemory(c, batch);
   if (m.bytes > limit_bytes) {
     Fail(what, fmt::format("would need about {:.1f} GiB ({:.3g} parameters{}), more than the {:.1f} GiB "
-                           "available; reduce hidden_dim, num_blocks, the dims{}",
+                           "available; reduce hidden_dim, num_blocks (unet1d: down_dims), the dims{}",
                            m.bytes / (1 << 30), m.parameters,
                            batch > 0 ? fmt::format(", batch {}", batch) : std::string(),
                            limit_bytes / (1 << 30), batch > 0 ? " or train.batch_size" : ""));

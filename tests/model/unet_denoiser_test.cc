@@ -1,16 +1,29 @@
 // Temporal U-Net denoiser and its layers: per-layer and whole-network gradient checks
 // (double precision), convolution values, float against double, batch invariance,
-// multiply-add and parameter counts.
+// multiply-add and parameter counts, config validation, a short training run,
+// checkpoints and threaded sampling.
 
 #include "model/unet_denoiser.h"
 
+#include <omp.h>
+
+#include <filesystem>
+
 #include <catch2/catch.hpp>
 
+#include "common/hdf5/hdf5.h"
+#include "model/checkpoint.h"
+#include "model/policy.h"
 #include "tests/support/gradcheck.h"
+#include "tests/support/temp_path.h"
+#include "tests/support/toy_demos.h"
+#include "training/demo_loader.h"
+#include "training/trainer.h"
 
 namespace sgad {
 namespace {
 
+namespace fs = std::filesystem;
 using testing::MaxRelativeError;
 using testing::RandomMatrix;
 using testing::SampleIndices;
@@ -407,6 +420,230 @@ TEST_CASE("U-Net initialization is seeded and PyTorch-like") {
   }
   const auto made = MakeDenoiser<float>(TinyUnet(), kShape, 4);
   CHECK(made->params() == a.params());
+}
+
+// ---- config ---------------------------------------------------------------------------
+
+PolicyConfig UnetPolicy() {
+  PolicyConfig p;
+  p.horizon = 8;
+  p.obs_horizon = 2;
+  p.action_horizon = 4;
+  p.obs_dim = 3;
+  p.action_dim = 2;
+  p.network = TinyUnet();
+  return p;
+}
+
+TEST_CASE("Bad unet1d settings are refused naming the key") {
+  PolicyConfig p = UnetPolicy();
+  CHECK_NOTHROW(CheckPolicyConfig(p));
+  p.network.n_groups = 3;
+  CHECK_THROWS_WITH(CheckPolicyConfig(p), Catch::Contains("policy.network.n_groups") && Catch::Contains("down_dims[0] = 4"));
+  p = UnetPolicy();
+  p.horizon = 6;  // three levels halve twice: 6 is not a multiple of 4
+  p.action_horizon = 2;
+  p.network.down_dims = {4, 8, 8};
+  CHECK_THROWS_WITH(CheckPolicyConfig(p), Catch::Contains("policy.horizon") && Catch::Contains("divisible by 2^(levels - 1) = 4"));
+  p.horizon = 8;
+  CHECK_NOTHROW(CheckPolicyConfig(p));
+  p = UnetPolicy();
+  p.network.down_dims.clear();
+  CHECK_THROWS_WITH(CheckPolicyConfig(p), Catch::Contains("policy.network.down_dims"));
+  p = UnetPolicy();
+  p.network.kernel_size = 4;
+  CHECK_THROWS_WITH(CheckPolicyConfig(p), Catch::Contains("policy.network.kernel_size") && Catch::Contains("odd"));
+  // Building the network directly names the key too.
+  NetworkConfig bad = TinyUnet();
+  bad.n_groups = 3;
+  CHECK_THROWS_WITH(UnetDenoiser<float>(bad, kShape, 0), Catch::Contains("network.n_groups"));
+  CHECK_THROWS_WITH(MakeDenoiser<float>(TinyUnet(), DenoiserShape{2, 7, 3, 2}, 0), Catch::Contains("horizon"));
+  // From YAML: bounds of the new keys, and they belong to unet1d only.
+  CHECK_THROWS_WITH(ParseConfig<PolicyConfig>("network: {type: unet1d, down_dims: [64, 0]}"),
+                    Catch::Contains("network.down_dims") && Catch::Contains("value 0 is out of range"));
+  CHECK_THROWS_WITH(ParseConfig<PolicyConfig>("network: {type: residual_mlp, down_dims: [64]}"),
+                    Catch::Contains("network.down_dims"));
+}
+
+TEST_CASE("unet1d keys round-trip through YAML; residual_mlp configs do not show them") {
+  const PolicyConfig parsed = ParseConfig<PolicyConfig>(
+      "network: {type: unet1d, down_dims: [32, 64], kernel_size: 3, n_groups: 4, time_embed_dim: 16}");
+  CHECK(parsed.network.down_dims == std::vector<int>{32, 64});
+  CHECK(parsed.network.kernel_size == 3);
+  CHECK(parsed.network.n_groups == 4);
+  const std::string yaml = ConfigToYaml(parsed);
+  CHECK(yaml.find("down_dims") != std::string::npos);
+  const PolicyConfig again = ParseConfig<PolicyConfig>(yaml);
+  CHECK(ConfigToYaml(again) == yaml);
+  const std::string mlp = ConfigToYaml(PolicyConfig{});
+  CHECK(mlp.find("down_dims") == std::string::npos);
+  CHECK(mlp.find("kernel_size") == std::string::npos);
+  CHECK(mlp.find("n_groups") == std::string::npos);
+}
+
+TEST_CASE("Memory estimate of a unet1d policy counts its parameters exactly") {
+  PolicyConfig p = UnetPolicy();
+  const MemoryEstimate m = EstimateMemory(p);
+  CHECK(m.parameters == static_cast<double>(MakeDenoiser<float>(p.network, ShapeOf(p), 0)->layout().size()));
+  CHECK(EstimateMemory(p, 256).bytes > m.bytes);
+}
+
+// ---- training, checkpoints, sampling --------------------------------------------------
+
+fs::path TempPath(const std::string& name) { return testing::TestTempPath("sgad_unet_test", name); }
+
+TrainingRunConfig SmallUnetRun() {
+  TrainingRunConfig c;
+  c.policy.horizon = 8;
+  c.policy.obs_horizon = 2;
+  c.policy.action_horizon = 4;
+  c.policy.obs_keys = {"pos", "phase"};
+  c.policy.network.type = "unet1d";
+  c.policy.network.down_dims = {16, 32};
+  c.policy.network.kernel_size = 3;
+  c.policy.network.n_groups = 4;
+  c.policy.network.time_embed_dim = 16;
+  c.policy.scheduler.type = "ddpm";
+  c.train.batch_size = 32;
+  c.train.num_steps = 300;
+  c.train.warmup_steps = 20;
+  c.train.optimizer.lr = 1e-3;
+  c.train.val_ratio = 0.2;
+  c.train.val_every = 150;
+  c.train.val_batches = 2;
+  c.train.checkpoint_every = 0;
+  c.train.seed = 5;
+  return c;
+}
+
+TEST_CASE("A small U-Net trains: the loss falls and the model samples near the demonstrations") {
+  const std::string demos = testing::WriteCircleDemos(TempPath("circle.hdf5").string(), 10, 40);
+  const EpisodeDataset data = LoadRobomimicEpisodes(demos, {"pos", "phase"});
+  Trainer trainer(SmallUnetRun(), data);
+  const double before = trainer.ValidationLoss();
+  double first = 0, last = 0, val = 0;
+  const fs::path out = TempPath("unet_model.h5");
+  trainer.Run(out.string(), [&](const TrainProgress& p) {
+    if (p.step <= 10) first += p.loss / 10;
+    if (p.step > 290) last += p.loss / 10;
+    if (p.val_loss) val = *p.val_loss;
+  });
+  INFO("val " << before << " -> " << val << "; train (mean of 10 steps) " << first << " -> " << last);
+  CHECK(val < 0.3 * before);
+  CHECK(last < 0.3 * first);
+
+  // The checkpoint loads into a unet1d policy whose samples lie near the demonstrations.
+  const Policy policy = Policy::Load(out.string());
+  CHECK(policy.config().network.type == "unet1d");
+  Eigen::MatrixXd hist(3, 2);
+  hist << 356, 356 - 1.1, 256, 256 + 15, 1, 1;
+  const auto chunks = policy.Sample({hist}, {1});
+  REQUIRE(chunks[0].rows() == 2);
+  REQUIRE(chunks[0].cols() == 8);
+  CHECK(chunks[0].allFinite());
+  CHECK(chunks[0].minCoeff() > 100);
+  CHECK(chunks[0].maxCoeff() < 412);
+}
+
+Checkpoint UnetCheckpoint() {
+  Checkpoint c;
+  c.config.policy = UnetPolicy();
+  c.config.policy.obs_keys = {"agent_pos", "block"};
+  c.config.policy.scheduler.type = "ddim";
+  auto net = MakeDenoiser<float>(c.config.policy.network, ShapeOf(c.config.policy), 1);
+  c.params = net->params();
+  c.ema = 0.5f * net->params();
+  c.obs_normalizer = Normalizer(Eigen::Vector3d(-1, 0, 2), Eigen::Vector3d(1, 10, 3));
+  c.action_normalizer = Normalizer(Eigen::Vector2d(0, 0), Eigen::Vector2d(512, 512));
+  return c;
+}
+
+TEST_CASE("A U-Net checkpoint round-trips to bitwise-equal outputs; a wrong config is named") {
+  const Checkpoint c = UnetCheckpoint();
+  const fs::path path = TempPath("unet_roundtrip.h5");
+  SaveCheckpoint(path.string(), c);
+  const Checkpoint r = LoadCheckpoint(path.string());
+  CHECK(ConfigToYaml(r.config) == ConfigToYaml(c.config));
+  CHECK(r.params == c.params);
+  CHECK(r.ema == c.ema);
+  {
+    hdf5::File f = hdf5::File::Open(path.string());
+    CHECK(f.Root().IsDataset("params/down/0/res/0/conv0/weight"));
+    CHECK(f.Root().IsDataset("ema/final/out/bias"));
+  }
+  const PolicyConfig& pc = c.config.policy;
+  auto net = MakeDenoiser<float>(pc.network, ShapeOf(pc), 0);
+  net->mutable_params() = c.ema;
+  const Policy original(pc, c.obs_normalizer, c.action_normalizer, std::move(net));
+  const Policy loaded = Policy::Load(path.string());
+  Eigen::MatrixXd h(3, 2);
+  h << 0.5, -0.5, 3, 4, 2.5, 2.5;
+  CHECK(original.Sample({h, 0.5 * h}, {4, 5}) == loaded.Sample({h, 0.5 * h}, {4, 5}));
+
+  // The same file with a config whose network differs: the mismatching tensor is named.
+  const fs::path wrong = TempPath("unet_wrong_config.h5");
+  fs::copy_file(path, wrong, fs::copy_options::overwrite_existing);
+  {
+    hdf5::File f = hdf5::File::Open(wrong.string(), /*writable=*/true);
+    std::string yaml = f.Root().ReadStringAttribute("config");
+    const auto at = yaml.find("kernel_size: 3");
+    REQUIRE(at != std::string::npos);
+    yaml.replace(at, 14, "kernel_size: 5");
+    f.Root().SetStringAttribute("config", yaml);
+  }
+  CHECK_THROWS_WITH(LoadCheckpoint(wrong.string()),
+                    Catch::Contains("down/0/res/0/conv0/weight") && Catch::Contains("expected (4, 10)"));
+  // And one whose config is invalid for a unet (n_groups not dividing) names the key.
+  {
+    hdf5::File f = hdf5::File::Open(wrong.string(), /*writable=*/true);
+    std::string yaml = f.Root().ReadStringAttribute("config");
+    const auto at = yaml.find("n_groups: 2");
+    REQUIRE(at != std::string::npos);
+    yaml.replace(at, 11, "n_groups: 3");
+    f.Root().SetStringAttribute("config", yaml);
+  }
+  CHECK_THROWS_WITH(LoadCheckpoint(wrong.string()), Catch::Contains("n_groups") && Catch::Contains(wrong.string()));
+}
+
+TEST_CASE("A U-Net policy samples bitwise-equal chunks with one and two threads in any batch") {
+  PolicyConfig pc = UnetPolicy();
+  pc.horizon = 16;
+  pc.action_horizon = 8;
+  pc.network.down_dims = {16, 32, 64};
+  pc.network.n_groups = 8;
+  pc.network.kernel_size = 5;
+  pc.network.time_embed_dim = 16;
+  pc.scheduler.type = "ddim";
+  pc.scheduler.diffusion.ddim_steps = 4;
+  Normalizer obs(Eigen::Vector3d(-1, 0, 5), Eigen::Vector3d(1, 10, 6));
+  Normalizer act(Eigen::Vector2d(0, 100), Eigen::Vector2d(512, 200));
+  const Policy policy(pc, obs, act, MakeDenoiser<float>(pc.network, ShapeOf(pc), 3));
+  std::vector<Eigen::MatrixXd> histories;
+  for (int i = 0; i < 33; ++i) {
+    Eigen::MatrixXd h(3, 2);
+    h << 0.1 * i - 0.5, -0.2, 1.0 + 0.2 * i, 2.0, 5.5, 5.5;
+    histories.push_back(h);
+  }
+  const int before = omp_get_max_threads();
+  const auto alone = policy.Sample({histories[0]}, {77});
+  for (const size_t batch : {2u, 9u, 17u, 33u}) {
+    std::vector<Eigen::MatrixXd> o(histories.begin(), histories.begin() + static_cast<long>(batch));
+    std::vector<uint64_t> seeds(batch);
+    for (size_t i = 0; i < batch; ++i) seeds[i] = 1000 + i;
+    const size_t at = batch / 2;
+    o[at] = histories[0];
+    seeds[at] = 77;
+    omp_set_num_threads(1);
+    const auto one = policy.Sample(o, seeds);
+    omp_set_num_threads(2);
+    const auto two = policy.Sample(o, seeds);
+    omp_set_num_threads(before);
+    CAPTURE(batch);
+    CHECK(one[at] == alone[0]);
+    bool same = true;
+    for (size_t i = 0; i < batch; ++i) same = same && one[i] == two[i];
+    CHECK(same);
+  }
 }
 
 }  // namespace
