@@ -91,6 +91,7 @@ struct UnetDenoiser<S>::UnetTape final : DenoiserT<S>::Tape {
   std::vector<MatrixT<S>> act;                    // output of residual block r
   std::vector<MatrixT<S>> cat, up, upc;           // per up level: concat, upsampled, conv'd
   MatrixT<S> fb;                                  // final Conv1dBlock output
+  MatrixT<S> out;                                 // final output as (D x H*B)
   std::vector<typename ConditionalResidualBlock<S>::Cache> res;
   typename Conv1dBlock<S>::Cache final_cache;
   // Scratch (forward and backward).
@@ -245,11 +246,10 @@ void UnetDenoiser<S>::Forward(const Eigen::Ref<const MatrixT<S>>& x,
   }
   SGAD_DEMAND(len == h && r == nres);
   final_block_.Forward(layout, p, *cur, h, &t.col, &t.fb, &t.final_cache);
-  // The 1-wide output conv writes the (D x H*B) result straight into out (D*H x B).
+  // The (D x H*B) result is the same memory as out (D*H x B).
+  final_out_.Forward(layout, p, t.fb, h, &t.col, &t.out);
   out->resize(shape.sample_dim(), batch);
-  MatrixT<S> seq;
-  final_out_.Forward(layout, p, t.fb, h, &t.col, &seq);
-  Eigen::Map<MatrixT<S>>(out->data(), d, h * batch) = seq;
+  Eigen::Map<MatrixT<S>>(out->data(), d, h * batch) = t.out;
 }
 
 template <typename S>

@@ -60,8 +60,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   policy->add_option("--checkpoint", policy_checkpoint,
-                     "sample this checkpoint (default: an untrained PushT-sized policy, the same "
-                     "network cost)")
+                     "sample, and train, this checkpoint's network (default: an untrained "
+                     "PushT-sized policy, the same network cost)")
       ->check(CLI::ExistingFile);
   policy->add_option("--scheduler", policy_schedulers,
                      "schedulers to measure (default: ddpm ddim edm flow; ddpm ddim for a "
@@ -185,8 +185,14 @@ int main(int argc, char** argv) {
                     << "\n";
         }
       };
+      // Training is measured on the checkpoint's network and sizes, else on the
+      // PushT-sized default.
+      sgad::PolicyConfig train_config;
+      train_config.obs_dim = 20;
+      train_config.action_dim = 2;
       if (!policy_checkpoint.empty()) {
         sgad::Policy p = sgad::Policy::Load(policy_checkpoint);
+        train_config = p.config();
         const std::vector<std::string> schedulers =
             policy_schedulers.empty() ? std::vector<std::string>{"ddpm", "ddim"} : policy_schedulers;
         for (const std::string& scheduler : schedulers) {
@@ -212,10 +218,8 @@ int main(int argc, char** argv) {
         }
       }
       if (!skip_training) {
-        sgad::PolicyConfig c;
-        c.obs_dim = 20;
-        c.action_dim = 2;
-        const sgad::TrainingBench t = sgad::BenchmarkTraining(c, sgad::TrainConfig{}, policy_reps);
+        const sgad::TrainingBench t =
+            sgad::BenchmarkTraining(train_config, sgad::TrainConfig{}, policy_reps);
         std::cout << (json ? t.ToJson()
                            : fmt::format("training batch {}: {:.1f} steps/s, {:.0f} samples/s, {:.1f} GFLOP/s",
                                          t.batch, t.steps_per_s, t.train_samples_per_s, t.gflops))
