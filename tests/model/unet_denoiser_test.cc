@@ -465,7 +465,7 @@ TEST_CASE("Bad unet1d settings are refused naming the key") {
                     Catch::Contains("network.down_dims"));
 }
 
-TEST_CASE("unet1d keys round-trip through YAML; residual_mlp configs do not show them") {
+TEST_CASE("unet1d keys round-trip through YAML, and residual_mlp configs do not show them") {
   const PolicyConfig parsed = ParseConfig<PolicyConfig>(
       "network: {type: unet1d, down_dims: [32, 64], kernel_size: 3, n_groups: 4, time_embed_dim: 16}");
   CHECK(parsed.network.down_dims == std::vector<int>{32, 64});
