@@ -7,9 +7,12 @@
 
 #include <omp.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include <catch2/catch.hpp>
+#include <hdf5.h>
 
 #include "common/hdf5/hdf5.h"
 #include "model/checkpoint.h"
@@ -603,6 +606,67 @@ TEST_CASE("A U-Net checkpoint round-trips to bitwise-equal outputs; a wrong conf
     f.Root().SetStringAttribute("config", yaml);
   }
   CHECK_THROWS_WITH(LoadCheckpoint(wrong.string()), Catch::Contains("n_groups") && Catch::Contains(wrong.string()));
+}
+
+TEST_CASE("The documented h5py + numpy unet script reproduces the network's forward pass") {
+  if (std::system("/usr/bin/python3 -c 'import h5py, numpy' > /dev/null 2>&1") != 0) {
+    WARN("python3 with h5py and numpy is not installed; skipping");
+    return;
+  }
+  Checkpoint c = UnetCheckpoint();
+  c.config.policy.network.down_dims = {4, 8, 8};  // three levels: two skips used
+  c.config.policy.network.kernel_size = 5;
+  auto made = MakeDenoiser<float>(c.config.policy.network, ShapeOf(c.config.policy), 2);
+  Rng prng(30);
+  // Perturb everything, GroupNorm's gamma and beta included.
+  c.ema = made->params() + (0.2 * RandomMatrix(made->params().size(), 1, prng)).cast<float>();
+  c.params = c.ema;
+  const fs::path path = TempPath("unet_forward.h5");
+  SaveCheckpoint(path.string(), c);
+  const PolicyConfig& pc = c.config.policy;
+  const DenoiserShape shape = ShapeOf(pc);
+  Rng rng(8);
+  const Mat x = RandomMatrix(shape.sample_dim(), 3, rng), obs = RandomMatrix(shape.cond_dim(), 3, rng);
+  Vec level(3);
+  level << 0, 12, 99;
+  const fs::path inputs = TempPath("unet_forward_inputs.h5");
+  {
+    const hid_t f = H5Fcreate(inputs.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    const auto write = [f](const char* name, const Mat& m) {
+      const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rm = m;
+      const hsize_t dims[2] = {static_cast<hsize_t>(m.rows()), static_cast<hsize_t>(m.cols())};
+      const hid_t space = H5Screate_simple(2, dims, nullptr);
+      const hid_t ds = H5Dcreate2(f, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, rm.data());
+      H5Dclose(ds);
+      H5Sclose(space);
+    };
+    write("x", x);
+    write("obs", obs);
+    write("level", level.transpose());
+    H5Fclose(f);
+  }
+  const std::string cmd = "/usr/bin/python3 " SGAD_SOURCE_DIR "/docs/checkpoint_forward_unet.py " +
+                          path.string() + " " + inputs.string();
+  std::FILE* pipe = popen(cmd.c_str(), "r");
+  REQUIRE(pipe);
+  std::vector<double> values;
+  double v;
+  while (std::fscanf(pipe, "%lf", &v) == 1) values.push_back(v);
+  REQUIRE(pclose(pipe) == 0);
+  auto net = MakeDenoiser<float>(pc.network, shape, 0);
+  net->mutable_params() = c.ema;
+  Matrix out;
+  net->Forward(x.cast<float>(), obs.cast<float>(), level.cast<float>(), &out, nullptr);
+  REQUIRE(values.size() == static_cast<size_t>(out.size()));
+  double worst = 0;
+  for (Eigen::Index r = 0; r < out.rows(); ++r) {
+    for (Eigen::Index b = 0; b < out.cols(); ++b) {
+      worst = std::max(worst, std::abs(values[static_cast<size_t>(r * out.cols() + b)] - out(r, b)));
+    }
+  }
+  INFO("max |numpy - C++| " << worst << " of outputs up to " << out.cwiseAbs().maxCoeff());
+  CHECK(worst < 1e-4 * (1 + out.cwiseAbs().maxCoeff()));
 }
 
 TEST_CASE("A U-Net policy samples bitwise-equal chunks with one and two threads in any batch") {
