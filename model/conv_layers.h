@@ -82,7 +82,8 @@ class Conv1d {
   }
 
   /// y (cout x OutLength(len)*B) = conv(x) for x (cin x len*B). `col` is scratch for the
-  /// im2col matrix (unused for a 1-wide kernel without padding). y must not be x.
+  /// im2col matrix (unused, and may be null, for a 1-wide kernel without padding); one
+  /// buffer per layer keeps its size across calls. y must not be x.
   void Forward(const ParameterLayout& layout, const VectorT<S>& params,
                const Eigen::Ref<const MatrixT<S>>& x, int len, MatrixT<S>* col,
                MatrixT<S>* y) const {
@@ -113,7 +114,8 @@ class Conv1d {
 
   /// Accumulates dL/dW and dL/db into `grad` and, when `dx` is not null, writes dL/dx
   /// (cin x len*B) for the Forward of x that gave dy. `col` is scratch (the im2col
-  /// matrix is rebuilt from x); `dcol` is scratch for dL/d(im2col).
+  /// matrix is rebuilt from x); `dcol` is scratch for dL/d(im2col); both unused, and may
+  /// be null, for a 1-wide kernel without padding.
   void Backward(const ParameterLayout& layout, const VectorT<S>& params,
                 const Eigen::Ref<const MatrixT<S>>& x, int len,
                 const Eigen::Ref<const MatrixT<S>>& dy, MatrixT<S>* col, MatrixT<S>* dcol,
@@ -377,6 +379,7 @@ class Conv1dBlock {
   struct Cache {
     MatrixT<S> z, n;                          ///< conv output, norm output (Mish input)
     typename GroupNorm<S>::Cache norm;        ///< the norm's record
+    MatrixT<S> col, dcol;                     ///< the conv's im2col scratch (kept sized)
     MatrixT<S> dn, dz;                        ///< backward scratch
   };
 
@@ -397,11 +400,10 @@ class Conv1dBlock {
     norm_.Init(layout, params, rng);
   }
 
-  /// y = Mish(GroupNorm(conv(x))) for x (cin x len*B). `col` is im2col scratch.
+  /// y = Mish(GroupNorm(conv(x))) for x (cin x len*B).
   void Forward(const ParameterLayout& layout, const VectorT<S>& params,
-               const Eigen::Ref<const MatrixT<S>>& x, int len, MatrixT<S>* col, MatrixT<S>* y,
-               Cache* c) const {
-    conv_.Forward(layout, params, x, len, col, &c->z);
+               const Eigen::Ref<const MatrixT<S>>& x, int len, MatrixT<S>* y, Cache* c) const {
+    conv_.Forward(layout, params, x, len, &c->col, &c->z);
     norm_.Forward(layout, params, c->z, len, &c->n, &c->norm);
     MishForward<S>(c->n, y);
   }
@@ -409,11 +411,10 @@ class Conv1dBlock {
   /// Accumulates parameter gradients and writes dL/dx (if dx is not null).
   void Backward(const ParameterLayout& layout, const VectorT<S>& params,
                 const Eigen::Ref<const MatrixT<S>>& x, int len, Cache* c,
-                const Eigen::Ref<const MatrixT<S>>& dy, MatrixT<S>* col, MatrixT<S>* dcol,
-                VectorT<S>* grad, MatrixT<S>* dx) const {
+                const Eigen::Ref<const MatrixT<S>>& dy, VectorT<S>* grad, MatrixT<S>* dx) const {
     MishBackward<S>(c->n, dy, &c->dn);
     norm_.Backward(layout, params, len, c->norm, c->dn, grad, &c->dz);
-    conv_.Backward(layout, params, x, len, c->dz, col, dcol, grad, dx);
+    conv_.Backward(layout, params, x, len, c->dz, &c->col, &c->dcol, grad, dx);
   }
 
  private:
@@ -466,16 +467,15 @@ class ConditionalResidualBlock {
   }
 
   /// y (cout x len*B) = block(x; cond) for x (cin x len*B), cond (cond_dim x B).
-  /// `col` is im2col scratch. y must not be x.
+  /// y must not be x.
   void Forward(const ParameterLayout& layout, const VectorT<S>& params,
                const Eigen::Ref<const MatrixT<S>>& x, int len,
-               const Eigen::Ref<const MatrixT<S>>& cond, MatrixT<S>* col, MatrixT<S>* y,
-               Cache* c) const {
+               const Eigen::Ref<const MatrixT<S>>& cond, MatrixT<S>* y, Cache* c) const {
     const Eigen::Index batch = SequenceBatch(x.cols(), len, "ConditionalResidualBlock");
     SGAD_THROW_UNLESS(cond.cols() == batch,
                       "ConditionalResidualBlock: condition has " + std::to_string(cond.cols()) +
                           " columns for " + std::to_string(batch) + " samples");
-    block0_.Forward(layout, params, x, len, col, &c->h0, &c->b0);
+    block0_.Forward(layout, params, x, len, &c->h0, &c->b0);
     film_.Forward(layout, params, cond, &c->film);
     c->h1.resize(cout_, x.cols());
     for (Eigen::Index b = 0; b < batch; ++b) {
@@ -485,9 +485,9 @@ class ConditionalResidualBlock {
         c->h1.col(b * len + l).array() = scale * c->h0.col(b * len + l).array() + shift;
       }
     }
-    block1_.Forward(layout, params, c->h1, len, col, y, &c->b1);
+    block1_.Forward(layout, params, c->h1, len, y, &c->b1);
     if (cin_ != cout_) {
-      residual_.Forward(layout, params, x, len, col, &c->res);
+      residual_.Forward(layout, params, x, len, nullptr, &c->res);  // 1 wide: no im2col
       *y += c->res;
     } else {
       *y += x;
@@ -499,10 +499,10 @@ class ConditionalResidualBlock {
   void Backward(const ParameterLayout& layout, const VectorT<S>& params,
                 const Eigen::Ref<const MatrixT<S>>& x, int len,
                 const Eigen::Ref<const MatrixT<S>>& cond, Cache* c,
-                const Eigen::Ref<const MatrixT<S>>& dy, MatrixT<S>* col, MatrixT<S>* dcol,
-                VectorT<S>* grad, MatrixT<S>* dx, MatrixT<S>* dcond) const {
+                const Eigen::Ref<const MatrixT<S>>& dy, VectorT<S>* grad, MatrixT<S>* dx,
+                MatrixT<S>* dcond) const {
     const Eigen::Index batch = x.cols() / len;
-    block1_.Backward(layout, params, c->h1, len, &c->b1, dy, col, dcol, grad, &c->dh1);
+    block1_.Backward(layout, params, c->h1, len, &c->b1, dy, grad, &c->dh1);
     c->dfilm.resize(2 * cout_, batch);
     c->dh0.resize(cout_, x.cols());
     for (Eigen::Index b = 0; b < batch; ++b) {
@@ -520,9 +520,9 @@ class ConditionalResidualBlock {
     }
     film_.Backward(layout, params, cond, c->dfilm, grad, &c->dcond);
     *dcond += c->dcond;
-    block0_.Backward(layout, params, x, len, &c->b0, c->dh0, col, dcol, grad, dx);
+    block0_.Backward(layout, params, x, len, &c->b0, c->dh0, grad, dx);
     if (cin_ != cout_) {
-      residual_.Backward(layout, params, x, len, dy, col, dcol, grad, &c->dres);
+      residual_.Backward(layout, params, x, len, dy, nullptr, nullptr, grad, &c->dres);
       *dx += c->dres;
     } else {
       *dx += dy;

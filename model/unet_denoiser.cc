@@ -94,8 +94,9 @@ struct UnetDenoiser<S>::UnetTape final : DenoiserT<S>::Tape {
   MatrixT<S> out;                                 // final output as (D x H*B)
   std::vector<typename ConditionalResidualBlock<S>::Cache> res;
   typename Conv1dBlock<S>::Cache final_cache;
-  // Scratch (forward and backward).
-  MatrixT<S> col, dcol, d, dnext, dup, dcond, dg, dt1a, dt1, dx;
+  // Scratch (forward and backward); one im2col pair per resampling conv keeps its size.
+  std::vector<MatrixT<S>> down_col, up_col;
+  MatrixT<S> dcol, d, dnext, dup, dcond, dg, dt1a, dt1, dx;
   std::vector<MatrixT<S>> dskip;
 };
 
@@ -211,17 +212,20 @@ void UnetDenoiser<S>::Forward(const Eigen::Ref<const MatrixT<S>>& x,
   t.cat.resize(static_cast<size_t>(n - 1));
   t.up.resize(static_cast<size_t>(n - 1));
   t.upc.resize(static_cast<size_t>(n - 1));
+  t.down_col.resize(static_cast<size_t>(n - 1));
+  t.up_col.resize(static_cast<size_t>(n - 1));
   int len = h;
   size_t r = 0;
   const auto run = [&](const MatrixT<S>& in) {
-    res_[r].Forward(layout, p, in, len, t.cond, &t.col, &t.act[r], &t.res[r]);
+    res_[r].Forward(layout, p, in, len, t.cond, &t.act[r], &t.res[r]);
     ++r;
   };
   for (int i = 0; i < n; ++i) {
     run(i == 0 ? t.x : t.level_in[static_cast<size_t>(i)]);
     run(t.act[r - 1]);
     if (i < n - 1) {
-      downsample_[static_cast<size_t>(i)].Forward(layout, p, t.act[r - 1], len, &t.col,
+      downsample_[static_cast<size_t>(i)].Forward(layout, p, t.act[r - 1], len,
+                                                  &t.down_col[static_cast<size_t>(i)],
                                                   &t.level_in[static_cast<size_t>(i + 1)]);
       len /= 2;
     }
@@ -240,14 +244,15 @@ void UnetDenoiser<S>::Forward(const Eigen::Ref<const MatrixT<S>>& x,
     run(t.act[r - 1]);
     UpsampleNearest2Forward<S>(t.act[r - 1], len, &t.up[static_cast<size_t>(u)]);
     len *= 2;
-    upsample_[static_cast<size_t>(u)].Forward(layout, p, t.up[static_cast<size_t>(u)], len, &t.col,
+    upsample_[static_cast<size_t>(u)].Forward(layout, p, t.up[static_cast<size_t>(u)], len,
+                                              &t.up_col[static_cast<size_t>(u)],
                                               &t.upc[static_cast<size_t>(u)]);
     cur = &t.upc[static_cast<size_t>(u)];
   }
   SGAD_DEMAND(len == h && r == nres);
-  final_block_.Forward(layout, p, *cur, h, &t.col, &t.fb, &t.final_cache);
+  final_block_.Forward(layout, p, *cur, h, &t.fb, &t.final_cache);
   // The (D x H*B) result is the same memory as out (D*H x B).
-  final_out_.Forward(layout, p, t.fb, h, &t.col, &t.out);
+  final_out_.Forward(layout, p, t.fb, h, nullptr, &t.out);  // 1 wide: no im2col
   out->resize(shape.sample_dim(), batch);
   Eigen::Map<MatrixT<S>>(out->data(), d, h * batch) = t.out;
 }
@@ -273,24 +278,23 @@ void UnetDenoiser<S>::Backward(typename DenoiserT<S>::Tape* tape,
     t.dnext.middleCols(b * h, h) = Eigen::Map<const MatrixT<S>>(dout.col(b).data(), d, h);
   }
   t.dcond.setZero(t.cond.rows(), t.cond.cols());
-  final_out_.Backward(layout, p, t.fb, h, t.dnext, &t.col, &t.dcol, grad, &t.d);
+  final_out_.Backward(layout, p, t.fb, h, t.dnext, nullptr, nullptr, grad, &t.d);
   const MatrixT<S>& fin_in = n > 1 ? t.upc[sz(n - 2)] : t.act[res_.size() - 1];
-  final_block_.Backward(layout, p, fin_in, h, &t.final_cache, t.d, &t.col, &t.dcol, grad,
-                        &t.dnext);
+  final_block_.Backward(layout, p, fin_in, h, &t.final_cache, t.d, grad, &t.dnext);
   t.d.swap(t.dnext);  // t.d: dL/d(final block input)
 
   size_t r = res_.size();
   const auto back = [&](const MatrixT<S>& in, int len) {
     --r;
-    res_[r].Backward(layout, p, in, len, t.cond, &t.res[r], t.d, &t.col, &t.dcol, grad, &t.dnext,
-                     &t.dcond);
+    res_[r].Backward(layout, p, in, len, t.cond, &t.res[r], t.d, grad, &t.dnext, &t.dcond);
     t.d.swap(t.dnext);
   };
   t.dskip.resize(sz(n));
   int len = h;
   for (int u = n - 2; u >= 0; --u) {
     const int i = n - 1 - u;
-    upsample_[sz(u)].Backward(layout, p, t.up[sz(u)], len, t.d, &t.col, &t.dcol, grad, &t.dup);
+    upsample_[sz(u)].Backward(layout, p, t.up[sz(u)], len, t.d, &t.up_col[sz(u)], &t.dcol, grad,
+                              &t.dup);
     len /= 2;
     UpsampleNearest2Backward<S>(t.dup, len, &t.d);
     back(t.act[r - 2], len);
@@ -305,8 +309,8 @@ void UnetDenoiser<S>::Backward(typename DenoiserT<S>::Tape* tape,
   for (int i = n - 1; i >= 0; --i) {
     if (i < n - 1) {
       // t.d is dL/d(level_in[i + 1]): through the downsampling to skip_i.
-      downsample_[sz(i)].Backward(layout, p, t.act[sz(2 * i + 1)], len * 2, t.d, &t.col, &t.dcol,
-                                  grad, &t.dnext);
+      downsample_[sz(i)].Backward(layout, p, t.act[sz(2 * i + 1)], len * 2, t.d,
+                                  &t.down_col[sz(i)], &t.dcol, grad, &t.dnext);
       t.d.swap(t.dnext);
       len *= 2;
     }

@@ -222,14 +222,14 @@ TEST_CASE("Conditional residual block gradients match finite differences") {
     const Mat x = RandomMatrix(cin, len * batch, rng), cond = RandomMatrix(cond_dim, batch, rng);
     const Mat r = RandomMatrix(cout, len * batch, rng);
     typename ConditionalResidualBlock<double>::Cache cache;
-    Mat col, dcol, y, dx, dcond = Mat::Zero(cond_dim, batch);
-    block.Forward(layout, params, x, len, cond, &col, &y, &cache);
+    Mat y, dx, dcond = Mat::Zero(cond_dim, batch);
+    block.Forward(layout, params, x, len, cond, &y, &cache);
     Vec grad = Vec::Zero(layout.size());
-    block.Backward(layout, params, x, len, cond, &cache, r, &col, &dcol, &grad, &dx, &dcond);
+    block.Backward(layout, params, x, len, cond, &cache, r, &grad, &dx, &dcond);
     const auto run = [&](const Vec& p, const Mat& xx, const Mat& cc) {
       typename ConditionalResidualBlock<double>::Cache c;
-      Mat c2, out;
-      block.Forward(layout, p, xx, len, cc, &c2, &out, &c);
+      Mat out;
+      block.Forward(layout, p, xx, len, cc, &out, &c);
       return (out.array() * r.array()).sum();
     };
     CHECK(MaxRelativeError([&](const Vec& p) { return run(p, x, cond); }, params, grad,
