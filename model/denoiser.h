@@ -2,8 +2,8 @@
 
 // The denoiser interface: a network mapping a noisy action chunk, its observation
 // conditioning and a noise level to the scheduler's prediction (epsilon, x0 or velocity).
-// Concrete networks (the residual MLP now, a 1-D temporal conv U-Net later) differ only
-// in how they use the flat inputs below.
+// Concrete networks (the residual MLP, model/mlp_denoiser.h, and the 1-D temporal conv
+// U-Net, model/unet_denoiser.h) differ only in how they use the flat inputs below.
 
 #include <cstdint>
 #include <memory>
@@ -92,8 +92,10 @@ using Denoiser = DenoiserT<float>;
 /// Throws std::invalid_argument when they are not.
 DenoiserShape ShapeOf(const PolicyConfig& config);
 
-/// Builds the network named by config.type for `shape`, initialized from `seed`.
-/// Throws std::invalid_argument for an unknown type or a zero-sized shape.
+/// Builds the network named by config.type ("residual_mlp" or "unet1d") for `shape`,
+/// initialized from `seed`. Throws std::invalid_argument for an unknown type or a
+/// zero-sized shape, and ConfigError, naming the key, for unet1d settings that do not fit
+/// the shape (see ValidateUnetConfig).
 template <typename S>
 std::unique_ptr<DenoiserT<S>> MakeDenoiser(const NetworkConfig& config, const DenoiserShape& shape,
                                            uint64_t seed);
