@@ -71,7 +71,10 @@ void CheckType() {
   CHECK(problem.key == std::string(type) + ".(end): trailing bytes");
   CHECK_FALSE(CheckWire(good.data(), good.size(), Msg::getHash() ^ 1, type));
 
-  Transport t(LcmConfig{"memq://", 4096});
+  LcmConfig config;
+  config.url = "memq://";
+  config.queue_capacity = 4096;
+  Transport t(config);
   int delivered = 0;
   const SubscriptionId id =
       t.Subscribe<Msg>("SGAD_WIRE", [&](const Msg&, const MessageInfo&) { ++delivered; });
