@@ -7,7 +7,7 @@
 # results/paper/REPORT.md. Configurations whose models do not exist yet are skipped with
 # a message; the others run.
 #
-# Usage: sudo scripts/paper.sh fig2|fig3|fig4|fig5|fig6|fig7|fig8|all|report
+# Usage: sudo scripts/paper.sh fig2|fig3|fig4|fig5|fig6|fig7|fig8|realtime|all|report
 #                              [--episodes N] [--build DIR] [--into-results]
 #                              [--slurm [--dry-run] [--set slurm.KEY=VALUE ...]]
 #   --episodes N    episodes per configuration (default: the spec's, 100 or 50). When the
@@ -42,8 +42,8 @@ while [ $# -gt 0 ]; do
     --slurm) slurm=1; shift ;;
     --dry-run) dry_run=1; shift ;;
     --set) sets+=(--set "$2"); shift 2 ;;
-    all) figs=(fig8 fig2 fig3 fig4 fig5 fig6 fig7); shift ;;
-    fig[2-8]) figs+=("$1"); shift ;;
+    all) figs=(fig8 fig2 fig3 fig4 fig5 fig6 fig7 realtime); shift ;;
+    fig[2-8]|realtime) figs+=("$1"); shift ;;
     report) shift ;;
     -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
     *) echo "paper.sh: unknown argument '$1' (try --help)" >&2; exit 2 ;;

@@ -22,7 +22,8 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
-FIGS = ["fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8"]
+# The paper's figures, then "realtime" (beyond the paper: samplers under inference delay).
+FIGS = ["fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "realtime"]
 # The beta (the reference's G, selfgad's default beta_scale) Figs. 2-5 use when
 # results/paper/fig8/best_beta.json does not exist yet: the best G measured on the main
 # job's setting (dynamic PushT, drift 1.5, h = 1; docs/samplers.md, "what decides").
@@ -543,8 +544,10 @@ def report(root):
         else:
             if os.path.isfile(os.path.join(root, fig, fig + ".png")):
                 lines += ["![%s](%s/%s.png)" % (fig, fig, fig), ""]
-            lines += ["| group | run | K | score (95% CI) | success [95% CI] | paired vs the group's baseline |",
-                      "|---|---|---|---|---|---|"]
+            held = bool(spec.get("show_held"))
+            lines += ["| group | run | K | score (95% CI) | success [95% CI] |" +
+                      (" held steps per episode |" if held else "") + " paired vs the group's baseline |",
+                      "|---|---|---|---|---|%s---|" % ("---|" if held else "")]
             base_of = {}  # per (group, horizon): its random row, else its first row
             for r in rows:
                 key = (r["group"], r["horizon"])
@@ -560,8 +563,9 @@ def report(root):
                 else:
                     dm, dci, n = paired(r, base)
                     pd = "%+.3f ± %.3f (n=%d)" % (dm, dci, n)
-                lines.append("| %s | `%s` | %d | %.3f ± %.3f | %.2f [%.2f, %.2f] | %s |" %
-                             (r["group"], r["run"], k, m, ci, p, lo, hi, pd))
+                extra = " %.1f |" % (r.get("held_steps", 0) / max(k, 1)) if held else ""
+                lines.append("| %s | `%s` | %d | %.3f ± %.3f | %.2f [%.2f, %.2f] |%s %s |" %
+                             (r["group"], r["run"], k, m, ci, p, lo, hi, extra, pd))
             lines.append("")
         lines += ["| claim | paper | ours (relative; paired difference) | verdict |", "|---|---|---|---|"]
         for c in spec.get("claims", []):

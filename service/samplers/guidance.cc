@@ -199,6 +199,43 @@ void SelfGuidance::ProximalStep(Eigen::Ref<Eigen::VectorXf> x, int column, doubl
   }
 }
 
+bool DenoisedEstimate(const StepContext& ctx, Eigen::Index c, Eigen::VectorXf* x0) {
+  const double s = ctx.signal_scale, n = ctx.noise_scale;
+  const Matrix& x = *ctx.sample;
+  const Matrix& pred = *ctx.prediction;
+  switch (ctx.kind) {
+    case Prediction::kEpsilon:
+      if (!(s > 0.0) || !(n > 0.0)) return false;
+      *x0 = (x.col(c) - static_cast<float>(n) * pred.col(c)) / static_cast<float>(s);
+      return true;
+    case Prediction::kSample:
+      *x0 = pred.col(c);
+      return true;
+    case Prediction::kVelocity:
+      if (!(n > 0.0)) return false;
+      *x0 = x.col(c) + static_cast<float>(n) * pred.col(c);
+      return true;
+  }
+  return false;
+}
+
+void SetDenoisedEstimate(StepContext& ctx, Eigen::Index c, const Eigen::VectorXf& x0) {
+  const double s = ctx.signal_scale, n = ctx.noise_scale;
+  const Matrix& x = *ctx.sample;
+  Matrix& pred = *ctx.prediction;
+  switch (ctx.kind) {
+    case Prediction::kEpsilon:
+      pred.col(c) = (x.col(c) - static_cast<float>(s) * x0) / static_cast<float>(n);
+      break;
+    case Prediction::kSample:
+      pred.col(c) = x0;
+      break;
+    case Prediction::kVelocity:
+      pred.col(c) = (x0 - x.col(c)) / static_cast<float>(n);
+      break;
+  }
+}
+
 void SelfGuidance::OnPrediction(StepContext& ctx) {
   if (!Guided(ctx)) return;
   Matrix& x = *ctx.sample;
@@ -214,31 +251,10 @@ void SelfGuidance::OnPrediction(StepContext& ctx) {
     if (proximal_) {
       if (n <= 0.0) continue;  // a clean sample: nothing to steer
       Eigen::VectorXf x0;
-      switch (ctx.kind) {
-        case Prediction::kEpsilon:
-          if (s <= 0.0) continue;
-          x0 = (x.col(c) - static_cast<float>(n) * pred.col(c)) / static_cast<float>(s);
-          break;
-        case Prediction::kSample:
-          x0 = pred.col(c);
-          break;
-        case Prediction::kVelocity:
-          x0 = x.col(c) + static_cast<float>(n) * pred.col(c);
-          break;
-      }
+      if (!DenoisedEstimate(ctx, c, &x0)) continue;
       const double lambda = s > 0.0 ? scale * n / s : std::numeric_limits<double>::infinity();
       ProximalStep(x0, col, lambda);
-      switch (ctx.kind) {
-        case Prediction::kEpsilon:
-          pred.col(c) = (x.col(c) - static_cast<float>(s) * x0) / static_cast<float>(n);
-          break;
-        case Prediction::kSample:
-          pred.col(c) = x0;
-          break;
-        case Prediction::kVelocity:
-          pred.col(c) = (x0 - x.col(c)) / static_cast<float>(n);
-          break;
-      }
+      SetDenoisedEstimate(ctx, c, x0);
     } else if (ctx.kind == Prediction::kEpsilon) {
       // eps <- eps + scale * dL/dx_t, i.e. a gradient step of -scale on eps.
       Eigen::VectorXf at = x.col(c);

@@ -186,6 +186,14 @@ double ObservedMotion(const Eigen::MatrixXd& obs);
 BetaRuleState NextBetaState(const GuidanceSettings& config, const BetaRuleState& state,
                             bool has_prior, double distance, const Eigen::MatrixXd& obs);
 
+/// The denoised estimate x0_hat of column `c` of a step's sample and prediction; false
+/// (x0 untouched) where the scales do not define it (epsilon at signal 0 or noise 0,
+/// velocity at noise 0).
+bool DenoisedEstimate(const StepContext& ctx, Eigen::Index c, Eigen::VectorXf* x0);
+/// Replaces column `c` of the step's prediction by the one whose denoised estimate is `x0`
+/// at the same sample (the inverse of DenoisedEstimate).
+void SetDenoisedEstimate(StepContext& ctx, Eigen::Index c, const Eigen::VectorXf& x0);
+
 /// The Self-GAD step hook for one batched sampling run. Not thread-safe; make one per
 /// run. Columns of the sampled batch map one-to-one to `targets`.
 class SelfGuidance final : public StepHook {

@@ -54,43 +54,6 @@ double RtcGuidanceWeight(double signal, double noise, double beta) {
   return std::min(beta, (signal * signal + noise * noise) / (signal * noise));
 }
 
-bool DenoisedEstimate(const StepContext& ctx, Eigen::Index c, Eigen::VectorXf* x0) {
-  const double s = ctx.signal_scale, n = ctx.noise_scale;
-  const Matrix& x = *ctx.sample;
-  const Matrix& pred = *ctx.prediction;
-  switch (ctx.kind) {
-    case Prediction::kEpsilon:
-      if (!(s > 0.0) || !(n > 0.0)) return false;
-      *x0 = (x.col(c) - static_cast<float>(n) * pred.col(c)) / static_cast<float>(s);
-      return true;
-    case Prediction::kSample:
-      *x0 = pred.col(c);
-      return true;
-    case Prediction::kVelocity:
-      if (!(n > 0.0)) return false;
-      *x0 = x.col(c) + static_cast<float>(n) * pred.col(c);
-      return true;
-  }
-  return false;
-}
-
-void SetDenoisedEstimate(StepContext& ctx, Eigen::Index c, const Eigen::VectorXf& x0) {
-  const double s = ctx.signal_scale, n = ctx.noise_scale;
-  const Matrix& x = *ctx.sample;
-  Matrix& pred = *ctx.prediction;
-  switch (ctx.kind) {
-    case Prediction::kEpsilon:
-      pred.col(c) = (x.col(c) - static_cast<float>(s) * x0) / static_cast<float>(n);
-      break;
-    case Prediction::kSample:
-      pred.col(c) = x0;
-      break;
-    case Prediction::kVelocity:
-      pred.col(c) = (x0 - x.col(c)) / static_cast<float>(n);
-      break;
-  }
-}
-
 std::vector<DelayedTarget> AlignDelayed(const std::vector<GuidanceTarget>& targets, int step_dim) {
   SGAD_THROW_UNLESS(step_dim >= 1, "delay-aware guidance: step_dim must be >= 1");
   std::vector<DelayedTarget> out;

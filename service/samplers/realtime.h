@@ -59,14 +59,6 @@ Eigen::VectorXd RtcWeights(const ChunkOverlap& overlap, int horizon, int delay,
 /// min(beta, (1+sigma^2)/sigma); flow: signal t, noise 1-t, RTC's own formula.
 double RtcGuidanceWeight(double signal, double noise, double beta);
 
-/// The denoised estimate x0_hat of column `c` of a step's sample and prediction; false
-/// (x0 untouched) where the scales do not define it (epsilon at signal 0 or noise 0,
-/// velocity at noise 0).
-bool DenoisedEstimate(const StepContext& ctx, Eigen::Index c, Eigen::VectorXf* x0);
-/// Replaces column `c` of the step's prediction by the one whose denoised estimate is `x0`
-/// at the same sample (the inverse of DenoisedEstimate).
-void SetDenoisedEstimate(StepContext& ctx, Eigen::Index c, const Eigen::VectorXf& x0);
-
 /// What one column is aligned with: the prior shifted into new-chunk indices (segment k
 /// holds prior index k+h for k in the overlap, 0 elsewhere), the frozen count and the
 /// overlap. Plain value.

@@ -22,6 +22,14 @@ using Clock = std::chrono::steady_clock;
 /// Seeds the action-noise stream of an episode apart from the task's own stream.
 constexpr uint64_t kNoiseStream = 0x5eed0f0a0c7104e5ULL;
 
+/// Throws ConfigError for settings of one clock given with the other.
+void CheckClockSettings(const SimNodeConfig& c) {
+  if (c.lockstep_delay_steps != 0 && c.clock != "lockstep") {
+    throw ConfigError(fmt::format("lockstep_delay_steps {} needs clock lockstep (a realtime clock's delay is "
+                                  "measured, not set)", c.lockstep_delay_steps));
+  }
+}
+
 std::chrono::milliseconds Until(Clock::time_point t) {
   return std::chrono::duration_cast<std::chrono::milliseconds>(
       std::max(Clock::duration::zero(), t - Clock::now()));
@@ -32,6 +40,7 @@ std::chrono::milliseconds Until(Clock::time_point t) {
 SimNode::SimNode(SimNodeConfig config, Transport& transport, std::string config_yaml)
     : config_(std::move(config)), config_yaml_(std::move(config_yaml)), transport_(transport) {
   ValidateConfig(config_);
+  CheckClockSettings(config_);
   for (const std::string& who : config_.end_ack_from) {
     SGAD_THROW_UNLESS(who == "rollout" || who == "logger",
                       fmt::format("end_ack_from: '{}' is not \"rollout\" or \"logger\"", who));
@@ -121,12 +130,16 @@ void SimNode::AcceptChunk(const ActionChunk& m, int64_t arrival_utime) {
     if (config_.clock == "lockstep" && m.obs_seq == last_obs_seq_) refused_answer_seq_ = m.obs_seq;
     return RefuseChunk("non-finite actions");
   }
-  // Lockstep executes exactly h actions of each chunk: a shorter one is refused, never
-  // run short (the step then holds and asks again).
-  if (config_.clock == "lockstep" && m.usable() < config_.action_horizon) {
+  // Lockstep executes exactly h actions of each chunk (from its index d with an emulated
+  // delay d): a shorter one is refused, never run short (the step then holds and asks again).
+  const int needed = config_.action_horizon + config_.lockstep_delay_steps;
+  if (config_.clock == "lockstep" && m.usable() < needed) {
     if (m.obs_seq == last_obs_seq_) refused_answer_seq_ = m.obs_seq;
-    return RefuseChunk(fmt::format("{} usable actions (horizon {}, start index {}) < action_horizon {}",
-                                   m.usable(), m.horizon, m.start_index, config_.action_horizon));
+    return RefuseChunk(fmt::format("{} usable actions (horizon {}, start index {}) < action_horizon {}{}",
+                                   m.usable(), m.horizon, m.start_index, config_.action_horizon,
+                                   config_.lockstep_delay_steps > 0
+                                       ? fmt::format(" + lockstep_delay_steps {}", config_.lockstep_delay_steps)
+                                       : std::string()));
   }
   if (latest_ && c.obs_seq <= latest_->obs_seq) return;  // an older answer
   ++chunks_;
@@ -345,29 +358,34 @@ EpisodeOutcome SimNode::RunEpisode(int64_t seed) {
   return o;
 }
 
+bool SimNode::AwaitAnswer() {
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(config_.chunk_timeout_s));
+  const auto resend = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(config_.resend_period_s));
+  auto next_resend = Clock::now() + resend;
+  auto answered = [&] { return latest_ && latest_->obs_seq == last_obs_seq_; };
+  // An answer that was refused (too short for h) ends the wait: this step holds.
+  auto refused = [&] { return refused_answer_seq_ == last_obs_seq_; };
+  while (!answered() && !refused() && Clock::now() < deadline && !Interrupted()) {
+    HandleSurviving(transport_, std::min(Until(std::min(deadline, next_resend)), std::chrono::milliseconds(50)),
+                    "sgad-sim " + config_.client_id, &handler_errors_);
+    if (!answered() && Clock::now() >= next_resend) {
+      ResendObservation();
+      next_resend += resend;
+    }
+  }
+  return answered();
+}
+
 void SimNode::RunLockstep(EpisodeOutcome* o) {
+  if (config_.lockstep_delay_steps > 0) return RunLockstepDelayed(o);
   std::deque<Eigen::VectorXd> queue;
   StepResult last;
   PublishObservation(0, last, nullptr, false, true);
   while (!task_->Done() && !Interrupted()) {
     if (queue.empty()) {
-      const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                               std::chrono::duration<double>(config_.chunk_timeout_s));
-      const auto resend = std::chrono::duration_cast<Clock::duration>(
-          std::chrono::duration<double>(config_.resend_period_s));
-      auto next_resend = Clock::now() + resend;
-      auto answered = [&] { return latest_ && latest_->obs_seq == last_obs_seq_; };
-      // An answer that was refused (too short for h) ends the wait: this step holds.
-      auto refused = [&] { return refused_answer_seq_ == last_obs_seq_; };
-      while (!answered() && !refused() && Clock::now() < deadline && !Interrupted()) {
-        HandleSurviving(transport_, std::min(Until(std::min(deadline, next_resend)), std::chrono::milliseconds(50)),
-                        "sgad-sim " + config_.client_id, &handler_errors_);
-        if (!answered() && Clock::now() >= next_resend) {
-          ResendObservation();
-          next_resend += resend;
-        }
-      }
-      if (answered()) {
+      if (AwaitAnswer()) {
         Chunk& c = *latest_;
         if (!c.taken) RecordDelay(task_->StepCount(), c.obs_step);  // 0: it answers this step
         c.taken = true;
@@ -382,6 +400,54 @@ void SimNode::RunLockstep(EpisodeOutcome* o) {
     last = task_->Step(action);
     o->success = o->success || last.success;
     PublishObservation(task_->StepCount(), last, &action, held, queue.empty() && !task_->Done());
+  }
+}
+
+void SimNode::RunLockstepDelayed(EpisodeOutcome* o) {
+  const int d = config_.lockstep_delay_steps;
+  std::deque<Chunk> pending;     // answered, not yet in execution (oldest first)
+  std::optional<Chunk> current;  // the chunk in execution
+  StepResult last;
+  PublishObservation(0, last, nullptr, false, true);
+  bool awaiting = true;  // the last observation wants a chunk not yet awaited
+  bool retry = false;    // the last wait got no answer: ask again at the next step
+  int last_request = 0;
+  while (!task_->Done() && !Interrupted()) {
+    const int t = task_->StepCount();
+    if (awaiting) {
+      retry = !AwaitAnswer();
+      if (!retry) pending.push_back(*latest_);
+      awaiting = false;
+    }
+    // The answer to the observation of step s starts executing at step s + d.
+    while (!pending.empty() && pending.front().obs_step + d <= t) {
+      current = std::move(pending.front());
+      pending.pop_front();
+      RecordDelay(t, current->obs_step);
+      current->taken = true;
+    }
+    bool held = true;
+    Eigen::VectorXd action;
+    if (current) {
+      const int index = current->start_index + (t - current->obs_step);
+      if (index >= 0 && index < current->actions.cols()) {
+        action = Perturb(current->actions.col(index));
+        held = false;
+      }
+    }
+    if (held) {
+      action = task_->HoldAction();
+      ++o->held_steps;
+    }
+    last = task_->Step(action);
+    o->success = o->success || last.success;
+    const int now_step = task_->StepCount();
+    const bool wants = !task_->Done() && (retry || now_step - last_request >= config_.action_horizon);
+    if (wants) {
+      last_request = now_step;
+      awaiting = true;
+    }
+    PublishObservation(now_step, last, &action, held, wants);
   }
 }
 
@@ -426,6 +492,7 @@ bool SimNode::Reconfigure(const std::vector<std::string>& overrides) {
   if (overrides.empty()) return true;
   try {
     SimNodeConfig next = WithOverrides(config_, overrides);
+    CheckClockSettings(next);
     if (next.client_id != config_.client_id || next.lcm.url != config_.lcm.url ||
         next.channels.action_prefix != config_.channels.action_prefix ||
         next.channels.sim_command != config_.channels.sim_command) {

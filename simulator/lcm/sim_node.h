@@ -110,7 +110,13 @@ class SimNode {
   bool Reconfigure(const std::vector<std::string>& overrides);
   /// True when the current episode must end early (Stop(), or a command in command mode).
   bool Interrupted() const;
+  /// Lockstep: handles messages until the chunk answering the last observation that
+  /// wanted one arrives (true), its answer is refused, chunk_timeout_s passes, or the
+  /// episode is interrupted (false), re-sending the observation every resend_period_s.
+  bool AwaitAnswer();
   void RunLockstep(EpisodeOutcome* o);
+  /// Lockstep with lockstep_delay_steps > 0 (see SimNodeConfig).
+  void RunLockstepDelayed(EpisodeOutcome* o);
   void RunRealtime(EpisodeOutcome* o);
   Eigen::VectorXd Perturb(const Eigen::VectorXd& action);
 

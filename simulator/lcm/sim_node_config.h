@@ -33,6 +33,13 @@ struct SimNodeConfig : NodeLink {  // lcm, channels
   /// delay_window chunks taken, capped at kMaxDelaySteps; 1: the last chunk's alone.
   /// Lockstep always measures 0.
   int delay_window = 4;
+  /// Lockstep only: an inference delay of this many control steps, emulated exactly. The
+  /// chunk answering the observation of step t is taken into execution at step t + d
+  /// (from its action for that step), the previous chunk running meanwhile, as a
+  /// realtime clock does when the answer arrives d steps late; but each answer is still
+  /// awaited, so a run reproduces bit for bit whatever the machine's load. Chunks must
+  /// then hold action_horizon + d usable actions. 0: every chunk executes at once.
+  int lockstep_delay_steps = 0;
   /// Processes that must acknowledge each END ("rollout", "logger"): END is re-sent every
   /// end_resend_s until each did (or end_ack_timeout_s passed), and a logger's request
   /// for missing observations is answered meanwhile. Empty: END is sent once.
@@ -57,6 +64,7 @@ struct SimNodeConfig : NodeLink {  // lcm, channels
     a.Field("realtime_factor", realtime_factor, AtLeast(0.01));
     a.Field("obs_history", obs_history, InRange(0, 64));
     a.Field("delay_window", delay_window, InRange(1, 1024));
+    a.Field("lockstep_delay_steps", lockstep_delay_steps, InRange(0, 1024));
     a.Field("end_ack_from", end_ack_from);
     a.Field("end_resend_s", end_resend_s, InRange(0.001, 60.0));
     a.Field("end_ack_timeout_s", end_ack_timeout_s, InRange(0.01, 3600.0));

@@ -517,4 +517,70 @@ TEST_CASE("lockstep refuses a chunk with non-finite actions and holds at once", 
   CHECK(o.chunks_accepted == 0);
 }
 
+TEST_CASE("an emulated delay d runs each chunk from d steps after its observation, at its index for the step",
+          "[sim_node]") {
+  for (const auto& [h, d] : std::vector<std::pair<int, int>>{{4, 2}, {1, 2}, {4, 4}, {2, 1}}) {
+    CAPTURE(h, d);
+    SimNodeConfig config = Config(12);
+    config.episodes = 1;
+    config.action_horizon = h;
+    config.lockstep_delay_steps = d;
+    Transport transport(config.lcm);
+    int requests = 0;
+    // Action k of the chunk answering step r is (100 + r + k/100, 100): the executed
+    // action names the chunk and the index it came from.
+    AnswerEdited(transport, &requests, [](action_chunk_t& c) {
+      for (int k = 0; k < c.horizon; ++k) c.actions[k] = {100.0 + c.obs_step + k / 100.0, 100.0};
+    });
+    std::vector<observation_t> seen;
+    transport.Subscribe<observation_t>("SGAD_OBS_sim0", [&](const observation_t& m, const MessageInfo&) {
+      seen.push_back(m);
+    });
+    SimNode node(config, transport, "yaml\n");
+    const EpisodeOutcome o = node.Run().at(0);
+    transport.Handle(std::chrono::milliseconds(10));
+    CHECK(o.steps == 12);
+    CHECK(o.held_steps == d);  // nothing to run before the first answer takes effect
+    CHECK(requests == 12 / h);
+    CHECK(o.chunks_refused == 0);
+    REQUIRE(seen.size() == 13);
+    for (const observation_t& m : seen) {
+      CHECK(m.wants_chunk == (m.step % h == 0 && m.step < 12));
+      if (m.step == 0) continue;
+      const int s = m.step - 1;  // the step whose action this observation reports
+      if (s < d) {
+        CHECK(m.held);
+        continue;
+      }
+      REQUIRE_FALSE(m.held);
+      const int answered = h * ((s - d) / h);  // the newest request r with r + d <= s
+      CHECK(m.action[0] == Approx(100.0 + answered + (1 + s - answered) / 100.0));
+      // The delay reported is d once a chunk has been taken into execution.
+      CHECK(m.delay_steps == (m.step > d ? d : 0));
+    }
+  }
+}
+
+TEST_CASE("an emulated delay d needs h + d usable actions, and the lockstep clock", "[sim_node]") {
+  SimNodeConfig config = Config(6);
+  config.episodes = 1;
+  config.lockstep_delay_steps = 2;
+  Transport transport(config.lcm);
+  int requests = 0;
+  AnswerEdited(transport, &requests, [](action_chunk_t& c) {
+    c.horizon = 6;  // start index 1: 5 usable actions, h + d is 6
+    c.actions.resize(6);
+  });
+  SimNode node(config, transport, "yaml\n");
+  const EpisodeOutcome o = node.Run().at(0);
+  CHECK(o.held_steps == 6);
+  CHECK(o.chunks_accepted == 0);
+  CHECK(o.chunks_refused == requests);
+
+  config.clock = "realtime";
+  Transport other(config.lcm);
+  CHECK_THROWS_WITH(SimNode(config, other, "yaml\n"),
+                    Catch::Contains("lockstep_delay_steps 2 needs clock lockstep"));
+}
+
 }  // namespace sgad
