@@ -9,7 +9,18 @@ cd "$(dirname "$0")/.."
 seconds="${1:-30}"
 shift || true
 all_targets=(fuzz_messages fuzz_config fuzz_checkpoint fuzz_dataset fuzz_submit)
+if ! [[ "$seconds" =~ ^[0-9]+$ ]] || [ "$seconds" -lt 1 ]; then
+  echo "fuzz.sh: seconds per target must be a whole number >= 1, got '$seconds'" >&2
+  echo "usage: scripts/fuzz.sh [seconds per target, default 30] [target...] (targets: ${all_targets[*]})" >&2
+  exit 2
+fi
 targets=("$@")
+for t in "${targets[@]}"; do
+  if ! printf '%s\n' "${all_targets[@]}" | grep -qx -- "$t"; then
+    echo "fuzz.sh: unknown target '$t' (valid: ${all_targets[*]})" >&2
+    exit 2
+  fi
+done
 if [ ${#targets[@]} -eq 0 ]; then targets=("${all_targets[@]}"); fi
 
 export CCACHE_DIR="${CCACHE_DIR:-/work/.ccache}" CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD/..}"

@@ -38,6 +38,9 @@ int main(int argc, char** argv) {
                                              {"success", o.success},
                                              {"held_steps", o.held_steps},
                                              {"late_chunks", o.late_chunks},
+                                             {"delay_steps_mean", o.delay_steps_mean},
+                                             {"delay_steps_max", o.delay_steps_max},
+                                             {"diverged", o.diverged},
                                              {"chunks", o.chunks_accepted},
                                              {"bad_chunks", o.chunks_refused},
                                              {"rejected_messages", node.rejected_messages()}})

@@ -210,6 +210,9 @@ std::vector<LoggedEpisode> ReadEpisodeLog(const std::string& path, bool* partial
     e.episode.success = j.value("success", false);
     e.episode.held_steps = j.value("held_steps", 0);
     e.episode.late_chunks = j.value("late_chunks", 0);
+    e.episode.delay_steps_mean = j.value("delay_steps_mean", 0.0);  // absent before 2026-12-22
+    e.episode.delay_steps_max = j.value("delay_steps_max", 0);
+    e.episode.diverged = j.value("diverged", false);
     out.push_back(std::move(e));
   }
   return out;
@@ -241,7 +244,11 @@ RunSummary Summarize(const std::string& task, const RunSpec& spec, std::vector<E
     successes += e.success ? 1 : 0;
     s.held_steps += e.held_steps;
     s.late_chunks += e.late_chunks;
+    s.delay_steps_mean += e.delay_steps_mean;
+    s.delay_steps_max = std::max(s.delay_steps_max, e.delay_steps_max);
+    s.diverged += e.diverged ? 1 : 0;
   }
+  if (!episodes.empty()) s.delay_steps_mean /= static_cast<double>(episodes.size());
   s.score = MeanCi95(scores);
   s.success = WilsonCi95(successes, static_cast<int>(episodes.size()));
   s.episodes = std::move(episodes);
@@ -263,7 +270,10 @@ std::string EpisodeJson(const EpisodeOutcome& e, const std::string& run, const s
                              {"score", e.score},
                              {"success", e.success},
                              {"held_steps", e.held_steps},
-                             {"late_chunks", e.late_chunks}});
+                             {"late_chunks", e.late_chunks},
+                             {"delay_steps_mean", e.delay_steps_mean},
+                             {"delay_steps_max", e.delay_steps_max},
+                             {"diverged", e.diverged}});
   return JsonLine(j);
 }
 
@@ -282,6 +292,9 @@ std::string RunSummary::Json() const {
                   {"success_ci95", {success.low, success.high}},
                   {"held_steps", held_steps},
                   {"late_chunks", late_chunks},
+                  {"delay_steps_mean", delay_steps_mean},
+                  {"delay_steps_max", delay_steps_max},
+                  {"diverged", diverged},
                   {"wall_s", RoundTo(wall_s, 1)}};
   if (!record_path.empty()) j["record"] = record_path;
   j["run"] = spec.Label();
@@ -302,6 +315,14 @@ std::string FormatTable(const std::vector<RunSummary>& runs) {
         fmt::format("{:.3f} +- {:.3f}", r.score.mean, r.score.ci95),
         fmt::format("{:.2f} [{:.2f}, {:.2f}]", r.success.rate, r.success.low, r.success.high),
         r.held_steps);
+  }
+  // Episodes the physics ended early count as failed, with the score they had: say so.
+  for (const RunSummary& r : runs) {
+    if (r.diverged > 0) {
+      out += fmt::format("{}: {} of {} episodes ended early when the physics diverged (failed, scored as they "
+                         "stood)\n",
+                         r.spec.Label(), r.diverged, r.episodes.size());
+    }
   }
   return out;
 }

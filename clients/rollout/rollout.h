@@ -161,7 +161,7 @@ std::string PlannedHashesJson(const std::vector<PlannedRun>& runs);
 
 /// One-line JSON of an episode of configuration `run` (episodes.jsonl): run, config (the
 /// configuration hash, when given), client, seed, steps, score (full precision), success,
-/// held_steps, late_chunks. Thread-safe.
+/// held_steps, late_chunks, delay_steps_mean, delay_steps_max, diverged. Thread-safe.
 std::string EpisodeJson(const EpisodeOutcome& episode, const std::string& run,
                         const std::string& config_hash = "");
 
@@ -174,6 +174,11 @@ struct RunSummary {
   RateInterval success;                 ///< success rate and its Wilson interval
   int held_steps = 0;                   ///< summed over episodes
   int late_chunks = 0;                  ///< summed over episodes
+  /// The episodes' mean inference delay (EpisodeOutcome::delay_steps_mean), averaged over
+  /// episodes, control steps.
+  double delay_steps_mean = 0.0;
+  int delay_steps_max = 0;              ///< the largest delay of any episode, control steps
+  int diverged = 0;                     ///< episodes the physics ended early (failed)
   double wall_s = 0.0;                  ///< wall time of the configuration, s, summed over
                                         ///< the resumed invocations that ran its episodes
   std::string record_path;              ///< the HDF5 recording, if any
@@ -182,7 +187,8 @@ struct RunSummary {
   /// ConfigHash of the run (set by RunRollout), empty otherwise.
   std::string config_hash;
   /// One-line JSON: task, sampler, samples, beta, horizon, drift, episodes, score,
-  /// success_rate, ci95 (score half-width), success_ci95, held_steps, late_chunks, wall_s,
+  /// success_rate, ci95 (score half-width), success_ci95, held_steps, late_chunks,
+  /// delay_steps_mean, delay_steps_max, diverged (episodes), wall_s,
   /// record (the HDF5 recording's path) when there is one, run (the label) and config
   /// (the hash) when set. Strings are escaped.
   std::string Json() const;
@@ -191,7 +197,8 @@ struct RunSummary {
 /// Summarizes `episodes` of `spec` (sorts them by seed).
 RunSummary Summarize(const std::string& task, const RunSpec& spec, std::vector<EpisodeOutcome> episodes);
 
-/// A fixed-width table of summaries, one row per configuration.
+/// A fixed-width table of summaries, one row per configuration, then one line per
+/// configuration with episodes the physics ended early (RunSummary::diverged).
 std::string FormatTable(const std::vector<RunSummary>& runs);
 
 /// A paired comparison of two configurations on the same seeds.

@@ -119,6 +119,11 @@ struct EpisodeOutcome {
   int held_steps = 0;      ///< steps that executed the hold action for lack of a chunk
   int chunks_accepted = 0; ///< chunks accepted (answers for this client and episode)
   int chunks_refused = 0;  ///< chunks refused (another client or episode, shape, values, too short)
+  /// Mean inference delay of the chunks taken into execution (step taken - the step of
+  /// the observation answered), control steps; 0 with none taken.
+  double delay_steps_mean = 0.0;
+  int delay_steps_max = 0;  ///< the largest such delay, control steps (<= kMaxDelaySteps)
+  bool diverged = false;    ///< the physics diverged and ended the episode there, failed
 };
 
 /// The kind of an episode event.

@@ -1,6 +1,7 @@
 #include "common/messages/translate.h"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include <fmt/format.h>
@@ -81,6 +82,13 @@ void Check(const EpisodeOutcome& o, const std::string& what) {
   CheckCount(what, "held_steps", o.held_steps);
   CheckCount(what, "chunks_accepted", o.chunks_accepted);
   CheckCount(what, "chunks_refused", o.chunks_refused);
+  SGAD_THROW_UNLESS(o.delay_steps_max >= 0 && o.delay_steps_max <= kMaxDelaySteps,
+                    fmt::format("{}: delay_steps_max is {}, outside [0, {}]", what, o.delay_steps_max,
+                                kMaxDelaySteps));
+  SGAD_THROW_UNLESS(std::isfinite(o.delay_steps_mean) && o.delay_steps_mean >= 0.0 &&
+                        o.delay_steps_mean <= o.delay_steps_max,
+                    fmt::format("{}: delay_steps_mean is {}, outside [0, delay_steps_max {}]", what,
+                                o.delay_steps_mean, o.delay_steps_max));
 }
 
 /// Copies the fields an observation_t and an Observation share by name (either way).
@@ -159,6 +167,9 @@ void CopyOutcomeFields(const From& f, To& t) {
   t.held_steps = f.held_steps;
   t.chunks_accepted = f.chunks_accepted;
   t.chunks_refused = f.chunks_refused;
+  t.delay_steps_mean = f.delay_steps_mean;
+  t.delay_steps_max = f.delay_steps_max;
+  t.diverged = f.diverged;
 }
 
 }  // namespace

@@ -99,8 +99,8 @@ def plan(fig, episodes, root, config_dir=None):
         print("WARN " + w)
     cfg_dir = config_dir or os.path.join(root, fig, "configs")
     os.makedirs(cfg_dir, exist_ok=True)
-    n = episodes or spec.get("episodes", 100)
     for name, g in groups:
+        n = episodes or g.get("episodes", spec.get("episodes", 100))
         missing = [p for p in (g["checkpoint"], g.get("weak_checkpoint", "")) if p and
                    not os.path.isfile(os.path.join(REPO, p))]
         if missing:
@@ -113,7 +113,7 @@ def plan(fig, episodes, root, config_dir=None):
             "sims": g.get("sims", 2),
             "episodes": n,
             "seed": spec.get("seed", 100000),
-            "clock": "lockstep",
+            "clock": g.get("clock", "lockstep"),
             "samplers": g["samplers"],
             "action_horizons": g.get("action_horizons", [1]),
             "drift_speeds": g["drift_speeds"],
@@ -262,7 +262,8 @@ def collect(fig, root):
             for e in mine:
                 seen.setdefault(e["seed"], e)
             r["group"] = name
-            r["x"] = base.get("x")
+            # "@delay": the configuration's measured mean inference delay (realtime clock)
+            r["x"] = r.get("delay_steps_mean", 0.0) if base.get("x") == "@delay" else base.get("x")
             r["series"] = series_for(series_of.get((base["name"], r["sampler"], r["samples"]), []),
                                      r.get("run", ""), r["sampler"], r.get("beta"))
             r["scores"] = {e["seed"]: e["score"] for e in seen.values()}
@@ -546,8 +547,9 @@ def report(root):
                 lines += ["![%s](%s/%s.png)" % (fig, fig, fig), ""]
             held = bool(spec.get("show_held"))
             lines += ["| group | run | K | score (95% CI) | success [95% CI] |" +
-                      (" held steps per episode |" if held else "") + " paired vs the group's baseline |",
-                      "|---|---|---|---|---|%s---|" % ("---|" if held else "")]
+                      (" held steps per episode | delay d, mean (max) |" if held else "") +
+                      " paired vs the group's baseline |",
+                      "|---|---|---|---|---|%s---|" % ("---|---|" if held else "")]
             base_of = {}  # per (group, horizon): its random row, else its first row
             for r in rows:
                 key = (r["group"], r["horizon"])
@@ -563,7 +565,10 @@ def report(root):
                 else:
                     dm, dci, n = paired(r, base)
                     pd = "%+.3f ± %.3f (n=%d)" % (dm, dci, n)
-                extra = " %.1f |" % (r.get("held_steps", 0) / max(k, 1)) if held else ""
+                # Rows written before sgad-rollout reported the delay have no delay fields.
+                delay = ("%.2f (max %d)" % (r["delay_steps_mean"], r.get("delay_steps_max", 0))
+                         if "delay_steps_mean" in r else "-")
+                extra = " %.1f | %s |" % (r.get("held_steps", 0) / max(k, 1), delay) if held else ""
                 lines.append("| %s | `%s` | %d | %.3f ± %.3f | %.2f [%.2f, %.2f] |%s %s |" %
                              (r["group"], r["run"], k, m, ci, p, lo, hi, extra, pd))
             lines.append("")
@@ -599,8 +604,13 @@ def compare(fig, check, root):
     key = lambda e: (e.get("group"), e["run"], e.get("config"), e["seed"])
     ref = {key(e): e for e in read_jsonl(os.path.join(root, fig, "episodes.jsonl"))}
     got = read_jsonl(os.path.join(check, fig, "episodes.jsonl"))
-    same = differ = absent = 0
+    spec = load_spec(fig)
+    wall = [g["name"] for g in spec["groups"] if g.get("clock", "lockstep") != "lockstep"]
+    same = differ = absent = unclocked = 0
     for e in got:
+        if any(e.get("group") == w or str(e.get("group", "")).startswith(w + "_d") for w in wall):
+            unclocked += 1  # a realtime clock's episodes depend on the machine's timing
+            continue
         r = ref.get(key(e))
         if r is None:
             absent += 1
@@ -613,6 +623,9 @@ def compare(fig, check, root):
             print("DIFFERS %s seed %s: committed %s, now %s" % (e["run"], e["seed"], r["score"], e["score"]))
     print("%s: %d episodes bit-identical to the committed ones, %d differ, %d not committed" %
           (fig, same, differ, absent))
+    if unclocked:
+        print("%s: %d episodes of realtime-clock groups not compared (they depend on the machine's timing)" %
+              (fig, unclocked))
     if absent:
         print("%s: an episode counts as committed only with the same configuration hash; if the committed "
               "runs carry other hashes, `scripts/paper/rehash.py check %s` says so and `rehash.py compare` "

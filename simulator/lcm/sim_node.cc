@@ -157,7 +157,11 @@ int64_t SimNode::rejected_messages() const {
 }
 
 void SimNode::RecordDelay(int step, int obs_step) {
-  delays_.push_back(std::clamp(step - obs_step, 0, kMaxDelaySteps));
+  const int d = std::clamp(step - obs_step, 0, kMaxDelaySteps);
+  delays_.push_back(d);
+  episode_delay_sum_ += d;
+  ++episode_delay_count_;
+  episode_delay_max_ = std::max(episode_delay_max_, d);
   while (static_cast<int>(delays_.size()) > config_.delay_window) delays_.pop_front();
 }
 
@@ -315,6 +319,9 @@ EpisodeOutcome SimNode::RunEpisode(int64_t seed) {
   latest_.reset();
   late_chunks_ = 0;
   delays_.clear();
+  episode_delay_sum_ = 0;
+  episode_delay_count_ = 0;
+  episode_delay_max_ = 0;
   bad_chunks_ = 0;
   chunks_ = 0;
   refused_answer_seq_ = -1;
@@ -345,13 +352,18 @@ EpisodeOutcome SimNode::RunEpisode(int64_t seed) {
   }
   o.steps = task_->StepCount();
   o.score = task_->Score();
-  if (!task_->divergence().empty()) {
+  o.diverged = !task_->divergence().empty();
+  if (o.diverged) {
     spdlog::warn("sgad-sim {}: episode {} (seed {}) ended at step {}, failed: the physics diverged ({})",
                  config_.client_id, episode_id_, seed, o.steps, task_->divergence());
   }
   o.late_chunks = late_chunks_;
   o.chunks_refused = bad_chunks_;
   o.chunks_accepted = chunks_;
+  o.delay_steps_max = episode_delay_max_;
+  o.delay_steps_mean = episode_delay_count_ > 0
+                           ? static_cast<double>(episode_delay_sum_) / episode_delay_count_
+                           : 0.0;
   EpisodeEvent end = PublishEvent(EpisodeEventKind::kEnd, o);
   AwaitEndAcks(end);
   start_event_.reset();

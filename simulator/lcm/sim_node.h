@@ -146,6 +146,8 @@ class SimNode {
   int chunks_ = 0;
   int late_chunks_ = 0;
   std::deque<int> delays_;  // delays of the last delay_window chunks taken, steps, oldest first
+  int64_t episode_delay_sum_ = 0;  // this episode's chunks taken: summed delay, steps
+  int episode_delay_count_ = 0, episode_delay_max_ = 0;  // their number, the largest delay
   Eigen::Vector2d drift_origin_ = Eigen::Vector2d::Zero();
   std::deque<SimCommand> commands_;
   int64_t last_command_seq_ = -1, last_command_utime_ = 0;  // the last command taken

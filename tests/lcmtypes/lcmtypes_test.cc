@@ -67,7 +67,9 @@ bool Equal(const episode_event_t& a, const episode_event_t& b) {
          a.task == b.task && a.episode_id == b.episode_id && a.event == b.event &&
          a.seed == b.seed && a.num_steps == b.num_steps && a.score == b.score &&
          a.success == b.success && a.late_chunks == b.late_chunks && a.held_steps == b.held_steps &&
-         a.chunks_accepted == b.chunks_accepted && a.chunks_refused == b.chunks_refused;
+         a.chunks_accepted == b.chunks_accepted && a.chunks_refused == b.chunks_refused &&
+         a.delay_steps_mean == b.delay_steps_mean && a.delay_steps_max == b.delay_steps_max &&
+         a.diverged == b.diverged;
 }
 
 bool Equal(const sim_command_t& a, const sim_command_t& b) {

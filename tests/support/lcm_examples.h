@@ -98,6 +98,9 @@ inline void Fill(episode_event_t& m) {
   m.held_steps = 2;
   m.chunks_accepted = 30;
   m.chunks_refused = 1;
+  m.delay_steps_mean = 1.25;
+  m.delay_steps_max = 2;
+  m.diverged = false;
 }
 
 inline void Fill(episode_ack_t& m) {

@@ -72,10 +72,32 @@ TEST_CASE("client ids and record paths with quotes and backslashes round-trip th
   CHECK(summary.at("score").get<double>() == 0.1 + 0.2);
 }
 
+TEST_CASE("a summary averages the episodes' mean delay and keeps the largest", "[rollout]") {
+  EpisodeOutcome a = Episode(1, 0.5), b = Episode(2, 0.5);
+  a.delay_steps_mean = 1.0;
+  a.delay_steps_max = 2;
+  b.delay_steps_mean = 2.5;
+  b.delay_steps_max = 4;
+  const RunSummary s = Summarize("push_t", Spec("rtc", 1, 1.0), {a, b});
+  CHECK(s.delay_steps_mean == 1.75);
+  CHECK(s.delay_steps_max == 4);
+  const Json j = ParseJsonLine(s.Json(), "summary line");
+  CHECK(j.at("delay_steps_mean") == 1.75);
+  CHECK(j.at("delay_steps_max") == 4);
+  CHECK(j.at("diverged") == 0);
+  CHECK(FormatTable({s}).find("diverged") == std::string::npos);
+  b.diverged = true;
+  const RunSummary t = Summarize("push_t", Spec("rtc", 1, 1.0), {a, b});
+  CHECK(t.diverged == 1);
+  CHECK_THAT(FormatTable({t}), Catch::Contains(t.spec.Label() + ": 1 of 2 episodes ended early when the physics "
+                                                                 "diverged"));
+}
+
 TEST_CASE("a summary has the mean score, its interval and the success rate", "[rollout]") {
   const RunSummary s = Summarize("push_t", Spec("selfgad", 1, 1.0),
                                  {Episode(3, 0.4), Episode(1, 1.0, true), Episode(2, 0.7)});
   CHECK(s.episodes.front().seed == 1);  // sorted by seed
+  CHECK(s.delay_steps_mean == 0.0);
   CHECK(s.score.mean == Approx(0.7));
   CHECK(s.score.ci95 == Approx(4.3027 * 0.3 / std::sqrt(3.0)).epsilon(1e-3));
   CHECK(s.success.rate == Approx(1.0 / 3));
@@ -138,6 +160,9 @@ TEST_CASE("the episode log reads back bit for bit and tolerates a cut last line"
   e.steps = 400;
   e.held_steps = 2;
   e.late_chunks = 1;
+  e.delay_steps_mean = 1.75;
+  e.delay_steps_max = 3;
+  e.diverged = true;
   {
     std::ofstream out(path);
     out << EpisodeJson(Episode(100000, 0.75), "random_n1_h1_d0") << "\n";
@@ -157,6 +182,11 @@ TEST_CASE("the episode log reads back bit for bit and tolerates a cut last line"
   CHECK(logged[1].episode.success);
   CHECK(logged[1].episode.held_steps == 2);
   CHECK(logged[1].episode.late_chunks == 1);
+  CHECK(logged[1].episode.delay_steps_mean == 1.75);
+  CHECK(logged[1].episode.delay_steps_max == 3);
+  CHECK(logged[0].episode.delay_steps_max == 0);
+  CHECK(logged[1].episode.diverged);
+  CHECK_FALSE(logged[0].episode.diverged);
   CHECK(EpisodeJson(logged[1].episode, logged[1].run, logged[1].config_hash) ==
         EpisodeJson(e, "selfgad_n1_b600_h1_d0", "0123456789abcdef"));
   // A bad line in the middle is an error naming the line.

@@ -3,6 +3,7 @@
 
 #include "common/messages/translate.h"
 
+#include <cmath>
 #include <chrono>
 #include <vector>
 
@@ -290,7 +291,7 @@ TEST_CASE("episode events round-trip with one outcome struct", "[messages]") {
   e.utime = 99;
   e.seq = 4;
   e.kind = EpisodeEventKind::kEnd;
-  e.outcome = {"sim1", "lift", 7, -3, 400, 0.75, true, 2, 5, 50, 1};
+  e.outcome = {"sim1", "lift", 7, -3, 400, 0.75, true, 2, 5, 50, 1, 1.5, 3, true};
   const episode_event_t m = ToMessage(e);
   CHECK(m.event == episode_event_t::END);
   CHECK(m.num_steps == 400);
@@ -310,6 +311,9 @@ TEST_CASE("episode events round-trip with one outcome struct", "[messages]") {
   CHECK(o.held_steps == 5);
   CHECK(o.chunks_accepted == 50);
   CHECK(o.chunks_refused == 1);
+  CHECK(o.delay_steps_mean == 1.5);
+  CHECK(o.delay_steps_max == 3);
+  CHECK(o.diverged);
   for (EpisodeEventKind k : {EpisodeEventKind::kReset, EpisodeEventKind::kStart}) {
     e.kind = k;
     CHECK(FromMessage(ToMessage(e)).kind == k);
@@ -324,6 +328,14 @@ TEST_CASE("episode events round-trip with one outcome struct", "[messages]") {
   bad = m;
   bad.chunks_refused = -4;
   CHECK_THROWS_WITH(FromMessage(bad), Catch::Contains("chunks_refused is -4"));
+  bad = m;
+  bad.delay_steps_max = 1025;
+  CHECK_THROWS_WITH(FromMessage(bad), Catch::Contains("delay_steps_max is 1025, outside [0, 1024]"));
+  bad = m;
+  bad.delay_steps_mean = 3.5;  // above the largest
+  CHECK_THROWS_WITH(FromMessage(bad), Catch::Contains("delay_steps_mean is 3.5, outside [0, delay_steps_max 3]"));
+  bad.delay_steps_mean = std::nan("");
+  CHECK_THROWS_WITH(FromMessage(bad), Catch::Contains("delay_steps_mean is nan"));
   e.outcome.steps = -1;
   CHECK_THROWS_WITH(ToMessage(e), Catch::Contains("num_steps is -1"));
 }

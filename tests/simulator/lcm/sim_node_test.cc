@@ -541,6 +541,8 @@ TEST_CASE("an emulated delay d runs each chunk from d steps after its observatio
     transport.Handle(std::chrono::milliseconds(10));
     CHECK(o.steps == 12);
     CHECK(o.held_steps == d);  // nothing to run before the first answer takes effect
+    CHECK(o.delay_steps_max == d);
+    CHECK(o.delay_steps_mean == d);
     CHECK(requests == 12 / h);
     CHECK(o.chunks_refused == 0);
     REQUIRE(seen.size() == 13);
