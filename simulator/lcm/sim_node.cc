@@ -415,6 +415,25 @@ void SimNode::RunLockstep(EpisodeOutcome* o) {
   }
 }
 
+StepResult SimNode::StepAligned(const Chunk* chunk, EpisodeOutcome* o, Eigen::VectorXd* action, bool* held) {
+  const int t = task_->StepCount();
+  *held = true;
+  if (chunk) {
+    const int index = chunk->start_index + (t - chunk->obs_step);
+    if (index >= 0 && index < chunk->actions.cols()) {
+      *action = Perturb(chunk->actions.col(index));
+      *held = false;
+    }
+  }
+  if (*held) {
+    *action = task_->HoldAction();
+    ++o->held_steps;
+  }
+  const StepResult r = task_->Step(*action);
+  o->success = o->success || r.success;
+  return r;
+}
+
 void SimNode::RunLockstepDelayed(EpisodeOutcome* o) {
   const int d = config_.lockstep_delay_steps;
   std::deque<Chunk> pending;     // answered, not yet in execution (oldest first)
@@ -438,21 +457,9 @@ void SimNode::RunLockstepDelayed(EpisodeOutcome* o) {
       RecordDelay(t, current->obs_step);
       current->taken = true;
     }
-    bool held = true;
     Eigen::VectorXd action;
-    if (current) {
-      const int index = current->start_index + (t - current->obs_step);
-      if (index >= 0 && index < current->actions.cols()) {
-        action = Perturb(current->actions.col(index));
-        held = false;
-      }
-    }
-    if (held) {
-      action = task_->HoldAction();
-      ++o->held_steps;
-    }
-    last = task_->Step(action);
-    o->success = o->success || last.success;
+    bool held = false;
+    last = StepAligned(current ? &*current : nullptr, o, &action, &held);
     const int now_step = task_->StepCount();
     const bool wants = !task_->Done() && (retry || now_step - last_request >= config_.action_horizon);
     if (wants) {
@@ -476,23 +483,13 @@ void SimNode::RunRealtime(EpisodeOutcome* o) {
       HandleSurviving(transport_, Until(next), "sgad-sim " + config_.client_id, &handler_errors_);
     } while (Clock::now() < next && !Interrupted());
     const int t = task_->StepCount();
-    bool held = true;
-    Eigen::VectorXd action;
     if (latest_) {
       if (!latest_->taken) RecordDelay(t, latest_->obs_step);
       latest_->taken = true;
-      const int index = latest_->start_index + (t - latest_->obs_step);
-      if (index >= 0 && index < latest_->actions.cols()) {
-        action = Perturb(latest_->actions.col(index));
-        held = false;
-      }
     }
-    if (held) {
-      action = task_->HoldAction();
-      ++o->held_steps;
-    }
-    last = task_->Step(action);
-    o->success = o->success || last.success;
+    Eigen::VectorXd action;
+    bool held = false;
+    last = StepAligned(latest_ ? &*latest_ : nullptr, o, &action, &held);
     const int now_step = task_->StepCount();
     const bool wants = !task_->Done() && now_step - last_request >= config_.action_horizon;
     if (wants) last_request = now_step;

@@ -115,6 +115,11 @@ class SimNode {
   /// episode is interrupted (false), re-sending the observation every resend_period_s.
   bool AwaitAnswer();
   void RunLockstep(EpisodeOutcome* o);
+  /// Steps the task with `chunk`'s action for the current step t (its index start_index
+  /// + t - obs_step, perturbed by the action noise) or, with no chunk or no action for t,
+  /// the hold action (counted in o->held_steps); records success in `o`. Writes the
+  /// action executed and whether it was held.
+  StepResult StepAligned(const Chunk* chunk, EpisodeOutcome* o, Eigen::VectorXd* action, bool* held);
   /// Lockstep with lockstep_delay_steps > 0 (see SimNodeConfig).
   void RunLockstepDelayed(EpisodeOutcome* o);
   void RunRealtime(EpisodeOutcome* o);
