@@ -20,6 +20,8 @@
 # diverge). STILL BELOW THE BAR: past 40000 steps the loss falls and success does not.
 # BlockPush and Kitchen show the same (their configs' comments: the residual MLP averages
 # the expert's modes); a wider denoiser or the temporal U-Net is the next thing to try.
+# The temporal U-Net (square_low_unet_ddpm.yaml, 2026-12-22) reached 0.56 [0.42, 0.69] in
+# 20000 steps: see its comment.
 policy:
   obs_horizon: 2
   horizon: 16

@@ -52,7 +52,7 @@ TEST_CASE("hostile packets to every process are counted and survived", "[netns]"
     const int rc = lab.Run("host",
                            {kBinDir + "sgad-rollout", "--set", url, "--set", "spawn=false", "--set", "clients=[a]",
                             "--episodes", "3", "--horizon", "4", "--json", "--out-dir", dir, "--set",
-                            "sim_overrides=[task_config.horizon=40]"},
+                            "sim_overrides=[task_config.horizon=400]"},
                            &out);
     CHECK(hostile.Wait(std::chrono::seconds(60)) == 0);
     const std::string report = hostile.Output();
@@ -62,7 +62,10 @@ TEST_CASE("hostile packets to every process are counted and survived", "[netns]"
     REQUIRE(results.size() == 1);
     CHECK(IntField(results[0], "episodes") == 3);
     // The rollout refused every hostile episode event, config and status it saw (each of
-    // them, or a later one it was subscribed to during the run).
+    // them, or a later one it was subscribed to during the run). Its episodes are long
+    // enough (about a second in all) to overlap the part of a hostile round (0.44 s) that
+    // goes to those channels: with 40-step episodes the whole run (0.1 s) could fall
+    // between them.
     CHECK(NumberBefore(out, " messages rejected on its subscriptions") > 0);
 
     // The policy: every hostile observation counted as malformed, no internal error.

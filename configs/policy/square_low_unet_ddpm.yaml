@@ -1,0 +1,39 @@
+# Square, dataset variance low (as square_low_ddpm.yaml), with the conditional 1-D temporal
+# U-Net denoiser (network type unet1d) at a width two cores can train: down_dims
+# [32, 64, 128], kernel 5, 8 groups (about 1.2M parameters; Diffusion Policy's
+# robomimic runs use [256, 512, 1024]). Everything else is square_low_ddpm.yaml's recipe:
+# the same 300 demonstrations (sgad-demos --task square --variance low --episodes 300
+# --seed 1), DDPM, 100 steps, squaredcos_cap_v2, epsilon prediction, lr 5e-4 (untuned).
+#   sgad-train --config configs/policy/square_low_unet_ddpm.yaml --dataset <demos> --out <ckpt>
+# Measured (static Square, random sampler, h = 8, 50 episodes,
+# configs/rollout/square_low_static.yaml via
+# sudo scripts/measure_models.sh --task square_low --models <dir with the checkpoint as
+# square_low_strong.h5>), 2026-12-22:
+#   step 10000: success 0.28 [0.17, 0.42] (the residual MLP: 0.02 at 8000 steps, 0.22 at
+#   30000, 0.42 at 80000);
+#   step 20000 (this file's end): success 0.56 [0.42, 0.69], 0 diverged. BELOW THE BAR (0.70),
+#   but above every residual-MLP run, at a quarter of the MLP's best run's steps; success
+#   doubled from step 10000 to 20000, so a longer run (train.num_steps 40000 or more; the
+#   learning-rate schedule spans num_steps, so that is a new run, not a resumed one) is
+#   the next thing to try, then Square medium/high, BlockPush and Kitchen on this network.
+# Training runs at 2 to 10 steps/s on this 2-core machine (10 alone, about 2.5 beside a
+# sweep and a build): 20000 steps take 35 minutes to 2 hours.
+policy:
+  obs_horizon: 2
+  horizon: 16
+  action_horizon: 8
+  obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_qpos, object]
+  network: {type: unet1d, time_embed_dim: 64, down_dims: [32, 64, 128], kernel_size: 5, n_groups: 8}
+  scheduler:
+    type: ddpm
+    diffusion: {num_train_steps: 100, beta_schedule: squaredcos_cap_v2, clip_sample: true, ddim_steps: 10, ddim_eta: 0.0}
+train:
+  num_steps: 20000
+  batch_size: 256
+  warmup_steps: 500
+  seed: 0
+  val_ratio: 0.02
+  val_every: 1000
+  checkpoint_every: 1000
+  optimizer: {lr: 5.0e-4, beta1: 0.95, beta2: 0.999, eps: 1.0e-8, weight_decay: 1.0e-6}
+  ema: {power: 0.75, inv_gamma: 1.0, min_decay: 0.0, max_decay: 0.9999}
