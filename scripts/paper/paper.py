@@ -266,6 +266,14 @@ def collect(fig, root):
             r["x"] = r.get("delay_steps_mean", 0.0) if base.get("x") == "@delay" else base.get("x")
             r["series"] = series_for(series_of.get((base["name"], r["sampler"], r["samples"]), []),
                                      r.get("run", ""), r["sampler"], r.get("beta"))
+            # The delay as the episodes report it; episodes written before they carried it
+            # (their results line then says 0) leave it unknown.
+            if seen and all("delay_steps_mean" in e for e in seen.values()):
+                r["delay_steps_mean"] = sum(e["delay_steps_mean"] for e in seen.values()) / len(seen)
+                r["delay_steps_max"] = max(e.get("delay_steps_max", 0) for e in seen.values())
+            else:
+                r.pop("delay_steps_mean", None)
+                r.pop("delay_steps_max", None)
             r["scores"] = {e["seed"]: e["score"] for e in seen.values()}
             r["successes"] = {e["seed"]: bool(e.get("success")) for e in seen.values()}
             rows.append(r)
@@ -309,7 +317,13 @@ def plot(fig, spec, fig_dir, rows):
     p = spec["plot"]
     xkey, panel_key = p["x"], p.get("panels")
     panels = sorted({r[panel_key] for r in rows}) if panel_key else [None]
+    # Series in the spec's order (the same colour in every panel), then any other.
     series = []
+    for g in spec["groups"]:
+        for smp in g["samplers"]:
+            name = smp.get("series", smp["name"])
+            if name not in series and any(r["series"] == name for r in rows):
+                series.append(name)
     for r in rows:
         if r["series"] not in series:
             series.append(r["series"])
