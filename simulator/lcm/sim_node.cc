@@ -455,7 +455,6 @@ void SimNode::RunLockstepDelayed(EpisodeOutcome* o) {
       current = std::move(pending.front());
       pending.pop_front();
       RecordDelay(t, current->obs_step);
-      current->taken = true;
     }
     Eigen::VectorXd action;
     bool held = false;

@@ -76,7 +76,8 @@ class SimNode {
     int obs_step = 0;
     int start_index = 0;
     int64_t arrival_utime = 0;
-    bool taken = false;       // taken into execution (its delay recorded)
+    bool taken = false;       // taken into execution (its delay recorded); the realtime and
+                              // plain lockstep clocks read it
     Eigen::MatrixXd actions;  // A x H
   };
 
