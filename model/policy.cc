@@ -40,6 +40,11 @@ Matrix FlattenNormalized(const std::vector<Eigen::MatrixXd>& items, const Normal
 /// AVX-512) costs nearly what the whole batch does.
 constexpr Eigen::Index kMinShardColumns = 8;
 
+/// A hook-free sampling run is split into ceil(B / kRunShardColumns) shards (at most the
+/// thread budget): a batch of 9 to 16 into two. Its one fork-join per run costs nothing
+/// next to a run, so shards narrower than a register block still pay off there.
+constexpr Eigen::Index kRunShardColumns = 8;
+
 /// Threads a batch may be split across on the calling thread: its OpenMP budget
 /// (omp_get_max_threads: OMP_NUM_THREADS, omp_set_num_threads; 1 inside a WorkerPool
 /// share), and 1 inside an OpenMP parallel region.
@@ -221,10 +226,14 @@ Matrix Policy::SampleNormalized(const Matrix& obs, const std::vector<uint64_t>& 
     throw std::invalid_argument("Policy: observation histories have " + std::to_string(obs.rows()) +
                                 " rows, expected " + std::to_string(history_rows));
   }
+  const int dim = network_->shape().sample_dim();
+  if (hook == nullptr) {
+    Matrix split;
+    if (SampleSplit(obs, seeds, options, &split)) return split;
+  }
   std::vector<Rng> rngs;
   rngs.reserve(seeds.size());
   for (uint64_t s : seeds) rngs.emplace_back(s);
-  const int dim = network_->shape().sample_dim();
   if (!config_.inpaints_obs()) {
     ShardedForward forward(*network_, obs, threads_.get());
     const ModelFn model = [&forward](const Matrix& x, const Vector& level, Matrix* out) {
@@ -248,6 +257,41 @@ Matrix Policy::SampleNormalized(const Matrix& obs, const std::vector<uint64_t>& 
   Matrix traj = scheduler_->Sample(model, dim, &rngs, options, &inpainting_hook);
   inpainting.Apply(&traj);
   return traj;
+}
+
+bool Policy::SampleSplit(const Matrix& obs, const std::vector<uint64_t>& seeds,
+                         const SampleOptions& options, Matrix* out) const {
+  const Eigen::Index batch = obs.cols();
+  int shards = static_cast<int>(std::clamp<Eigen::Index>(
+      (batch + kRunShardColumns - 1) / kRunShardColumns, 1, ThreadBudget()));
+  if (shards <= 1) return false;
+  WorkerPool* pool = threads_->Get(shards);
+  shards = std::min(shards, pool->size());
+  if (shards <= 1) return false;
+  const int dim = network_->shape().sample_dim();
+  if (options.initial && (options.initial->rows() != dim || options.initial->cols() != batch)) {
+    throw std::invalid_argument("Policy: the initial sample is " +
+                                std::to_string(options.initial->rows()) + " x " +
+                                std::to_string(options.initial->cols()) + ", expected " +
+                                std::to_string(dim) + " x " + std::to_string(batch));
+  }
+  out->resize(dim, batch);
+  const auto run = [&](int s) {
+    const Eigen::Index begin = batch * s / shards, n = batch * (s + 1) / shards - begin;
+    const std::vector<uint64_t> part_seeds(seeds.begin() + begin, seeds.begin() + begin + n);
+    SampleOptions part_options = options;
+    Matrix part_initial;
+    if (options.initial) {
+      part_initial = options.initial->middleCols(begin, n);
+      part_options.initial = &part_initial;
+    }
+    // Inside a share the thread budget is one: this call runs its columns unsplit.
+    out->middleCols(begin, n) =
+        SampleNormalized(obs.middleCols(begin, n), part_seeds, part_options, nullptr);
+  };
+  if (!pool->TryRun(shards, run)) return false;
+  threads_->parallel_evaluations.fetch_add(scheduler_->evaluations(), std::memory_order_relaxed);
+  return true;
 }
 
 Matrix Policy::NormalizeObs(const std::vector<Eigen::MatrixXd>& obs) const {

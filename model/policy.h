@@ -25,17 +25,23 @@ struct PolicyThreads;
 /// A trained diffusion policy. Sampling is const and thread-safe (the network is only
 /// read); construction and SetScheduler are not.
 ///
-/// Threads. A batch of at least 16 columns is split into contiguous column shards, one
-/// per thread of the calling thread's budget: its OpenMP budget (omp_get_max_threads(),
-/// i.e. OMP_NUM_THREADS or omp_set_num_threads), at most the pool's size. Shard 0 runs
-/// on the caller, the others on a pool of worker threads the policy starts at its first
-/// split batch (one worker per further core) and keeps; between network evaluations
+/// Threads. A batch is split into contiguous column shards, one per thread of the calling
+/// thread's budget: its OpenMP budget (omp_get_max_threads(), i.e. OMP_NUM_THREADS or
+/// omp_set_num_threads), at most the pool's size. Without a step hook, a batch of 9 or
+/// more columns is split once for the whole sampling run (shards of at least 5 columns:
+/// each shard runs the scheduler's whole loop on its own columns, so there is one
+/// fork-join per call, not one per denoising step). With a hook, which sees the whole
+/// batch at every step, a batch of 16 or more is split at every network evaluation
+/// instead. Shard 0 runs on the caller, the others on a pool of worker threads the policy
+/// starts at its first split batch (one worker per further core) and keeps; between jobs
 /// they spin briefly, then sleep (common/pool/worker_pool.h). Each shard runs with a
 /// budget of one thread, so its matrix products never start threads of their own. A
 /// caller whose budget is one thread (inside a WorkerPool share, e.g. the service's
 /// request shares, or inside an OpenMP region) computes its whole batch itself, and so
-/// does a caller that finds the pool busy with another caller's evaluation: no wait, no
-/// deadlock, and never more busy threads than the larger budget.
+/// does a caller that finds the pool busy with another caller's job: no wait, no
+/// deadlock, and never more busy threads than the larger budget. Every column's draws
+/// come from its own seed and every kernel computes a column as in a batch of one, so
+/// the split never changes a bit.
 class Policy {
  public:
   /// From its parts; the normalizers must match config.obs_dim / action_dim and the
@@ -95,8 +101,9 @@ class Policy {
   const Normalizer& obs_normalizer() const { return obs_normalizer_; }
   /// Action normalizer (A dims).
   const Normalizer& action_normalizer() const { return action_normalizer_; }
-  /// Network evaluations whose batch ran as column shards on several threads since
-  /// construction (for tests and benchmarks). Thread-safe.
+  /// Network evaluations per sample that ran as column shards on several threads since
+  /// construction: a split sampling run adds the scheduler's evaluations(), a split
+  /// evaluation 1 (for tests and benchmarks). Thread-safe.
   int64_t parallel_evaluations() const;
 
  private:
@@ -107,6 +114,11 @@ class Policy {
   std::unique_ptr<internal::PolicyThreads> threads_;  // the column pool, started on demand
 
   std::vector<Eigen::MatrixXd> UnnormalizeChunkRows(const Matrix& chunks) const;
+  /// A hook-free SampleNormalized run as column shards on the pool, each shard's whole
+  /// sampling loop on one thread, into *out; false (nothing computed) when the batch is
+  /// not split or the pool is busy.
+  bool SampleSplit(const Matrix& obs, const std::vector<uint64_t>& seeds,
+                   const SampleOptions& options, Matrix* out) const;
 };
 
 }  // namespace sgad

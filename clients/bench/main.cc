@@ -1,5 +1,5 @@
 // sgad-bench: benchmarks, measured side by side in one run.
-//   sgad-bench sampler [--json] [--checkpoint M.h5] [--weak W.h5] [--scheduler S] [--reps N]
+//   sgad-bench sampler [--json] [--checkpoint M.h5] [--weak W.h5] [--scheduler S] [--reps N] [--threads T...]
 //   sgad-bench policy  [--json] [--reps N] [--checkpoint M.h5] [--scheduler S]... [--batch B]...
 //                      [--threads T] [--skip-training]   FMA peak, sampling latency, training speed
 //   sgad-bench sim     [--json] [--steps N]    simulation throughput of every task
@@ -45,6 +45,10 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   sampler->add_option("--seed", sampler_options.seed, "seed of the decisions")->capture_default_str();
+  sampler->add_option("--threads", sampler_options.threads,
+                      "thread budgets to measure each sampler at, interleaved (e.g. 1 2)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
 
   int policy_reps = 20;
   std::string policy_checkpoint;

@@ -6,6 +6,8 @@
 #include <ostream>
 #include <stdexcept>
 
+#include <omp.h>
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -45,12 +47,17 @@ std::string SamplerBenchRow::ToJson() const {
                        {"samples", samples},
                        {"scheduler", scheduler},
                        {"steps", steps},
+                       {"threads", threads},
                        {"median_us", RoundTo(median_us, 1)},
                        {"p99_us", RoundTo(p99_us, 1)}});
 }
 
 std::vector<SamplerBenchRow> RunSamplerBench(const SamplerBenchOptions& options) {
   if (options.repetitions < 1) throw std::invalid_argument("repetitions must be >= 1");
+  if (options.threads.empty()) throw std::invalid_argument("threads: give at least one count");
+  for (int t : options.threads) {
+    if (t < 1) throw std::invalid_argument("threads must be >= 1, got " + std::to_string(t));
+  }
   const Policy strong = BenchPolicy(options.checkpoint, options.seed, options.scheduler);
   const Policy weak = BenchPolicy(options.weak_checkpoint, options.seed + 1, options.scheduler);
   const PolicyConfig& pc = strong.config();
@@ -58,11 +65,15 @@ std::vector<SamplerBenchRow> RunSamplerBench(const SamplerBenchOptions& options)
   struct Case {
     std::string name;
     int samples;
+    int threads;
   };
-  // Every registered sampler at each of its benchmark sample counts, in registry order.
+  // Every registered sampler at each of its benchmark sample counts, in registry order,
+  // at each thread budget.
   std::vector<Case> cases;
   for (const SamplerInfo& info : SamplerRegistry()) {
-    for (int n : info.bench_samples) cases.push_back({info.name, n});
+    for (int n : info.bench_samples) {
+      for (int t : options.threads) cases.push_back({info.name, n, t});
+    }
   }
   std::vector<std::unique_ptr<Sampler>> samplers;
   for (const Case& c : cases) {
@@ -81,10 +92,13 @@ std::vector<SamplerBenchRow> RunSamplerBench(const SamplerBenchOptions& options)
   const int rounds = options.warmup + options.repetitions;
   for (int round = 0; round < rounds; ++round) {
     for (size_t i = 0; i < cases.size(); ++i) {
+      const int budget = omp_get_max_threads();
+      omp_set_num_threads(cases[i].threads);
       const auto t0 = std::chrono::steady_clock::now();
       samplers[i]->Decide({SamplerRequest{obs, &state, options.seed + static_cast<uint64_t>(round)}});
       const double us =
           std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+      omp_set_num_threads(budget);
       if (round >= options.warmup) times[i].push_back(us);
     }
   }
@@ -96,6 +110,7 @@ std::vector<SamplerBenchRow> RunSamplerBench(const SamplerBenchOptions& options)
     r.samples = cases[i].samples;
     r.scheduler = strong.scheduler().name();
     r.steps = strong.scheduler().num_steps();
+    r.threads = cases[i].threads;
     r.median_us = Quantile(times[i], 0.5);
     r.p99_us = Quantile(times[i], 0.99);
     rows.push_back(r);
@@ -104,20 +119,23 @@ std::vector<SamplerBenchRow> RunSamplerBench(const SamplerBenchOptions& options)
 }
 
 void PrintSamplerBench(const std::vector<SamplerBenchRow>& rows, bool json, std::ostream& out) {
-  auto find = [&](const std::string& method, int samples) -> const SamplerBenchRow* {
+  const int first_threads = rows.empty() ? 1 : rows.front().threads;
+  auto find = [&](const std::string& method, int samples,
+                  int threads = -1) -> const SamplerBenchRow* {
+    if (threads < 0) threads = first_threads;
     for (const SamplerBenchRow& r : rows) {
-      if (r.method == method && r.samples == samples) return &r;
+      if (r.method == method && r.samples == samples && r.threads == threads) return &r;
     }
     return nullptr;
   };
   if (!json) {
-    out << fmt::format("{:<10} {:>7} {:>9} {:>6} {:>12} {:>12}\n", "method", "samples",
-                       "scheduler", "steps", "median_us", "p99_us");
+    out << fmt::format("{:<10} {:>7} {:>9} {:>6} {:>7} {:>12} {:>12}\n", "method", "samples",
+                       "scheduler", "steps", "threads", "median_us", "p99_us");
   }
   for (const SamplerBenchRow& r : rows) {
     out << (json ? r.ToJson()
-                 : fmt::format("{:<10} {:>7} {:>9} {:>6} {:>12.1f} {:>12.1f}", r.method, r.samples,
-                               r.scheduler, r.steps, r.median_us, r.p99_us))
+                 : fmt::format("{:<10} {:>7} {:>9} {:>6} {:>7} {:>12.1f} {:>12.1f}", r.method,
+                               r.samples, r.scheduler, r.steps, r.threads, r.median_us, r.p99_us))
         << "\n";
   }
   // The ratios are against the registry's first sampler at one sample (the plain
@@ -149,6 +167,16 @@ void PrintSamplerBench(const std::vector<SamplerBenchRow>& rows, bool json, std:
     ratios.push_back({fmt::format("{}{}_over_{}x_{}1", info.name, n, n, base->method),
                       fmt::format("{}({}) / ({} x {}(1))", info.name, n, n, base->method),
                       r->median_us / (n * base->median_us)});
+  }
+  // Speed-up of every configuration at each further thread budget.
+  for (const SamplerBenchRow& r : rows) {
+    if (r.threads == first_threads) continue;
+    if (const SamplerBenchRow* one = find(r.method, r.samples)) {
+      ratios.push_back({fmt::format("{}{}_speedup_{}_threads", r.method, r.samples, r.threads),
+                        fmt::format("{}({}) {} / {} threads", r.method, r.samples, first_threads,
+                                    r.threads),
+                        one->median_us / r.median_us});
+    }
   }
   if (ratios.empty()) return;
   if (json) {

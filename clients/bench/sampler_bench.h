@@ -29,6 +29,9 @@ struct SamplerBenchOptions {
   int repetitions = 30;         ///< timed decisions per configuration
   int warmup = 3;               ///< untimed decisions per configuration first
   uint64_t seed = 1;            ///< seeds the decisions (and the untrained networks)
+  /// Thread budgets (omp_set_num_threads) to measure every configuration at, interleaved;
+  /// each must be >= 1.
+  std::vector<int> threads = {1};
 };
 
 /// One measured configuration.
@@ -37,10 +40,11 @@ struct SamplerBenchRow {
   int samples = 1;      ///< candidates per decision
   std::string scheduler;
   int steps = 0;        ///< denoising steps per sample
+  int threads = 1;      ///< thread budget of the decision
   double median_us = 0; ///< median wall time of one decision, microseconds
   double p99_us = 0;    ///< 99th percentile, microseconds
 
-  /// One line of JSON: bench, method, samples, scheduler, steps, median_us, p99_us.
+  /// One line of JSON: bench, method, samples, scheduler, steps, threads, median_us, p99_us.
   std::string ToJson() const;
 };
 
@@ -51,8 +55,10 @@ struct SamplerBenchRow {
 std::vector<SamplerBenchRow> RunSamplerBench(const SamplerBenchOptions& options);
 
 /// Prints rows as JSON lines (json) or as a table, then the ratios the targets are
-/// stated in, against the registry's first sampler at one sample: the first guiding sampler
-/// at one sample, and each strong-only multi-sample sampler's largest N against N of it.
+/// stated in, at the first thread budget measured, against the registry's first sampler at
+/// one sample: the first guiding sampler at one sample, and each strong-only multi-sample
+/// sampler's largest N against N of it; with more than one budget, also every
+/// configuration's speed-up (median at the first budget / median at each other).
 void PrintSamplerBench(const std::vector<SamplerBenchRow>& rows, bool json, std::ostream& out);
 
 }  // namespace sgad

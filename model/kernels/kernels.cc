@@ -11,6 +11,7 @@
 #define HWY_TARGET_INCLUDE "model/kernels/kernels.cc"
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
 
+#include "hwy/cache_control.h"
 #include "hwy/highway.h"
 #include "hwy/contrib/math/math-inl.h"
 
@@ -57,6 +58,14 @@ constexpr size_t RowVectors() {
   return 3;  // NR == 8 (32 registers only)
 }
 
+/// Columns of A (k steps) ahead of the current one whose tile rows a multi-column tile
+/// prefetches. A row block reads a few vectors from each of K columns lda apart, a
+/// pattern the hardware prefetchers follow poorly once the weights exceed L2: on the
+/// PushT network at batch 8 (one column block, so A streams from L3), 8 columns ahead cut
+/// a DDIM-10 chunk from 757-770 to 591-601 us (16 ahead: 605-615); batch 16 unchanged.
+/// Prefetching changes no arithmetic.
+constexpr size_t kPrefetchColumns = 8;
+
 /// Columns packed per sub-panel: a block of 4 or 8 columns is packed as 1 or 2
 /// sub-panels of kSubColumns interleaved columns.
 constexpr size_t kSubColumns = 4;
@@ -100,6 +109,12 @@ HWY_INLINE void Tile(const D d, size_t k, const float* HWY_RESTRICT a, size_t ld
     const float* HWY_RESTRICT ak = a + kk * lda;
     const float* HWY_RESTRICT pk = panel + kk * kStep;
     V w[MR];
+    if constexpr (NR > 1) {
+      if (kk + kPrefetchColumns < k) {
+#pragma GCC unroll 16
+        for (size_t r = 0; r < MR; ++r) hwy::Prefetch(ak + kPrefetchColumns * lda + r * n);
+      }
+    }
 #pragma GCC unroll 16
     for (size_t r = 0; r < MR; ++r) w[r] = hn::LoadU(d, ak + r * n);
 #pragma GCC unroll 16
@@ -223,10 +238,17 @@ void MatMulImpl(const float* a, int64_t lda_in, int64_t m_in, int64_t k_in,
   }
 
   // Row blocks as tall as the widest tile in use; each runs across all column blocks
-  // while its rows of A stay in cache.
-  const size_t block_rows = (cols == 1 ? RowVectors<1>() : RowVectors<kWideColumns>()) * n;
-  for (size_t i0 = 0; i0 < m; i0 += block_rows) {
-    const size_t rows = std::min(block_rows, m - i0);
+  // while its rows of A stay in cache. When the rows would end in a block of one vector
+  // (a tile that cannot hide the FMA latency), the last two blocks share their vectors
+  // instead (3 + 1 -> 2 + 2); row blocking never changes an element's arithmetic.
+  const size_t block_vecs = cols == 1 ? RowVectors<1>() : RowVectors<kWideColumns>();
+  const size_t block_rows = block_vecs * n;
+  const size_t total_vecs = (m + n - 1) / n;
+  const bool balance_tail = block_vecs == 3 && total_vecs >= 4 && total_vecs % 3 == 1;
+  const size_t balanced_from = balance_tail ? (total_vecs - 4) * n : m;
+  for (size_t i0 = 0; i0 < m;) {
+    const size_t step = i0 >= balanced_from ? 2 * n : block_rows;
+    const size_t rows = std::min(step, m - i0);
     const size_t vecs = (rows + n - 1) / n;
     const float* ablock = a + i0;
     size_t ablock_ld = lda;
@@ -267,6 +289,7 @@ void MatMulImpl(const float* a, int64_t lda_in, int64_t m_in, int64_t k_in,
         run(std::integral_constant<size_t, kWideColumns>());
       }
     }
+    i0 += rows;
   }
 }
 

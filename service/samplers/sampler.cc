@@ -1,5 +1,7 @@
 #include "service/samplers/sampler.h"
 
+#include <omp.h>
+
 #include <chrono>
 #include <stdexcept>
 #include <string>
@@ -202,11 +204,29 @@ std::vector<SamplerResult> Sampler::Decide(const std::vector<SamplerRequest>& re
 
   const PolicyConfig& c = strong_.config();
   std::vector<std::vector<Eigen::VectorXf>> trajectories;
-  const std::vector<std::vector<Eigen::MatrixXd>> strong =
-      Draw(strong_, requests, kStrongStream, traits_.guides, traits_.warm_starts, &trajectories);
-  std::vector<std::vector<Eigen::MatrixXd>> weak;
-  if (traits_.needs_weak) {
-    weak = Draw(*weak_, requests, kWeakStream, false, traits_.warm_starts, nullptr);
+  std::vector<std::vector<Eigen::MatrixXd>> strong, weak;
+  const auto draw = [&](int which) {
+    if (which == 0) {
+      strong = Draw(strong_, requests, kStrongStream, traits_.guides, traits_.warm_starts,
+                    &trajectories);
+    } else {
+      weak = Draw(*weak_, requests, kWeakStream, false, traits_.warm_starts, nullptr);
+    }
+  };
+  bool drawn = false;
+  if (traits_.needs_weak && !omp_in_parallel() && omp_get_max_threads() >= 2) {
+    // One thread each (a share's thread budget is one): the two draws are the same size.
+    WorkerPool* pool = nullptr;
+    {
+      std::lock_guard<std::mutex> lock(pool_mu_);
+      if (!pool_) pool_ = std::make_unique<WorkerPool>(1);
+      pool = pool_.get();
+    }
+    drawn = pool->TryRun(2, draw);
+  }
+  if (!drawn) {
+    draw(0);
+    if (traits_.needs_weak) draw(1);
   }
 
   for (size_t b = 0; b < requests.size(); ++b) {

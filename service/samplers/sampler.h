@@ -7,10 +7,12 @@
 
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "common/pool/worker_pool.h"
 #include "model/policy.h"
 #include "service/samplers/guidance.h"
 #include "service/samplers/overlap.h"
@@ -127,8 +129,11 @@ constexpr double kDefaultCoherenceDecay = 0.5;
 
 /// A configured sampler over a strong policy (and a weak one for samplers that need it):
 /// draws every request's candidates in one batched evaluation per policy and lets the
-/// named plug-in choose. Decide is const and thread-safe (policies are only read); the
-/// policies must outlive it.
+/// named plug-in choose. With a weak policy and a thread budget (omp_get_max_threads) of
+/// two or more, the strong and the weak draws run at once, one thread each, on a worker
+/// pool the sampler starts at its first such decision; otherwise one after the other,
+/// each split by the policy itself. Either way the candidates have the same bits. Decide
+/// is const and thread-safe (policies are only read); the policies must outlive it.
 class Sampler {
  public:
   /// Throws std::invalid_argument for settings that cannot work: an unknown name (the
@@ -164,6 +169,9 @@ class Sampler {
   std::unique_ptr<SamplerPlugin> plugin_;
   const Policy& strong_;  // non-owning
   const Policy* weak_;    // non-owning, may be null
+  // Runs the strong and weak draws at once; started on demand (Decide is const).
+  mutable std::mutex pool_mu_;
+  mutable std::unique_ptr<WorkerPool> pool_;
 };
 
 /// The seed of candidate `index` of a decision seeded `seed`, for policy stream `stream`.

@@ -1,5 +1,7 @@
 #include "service/samplers/sampler.h"
 
+#include <omp.h>
+
 #include <catch2/catch.hpp>
 
 #include "tests/support/test_policies.h"
@@ -251,6 +253,32 @@ TEST_CASE("contrast and bid need a weak policy and choose among strong candidate
   CHECK(bid.prior_distances[static_cast<size_t>(bid.chosen)] <= sorted[4]);
   const SamplerResult contrast = DecideOne(Sampler(Config("contrast", 6), strong, &weak), nullptr, 8);
   CHECK(contrast.num_candidates == 6);
+}
+
+TEST_CASE("strong and weak draws on two threads give the bits of one thread", "[samplers]") {
+  // With a budget of two the sampler draws the strong and the weak candidates at once;
+  // every candidate, distance and choice must equal the one-thread decision.
+  const Policy strong = MakePolicy("ddpm", 3);
+  const Policy weak = MakePolicy("ddpm", 4);
+  ClientState state;
+  state.Accept(Prior(), 2);
+  const int before = omp_get_max_threads();
+  for (const std::string name : {"bid", "contrast"}) {
+    CAPTURE(name);
+    const Sampler sampler(Config(name, 15), strong, &weak);
+    std::vector<SamplerRequest> requests{{Obs(0.3), &state, 8}, {Obs(-0.2), nullptr, 9}};
+    omp_set_num_threads(1);
+    const std::vector<SamplerResult> one = sampler.Decide(requests);
+    omp_set_num_threads(2);
+    const std::vector<SamplerResult> two = sampler.Decide(requests);
+    omp_set_num_threads(before);
+    REQUIRE(one.size() == two.size());
+    for (size_t b = 0; b < one.size(); ++b) {
+      CHECK(one[b].chosen == two[b].chosen);
+      CHECK(one[b].chunk == two[b].chunk);  // bitwise
+      CHECK(one[b].prior_distances == two[b].prior_distances);
+    }
+  }
 }
 
 TEST_CASE("bad requests are rejected with the shapes", "[samplers]") {
