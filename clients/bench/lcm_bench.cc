@@ -1,6 +1,14 @@
 #include "clients/bench/lcm_bench.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <sched.h>
+#include <sys/socket.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <algorithm>
 #include <atomic>
@@ -263,7 +271,65 @@ std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options) {
   return rows;
 }
 
-void PrintLcmBench(const std::vector<LcmBenchRow>& rows, const std::string& url, bool json, std::ostream& out) {
+std::string SyscallCost::ToJson() const {
+  return JsonLine(Json{{"bench", "syscall"},
+                       {"null_syscall_us", RoundTo(null_syscall_us, 3)},
+                       {"udp_send_recv_us", RoundTo(udp_send_recv_us, 3)}});
+}
+
+SyscallCost MeasureSyscallCost() {
+  // Median of rounds, so one descheduled round does not set the figure.
+  constexpr int kRounds = 7, kCalls = 20000, kDatagrams = 5000;
+  const auto per_call_us = [](Clock::time_point start, int calls) {
+    return std::chrono::duration<double, std::micro>(Clock::now() - start).count() / calls;
+  };
+  std::vector<double> null_us, udp_us;
+  for (int r = 0; r < kRounds; ++r) {
+    const auto start = Clock::now();
+    for (int i = 0; i < kCalls; ++i) syscall(SYS_getppid);
+    null_us.push_back(per_call_us(start, kCalls));
+  }
+  const int tx = socket(AF_INET, SOCK_DGRAM, 0), rx = socket(AF_INET, SOCK_DGRAM, 0);
+  const auto close_both = [&] {
+    if (tx >= 0) close(tx);
+    if (rx >= 0) close(rx);
+  };
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = 0;  // any free port
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof(addr);
+  if (tx < 0 || rx < 0 || bind(rx, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0 ||
+      getsockname(rx, reinterpret_cast<sockaddr*>(&addr), &len) != 0) {
+    const std::string why = std::strerror(errno);
+    close_both();
+    throw std::runtime_error("lcm bench: cannot open a loopback UDP socket to time system calls: " + why);
+  }
+  std::vector<char> buf(400, 0);
+  for (int r = 0; r < kRounds; ++r) {
+    const auto start = Clock::now();
+    for (int i = 0; i < kDatagrams; ++i) {
+      if (sendto(tx, buf.data(), buf.size(), 0, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) < 0 ||
+          recv(rx, buf.data(), buf.size(), 0) < 0) {
+        const std::string why = std::strerror(errno);
+        close_both();
+        throw std::runtime_error("lcm bench: a loopback UDP datagram failed: " + why);
+      }
+    }
+    udp_us.push_back(per_call_us(start, kDatagrams));
+  }
+  close_both();
+  return SyscallCost{Quantile(null_us, 0.5), Quantile(udp_us, 0.5)};
+}
+
+void PrintLcmBench(const SyscallCost& cost, const std::vector<LcmBenchRow>& rows,
+                   const std::string& url, bool json, std::ostream& out) {
+  if (json) {
+    out << cost.ToJson() << "\n";
+  } else {
+    out << fmt::format("system calls: null {:.3f} us, loopback UDP datagram sent and received {:.3f} us\n",
+                       cost.null_syscall_us, cost.udp_send_recv_us);
+  }
   for (const LcmBenchRow& r : rows) {
     if (json) {
       out << r.ToJson(url) << "\n";

@@ -55,6 +55,21 @@ struct LcmBenchRow {
   std::string ToJson(const std::string& url) const;
 };
 
+/// The machine's own cost of the system calls every LCM message takes (a send; on the
+/// receiving side a select, a recvmsg, and a pipe write and read to the handling thread),
+/// measured in the same run as the transport: on a virtual machine that traps system
+/// calls they, not the service, set the floor of the per-request overhead.
+struct SyscallCost {
+  double null_syscall_us = 0;   ///< one getppid system call, median of rounds, us
+  double udp_send_recv_us = 0;  ///< one 400-byte loopback UDP datagram sent and received, us
+  /// One JSON line: bench "syscall" and the fields above.
+  std::string ToJson() const;
+};
+
+/// Measures SyscallCost (about a second). Needs a loopback interface that is up (the
+/// private namespace has one). Throws std::runtime_error if a socket call fails.
+SyscallCost MeasureSyscallCost();
+
 /// Enters a private network namespace with `lo` up and a multicast route on it, so udpm
 /// traffic stays on this machine. Call before any thread or LCM instance exists. Throws
 /// std::runtime_error saying why (not root, no iproute2).
@@ -66,8 +81,8 @@ void EnterPrivateNetwork();
 /// std::invalid_argument for bad options. Not thread-safe.
 std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options);
 
-/// Prints rows as JSON lines or as a table.
-void PrintLcmBench(const std::vector<LcmBenchRow>& rows, const std::string& url, bool json,
-                   std::ostream& out);
+/// Prints the system-call costs, then the rows, as JSON lines or as a table.
+void PrintLcmBench(const SyscallCost& cost, const std::vector<LcmBenchRow>& rows,
+                   const std::string& url, bool json, std::ostream& out);
 
 }  // namespace sgad

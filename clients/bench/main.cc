@@ -166,7 +166,8 @@ int main(int argc, char** argv) {
     if (lcm->parsed()) {
       lcm_options.isolate = !no_isolate;
       if (lcm_options.isolate && lcm_options.url.rfind("udpm://", 0) == 0) sgad::EnterPrivateNetwork();
-      sgad::PrintLcmBench(sgad::RunLcmBench(lcm_options), lcm_options.url, json, std::cout);
+      const sgad::SyscallCost cost = sgad::MeasureSyscallCost();
+      sgad::PrintLcmBench(cost, sgad::RunLcmBench(lcm_options), lcm_options.url, json, std::cout);
     }
     if (sampler->parsed()) {
       sgad::PrintSamplerBench(sgad::RunSamplerBench(sampler_options), json, std::cout);

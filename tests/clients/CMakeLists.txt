@@ -69,10 +69,11 @@ set_tests_properties("rollout: an unknown sampler is named with the valid ones"
                      "rollout: an unknown task lists the valid ones" PROPERTIES LABELS unit)
 
 # The transport benchmark makes its own private network namespace (root, as in CI).
+# Its first line is the machine's system-call cost, measured in the same run.
 add_test(NAME "bench: lcm prints one line per client count"
          COMMAND ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --decisions 4)
 set_tests_properties("bench: lcm prints one line per client count" PROPERTIES LABELS netns
-  PASS_REGULAR_EXPRESSION "\"clients\":1,.*\"overhead_p99_us\".*\n.*\"clients\":8,.*\n.*\"clients\":64,")
+  PASS_REGULAR_EXPRESSION "\"bench\":\"syscall\",\"null_syscall_us\":[0-9.]+,\"udp_send_recv_us\":[0-9.]+}\n.*\"clients\":1,.*\"overhead_p99_us\".*\n.*\"clients\":8,.*\n.*\"clients\":64,")
 # A lost chunk (every 7th dropped by the clients' test hook) fails the command, naming it.
 add_test(NAME "bench: lcm fails on a lost chunk instead of printing a result"
          COMMAND ${_expect} "chunks lost or later than 300 ms with 8 clients"
