@@ -4,6 +4,7 @@ add_subdirectory(bench)   # sgad-bench
 add_subdirectory(demos)   # sgad-demos
 add_subdirectory(keygen)  # sgad-keygen
 add_subdirectory(ping)    # sgad-ping
+add_subdirectory(relay)   # sgad-relay
 add_subdirectory(spy)     # sgad-spy
 add_subdirectory(top)     # sgad-top
 add_subdirectory(train)   # sgad-train

@@ -166,6 +166,8 @@ std::string ConfigHash(const RolloutConfig& config, const RunSpec& spec,
                        const std::vector<std::string>& sim_overrides) {
   std::string text = "task=" + config.task + "\nsampler=" + HashedSamplerYaml(spec.sampler) + "\n";
   for (const std::string& o : sim_overrides) text += "sim:" + o + "\n";
+  // Absent at 0, so runs without an added delay keep the hashes they always had.
+  if (config.network_delay_ms > 0) text += fmt::format("network_delay_ms={}\n", config.network_delay_ms);
   for (const std::string* p : {&config.checkpoint, &config.weak_checkpoint, &config.policy_config}) {
     text += "file:";
     if (!p->empty()) text += fmt::format("{:016x}", Fnv1a(FileBytes(*p)));
@@ -550,7 +552,7 @@ namespace {
 
 /// The processes of one spawned configuration.
 struct RunProcesses {
-  std::unique_ptr<ChildProcess> policy, logger;
+  std::unique_ptr<ChildProcess> policy, logger, relay;
   std::vector<std::unique_ptr<ChildProcess>> sims;
 
   /// Throws RolloutError if any of them has exited.
@@ -564,6 +566,7 @@ struct RunProcesses {
     };
     check(policy.get());
     check(logger.get());
+    check(relay.get());
     for (auto& s : sims) check(s.get());
   }
 };
@@ -598,6 +601,22 @@ std::vector<PlannedRun> PlanRuns(const RolloutConfig& config) {
     } catch (const std::invalid_argument& e) {
       throw ConfigError(std::string("rollout.drift_target: ") + e.what());
     }
+  }
+  if (config.network_delay_ms > 0) {
+    if (!config.spawn) {
+      throw ConfigError("rollout.network_delay_ms: needs spawn (the runner starts the relay with the "
+                        "simulators it starts)");
+    }
+    if (config.sim_url.rfind("udpm://", 0) != 0) {
+      throw ConfigError("rollout.sim_url: a udpm:// URL for the simulators is required with "
+                        "network_delay_ms (got '" + config.sim_url + "')");
+    }
+    if (config.sim_url == config.lcm.url) {
+      throw ConfigError("rollout.sim_url: must differ from lcm.url (" + config.lcm.url +
+                        "), or no message would cross the relay");
+    }
+  } else if (!config.sim_url.empty()) {
+    throw ConfigError("rollout.sim_url: only used with network_delay_ms > 0");
   }
   if (config.spawn) {
     if (config.checkpoint.empty()) throw ConfigError("rollout.checkpoint: required to start a policy");
@@ -762,9 +781,19 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
         }
         procs.logger = std::make_unique<ChildProcess>(logger_argv, (dir / "logger.log").string());
       }
+      if (config.network_delay_ms > 0) {
+        if (config.sim_url == transport.url()) {
+          throw ConfigError("rollout.sim_url: must differ from the runner's LCM URL " + transport.url());
+        }
+        procs.relay = std::make_unique<ChildProcess>(
+            std::vector<std::string>{bin + "/sgad-relay", "--url", transport.url(), "--url", config.sim_url,
+                                     "--delay-ms", fmt::format("{}", config.network_delay_ms)},
+            (dir / "relay.log").string());
+      }
       for (const std::string& id : clients) {
         SimNodeConfig sc;
         sc.lcm = config.lcm;
+        if (config.network_delay_ms > 0) sc.lcm.url = config.sim_url;
         sc.channels = config.channels;
         sc.client_id = id;
         sc.episodes = 0;  // command mode: this runner sends the seeds
@@ -806,6 +835,7 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
         if (s->Wait(std::chrono::seconds(5)) == -1) s->Stop(std::chrono::seconds(2));
       }
       procs.policy->Stop(std::chrono::seconds(5));
+      if (procs.relay) procs.relay->Stop(std::chrono::seconds(5));
       if (procs.logger) {
         const int code = procs.logger->Stop(std::chrono::seconds(30));
         if (code != 0) {

@@ -63,6 +63,14 @@ struct RolloutConfig : NodeLink {  // lcm (also given to the processes it starts
   std::string drift_target;
   /// Extra settings of every simulator, "key=value" as for sgad-sim --set.
   std::vector<std::string> sim_overrides;
+  /// spawn: added one-way network delay between the policy (and this runner, and the
+  /// logger) and the simulators, ms (0: none). The simulators then use their own LCM URL
+  /// `sim_url`, and an sgad-relay started with the run forwards every message between
+  /// the two URLs this much later (user space; a round trip costs twice it).
+  double network_delay_ms = 0.0;
+  /// spawn, with network_delay_ms: the simulators' LCM URL, a udpm group or port other
+  /// than lcm.url's.
+  std::string sim_url;
   double ready_timeout_s = 60.0;     ///< wait this long for the processes to come up, s
   double episode_timeout_s = 600.0;  ///< fail if no episode ends for this long, s
   double command_resend_s = 1.0;     ///< re-send a RESET that was not acknowledged, s
@@ -96,6 +104,8 @@ struct RolloutConfig : NodeLink {  // lcm (also given to the processes it starts
     a.Field("drift_speeds", drift_speeds, InRange(-50.0, 50.0));
     a.Field("drift_target", drift_target);
     a.Field("sim_overrides", sim_overrides);
+    a.Field("network_delay_ms", network_delay_ms, InRange(0.0, 10000.0));
+    a.Field("sim_url", sim_url);
     a.Field("ready_timeout_s", ready_timeout_s, AtLeast(0.1));
     a.Field("episode_timeout_s", episode_timeout_s, AtLeast(0.1));
     a.Field("command_resend_s", command_resend_s, AtLeast(0.01));

@@ -1,5 +1,6 @@
 # Command-line behaviour shared by every executable.
 add_subdirectory(bench)
+add_subdirectory(relay)
 add_subdirectory(rollout)
 add_subdirectory(top)
 add_subdirectory(train)

@@ -27,7 +27,7 @@ sgad_add_catch_test(auth_netns_test SOURCES auth_netns_test.cc
 add_dependencies(auth_netns_test sgad-policy sgad-sim sgad-rollout sgad-keygen sgad_test_attack)
 sgad_add_catch_test(loss_netns_test SOURCES loss_netns_test.cc
                     LIBS sgad_test_support sgad_robomimic LABELS netns)
-add_dependencies(loss_netns_test sgad-policy sgad-sim sgad-logger sgad-rollout sgad_test_relay)
+add_dependencies(loss_netns_test sgad-policy sgad-sim sgad-logger sgad-rollout sgad-relay)
 sgad_add_catch_test(delay_netns_test SOURCES delay_netns_test.cc
-                    LIBS sgad_test_support sgad_robomimic LABELS netns)
-add_dependencies(delay_netns_test sgad-policy sgad-sim sgad-logger sgad_test_relay)
+                    LIBS sgad_test_support sgad_robomimic sgad_json LABELS netns)
+add_dependencies(delay_netns_test sgad-policy sgad-sim sgad-logger sgad-relay sgad-rollout)

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <thread>
 #include <string>
 #include <vector>
@@ -14,6 +16,7 @@
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
 
+#include "common/json/json.h"
 #include "common/robomimic/robomimic.h"
 #include "tests/support/netns_lab.h"
 #include "tests/support/tiny_checkpoint.h"
@@ -34,7 +37,7 @@ std::vector<double> MeasuredDelays(const std::string& ckpt, double one_way_ms, c
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string hdf5 = dir + "/session.hdf5";
-  LabProcess& relay = lab.Spawn("host", {std::string(SGAD_BINARY_DIR) + "/tests/sgad_test_relay", "--url", Url(0),
+  LabProcess& relay = lab.Spawn("host", {kBinDir + "sgad-relay", "--url", Url(0),
                                          "--url", Url(1), "--delay-ms", fmt::format("{}", one_way_ms)});
   REQUIRE(relay.WaitForOutput("relay ready", std::chrono::seconds(10)));
   LabProcess& policy = lab.Spawn("host", {kBinDir + "sgad-policy", "--checkpoint", ckpt, "--set", "lcm.url=" + Url(1)});
@@ -97,6 +100,46 @@ TEST_CASE("a realtime simulator measures the injected delay in control steps (+-
     INFO(log);
     CHECK(Median(direct, 8) <= 1.0);
   }
+  std::remove(ckpt.c_str());
+}
+
+TEST_CASE("sgad-rollout's network_delay_ms puts a relay between the policy and the simulators",
+          "[netns]") {
+  // One realtime PushT episode (10 Hz, h = 1) through a 120 ms one-way delay: the
+  // simulators, on their own URL, measure d of about 2 steps, and report it in the
+  // episode line; the relay's log shows it forwarded both ways.
+  const std::string ckpt = WriteTinyCheckpoint("sgad_delay_rollout");
+  const std::string dir = fmt::format("/tmp/sgad_delay_rollout_{}", getpid());
+  std::filesystem::remove_all(dir);
+  NetLab lab;
+  lab.AddHost("host");
+  std::string out;
+  const int rc = lab.Run("host",
+                         {kBinDir + "sgad-rollout", "--checkpoint", ckpt, "--sampler", "random", "--horizon", "1",
+                          "--episodes", "1", "--json", "--set", "lcm.url=" + Url(1), "--set", "clock=realtime",
+                          "--set", "sims=1", "--set", "network_delay_ms=120", "--set", "sim_url=" + Url(0),
+                          "--set", "sim_overrides=[task_config.horizon=40]", "--set", "out_dir=" + dir},
+                         &out, std::chrono::seconds(90));
+  INFO(out);
+  REQUIRE(rc == 0);
+  std::ifstream in(dir + "/episodes.jsonl");
+  std::string line;
+  REQUIRE(std::getline(in, line));
+  INFO(line);
+  const Json episode = Json::parse(line);
+  CHECK(episode.at("delay_steps_mean").get<double>() >= 1.0);
+  CHECK(episode.at("delay_steps_max").get<int>() <= 4);
+  std::string relay_log;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
+    if (entry.path().filename() == "relay.log") {
+      std::ifstream f(entry.path());
+      relay_log.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    }
+  }
+  INFO(relay_log);
+  CHECK(relay_log.find("relay ready") != std::string::npos);
+  CHECK(relay_log.find("\"forwarded\":") != std::string::npos);
+  std::filesystem::remove_all(dir);
   std::remove(ckpt.c_str());
 }
 

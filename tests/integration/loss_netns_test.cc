@@ -57,7 +57,7 @@ SweepResult Sweep(const std::string& ckpt, int h, double loss, const std::string
     return argv;
   };
 
-  LabProcess& relay = lab.Spawn("host", {std::string(SGAD_BINARY_DIR) + "/tests/sgad_test_relay", "--url",
+  LabProcess& relay = lab.Spawn("host", {kBinDir + "sgad-relay", "--url",
                                          Url(kSims), "--url", Url(kPolicy), "--url", Url(kLogger), "--url",
                                          Url(kRollout), "--loss", fmt::format("{}", loss), "--seed", "7"});
   REQUIRE(relay.WaitForOutput("relay ready", std::chrono::seconds(10)));

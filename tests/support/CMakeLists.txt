@@ -17,12 +17,3 @@ add_executable(sgad_test_attack attacker.cc)
 set_target_properties(sgad_test_attack PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 target_link_libraries(sgad_test_attack PRIVATE sgad_transport sgad_lcmtypes sgad_json CLI11::CLI11)
 
-# The seeded lossy relay: a library for in-process tests and sgad_test_relay for the
-# loss tests in network namespaces.
-add_library(sgad_test_relay_lib STATIC lossy_relay.cc)
-target_include_directories(sgad_test_relay_lib PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sgad_test_relay_lib PUBLIC sgad_transport PRIVATE sgad_check)
-add_executable(sgad_test_relay lossy_relay_main.cc)
-set_target_properties(sgad_test_relay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-target_link_libraries(sgad_test_relay PRIVATE sgad_test_relay_lib sgad_json CLI11::CLI11)
-sgad_add_catch_test(lossy_relay_test SOURCES lossy_relay_test.cc LIBS sgad_test_relay_lib)

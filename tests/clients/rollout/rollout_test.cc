@@ -302,6 +302,38 @@ TEST_CASE("a configuration hash keeps its value when later settings sit at their
   RunSpec squared = spec;
   squared.sampler.settings<SelfGadSettings>().squared_norm = true;
   CHECK(ConfigHash(config, squared, {"task_config.horizon=400"}) != hash);
+  // An added network delay changes what the episodes see; its absence keeps the hash.
+  RolloutConfig delayed = config;
+  delayed.network_delay_ms = 50;
+  const std::string delayed_hash = ConfigHash(delayed, spec, {"task_config.horizon=400"});
+  CHECK(delayed_hash != hash);
+  delayed.network_delay_ms = 100;
+  CHECK(ConfigHash(delayed, spec, {"task_config.horizon=400"}) != delayed_hash);
+}
+
+TEST_CASE("an added network delay needs spawn and a udpm sim_url of its own", "[rollout]") {
+  RolloutConfig config;
+  config.task = "push_t";
+  config.spawn = false;
+  config.checkpoint.clear();
+  config.weak_checkpoint.clear();
+  config.policy_config.clear();
+  config.lcm.url = "udpm://239.255.76.67:7667?ttl=0";
+  config.network_delay_ms = 50;
+  CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("rollout.network_delay_ms: needs spawn"));
+  config.spawn = true;
+  config.checkpoint = SGAD_SOURCE_DIR "/models/pusht_strong.h5";
+  CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("rollout.sim_url: a udpm:// URL"));
+  config.sim_url = "memq://";
+  CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("rollout.sim_url: a udpm:// URL"));
+  config.sim_url = config.lcm.url;
+  CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("must differ from lcm.url"));
+  config.sim_url = "udpm://239.255.76.68:7668?ttl=0";
+  CHECK(PlanRuns(config).size() == 1);
+  config.network_delay_ms = 0;
+  CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("rollout.sim_url: only used with network_delay_ms"));
+  config.network_delay_ms = -1;
+  CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("network_delay_ms"));
 }
 
 }  // namespace sgad

@@ -1,4 +1,4 @@
-// The lossy relay over memq:// (each memq connection hears its own messages, as a
+// The relay over memq:// (each memq connection hears its own messages, as a
 // multicast group does): forwarding, the seeded loss rate, echo suppression, delay.
 
 #include <chrono>
@@ -8,9 +8,9 @@
 #include <catch2/catch.hpp>
 
 #include "common/transport/transport.h"
-#include "tests/support/lossy_relay.h"
+#include "clients/relay/relay.h"
 
-namespace sgad::testing {
+namespace sgad {
 namespace {
 
 LcmConfig Memq() {
@@ -39,7 +39,7 @@ struct Ear {
 };
 
 /// Publishes `n` distinct messages on `from`, pumping the relay after each.
-void Send(Transport& from, LossyRelay& relay, int n, const std::string& channel = "X") {
+void Send(Transport& from, Relay& relay, int n, const std::string& channel = "X") {
   for (int i = 0; i < n; ++i) {
     const std::string bytes = channel + std::to_string(i);
     from.PublishRaw(channel, bytes.data(), bytes.size());
@@ -51,7 +51,7 @@ void Send(Transport& from, LossyRelay& relay, int n, const std::string& channel 
 
 TEST_CASE("without loss every message reaches every other port once, and no copy loops", "[relay]") {
   Transport a(Memq()), b(Memq()), c(Memq());
-  LossyRelay relay({&a, &b, &c}, 0.0, 1);
+  Relay relay({&a, &b, &c}, 0.0, 1);
   Ear ea(a), eb(b), ec(c);
   Send(a, relay, 50, "FROM_A");
   Send(b, relay, 30, "FROM_B");
@@ -72,7 +72,7 @@ TEST_CASE("without loss every message reaches every other port once, and no copy
 TEST_CASE("loss drops copies at the given rate, the same copies for the same seed", "[relay]") {
   auto run = [](uint64_t seed) {
     Transport a(Memq()), b(Memq());
-    LossyRelay relay({&a, &b}, 0.3, seed);
+    Relay relay({&a, &b}, 0.3, seed);
     Ear eb(b);
     Send(a, relay, 2000);
     relay.Pump(std::chrono::milliseconds(1));
@@ -94,7 +94,7 @@ TEST_CASE("loss drops copies at the given rate, the same copies for the same see
 
 TEST_CASE("a delayed copy is sent once its delay has passed", "[relay]") {
   Transport a(Memq()), b(Memq());
-  LossyRelay relay({&a, &b}, 0.0, 1, std::chrono::milliseconds(50));
+  Relay relay({&a, &b}, 0.0, 1, std::chrono::milliseconds(50));
   Ear eb(b);
   const std::string bytes = "hello";
   a.PublishRaw("X", bytes.data(), bytes.size());
@@ -106,10 +106,25 @@ TEST_CASE("a delayed copy is sent once its delay has passed", "[relay]") {
   CHECK(eb.count == 1);
 }
 
-TEST_CASE("the relay refuses a bad setup", "[relay]") {
+TEST_CASE("the delay queue is bounded: beyond it the oldest copy goes early", "[relay]") {
   Transport a(Memq()), b(Memq());
-  CHECK_THROWS_WITH(LossyRelay({&a}, 0.1, 1), Catch::Contains("at least two ports"));
-  CHECK_THROWS_WITH(LossyRelay({&a, &b}, 1.5, 1), Catch::Contains("loss must be in [0, 1]"));
+  Relay relay({&a, &b}, 0.0, 1, std::chrono::seconds(10), 3);
+  Ear eb(b);
+  Send(a, relay, 5);
+  b.Handle(std::chrono::milliseconds(0), 100);
+  CHECK(relay.stats().early == 2);
+  CHECK(eb.count == 2);  // the two oldest, at once; the other three wait their 10 s
+  CHECK(eb.channels == std::vector<std::string>{"X", "X"});
 }
 
-}  // namespace sgad::testing
+TEST_CASE("the relay refuses a bad setup", "[relay]") {
+  Transport a(Memq()), b(Memq());
+  CHECK_THROWS_WITH(Relay({&a}, 0.1, 1), Catch::Contains("at least two ports"));
+  CHECK_THROWS_WITH(Relay({&a, &b}, 1.5, 1), Catch::Contains("loss must be in [0, 1]"));
+  CHECK_THROWS_WITH(Relay({&a, &b}, 0.0, 1, std::chrono::microseconds(-1)),
+                    Catch::Contains("delay must not be negative"));
+  CHECK_THROWS_WITH(Relay({&a, &b}, 0.0, 1, std::chrono::microseconds(0), 0),
+                    Catch::Contains("max_delayed"));
+}
+
+}  // namespace sgad

@@ -1,4 +1,4 @@
-#include "tests/support/lossy_relay.h"
+#include "clients/relay/relay.h"
 
 #include <stdexcept>
 #include <thread>
@@ -6,7 +6,6 @@
 #include "common/check/check.h"
 
 namespace sgad {
-namespace testing {
 namespace {
 
 /// FNV-1a 64 of a channel name and the bytes sent on it.
@@ -24,12 +23,13 @@ uint64_t Fingerprint(const std::string& channel, const uint8_t* data, size_t siz
 
 }  // namespace
 
-LossyRelay::LossyRelay(std::vector<Transport*> ports, double loss, uint64_t seed,
-                       std::chrono::microseconds delay)
-    : ports_(std::move(ports)), loss_(loss), delay_(delay), rng_(seed) {
-  SGAD_THROW_UNLESS(ports_.size() >= 2, "lossy relay: needs at least two ports");
-  SGAD_THROW_UNLESS(loss_ >= 0.0 && loss_ <= 1.0, "lossy relay: loss must be in [0, 1]");
-  SGAD_THROW_UNLESS(delay_.count() >= 0, "lossy relay: delay must not be negative");
+Relay::Relay(std::vector<Transport*> ports, double loss, uint64_t seed,
+             std::chrono::microseconds delay, size_t max_delayed)
+    : ports_(std::move(ports)), loss_(loss), delay_(delay), max_delayed_(max_delayed), rng_(seed) {
+  SGAD_THROW_UNLESS(ports_.size() >= 2, "relay: needs at least two ports");
+  SGAD_THROW_UNLESS(loss_ >= 0.0 && loss_ <= 1.0, "relay: loss must be in [0, 1]");
+  SGAD_THROW_UNLESS(delay_.count() >= 0, "relay: delay must not be negative");
+  SGAD_THROW_UNLESS(max_delayed_ >= 1, "relay: max_delayed must be at least 1");
   expected_echoes_.resize(ports_.size());
   SubscribeOptions any;
   any.regex = true;
@@ -41,11 +41,11 @@ LossyRelay::LossyRelay(std::vector<Transport*> ports, double loss, uint64_t seed
   }
 }
 
-LossyRelay::~LossyRelay() {
+Relay::~Relay() {
   for (size_t i = 0; i < ports_.size(); ++i) ports_[i]->Unsubscribe(subs_[i]);
 }
 
-void LossyRelay::Heard(size_t port, const uint8_t* data, size_t size, const MessageInfo& info) {
+void Relay::Heard(size_t port, const uint8_t* data, size_t size, const MessageInfo& info) {
   const uint64_t h = Fingerprint(info.channel, data, size);
   auto& echoes = expected_echoes_[port];
   const auto it = echoes.find(h);
@@ -66,18 +66,23 @@ void LossyRelay::Heard(size_t port, const uint8_t* data, size_t size, const Mess
     if (delay_.count() == 0) {
       Send(c);
     } else {
+      if (delayed_.size() >= max_delayed_) {  // bounded memory: the oldest goes now
+        Send(delayed_.front());
+        delayed_.pop_front();
+        ++stats_.early;
+      }
       delayed_.push_back(std::move(c));
     }
   }
 }
 
-void LossyRelay::Send(const Copy& c) {
+void Relay::Send(const Copy& c) {
   ++expected_echoes_[c.port][Fingerprint(c.channel, c.bytes.data(), c.bytes.size())];
   ports_[c.port]->PublishRaw(c.channel, c.bytes.data(), c.bytes.size());
   ++stats_.forwarded;
 }
 
-void LossyRelay::SendDue() {
+void Relay::SendDue() {
   const auto now = std::chrono::steady_clock::now();
   while (!delayed_.empty() && delayed_.front().due <= now) {
     Send(delayed_.front());
@@ -85,7 +90,7 @@ void LossyRelay::SendDue() {
   }
 }
 
-int LossyRelay::Pump(std::chrono::milliseconds timeout) {
+int Relay::Pump(std::chrono::milliseconds timeout) {
   const int64_t before = stats_.received;
   const auto end = std::chrono::steady_clock::now() + timeout;
   // Polls every port without blocking on any one of them, so no port waits behind another.
@@ -98,5 +103,4 @@ int LossyRelay::Pump(std::chrono::milliseconds timeout) {
   return static_cast<int>(stats_.received - before);
 }
 
-}  // namespace testing
 }  // namespace sgad
