@@ -36,6 +36,18 @@ RunSpec Spec(const std::string& sampler, int h, double drift, double beta = 40.0
   return s;
 }
 
+/// A PushT sweep that attaches to running processes and names no file (hashes and
+/// plans need no checkpoint then).
+RolloutConfig PushTWithoutFiles() {
+  RolloutConfig config;
+  config.task = "push_t";
+  config.spawn = false;
+  config.checkpoint.clear();
+  config.weak_checkpoint.clear();
+  config.policy_config.clear();
+  return config;
+}
+
 }  // namespace
 
 TEST_CASE("a sweep is samplers x horizons x drifts, with unique labels", "[rollout]") {
@@ -278,11 +290,7 @@ TEST_CASE("the driver acknowledges every END it takes, and a repeat of one, but 
 
 TEST_CASE("a configuration hash keeps its value when later settings sit at their defaults",
           "[rollout]") {
-  RolloutConfig config;
-  config.task = "push_t";
-  config.checkpoint.clear();
-  config.weak_checkpoint.clear();
-  config.policy_config.clear();
+  RolloutConfig config = PushTWithoutFiles();
   RunSpec spec;
   spec.sampler = SamplerConfig("selfgad", 1);
   spec.sampler.settings<SelfGadSettings>().beta = 250.0;
@@ -312,12 +320,7 @@ TEST_CASE("a configuration hash keeps its value when later settings sit at their
 }
 
 TEST_CASE("an added network delay needs spawn and a udpm sim_url of its own", "[rollout]") {
-  RolloutConfig config;
-  config.task = "push_t";
-  config.spawn = false;
-  config.checkpoint.clear();
-  config.weak_checkpoint.clear();
-  config.policy_config.clear();
+  RolloutConfig config = PushTWithoutFiles();
   config.lcm.url = "udpm://239.255.76.67:7667?ttl=0";
   config.network_delay_ms = 50;
   CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("rollout.network_delay_ms: needs spawn"));
@@ -342,12 +345,7 @@ namespace sgad {
 
 TEST_CASE("the planned hashes are one JSON line per configuration, as its episodes carry them",
           "[rollout]") {
-  RolloutConfig config;
-  config.task = "push_t";
-  config.spawn = false;
-  config.checkpoint.clear();
-  config.weak_checkpoint.clear();
-  config.policy_config.clear();
+  RolloutConfig config = PushTWithoutFiles();
   config.samplers = {SamplerConfig("random", 1), SamplerConfig("selfgad", 4)};
   config.samplers[1].settings<SelfGadSettings>().beta = 250.0;
   config.action_horizons = {1, 8};
