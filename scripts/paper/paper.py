@@ -379,12 +379,13 @@ def plot(fig, spec, fig_dir, rows):
     png = os.path.join(fig_dir, fig + ".png")
     n = len(panels)
     with open(gp, "w") as f:
-        f.write('set terminal pngcairo size %d,420 noenhanced\n' % (460 * n) if have_cairo() else
-                'set terminal png size %d,420 noenhanced\n' % (460 * n))
+        height = int(p.get("height", 420))
+        f.write('set terminal pngcairo size %d,%d noenhanced\n' % (460 * n, height) if have_cairo() else
+                'set terminal png size %d,%d noenhanced\n' % (460 * n, height))
         f.write('set output "%s"\n' % png)
         f.write('set multiplot layout 1,%d title "%s"\n' % (n, spec["title"]))
-        f.write('set xlabel "%s"\nset ylabel "%s"\nset key bottom right\nset grid\n' %
-                (p["xlabel"], p["ylabel"]))
+        f.write('set xlabel "%s"\nset ylabel "%s"\nset key %s\nset grid\n' %
+                (p["xlabel"], p["ylabel"], p.get("key", "bottom right")))
         f.write('set yrange [%s]\n' % p.get("yrange", "0:1"))
         if p.get("logx"):
             f.write("set logscale x 2\n")

@@ -1,11 +1,11 @@
-set terminal pngcairo size 920,420 noenhanced
+set terminal pngcairo size 920,640 noenhanced
 set output "results/paper/realtime/realtime.png"
 set multiplot layout 1,2 title "Inference delay d: samplers under a delayed chunk (PushT, h = 4)"
 set xlabel "inference delay d (control steps)"
 set ylabel "score (max coverage)"
-set key bottom right
+set key below maxrows 6 font ",9"
 set grid
-set yrange [0:1]
+set yrange [0.5:1]
 set title "drift 0"
 plot "results/paper/realtime/realtime.dat" index 0 using 1:2:3:4 with yerrorlines title "random", "results/paper/realtime/realtime.dat" index 1 using 1:2:3:4 with yerrorlines title "selfgad", "results/paper/realtime/realtime.dat" index 2 using 1:2:3:4 with yerrorlines title "selfgad, delay-aware", "results/paper/realtime/realtime.dat" index 3 using 1:2:3:4 with yerrorlines title "RTC", "results/paper/realtime/realtime.dat" index 4 using 1:2:3:4 with yerrorlines title "coherence (N=16)", "results/paper/realtime/realtime.dat" index 5 using 1:2:3:4 with yerrorlines title "BID (N=15)"
 set title "drift 1"
