@@ -269,11 +269,10 @@ bool Policy::SampleSplit(const Matrix& obs, const std::vector<uint64_t>& seeds,
   shards = std::min(shards, pool->size());
   if (shards <= 1) return false;
   const int dim = network_->shape().sample_dim();
+  // A malformed start is left to the unsplit run, which refuses it with the scheduler's
+  // own message (the same with any thread count).
   if (options.initial && (options.initial->rows() != dim || options.initial->cols() != batch)) {
-    throw std::invalid_argument("Policy: the initial sample is " +
-                                std::to_string(options.initial->rows()) + " x " +
-                                std::to_string(options.initial->cols()) + ", expected " +
-                                std::to_string(dim) + " x " + std::to_string(batch));
+    return false;
   }
   out->resize(dim, batch);
   const auto run = [&](int s) {

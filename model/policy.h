@@ -28,7 +28,7 @@ struct PolicyThreads;
 /// Threads. A batch is split into contiguous column shards, one per thread of the calling
 /// thread's budget: its OpenMP budget (omp_get_max_threads(), i.e. OMP_NUM_THREADS or
 /// omp_set_num_threads), at most the pool's size. Without a step hook, a batch of 9 or
-/// more columns is split once for the whole sampling run (shards of at least 5 columns:
+/// more columns is split once for the whole sampling run (shards of at least 4 columns:
 /// each shard runs the scheduler's whole loop on its own columns, so there is one
 /// fork-join per call, not one per denoising step). With a hook, which sees the whole
 /// batch at every step, a batch of 16 or more is split at every network evaluation
@@ -102,8 +102,9 @@ class Policy {
   /// Action normalizer (A dims).
   const Normalizer& action_normalizer() const { return action_normalizer_; }
   /// Network evaluations per sample that ran as column shards on several threads since
-  /// construction: a split sampling run adds the scheduler's evaluations(), a split
-  /// evaluation 1 (for tests and benchmarks). Thread-safe.
+  /// construction: a split sampling run adds the scheduler's evaluations() (the whole
+  /// schedule's count, also for a warm start that skips steps), a split evaluation 1 (for
+  /// tests and benchmarks). Thread-safe.
   int64_t parallel_evaluations() const;
 
  private:

@@ -571,6 +571,12 @@ struct RunProcesses {
   }
 };
 
+/// Whether two LCM URLs name the same transport, group and port (the options after '?',
+/// such as ttl, do not make another group).
+bool SameGroup(const std::string& a, const std::string& b) {
+  return a.substr(0, a.find('?')) == b.substr(0, b.find('?'));
+}
+
 std::vector<std::string> SimOverrides(const RolloutConfig& config, const RunSpec& spec,
                                       const std::string& drift_target) {
   std::vector<std::string> o = {
@@ -611,9 +617,9 @@ std::vector<PlannedRun> PlanRuns(const RolloutConfig& config) {
       throw ConfigError("rollout.sim_url: a udpm:// URL for the simulators is required with "
                         "network_delay_ms (got '" + config.sim_url + "')");
     }
-    if (config.sim_url == config.lcm.url) {
-      throw ConfigError("rollout.sim_url: must differ from lcm.url (" + config.lcm.url +
-                        "), or no message would cross the relay");
+    if (!config.lcm.url.empty() && SameGroup(config.sim_url, config.lcm.url)) {
+      throw ConfigError("rollout.sim_url: must be another group or port than lcm.url (" +
+                        config.lcm.url + "), or no message would cross the relay");
     }
   } else if (!config.sim_url.empty()) {
     throw ConfigError("rollout.sim_url: only used with network_delay_ms > 0");
@@ -765,6 +771,28 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
       pc.weak_checkpoint = config.weak_checkpoint;
       pc.server.sampler = spec.sampler;
       pc.server.service_id = "rollout-" + label;
+      if (config.network_delay_ms > 0) {
+        // First, so a bad URL stops the run before any other process starts, and the
+        // simulators' first messages find the relay listening.
+        if (SameGroup(config.sim_url, transport.url())) {
+          throw ConfigError("rollout.sim_url: " + config.sim_url + " is the runner's own LCM group (" +
+                            transport.url() + ")");
+        }
+        procs.relay = std::make_unique<ChildProcess>(
+            std::vector<std::string>{bin + "/sgad-relay", "--url", transport.url(), "--url", config.sim_url,
+                                     "--delay-ms", fmt::format("{}", config.network_delay_ms)},
+            (dir / "relay.log").string());
+        const auto relay_deadline = Clock::now() + ms(config.ready_timeout_s);
+        while (procs.relay->LogTail().find("relay ready") == std::string::npos) {
+          interrupted();
+          procs.Check();
+          if (Clock::now() > relay_deadline) {
+            throw RolloutError("sgad-relay did not get ready within ready_timeout_s; its log " +
+                               procs.relay->log_path() + ":\n" + procs.relay->LogTail());
+          }
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+      }
       WriteFile(dir / "policy.yaml", ConfigToYaml(pc));
       procs.policy = std::make_unique<ChildProcess>(
           std::vector<std::string>{bin + "/sgad-policy", "--config", (dir / "policy.yaml").string()},
@@ -780,15 +808,6 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
                               fmt::format("lcm.max_auth_sessions={}", config.lcm.max_auth_sessions)});
         }
         procs.logger = std::make_unique<ChildProcess>(logger_argv, (dir / "logger.log").string());
-      }
-      if (config.network_delay_ms > 0) {
-        if (config.sim_url == transport.url()) {
-          throw ConfigError("rollout.sim_url: must differ from the runner's LCM URL " + transport.url());
-        }
-        procs.relay = std::make_unique<ChildProcess>(
-            std::vector<std::string>{bin + "/sgad-relay", "--url", transport.url(), "--url", config.sim_url,
-                                     "--delay-ms", fmt::format("{}", config.network_delay_ms)},
-            (dir / "relay.log").string());
       }
       for (const std::string& id : clients) {
         SimNodeConfig sc;

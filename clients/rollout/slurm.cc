@@ -169,6 +169,7 @@ std::string ArrayScript(const RolloutConfig& config, const std::vector<SlurmShar
   out += "set -uo pipefail\n";
   out += "rollout=" + Quote(config.bin_dir + "/sgad-rollout") + "\n";
   out += "network=" + s.network + "\n";
+  out += fmt::format("delayed={}\n", config.network_delay_ms > 0 ? 1 : 0);
   out += "shards=(\n";
   for (size_t i = 0; i < todo.size(); ++i) {
     const SlurmShard& sh = shards[static_cast<size_t>(todo[i])];
@@ -184,6 +185,7 @@ job="${SLURM_ARRAY_JOB_ID:-$SLURM_JOB_ID}_$task"
 echo "== job $job on $(hostname) at $(date -u +%FT%TZ)"
 echo "running job $job on $(hostname) since $(date -u +%FT%TZ)" >"$dir/status"
 url='udpm://239.255.76.67:7667?ttl=0'
+sets=()
 ns=()
 if [ "$network" != host ] && unshare -n true 2>/dev/null; then
   ns=(unshare -n)
@@ -197,16 +199,20 @@ fi
 if [ ${#ns[@]} -eq 0 ]; then
   # The node's own network: udpm ttl=0 stays on this host; a port of this job keeps
   # shards sharing the node apart.
-  url="udpm://239.255.76.67:$((20000 + ${SLURM_JOB_ID:-0} % 40000))?ttl=0"
-  echo "sgad-rollout shard: no private network namespace here (network=$network); using the node's network, $url"
+  port=$((20000 + ${SLURM_JOB_ID:-0} % 40000))
+  url="udpm://239.255.76.67:$port?ttl=0"
+  # With an added network delay the simulators' group gets a port of this job too.
+  [ "$delayed" -eq 1 ] && sets=(--set "sim_url=udpm://239.255.76.68:$((port + 1))?ttl=0")
+  echo "sgad-rollout shard: no private network namespace here (network=$network); using the node's network, $url ${sets[*]}"
 fi
+sets+=(--set "lcm.url=$url")
 term=0
 trap 'term=1' TERM
 if [ ${#ns[@]} -gt 0 ]; then
   "${ns[@]}" sh -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && exec "$@"' shard \
-    "$rollout" --config "$dir/shard.yaml" --set "lcm.url=$url"
+    "$rollout" --config "$dir/shard.yaml" "${sets[@]}"
 else
-  "$rollout" --config "$dir/shard.yaml" --set "lcm.url=$url"
+  "$rollout" --config "$dir/shard.yaml" "${sets[@]}"
 fi
 rc=$?
 how="exit $rc"

@@ -6,8 +6,15 @@
 # orientation keys dropped (random yaws the expert never uses; the best MLP run used the
 # same), DDPM, 100 steps, squaredcos_cap_v2, epsilon prediction, lr 5e-4 (untuned).
 #   sgad-train --config configs/policy/block_push_unet_ddpm.yaml --dataset <demos> --out <ckpt>
-# Measured: not yet (static BlockPush, random sampler, h = 8, 50 episodes,
-# configs/rollout/block_push_static.yaml; the bar is p2 >= 0.70).
+# Measured (static BlockPush, random sampler, h = 8, 50 episodes,
+# configs/rollout/block_push_static.yaml via sudo scripts/measure_models.sh --task block_push
+# --models <dir with the checkpoint as block_push_strong.h5> --only strong), 2026-12-22:
+#   step 10000: score 0.040 +- 0.039, p2 0.00 [0.00, 0.07];
+#   step 20000 (this file's end): score 0.060 +- 0.055, p2 0.02 [0.00, 0.10], 0 diverged.
+# BELOW THE BAR (p2 0.70), and no better than the residual MLP's best run (p2 0.02 at 40000
+# steps on the same demonstrations): the denoiser's form is not what keeps BlockPush from
+# its modes. Not yet checked: whether the mode a demonstration takes (which block first,
+# which target) is visible in the observation at all, or only in the expert's seed.
 policy:
   obs_horizon: 2
   horizon: 16

@@ -205,7 +205,13 @@ std::vector<SamplerResult> Sampler::Decide(const std::vector<SamplerRequest>& re
   const PolicyConfig& c = strong_.config();
   std::vector<std::vector<Eigen::VectorXf>> trajectories;
   std::vector<std::vector<Eigen::MatrixXd>> strong, weak;
+  const int budget = omp_in_parallel() ? 1 : omp_get_max_threads();
+  // Inside a share of the pool below, each draw gets half of the caller's budget (the
+  // strong one the larger half), so both together use what one would have used.
+  const int share_budget[2] = {budget - budget / 2, budget / 2};
+  bool concurrent = false;
   const auto draw = [&](int which) {
+    if (concurrent) omp_set_num_threads(share_budget[which]);  // the pool restores it after
     if (which == 0) {
       strong = Draw(strong_, requests, kStrongStream, traits_.guides, traits_.warm_starts,
                     &trajectories);
@@ -214,15 +220,18 @@ std::vector<SamplerResult> Sampler::Decide(const std::vector<SamplerRequest>& re
     }
   };
   bool drawn = false;
-  if (traits_.needs_weak && !omp_in_parallel() && omp_get_max_threads() >= 2) {
-    // One thread each (a share's thread budget is one): the two draws are the same size.
+  if (traits_.needs_weak && budget >= 2) {
+    // The two draws are the same size: one thread each on two cores, half the budget each
+    // on more.
     WorkerPool* pool = nullptr;
     {
       std::lock_guard<std::mutex> lock(pool_mu_);
       if (!pool_) pool_ = std::make_unique<WorkerPool>(1);
       pool = pool_.get();
     }
+    concurrent = true;
     drawn = pool->TryRun(2, draw);
+    concurrent = false;
   }
   if (!drawn) {
     draw(0);

@@ -130,8 +130,9 @@ constexpr double kDefaultCoherenceDecay = 0.5;
 /// A configured sampler over a strong policy (and a weak one for samplers that need it):
 /// draws every request's candidates in one batched evaluation per policy and lets the
 /// named plug-in choose. With a weak policy and a thread budget (omp_get_max_threads) of
-/// two or more, the strong and the weak draws run at once, one thread each, on a worker
-/// pool the sampler starts at its first such decision; otherwise one after the other,
+/// two or more, the strong and the weak draws run at once on a worker pool the sampler
+/// starts at its first such decision, each with half the budget (one thread each on two
+/// cores; each policy splits its own draw over its half); otherwise one after the other,
 /// each split by the policy itself. Either way the candidates have the same bits. Decide
 /// is const and thread-safe (policies are only read); the policies must outlive it.
 class Sampler {

@@ -126,8 +126,9 @@ std::vector<SamplerResult> PolicyServer::DecideSplit(const std::vector<SamplerRe
                                                                n / kMinShareRequests))
                            : 1;
   if (shares <= 1) {
-    // One share: the caller decides the whole batch, and the policy may split its columns
-    // over up to server.threads threads of its own pool (this pool's workers sleep).
+    // One share: the caller decides the whole batch with a budget of server.threads
+    // threads, which the sampler and the policies split among their own pools (this
+    // pool's workers sleep).
     const ThreadBudgetScope budget(threads_);
     return sampler_.Decide(requests);
   }

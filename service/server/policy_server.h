@@ -115,9 +115,10 @@ class PolicyServer {
   /// batch of n >= 8 requests (with T > 1) is split by requests into min(T, n / 4)
   /// shares, run by the calling thread and the server's T - 1 workers, each share's
   /// policy evaluation on the thread that runs it; a smaller batch is decided on the
-  /// calling thread, whose policy splits its columns over up to T threads of the policy's
-  /// own pool. Either way at most T threads compute, and the split never changes a
-  /// chunk's bits. Call again while pending() > 0.
+  /// calling thread with a budget of T threads: the sampler draws a weak policy's
+  /// candidates beside the strong ones (half the budget each), and each policy splits its
+  /// columns over its budget in its own pool. Either way at most T threads compute, and
+  /// the split never changes a chunk's bits. Call again while pending() > 0.
   /// `now_utime` (microseconds since the Unix epoch) is the batch's start; the latency
   /// counts from each decision's arrival to the end of the evaluation.
   std::vector<ChunkOutput> Serve(int64_t now_utime);

@@ -195,7 +195,8 @@ std::vector<Eigen::MatrixXd> PushTHistories(const Policy& policy, int n) {
 TEST_CASE("One and two threads give bitwise-equal chunks for DDPM and DDIM at odd batch sizes") {
   // The committed PushT model (its layers are wide enough that a shard's columns run the
   // padded edge blocks of the kernels), sampled at batch sizes that split into unequal,
-  // odd shards. With two threads every network evaluation must run on the pool.
+  // odd shards. With two threads the whole run is split (hook-free sampling), so every
+  // network evaluation of it counts as parallel.
   Policy policy = Policy::Load(SGAD_SOURCE_DIR "/models/pusht_strong.h5");
   const auto histories = PushTHistories(policy, 49);
   const int before = omp_get_max_threads();
@@ -228,6 +229,54 @@ TEST_CASE("One and two threads give bitwise-equal chunks for DDPM and DDIM at od
     }
   }
   omp_set_num_threads(before);
+}
+
+TEST_CASE("A warm-started run split across two threads gives the bits of one thread") {
+  // Batches of 9 to 15 split only as whole runs; a warm start's initial sample, its first
+  // step and its noising must be sliced with the columns. Checked for every scheduler
+  // type, noised and not, and a malformed start is refused alike on one and two threads.
+  const int before = omp_get_max_threads();
+  for (const std::string scheduler : {"ddim", "edm", "flow"}) {
+    const Policy policy = MakePolicy(scheduler);
+    for (const bool noise : {false, true}) {
+      for (const size_t batch : {9u, 12u, 15u}) {
+        CAPTURE(scheduler, noise, batch);
+        const auto obs = Histories(static_cast<int>(batch));
+        std::vector<uint64_t> seeds(batch);
+        std::vector<Eigen::MatrixXd> priors;
+        for (size_t i = 0; i < batch; ++i) {
+          seeds[i] = 900 + 3 * i;
+          Eigen::MatrixXd prior(2, 4);
+          prior << 10 + i, 20, 30, 40, 150, 150 - i, 150, 150;
+          priors.push_back(prior);
+        }
+        const Matrix init = policy.NormalizeChunks(priors);
+        SampleOptions opts;
+        opts.initial = &init;
+        opts.first_step = policy.scheduler().num_steps() / 2;
+        opts.noise_initial = noise;
+        omp_set_num_threads(1);
+        const auto one = policy.Sample(obs, seeds, opts);
+        omp_set_num_threads(2);
+        const int64_t p0 = policy.parallel_evaluations();
+        const auto two = policy.Sample(obs, seeds, opts);
+        CHECK(policy.parallel_evaluations() > p0);
+        omp_set_num_threads(before);
+        REQUIRE(one.size() == batch);
+        for (size_t i = 0; i < batch; ++i) CHECK(one[i] == two[i]);  // bitwise
+      }
+    }
+    const Matrix wrong = Matrix::Zero(3, 12);
+    SampleOptions bad;
+    bad.initial = &wrong;
+    std::vector<uint64_t> seeds(12, 1);
+    for (const int threads : {1, 2}) {
+      CAPTURE(scheduler, threads);
+      omp_set_num_threads(threads);
+      CHECK_THROWS_WITH(policy.Sample(Histories(12), seeds, bad), Catch::Contains("initial sample is 3 x 12"));
+      omp_set_num_threads(before);
+    }
+  }
 }
 
 TEST_CASE("Callers sampling one policy at once get the bits of one caller and never wait forever") {

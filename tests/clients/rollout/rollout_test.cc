@@ -330,11 +330,14 @@ TEST_CASE("an added network delay needs spawn and a udpm sim_url of its own", "[
   config.sim_url = "memq://";
   CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("rollout.sim_url: a udpm:// URL"));
   config.sim_url = config.lcm.url;
-  CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("must differ from lcm.url"));
+  CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("must be another group or port than lcm.url"));
+  config.sim_url = "udpm://239.255.76.67:7667";  // the same group; only the options differ
+  CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("must be another group or port than lcm.url"));
   config.sim_url = "udpm://239.255.76.68:7668?ttl=0";
   CHECK(PlanRuns(config).size() == 1);
   config.network_delay_ms = 0;
   CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("rollout.sim_url: only used with network_delay_ms"));
+  config.sim_url.clear();
   config.network_delay_ms = -1;
   CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("network_delay_ms"));
 }
