@@ -12,10 +12,13 @@
 #   step 10000: success 0.28 [0.17, 0.42] (the residual MLP: 0.02 at 8000 steps, 0.22 at
 #   30000, 0.42 at 80000);
 #   step 20000 (this file's end): success 0.56 [0.42, 0.69], 0 diverged. BELOW THE BAR (0.70),
-#   but above every residual-MLP run, at a quarter of the MLP's best run's steps; success
-#   doubled from step 10000 to 20000, so a longer run (train.num_steps 40000 or more; the
-#   learning-rate schedule spans num_steps, so that is a new run, not a resumed one) is
-#   the next thing to try, then Square medium/high, BlockPush and Kitchen on this network.
+#   but above every residual-MLP run, at a quarter of the MLP's best run's steps.
+# Then a new run with --set train.num_steps=40000 (the learning-rate schedule spans
+# num_steps), measured the same way, 2026-12-22: step 20000 success 0.56 [0.42, 0.69],
+# step 30000 0.52 [0.39, 0.65], step 40000 0.66 [0.52, 0.78], 0 diverged. Still below the
+# bar, and the 50-episode intervals overlap from step 20000 on: more steps of this width
+# add little. Next: a wider U-Net ([64, 128, 256], about 4x the cost) or more
+# demonstrations.
 # Training runs at 2 to 10 steps/s on this 2-core machine (10 alone, about 2.5 beside a
 # sweep and a build): 20000 steps take 35 minutes to 2 hours.
 policy:
