@@ -8,6 +8,7 @@
 
 #include "common/robomimic/robomimic.h"
 #include "common/stats/stats.h"
+#include "simulator/perturbation.h"
 #include "simulator/registry.h"
 
 namespace sgad {
@@ -23,11 +24,15 @@ uint64_t SplitMix64(uint64_t x) {
 /// Appends `v` as row `row` of `m` (which has enough rows and v.size() columns).
 void SetRow(RowMatrix& m, Eigen::Index row, const Eigen::VectorXd& v) { m.row(row) = v.transpose(); }
 
-/// Records one expert episode into `episode`; returns whether it succeeded.
+/// Records one expert episode into `episode`; returns whether it succeeded. The task
+/// executes noise.Apply(expert action), with draws from `noise_seed`; the recorded action
+/// stays the expert's.
 bool RollOut(Task& task, Expert& expert, uint64_t task_seed, uint64_t expert_seed,
-             RobomimicEpisode& episode) {
+             ActionNoise& noise, uint64_t noise_seed, RobomimicEpisode& episode) {
   task.Reset(task_seed);
   expert.Reset(expert_seed);
+  noise.Reset();
+  std::mt19937_64 noise_rng(noise_seed);
   const int horizon = task.Horizon();
   const std::vector<ObsKey> keys = task.ObservationKeys();
   RowMatrix actions(horizon, task.ActionSize());
@@ -40,7 +45,7 @@ bool RollOut(Task& task, Expert& expert, uint64_t task_seed, uint64_t expert_see
     const Eigen::VectorXd action = expert.Act();
     SetRow(obs, n, task.Observation());
     SetRow(states, n, task.State());
-    const StepResult r = task.Step(action);
+    const StepResult r = task.Step(noise.Apply(action, noise_rng));
     SetRow(actions, n, action.cwiseMax(task.ActionLow()).cwiseMin(task.ActionHigh()));
     SetRow(next_obs, n, task.Observation());
     rewards[n] = r.reward;
@@ -102,11 +107,16 @@ DemosSummary GenerateDemos(const DemosConfig& config, const DemosProgress& progr
   ValidateConfig(config);
   std::unique_ptr<Task> task = MakeTask(config.task, config.task_config);
   std::unique_ptr<Expert> expert = MakeExpert(*task, config.expert);
+  ActionNoise noise(config.action_noise, task->ActionLow(), task->ActionHigh());
   std::unique_ptr<RobomimicWriter> writer;
   if (!config.out.empty()) {
     writer = std::make_unique<RobomimicWriter>(config.out, task->EnvArgsJson());
     writer->SetDataAttribute("generator", std::string("sgad-demos"));
     if (expert->UsesVariance()) writer->SetDataAttribute("expert_variance", config.expert.variance);
+    if (config.action_noise.type != "none") {
+      writer->SetDataAttribute("action_noise", config.action_noise.type);
+      writer->SetDataAttribute("action_noise_sigma", config.action_noise.sigma);
+    }
   }
   DemosSummary summary;
   summary.task = config.task;
@@ -114,7 +124,8 @@ DemosSummary GenerateDemos(const DemosConfig& config, const DemosProgress& progr
   const uint64_t base = static_cast<uint64_t>(config.seed);
   for (int i = 0; i < config.episodes; ++i) {
     RobomimicEpisode episode;
-    const bool ok = RollOut(*task, *expert, DeriveSeed(base, i, 0), DeriveSeed(base, i, 1), episode);
+    const bool ok = RollOut(*task, *expert, DeriveSeed(base, i, 0), DeriveSeed(base, i, 1), noise,
+                            DeriveSeed(base, i, 3), episode);
     ++summary.attempted;
     score_sum += task->Score();
     summary.stages_at_least.resize(task->NumStages(), 0);

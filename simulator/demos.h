@@ -12,6 +12,7 @@
 #include "common/config/config.h"
 #include "simulator/expert.h"
 #include "simulator/task.h"
+#include "simulator/task_config.h"
 
 namespace sgad {
 
@@ -24,6 +25,13 @@ struct DemosConfig {
   double valid_fraction = 0.1;    ///< share of kept demos listed in mask/valid
   TaskConfig task_config;         ///< drift and horizon
   ExpertConfig expert;            ///< variance level and mode balance
+  /// Noise injected into the executed actions (DART-style; sigma a fraction of each
+  /// action dimension's half-range, as the simulator's inference-time noise): the task
+  /// steps with the expert's action plus noise, while the dataset records the expert's
+  /// own clipped action, so a policy trained on it sees states off the expert's path
+  /// labelled with the expert's correction. Type "none" (the default): none. Drawn per
+  /// episode from a seed of its own.
+  ActionNoiseConfig action_noise;
 
   template <typename Archive>
   void Visit(Archive& a) {
@@ -34,6 +42,7 @@ struct DemosConfig {
     a.Field("valid_fraction", valid_fraction, InRange(0.0, 0.9));
     a.Field("task_config", task_config);
     a.Field("expert", expert);
+    a.Field("action_noise", action_noise);
   }
 };
 
@@ -67,7 +76,8 @@ uint64_t DeriveSeed(uint64_t base, uint64_t index, uint64_t stream);
 /// Runs the demo generation described by `config`, writing `config.out` (if set) with
 /// the kept episodes, env_args, mask/train and mask/valid, the attributes "mode"
 /// (string) and "seed" (uint64, the task seed) per demo, and on `data` "generator" and,
-/// for experts with a variance knob only, "expert_variance". Throws on bad config or I/O
+/// for experts with a variance knob only, "expert_variance", and with action noise,
+/// "action_noise" (its type) and "action_noise_sigma" (double). Throws on bad config or I/O
 /// errors. Not thread-safe.
 DemosSummary GenerateDemos(const DemosConfig& config, const DemosProgress& progress = {});
 

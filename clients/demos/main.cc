@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
   std::string task, variance, out, drift_target, task_config;
   int episodes = 0;
   int64_t seed = 0;
-  double drift = 0.0;
+  double drift = 0.0, action_noise = 0.0;
   bool quiet = false;
   app.add_option("--task", task, "task name (" + [] {
     std::string s;
@@ -52,6 +52,11 @@ int main(int argc, char** argv) {
                  "drift target (default: the task's first, e.g. goal for push_t)");
   app.add_option("--task-config", task_config, "task YAML (configs/tasks/*.yaml: drift, horizon)")
       ->check(CLI::ExistingFile);
+  app.add_option("--action-noise", action_noise,
+                 "Gaussian noise on the executed actions, std as a fraction of each action's "
+                 "half-range (the dataset keeps the expert's action; default 0; a config's "
+                 "action_noise also offers correlated noise)")
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--out", out, "output HDF5 path (omit to only measure)");
   app.add_flag("--quiet", quiet, "no progress bar");
   return tool.Run(argc, argv, [&] {
@@ -61,6 +66,10 @@ int main(int argc, char** argv) {
     if (app.count("--seed")) config.seed = seed;
     if (!variance.empty()) config.expert.variance = variance;
     if (!out.empty()) config.out = out;
+    if (app.count("--action-noise")) {
+      config.action_noise.type = action_noise > 0.0 ? "gaussian" : "none";
+      config.action_noise.sigma = action_noise;
+    }
     if (!task_config.empty()) config.task_config = sgad::LoadConfig<sgad::TaskConfig>(task_config);
     if (app.count("--drift")) {
       if (drift_target.empty()) {

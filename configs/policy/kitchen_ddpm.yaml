@@ -1,15 +1,31 @@
 # Franka Kitchen (floating gripper, four sub-tasks per episode in any order) diffusion
-# policy: the PushT recipe (residual-MLP denoiser; DDPM, 100 steps, squaredcos_cap_v2,
-# epsilon prediction) on the Kitchen observation (22: eef pos, eef quat, finger qpos,
-# the six joint objects' states, the kettle's pose). The models in models/ are this
-# config on 300 scripted demonstrations at variance low (microwave, kettle, light switch,
-# slide cabinet, in all 24 orders) (scripts/train_models.sh --task kitchen); the weak
-# model is the run stopped at step 1000.
+# policy with the conditional 1-D temporal U-Net denoiser (network type unet1d) at the
+# width two cores can train: down_dims [32, 64, 128], kernel 5, 8 groups. DDPM, 100 steps,
+# squaredcos_cap_v2, epsilon prediction, lr 5e-4 (untuned), obs_min_range 0.1 (the narrow
+# quaternion dimensions). The Kitchen observation (22: eef pos, eef quat, finger qpos, the
+# six joint objects' states, the kettle's pose). The models in models/ are this config on
+# 300 scripted demonstrations at variance low (microwave, kettle, light switch, slide
+# cabinet, in all 24 orders; sgad-demos --task kitchen --variance low --episodes 300
+# --seed 1), from scripts/train_models.sh --task kitchen; the weak model is the run
+# stopped at step 1000.
+#   sgad-train --config configs/policy/kitchen_ddpm.yaml --dataset <demos> --out <ckpt>
+# Measured (static Kitchen, random sampler, h = 8, 50 episodes,
+# configs/rollout/kitchen_static.yaml via sudo scripts/measure_models.sh --task kitchen;
+# score = sub-tasks completed / 4, success = p4), 2026-12-22:
+#   step 20000 (strong, this file's end): score 0.905 +- 0.052, p4 0.74 [0.60, 0.84],
+#   0 diverged. Meets the bar (p4 >= 0.60).
+#   step 1000 (weak): score 0.300 +- 0.063, p4 0.00 [0.00, 0.07]: 44 points lower in score.
+# Every residual MLP below averaged the four first sub-tasks (p4 0.00 to 0.02); this
+# U-Net, on the same demonstrations, completes all four in 74% of episodes.
+#
+# Before: the residual MLP (hidden_dim 256, num_blocks 3, time_embed_dim 64; 12000 steps,
+# checkpoint_every 2000), on the same demonstrations. Its notes:
+# (the PushT recipe; weak model at step 1000 as here).
 # Measured (validation loss; static Kitchen, random sampler, h=8, 50 episodes,
 # configs/rollout/kitchen_static.yaml; score = sub-tasks completed / 4, success = p4):
 # step 1000 (weak) val 0.125 (step 2000), score 0.230 +- 0.055, p4 0.00 [0.00, 0.07];
-# step 12000 (this file's end) val 0.063, score 0.240 +- 0.048, p4 0.00 [0.00, 0.07].
-# BELOW THE BAR (p4 0.60), so no Kitchen model is committed: the policy completes about
+# step 12000 (that run's end) val 0.063, score 0.240 +- 0.048, p4 0.00 [0.00, 0.07].
+# BELOW THE BAR (p4 0.60): the policy completes about
 # one sub-task per episode, as early in training as at its end.
 # Checked afterwards (no mismatch found): the demonstrations' actions replayed open-loop
 # through the simulator reproduce all 300 successes; no eef quaternion sign flips in the
@@ -42,17 +58,18 @@ policy:
   horizon: 16
   action_horizon: 8
   obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_qpos, object_qpos, kettle_pose]
-  network: {type: residual_mlp, hidden_dim: 256, num_blocks: 3, time_embed_dim: 64}
+  network: {type: unet1d, time_embed_dim: 64, down_dims: [32, 64, 128], kernel_size: 5, n_groups: 8}
   scheduler:
     type: ddpm
     diffusion: {num_train_steps: 100, beta_schedule: squaredcos_cap_v2, clip_sample: true, ddim_steps: 10, ddim_eta: 0.0}
 train:
-  num_steps: 12000
+  num_steps: 20000
   batch_size: 256
   warmup_steps: 500
   seed: 0
   val_ratio: 0.02
   val_every: 1000
-  checkpoint_every: 2000
+  checkpoint_every: 1000
+  obs_min_range: 0.1
   optimizer: {lr: 5.0e-4, beta1: 0.95, beta2: 0.999, eps: 1.0e-8, weight_decay: 1.0e-6}
   ema: {power: 0.75, inv_gamma: 1.0, min_decay: 0.0, max_decay: 0.9999}

@@ -9,6 +9,7 @@
 
 #include "common/robomimic/robomimic.h"
 #include "simulator/registry.h"
+#include "simulator/tasks/block_push/block_push.h"
 #include "tests/simulator/demos_test_support.h"
 
 namespace sgad {
@@ -101,6 +102,59 @@ TEST_CASE("Demos of an expert with a variance knob record its level", "[demos][r
   std::remove(path.c_str());
 }
 
+TEST_CASE("Action noise perturbs what runs, not what is recorded", "[demos][robomimic]") {
+  // BlockPush moves its effector target by the clipped action each step, so the
+  // executed action is next_obs - obs of effector_target_translation.
+  auto executed_minus_recorded = [](const RobomimicEpisode& e) {
+    const RowMatrix& target = e.obs.at("effector_target_translation");
+    const RowMatrix& next = e.next_obs.at("effector_target_translation");
+    return (next - target - e.actions).cwiseAbs().maxCoeff();
+  };
+  auto read_all = [](const std::string& path) {
+    RobomimicReader reader(path);
+    std::vector<RobomimicEpisode> episodes;
+    for (const std::string& name : reader.DemoNames()) episodes.push_back(reader.ReadEpisode(name));
+    return episodes;
+  };
+  DemosConfig config = TestDemosConfig("block_push", 4, 5);
+  const std::string path = config.out;
+  GenerateDemos(config);
+  const std::vector<RobomimicEpisode> clean = read_all(path);
+  {
+    const RobomimicReader reader(path);
+    const std::vector<std::string> attrs = reader.DataAttributeNames();
+    CHECK(std::count(attrs.begin(), attrs.end(), "action_noise") == 0);
+    CHECK(std::count(attrs.begin(), attrs.end(), "action_noise_sigma") == 0);
+  }
+  REQUIRE(!clean.empty());
+  for (const RobomimicEpisode& e : clean) CHECK(executed_minus_recorded(e) < 1e-12);
+
+  config.action_noise.type = "gaussian";
+  config.action_noise.sigma = 0.3;
+  const DemosSummary summary = GenerateDemos(config);
+  REQUIRE(summary.succeeded >= 1);
+  const std::vector<RobomimicEpisode> noisy = read_all(path);
+  {
+    const RobomimicReader reader(path);
+    CHECK(reader.DataAttribute("action_noise") == "gaussian");
+    CHECK(reader.TypedDataAttribute("action_noise_sigma") == AttributeValue(0.3));
+  }
+  for (const RobomimicEpisode& e : noisy) {
+    CHECK(executed_minus_recorded(e) > 1e-3);  // 0.3 half-ranges is 9 mm of noise a step
+    CHECK(e.actions.cwiseAbs().maxCoeff() <= kBlockPushMaxStep);
+  }
+  CHECK(noisy.front().obs.at("block_translation") != clean.front().obs.at("block_translation"));
+  // Seeded: the same config gives the same file contents.
+  GenerateDemos(config);
+  const std::vector<RobomimicEpisode> again = read_all(path);
+  REQUIRE(again.size() == noisy.size());
+  for (size_t i = 0; i < again.size(); ++i) {
+    CHECK(again[i].actions == noisy[i].actions);
+    CHECK(again[i].obs.at("block_translation") == noisy[i].obs.at("block_translation"));
+  }
+  std::remove(path.c_str());
+}
+
 TEST_CASE("Demo generation rejects bad configs", "[demos]") {
   DemosConfig config;
   config.task = "nope";
@@ -108,6 +162,10 @@ TEST_CASE("Demo generation rejects bad configs", "[demos]") {
   config.task = "push_t";
   config.episodes = 0;
   CHECK_THROWS_AS(GenerateDemos(config), ConfigError);
+  config.episodes = 1;
+  config.action_noise.type = "gaussian";
+  config.action_noise.sigma = -0.1;
+  CHECK_THROWS_WITH(GenerateDemos(config), Catch::Contains("sigma"));
 }
 
 }  // namespace
