@@ -112,6 +112,9 @@ LcmBenchRow Summarize(int n, const std::vector<Sample>& samples, double wall_s) 
   return row;
 }
 
+/// One publish-lane setting: a service with `lanes` send lanes, every client count.
+std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Policy& policy, int lanes);
+
 }  // namespace
 
 std::string LcmBenchRow::ToJson(const std::string& url) const {
@@ -130,6 +133,7 @@ std::string LcmBenchRow::ToJson(const std::string& url) const {
                        {"batch_max", batch_max},
                        {"whole_rounds", RoundTo(whole_rounds, 3)},
                        {"load1", RoundTo(load1, 2)},
+                       {"publish_lanes", publish_lanes},
                        {"url", url}});
 }
 
@@ -163,9 +167,24 @@ std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options) {
   SGAD_THROW_UNLESS(policy.config().obs_dim == kObsDim,
                     fmt::format("lcm bench: the policy observes {} values; the bench sends PushT's {}",
                                 policy.config().obs_dim, kObsDim));
+  for (int lanes : options.publish_lanes) {
+    SGAD_THROW_UNLESS(lanes >= 1 && lanes <= 16,
+                      fmt::format("lcm bench: publish lanes {} is not in 1..16", lanes));
+  }
+  std::vector<LcmBenchRow> rows;
+  for (int lanes : options.publish_lanes) {
+    for (LcmBenchRow& row : RunWithLanes(options, policy, lanes)) rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+namespace {
+
+std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Policy& policy, int lanes) {
   PolicyNodeConfig node_config;
   node_config.lcm.url = options.url;
   node_config.lcm.queue_capacity = 4096;
+  node_config.lcm.publish_lanes = lanes;
   node_config.server.service_id = "sgad-bench";
   node_config.server.max_batch = options.max_batch;
   Transport service_transport(node_config.lcm);
@@ -260,6 +279,7 @@ std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options) {
       timing = false;
       const double wall = std::chrono::duration<double>(Clock::now() - timed_start).count();
       rows.push_back(Summarize(n, samples, wall));
+      rows.back().publish_lanes = service_transport.publish_lanes();
     }
   } catch (...) {
     stop = true;
@@ -270,6 +290,8 @@ std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options) {
   service.join();
   return rows;
 }
+
+}  // namespace
 
 std::string SyscallCost::ToJson() const {
   return JsonLine(Json{{"bench", "syscall"},
@@ -336,10 +358,10 @@ void PrintLcmBench(const SyscallCost& cost, const std::vector<LcmBenchRow>& rows
     } else {
       out << fmt::format("{:>3} clients: obs->chunk median {:>8.1f} us, p99 {:>8.1f} us; compute {:>8.1f} us; "
                          "overhead median {:>7.1f} us, p99 {:>7.1f} us; {:>7.1f} chunks/s; "
-                         "{:.1f} decisions per batch ({}..{}, {:.0f}% whole rounds)\n",
+                         "{:.1f} decisions per batch ({}..{}, {:.0f}% whole rounds); {} publish lane(s)\n",
                          r.clients, r.median_us, r.p99_us, r.compute_median_us, r.overhead_median_us,
                          r.overhead_p99_us, r.chunks_per_s, r.batch_mean, r.batch_min, r.batch_max,
-                         100 * r.whole_rounds);
+                         100 * r.whole_rounds, r.publish_lanes);
     }
   }
 }

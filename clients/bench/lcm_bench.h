@@ -27,6 +27,8 @@ struct LcmBenchOptions {
   std::string scheduler = "ddim";  ///< sample with this scheduler (empty: the policy's own)
   uint64_t seed = 1;    ///< seeds the untrained network
   int max_batch = 64;   ///< the service's server.max_batch
+  /// The service's lcm.publish_lanes, each measured in turn (every client count).
+  std::vector<int> publish_lanes = {1};
   /// A chunk not received this long after its observation was published counts as lost,
   /// and the benchmark fails, milliseconds.
   int chunk_timeout_ms = 2000;
@@ -51,6 +53,7 @@ struct LcmBenchRow {
   int batch_max = 0;         ///< largest batch a timed chunk came from
   double whole_rounds = 0;   ///< share of timed chunks whose batch held every client
   double load1 = 0;          ///< the 1-minute load average when the count finished
+  int publish_lanes = 1;     ///< the service's LCM send lanes (lcm.publish_lanes)
   /// One JSON line: bench "lcm", every field above and the url.
   std::string ToJson(const std::string& url) const;
 };

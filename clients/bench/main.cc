@@ -106,6 +106,9 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   lcm->add_option("--scheduler", lcm_options.scheduler, "sampling scheduler (empty: the policy's own)")
       ->capture_default_str();
+  lcm->add_option("--publish-lanes", lcm_options.publish_lanes,
+                  "the service's lcm.publish_lanes, each measured in turn")
+      ->capture_default_str();
   lcm->add_option("--max-batch", lcm_options.max_batch, "the service's server.max_batch")
       ->check(CLI::Range(1, 4096))
       ->capture_default_str();

@@ -27,6 +27,11 @@ struct LcmConfig {
   /// With a key: sending sessions (processes) each subscription remembers for replay
   /// detection before the least recently heard one is evicted.
   int max_auth_sessions = 256;
+  /// udpm:// only: LCM connections that send. LCM serializes the sends of one connection,
+  /// so with N lanes up to N threads publish at once (Transport::Publish picks a free
+  /// lane); lanes after the first only send and never receive. Other providers use one
+  /// (memq:// delivers only within its own connection).
+  int publish_lanes = 1;
 
   /// Lists the fields for config loading (common/config/config.h).
   template <typename Archive>
@@ -36,6 +41,7 @@ struct LcmConfig {
     a.Field("key_file", key_file);
     a.Field("max_clock_skew_s", max_clock_skew_s, InRange(0.001, 86400.0));
     a.Field("max_auth_sessions", max_auth_sessions, InRange(1, 1 << 20));
+    a.Field("publish_lanes", publish_lanes, InRange(1, 16));
   }
 };
 

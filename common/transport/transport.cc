@@ -90,6 +90,17 @@ class LcmSession {
     }
     fd_ = lcm_.getFileno();
     if (fd_ < 0) throw TransportError(fmt::format("LCM at '{}' has no file descriptor", url_));
+    // Send-only connections: never subscribed, so LCM opens no receive socket for them.
+    const int lanes = url_.rfind("udpm://", 0) == 0 ? config.publish_lanes : 1;
+    lane_mutex_ = std::make_unique<std::mutex[]>(static_cast<size_t>(lanes));
+    lanes_.push_back(&lcm_);
+    for (int i = 1; i < lanes; ++i) {
+      extra_lanes_.push_back(std::make_unique<lcm::LCM>(url_));
+      if (!extra_lanes_.back()->good()) {
+        throw TransportError(fmt::format("cannot open publish lane {} of LCM at '{}'", i, url_));
+      }
+      lanes_.push_back(extra_lanes_.back().get());
+    }
   }
 
   ~LcmSession() {
@@ -121,12 +132,16 @@ class LcmSession {
       data = sealed.data();
       size = sealed.size();
     }
-    if (lcm_.publish(channel, data, static_cast<unsigned int>(size)) != 0) {
-      ++publish_errors_;
-      return false;
+    // The first free lane; if every lane is sending, wait for the first.
+    for (size_t i = 0; i < lanes_.size(); ++i) {
+      std::unique_lock<std::mutex> lock(lane_mutex_[i], std::try_to_lock);
+      if (lock.owns_lock()) return Send(*lanes_[i], channel, data, size);
     }
-    return true;
+    std::lock_guard<std::mutex> lock(lane_mutex_[0]);
+    return Send(*lanes_[0], channel, data, size);
   }
+
+  int publish_lanes() const { return static_cast<int>(lanes_.size()); }
 
   SubscriptionId Subscribe(const std::string& channel, RawHandler handler,
                            const SubscribeOptions& options) {
@@ -208,6 +223,14 @@ class LcmSession {
   int64_t publish_errors() const { return publish_errors_.load(); }
 
  private:
+  bool Send(lcm::LCM& lane, const std::string& channel, const void* data, size_t size) {
+    if (lane.publish(channel, data, static_cast<unsigned int>(size)) != 0) {
+      ++publish_errors_;
+      return false;
+    }
+    return true;
+  }
+
   // Called by LCM from C frames: nothing may escape.
   static void Dispatch(const lcm::ReceiveBuffer* rbuf, const std::string& channel,
                        Entry* entry) {
@@ -274,6 +297,9 @@ class LcmSession {
   int queue_capacity_;
   lcm::LCM lcm_;
   int fd_ = -1;
+  std::vector<lcm::LCM*> lanes_;                      // lcm_, then the send-only lanes
+  std::vector<std::unique_ptr<lcm::LCM>> extra_lanes_;  // owned send-only connections
+  std::unique_ptr<std::mutex[]> lane_mutex_;           // one per lane, held while sending
   SubscriptionId next_id_ = 1;
   std::map<SubscriptionId, std::unique_ptr<Entry>> entries_;
   std::exception_ptr pending_;
@@ -314,6 +340,8 @@ int Transport::Handle(std::chrono::milliseconds timeout, int max_messages) {
 SubscriptionStats Transport::stats(SubscriptionId id) const { return session_->Find(id).stats; }
 
 int64_t Transport::publish_errors() const { return session_->publish_errors(); }
+
+int Transport::publish_lanes() const { return session_->publish_lanes(); }
 
 bool Transport::authenticated() const { return session_->authenticated(); }
 

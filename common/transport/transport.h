@@ -104,7 +104,7 @@ class DecodeErrorLog {
 /// One LCM connection with typed publish/subscribe.
 ///
 /// Thread-safety: Publish may be called from any thread, also while another thread is in
-/// Handle. Subscribe, Unsubscribe, Handle and stats are for one thread (the handling
+/// Handle; with LcmConfig::publish_lanes > 1 (udpm://) that many publish at once. Subscribe, Unsubscribe, Handle and stats are for one thread (the handling
 /// thread); handlers run on it, inside Handle.
 class Transport {
  public:
@@ -203,6 +203,8 @@ class Transport {
   SubscriptionStats stats(SubscriptionId id) const;
   /// Publishes that LCM refused since start.
   int64_t publish_errors() const;
+  /// LCM connections that send (LcmConfig::publish_lanes for udpm://, else 1).
+  int publish_lanes() const;
   /// True if messages are authenticated (a key file is configured).
   bool authenticated() const;
   /// With a key: messages dropped by authentication since start, over every subscription

@@ -32,6 +32,9 @@ PolicyNode::PolicyNode(const PolicyNodeConfig& config, Transport& transport,
       options);
   start_utime_ = NowUtime();
   next_status_utime_ = start_utime_;
+  if (transport_.publish_lanes() > 1) {
+    publish_pool_ = std::make_unique<WorkerPool>(transport_.publish_lanes() - 1);
+  }
 }
 
 void PolicyNode::PublishConfig() {
@@ -60,7 +63,9 @@ void PolicyNode::Accept(const ObservationInput& in, const std::string& channel_c
   const Rejection r = server_.Submit(in, NowUtime());
   if (r == Rejection::kDuplicate) {
     // A retransmission (the sim did not get our answer): answer it again, unchanged.
-    if (const ChunkOutput* answer = server_.LastAnswer(in.client_id, in.seq)) Publish(*answer);
+    if (const ChunkOutput* answer = server_.LastAnswer(in.client_id, in.seq)) {
+      if (!Publish(*answer, chunk_seq_++)) server_.CountError();
+    }
   } else if (r == Rejection::kBadActionHorizon) {
     LogOnce(in.client_id, fmt::format("{}: {} is not in 1..{} (H - To + 1 of the policy)",
                                       RejectionName(r), in.action_horizon,
@@ -70,10 +75,10 @@ void PolicyNode::Accept(const ObservationInput& in, const std::string& channel_c
   }
 }
 
-bool PolicyNode::Publish(const ChunkOutput& o) {
+bool PolicyNode::Publish(const ChunkOutput& o, int64_t seq) const {
   ActionChunk m;
   m.utime = NowUtime();
-  m.seq = chunk_seq_++;
+  m.seq = seq;
   m.client_id = o.client_id;
   m.episode_id = o.episode_id;
   m.obs_seq = o.obs_seq;
@@ -104,9 +109,33 @@ bool PolicyNode::Publish(const ChunkOutput& o) {
   m.compute_us = o.compute_us;
   m.queue_us = o.queue_us;
   m.batch_size = o.batch_size;
-  if (PublishMessage(transport_, config_.channels.action_prefix + o.client_id, m)) return true;
-  server_.CountError();
-  return false;
+  return PublishMessage(transport_, config_.channels.action_prefix + o.client_id, m);
+}
+
+int PolicyNode::PublishBatch(const std::vector<ChunkOutput>& outputs) {
+  const int n = static_cast<int>(outputs.size());
+  const int64_t first_seq = chunk_seq_;
+  chunk_seq_ += n;
+  std::vector<char> sent(static_cast<size_t>(n), 0);
+  const auto publish_run = [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) sent[static_cast<size_t>(i)] = Publish(outputs[static_cast<size_t>(i)], first_seq + i);
+  };
+  const int shares = publish_pool_ ? std::min(publish_pool_->size(), n) : 1;
+  if (shares > 1) {
+    // Contiguous runs keep each client's chunk near its place in the arrival order.
+    publish_pool_->Run(shares, [&](int s) { publish_run(n * s / shares, n * (s + 1) / shares); });
+  } else {
+    publish_run(0, n);
+  }
+  int published = 0;
+  for (char ok : sent) {
+    if (ok) {
+      ++published;
+    } else {
+      server_.CountError();
+    }
+  }
+  return published;
 }
 
 int PolicyNode::SpinOnce(std::chrono::milliseconds timeout) {
@@ -124,9 +153,7 @@ int PolicyNode::SpinOnce(std::chrono::milliseconds timeout) {
   }
   int published = 0;
   while (server_.pending() > 0) {
-    for (const ChunkOutput& o : server_.Serve(NowUtime())) {
-      if (Publish(o)) ++published;
-    }
+    published += PublishBatch(server_.Serve(NowUtime()));
     // The heartbeat keeps its period under load: checked after every batch, not only
     // once the queue is empty (which busy clients may never let happen).
     if (NowUtime() >= next_status_utime_) PublishStatus();

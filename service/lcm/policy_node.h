@@ -7,11 +7,14 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <set>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "common/config/config.h"
+#include "common/pool/worker_pool.h"
 #include "common/transport/channels.h"
 #include "common/transport/handle_guard.h"
 #include "common/transport/transport.h"
@@ -53,13 +56,18 @@ class PolicyNode {
   void LogOnce(const std::string& client, const std::string& reason);
 
   void PublishConfig();
-  /// Publishes one chunk; counts an error if LCM refuses it.
-  bool Publish(const ChunkOutput& o);
+  /// Publishes one chunk as message `seq`; false if LCM refused it (the caller counts it).
+  /// Reads only const state, so chunks of one batch are published from several threads.
+  bool Publish(const ChunkOutput& o, int64_t seq) const;
+  /// Publishes a batch's chunks, split in contiguous runs over the publish pool's threads
+  /// when the transport has several lanes; counts refusals. Returns the number published.
+  int PublishBatch(const std::vector<ChunkOutput>& outputs);
 
   PolicyNodeConfig config_;
   Transport& transport_;
   const Policy& strong_;  // non-owning
   PolicyServer server_;
+  std::unique_ptr<WorkerPool> publish_pool_;  // lanes - 1 workers; null with one lane
   std::string config_yaml_;
   SubscriptionId subscription_;
   int64_t start_utime_;

@@ -92,7 +92,7 @@ TEST_CASE("a host without a multicast route gets a clear error", "[netns]") {
   CHECK(Contains(out, "multicast route"));
 }
 
-TEST_CASE("subscription queues hold their capacity over udpm", "[netns]") {
+TEST_CASE("subscription queues hold their capacity and publish lanes deliver over udpm", "[netns]") {
   NetLab lab;
   lab.AddHost("host");
   std::string out;

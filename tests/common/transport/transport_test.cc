@@ -1,7 +1,9 @@
 #include "common/transport/transport.h"
 
 #include <cstdlib>
+#include <set>
 #include <thread>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -149,6 +151,53 @@ TEST_CASE("the queue capacity bounds what a slow subscriber keeps", "[.udpm]") {
   CHECK(small >= 10);
   CHECK(small <= 11);
   CHECK(large == 100);
+}
+
+// Hidden like the test above (a real socket per lane); run by the netns integration test.
+TEST_CASE("publish lanes send from several threads at once, and every message arrives", "[.udpm]") {
+  const char* url = std::getenv("LCM_DEFAULT_URL");
+  REQUIRE(url != nullptr);
+  REQUIRE(std::string(url).rfind("udpm://", 0) == 0);
+  LcmConfig config;
+  config.publish_lanes = 3;
+  config.queue_capacity = 4096;
+  Transport sender(config);
+  CHECK(sender.publish_lanes() == 3);
+  Transport receiver(LcmConfig{});
+  CHECK(receiver.publish_lanes() == 1);
+  std::set<int64_t> got;
+  receiver.Subscribe<sgad::ping_t>("SGAD_LANES", [&](const sgad::ping_t& m, const MessageInfo&) { got.insert(m.seq); },
+                                   SubscribeOptions{4096, false});
+  constexpr int kThreads = 3, kEach = 40;  // a burst the receive buffer holds (a batch of 120)
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < kEach; ++i) CHECK(sender.Publish("SGAD_LANES", MakePing(t * kEach + i)));
+    });
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (static_cast<int>(got.size()) < kThreads * kEach && std::chrono::steady_clock::now() < deadline) {
+    receiver.Handle(std::chrono::milliseconds(20));
+  }
+  for (std::thread& t : threads) t.join();
+  CHECK(static_cast<int>(got.size()) == kThreads * kEach);
+  CHECK(sender.publish_errors() == 0);
+}
+
+TEST_CASE("publish lanes apply to udpm only and are validated", "[transport]") {
+  LcmConfig config = Memq();
+  config.publish_lanes = 4;
+  Transport t(config);
+  CHECK(t.publish_lanes() == 1);  // memq delivers only within one connection
+  int got = 0;
+  t.Subscribe<sgad::ping_t>("SGAD_TEST", [&](const sgad::ping_t&, const MessageInfo&) { ++got; });
+  t.Publish("SGAD_TEST", MakePing(0));
+  t.Handle(std::chrono::milliseconds(20));
+  CHECK(got == 1);
+  config.publish_lanes = 0;
+  CHECK_THROWS_WITH(Transport(config), Catch::Contains("publish_lanes"));
+  config.publish_lanes = 17;
+  CHECK_THROWS_WITH(Transport(config), Catch::Contains("publish_lanes"));
 }
 
 TEST_CASE("unsubscribed handlers are not called", "[transport]") {
