@@ -116,6 +116,9 @@ DemosSummary GenerateDemos(const DemosConfig& config, const DemosProgress& progr
     if (config.action_noise.type != "none") {
       writer->SetDataAttribute("action_noise", config.action_noise.type);
       writer->SetDataAttribute("action_noise_sigma", config.action_noise.sigma);
+      if (config.action_noise.type == "correlated") {
+        writer->SetDataAttribute("action_noise_correlation", config.action_noise.correlation);
+      }
     }
   }
   DemosSummary summary;

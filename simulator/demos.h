@@ -77,7 +77,8 @@ uint64_t DeriveSeed(uint64_t base, uint64_t index, uint64_t stream);
 /// the kept episodes, env_args, mask/train and mask/valid, the attributes "mode"
 /// (string) and "seed" (uint64, the task seed) per demo, and on `data` "generator" and,
 /// for experts with a variance knob only, "expert_variance", and with action noise,
-/// "action_noise" (its type) and "action_noise_sigma" (double). Throws on bad config or I/O
+/// "action_noise" (its type), "action_noise_sigma" and, for correlated noise,
+/// "action_noise_correlation" (doubles). Throws on bad config or I/O
 /// errors. Not thread-safe.
 DemosSummary GenerateDemos(const DemosConfig& config, const DemosProgress& progress = {});
 

@@ -108,6 +108,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   lcm->add_option("--publish-lanes", lcm_options.publish_lanes,
                   "the service's lcm.publish_lanes, each measured in turn")
+      ->check(CLI::Range(1, 16))
       ->capture_default_str();
   lcm->add_option("--max-batch", lcm_options.max_batch, "the service's server.max_batch")
       ->check(CLI::Range(1, 4096))

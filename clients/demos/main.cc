@@ -53,10 +53,10 @@ int main(int argc, char** argv) {
   app.add_option("--task-config", task_config, "task YAML (configs/tasks/*.yaml: drift, horizon)")
       ->check(CLI::ExistingFile);
   app.add_option("--action-noise", action_noise,
-                 "Gaussian noise on the executed actions, std as a fraction of each action's "
-                 "half-range (the dataset keeps the expert's action; default 0; a config's "
-                 "action_noise also offers correlated noise)")
-      ->check(CLI::Range(0.0, 1.0));
+                 "noise on the executed actions, std as a fraction of each action's half-range "
+                 "(the dataset keeps the expert's action; default 0: none). Gaussian, unless "
+                 "the config's action_noise.type is correlated")
+      ->check(CLI::Range(0.0, 10.0));
   app.add_option("--out", out, "output HDF5 path (omit to only measure)");
   app.add_flag("--quiet", quiet, "no progress bar");
   return tool.Run(argc, argv, [&] {
@@ -67,7 +67,8 @@ int main(int argc, char** argv) {
     if (!variance.empty()) config.expert.variance = variance;
     if (!out.empty()) config.out = out;
     if (app.count("--action-noise")) {
-      config.action_noise.type = action_noise > 0.0 ? "gaussian" : "none";
+      // Sets sigma; a config's correlated noise stays correlated.
+      if (config.action_noise.type == "none") config.action_noise.type = "gaussian";
       config.action_noise.sigma = action_noise;
     }
     if (!task_config.empty()) config.task_config = sgad::LoadConfig<sgad::TaskConfig>(task_config);

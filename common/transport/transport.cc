@@ -93,6 +93,7 @@ class LcmSession {
     // Send-only connections: never subscribed, so LCM opens no receive socket for them.
     const int lanes = url_.rfind("udpm://", 0) == 0 ? config.publish_lanes : 1;
     lane_mutex_ = std::make_unique<std::mutex[]>(static_cast<size_t>(lanes));
+    lane_sends_ = std::make_unique<std::atomic<int64_t>[]>(static_cast<size_t>(lanes));
     lanes_.push_back(&lcm_);
     for (int i = 1; i < lanes; ++i) {
       extra_lanes_.push_back(std::make_unique<lcm::LCM>(url_));
@@ -135,10 +136,16 @@ class LcmSession {
     // The first free lane; if every lane is sending, wait for the first.
     for (size_t i = 0; i < lanes_.size(); ++i) {
       std::unique_lock<std::mutex> lock(lane_mutex_[i], std::try_to_lock);
-      if (lock.owns_lock()) return Send(*lanes_[i], channel, data, size);
+      if (lock.owns_lock()) return Send(i, channel, data, size);
     }
     std::lock_guard<std::mutex> lock(lane_mutex_[0]);
-    return Send(*lanes_[0], channel, data, size);
+    return Send(0, channel, data, size);
+  }
+
+  std::vector<int64_t> lane_sends() const {
+    std::vector<int64_t> out;
+    for (size_t i = 0; i < lanes_.size(); ++i) out.push_back(lane_sends_[i].load());
+    return out;
   }
 
   int publish_lanes() const { return static_cast<int>(lanes_.size()); }
@@ -223,8 +230,10 @@ class LcmSession {
   int64_t publish_errors() const { return publish_errors_.load(); }
 
  private:
-  bool Send(lcm::LCM& lane, const std::string& channel, const void* data, size_t size) {
-    if (lane.publish(channel, data, static_cast<unsigned int>(size)) != 0) {
+  /// Sends on lane `i`, whose mutex the caller holds.
+  bool Send(size_t i, const std::string& channel, const void* data, size_t size) {
+    ++lane_sends_[i];
+    if (lanes_[i]->publish(channel, data, static_cast<unsigned int>(size)) != 0) {
       ++publish_errors_;
       return false;
     }
@@ -300,6 +309,7 @@ class LcmSession {
   std::vector<lcm::LCM*> lanes_;                      // lcm_, then the send-only lanes
   std::vector<std::unique_ptr<lcm::LCM>> extra_lanes_;  // owned send-only connections
   std::unique_ptr<std::mutex[]> lane_mutex_;           // one per lane, held while sending
+  std::unique_ptr<std::atomic<int64_t>[]> lane_sends_;  // sends per lane
   SubscriptionId next_id_ = 1;
   std::map<SubscriptionId, std::unique_ptr<Entry>> entries_;
   std::exception_ptr pending_;
@@ -342,6 +352,8 @@ SubscriptionStats Transport::stats(SubscriptionId id) const { return session_->F
 int64_t Transport::publish_errors() const { return session_->publish_errors(); }
 
 int Transport::publish_lanes() const { return session_->publish_lanes(); }
+
+std::vector<int64_t> Transport::lane_sends() const { return session_->lane_sends(); }
 
 bool Transport::authenticated() const { return session_->authenticated(); }
 

@@ -104,8 +104,9 @@ class DecodeErrorLog {
 /// One LCM connection with typed publish/subscribe.
 ///
 /// Thread-safety: Publish may be called from any thread, also while another thread is in
-/// Handle; with LcmConfig::publish_lanes > 1 (udpm://) that many publish at once. Subscribe, Unsubscribe, Handle and stats are for one thread (the handling
-/// thread); handlers run on it, inside Handle.
+/// Handle; with LcmConfig::publish_lanes > 1 (udpm://) that many publish at once.
+/// Subscribe, Unsubscribe, Handle and stats are for one thread (the handling thread);
+/// handlers run on it, inside Handle.
 class Transport {
  public:
   /// Opens LCM at the URL `config` resolves to. Throws TransportError if LCM is not good
@@ -205,6 +206,9 @@ class Transport {
   int64_t publish_errors() const;
   /// LCM connections that send (LcmConfig::publish_lanes for udpm://, else 1).
   int publish_lanes() const;
+  /// Messages sent on each lane since start (lane 0 is the receiving connection).
+  /// Thread-safe.
+  std::vector<int64_t> lane_sends() const;
   /// True if messages are authenticated (a key file is configured).
   bool authenticated() const;
   /// With a key: messages dropped by authentication since start, over every subscription

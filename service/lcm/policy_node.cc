@@ -20,6 +20,11 @@ PolicyNode::PolicyNode(const PolicyNodeConfig& config, Transport& transport,
       transport_(transport),
       strong_(strong),
       server_(config.server, strong, weak),
+      // One thread per configured lane: with udpm each sends on a lane of its own; other
+      // providers have one lane, which the threads then take in turn.
+      publish_pool_(config.lcm.publish_lanes > 1
+                        ? std::make_unique<WorkerPool>(config.lcm.publish_lanes - 1)
+                        : nullptr),
       config_yaml_(std::move(config_yaml)) {
   const std::string prefix = config_.channels.observation_prefix;
   SubscribeOptions options;
@@ -32,9 +37,6 @@ PolicyNode::PolicyNode(const PolicyNodeConfig& config, Transport& transport,
       options);
   start_utime_ = NowUtime();
   next_status_utime_ = start_utime_;
-  if (transport_.publish_lanes() > 1) {
-    publish_pool_ = std::make_unique<WorkerPool>(transport_.publish_lanes() - 1);
-  }
 }
 
 void PolicyNode::PublishConfig() {
@@ -118,7 +120,9 @@ int PolicyNode::PublishBatch(const std::vector<ChunkOutput>& outputs) {
   chunk_seq_ += n;
   std::vector<char> sent(static_cast<size_t>(n), 0);
   const auto publish_run = [&](int begin, int end) {
-    for (int i = begin; i < end; ++i) sent[static_cast<size_t>(i)] = Publish(outputs[static_cast<size_t>(i)], first_seq + i);
+    for (int i = begin; i < end; ++i) {
+      sent[static_cast<size_t>(i)] = Publish(outputs[static_cast<size_t>(i)], first_seq + i);
+    }
   };
   const int shares = publish_pool_ ? std::min(publish_pool_->size(), n) : 1;
   if (shares > 1) {

@@ -60,14 +60,14 @@ class PolicyNode {
   /// Reads only const state, so chunks of one batch are published from several threads.
   bool Publish(const ChunkOutput& o, int64_t seq) const;
   /// Publishes a batch's chunks, split in contiguous runs over the publish pool's threads
-  /// when the transport has several lanes; counts refusals. Returns the number published.
+  /// when lcm.publish_lanes > 1; counts refusals. Returns the number published.
   int PublishBatch(const std::vector<ChunkOutput>& outputs);
 
   PolicyNodeConfig config_;
   Transport& transport_;
   const Policy& strong_;  // non-owning
   PolicyServer server_;
-  std::unique_ptr<WorkerPool> publish_pool_;  // lanes - 1 workers; null with one lane
+  std::unique_ptr<WorkerPool> publish_pool_;  // lcm.publish_lanes - 1 workers; null for one
   std::string config_yaml_;
   SubscriptionId subscription_;
   int64_t start_utime_;

@@ -152,6 +152,18 @@ TEST_CASE("Action noise perturbs what runs, not what is recorded", "[demos][robo
     CHECK(again[i].actions == noisy[i].actions);
     CHECK(again[i].obs.at("block_translation") == noisy[i].obs.at("block_translation"));
   }
+  // Correlated noise records its correlation too, and runs other states than i.i.d. noise.
+  config.action_noise.type = "correlated";
+  config.action_noise.correlation = 0.8;
+  GenerateDemos(config);
+  {
+    const RobomimicReader reader(path);
+    CHECK(reader.DataAttribute("action_noise") == "correlated");
+    CHECK(reader.TypedDataAttribute("action_noise_correlation") == AttributeValue(0.8));
+  }
+  const std::vector<RobomimicEpisode> correlated = read_all(path);
+  REQUIRE(!correlated.empty());
+  CHECK(correlated.front().obs.at("block_translation") != noisy.front().obs.at("block_translation"));
   std::remove(path.c_str());
 }
 

@@ -1,5 +1,6 @@
 #include "common/transport/transport.h"
 
+#include <atomic>
 #include <cstdlib>
 #include <set>
 #include <thread>
@@ -160,27 +161,51 @@ TEST_CASE("publish lanes send from several threads at once, and every message ar
   REQUIRE(std::string(url).rfind("udpm://", 0) == 0);
   LcmConfig config;
   config.publish_lanes = 3;
-  config.queue_capacity = 4096;
   Transport sender(config);
-  CHECK(sender.publish_lanes() == 3);
+  REQUIRE(sender.publish_lanes() == 3);
   Transport receiver(LcmConfig{});
   CHECK(receiver.publish_lanes() == 1);
-  std::set<int64_t> got;
-  receiver.Subscribe<sgad::ping_t>("SGAD_LANES", [&](const sgad::ping_t& m, const MessageInfo&) { got.insert(m.seq); },
-                                   SubscribeOptions{4096, false});
-  constexpr int kThreads = 3, kEach = 40;  // a burst the receive buffer holds (a batch of 120)
-  std::vector<std::thread> threads;
-  for (int t = 0; t < kThreads; ++t) {
-    threads.emplace_back([&, t] {
-      for (int i = 0; i < kEach; ++i) CHECK(sender.Publish("SGAD_LANES", MakePing(t * kEach + i)));
-    });
-  }
+  constexpr int kThreads = 3;
+  // Assertions stay on this thread (Catch is not thread-safe): the threads count refusals.
+  const auto blast = [&](int each, int64_t first_seq) {
+    std::atomic<int> refused{0};
+    std::vector<std::thread> threads;
+    for (int t = 0; t < kThreads; ++t) {
+      threads.emplace_back([&, t] {
+        for (int i = 0; i < each; ++i) {
+          if (!sender.Publish("SGAD_LANES", MakePing(first_seq + t * each + i))) ++refused;
+        }
+      });
+    }
+    for (std::thread& t : threads) t.join();
+    return refused.load();
+  };
+  // Under contention every lane sends (nobody listens yet, so no receive buffer fills).
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (static_cast<int>(got.size()) < kThreads * kEach && std::chrono::steady_clock::now() < deadline) {
+  std::vector<int64_t> sends = sender.lane_sends();
+  while ((sends[1] == 0 || sends[2] == 0) && std::chrono::steady_clock::now() < deadline) {
+    CHECK(blast(200, 100000) == 0);
+    sends = sender.lane_sends();
+  }
+  REQUIRE(sends.size() == 3);
+  CHECK(sends[1] > 0);
+  CHECK(sends[2] > 0);
+  // What the lanes send arrives: a burst the receive buffer holds, from three threads.
+  std::set<int64_t> got;
+  receiver.Subscribe<sgad::ping_t>("SGAD_LANES", [&](const sgad::ping_t& m, const MessageInfo&) {
+    if (m.seq < 100000) got.insert(m.seq);  // not a late one of the contention phase
+  },
+                                   SubscribeOptions{4096, false});
+  const std::vector<int64_t> before = sender.lane_sends();
+  constexpr int kEach = 40;
+  CHECK(blast(kEach, 0) == 0);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (static_cast<int>(got.size()) < kThreads * kEach && std::chrono::steady_clock::now() < until) {
     receiver.Handle(std::chrono::milliseconds(20));
   }
-  for (std::thread& t : threads) t.join();
   CHECK(static_cast<int>(got.size()) == kThreads * kEach);
+  const std::vector<int64_t> after = sender.lane_sends();
+  CHECK(after[0] + after[1] + after[2] - before[0] - before[1] - before[2] == kThreads * kEach);
   CHECK(sender.publish_errors() == 0);
 }
 

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <limits>
+#include <set>
+#include <string>
 #include <utility>
 
 #include <catch2/catch.hpp>
@@ -300,6 +302,37 @@ TEST_CASE("chunks carry their batch's size and compute time; the status reports 
   CHECK(f.status.back().batches == 1);
   CHECK(f.status.back().window_batches == 0);
   CHECK(f.status.back().batch_max == 0);
+}
+
+TEST_CASE("with several publish lanes a batch's chunks go out from several threads, each once",
+          "[policy_node]") {
+  PolicyNodeConfig node_config;
+  node_config.lcm.publish_lanes = 3;  // memq has one lane: the three threads take it in turn
+  Fixture f(SamplerConfig(), node_config);
+  std::vector<action_chunk_t> all;
+  SubscribeOptions regex;
+  regex.regex = true;
+  f.transport.Subscribe<action_chunk_t>(
+      "SGAD_ACT_.*", [&](const action_chunk_t& m, const MessageInfo&) { all.push_back(m); }, regex);
+  constexpr int kClients = 13;
+  for (int i = 0; i < kClients; ++i) {
+    f.transport.Publish("SGAD_OBS_sim" + std::to_string(i), Obs("sim" + std::to_string(i), 0, 0));
+  }
+  f.Spin();
+  REQUIRE(static_cast<int>(all.size()) == kClients);
+  std::set<std::string> clients;
+  std::set<int64_t> seqs;
+  for (const action_chunk_t& m : all) {
+    clients.insert(m.client_id);
+    seqs.insert(m.seq);
+    CHECK(m.batch_size == kClients);
+    CHECK(m.horizon == kH);
+  }
+  CHECK(static_cast<int>(clients.size()) == kClients);  // one chunk for every client
+  REQUIRE(static_cast<int>(seqs.size()) == kClients);  // and consecutive message numbers
+  CHECK(*seqs.rbegin() - *seqs.begin() == kClients - 1);
+  const ServerStats stats = f.node->stats();
+  CHECK(stats.errors == 0);
 }
 
 TEST_CASE("the heartbeat is published between batches, not behind the whole queue", "[policy_node]") {
