@@ -17,8 +17,14 @@
 # num_steps), measured the same way, 2026-12-22: step 20000 success 0.56 [0.42, 0.69],
 # step 30000 0.52 [0.39, 0.65], step 40000 0.66 [0.52, 0.78], 0 diverged. Still below the
 # bar, and the 50-episode intervals overlap from step 20000 on: more steps of this width
-# add little. Next: a wider U-Net ([64, 128, 256], about 4x the cost) or more
-# demonstrations.
+# add little.
+# Then this file (20000 steps) on other demonstrations, measured the same way, 2026-12-22:
+#   600 demonstrations (sgad-demos --task square --variance low --episodes 600 --seed 1):
+#   step 10000 success 0.42 [0.29, 0.56], step 20000 0.58 [0.44, 0.71];
+#   300 attempted with executed-action noise (--action-noise 0.05; 295 kept, 142 steps on
+#   average against 94): step 10000 0.42 [0.29, 0.56], step 20000 0.46 [0.33, 0.60].
+# Neither twice the demonstrations nor DART-style noise moves it past 0.56 to 0.66 beyond
+# the intervals. Next: a wider U-Net ([64, 128, 256], about 4x the cost).
 # Training runs at 2 to 10 steps/s on this 2-core machine (10 alone, about 2.5 beside a
 # sweep and a build): 20000 steps take 35 minutes to 2 hours.
 policy:
