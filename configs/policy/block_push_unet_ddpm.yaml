@@ -13,8 +13,20 @@
 #   step 20000 (this file's end): score 0.060 +- 0.055, p2 0.02 [0.00, 0.10], 0 diverged.
 # BELOW THE BAR (p2 0.70), and no better than the residual MLP's best run (p2 0.02 at 40000
 # steps on the same demonstrations): the denoiser's form is not what keeps BlockPush from
-# its modes. Not yet checked: whether the mode a demonstration takes (which block first,
-# which target) is visible in the observation at all, or only in the expert's seed.
+# its modes.
+# Checked next, 2026-12-22 (sgad-rollout with configs/rollout/block_push_static.yaml and
+# --set episodes=20 unless named otherwise):
+#   the step-20000 model at h = 1, 2 and 4: score 0.075, 0.075, 0.100: not the open-loop
+#   chunk; with selfgad (G 4000) 0.050 and coherence (8 samples) 0.025: not switching
+#   between modes across chunks either. Recorded episodes (--set record=true) show the
+#   pusher meeting the block off its line, the block left behind, and the pusher then
+#   wandering near the target zones, a state no demonstration visits;
+#   recovery data: 1000 demonstrations with executed-action noise (sgad-demos --task
+#   block_push --episodes 1000 --seed 1 --action-noise 0.2: 999 kept, 65 steps on average
+#   against 44) on block_push_ddpm.yaml's residual MLP without the orientation keys, 40000
+#   steps, 50 episodes: score 0.020 +- 0.028, p2 0.00 [0.00, 0.07]. No better.
+# Next: this U-Net on the noisy demonstrations; a slower expert (its pushes are 2 cm a
+# step, so a 1 cm error loses the block); position rather than delta actions.
 policy:
   obs_horizon: 2
   horizon: 16
