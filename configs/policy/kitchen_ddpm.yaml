@@ -14,7 +14,7 @@
 # score = sub-tasks completed / 4, success = p4), 2026-12-22:
 #   step 20000 (strong, this file's end): score 0.905 +- 0.052, p4 0.74 [0.60, 0.84],
 #   0 diverged. Meets the bar (p4 >= 0.60).
-#   step 1000 (weak): score 0.300 +- 0.063, p4 0.00 [0.00, 0.07]: 44 points lower in score.
+#   step 1000 (weak): score 0.300 +- 0.063, p4 0.00 [0.00, 0.07]: 60 points lower in score, 74 in success.
 # Every residual MLP below averaged the four first sub-tasks (p4 0.00 to 0.02); this
 # U-Net, on the same demonstrations, completes all four in 74% of episodes.
 #
