@@ -6,5 +6,5 @@ set ylabel "score (max coverage)"
 set key bottom right
 set grid
 set yrange [0:1]
-plot "results/paper/fig3/fig3.dat" index 0 using 1:2:3:4 with yerrorlines title "selfgad", "results/paper/fig3/fig3.dat" index 1 using 1:2:3:4 with yerrorlines title "coherence", "results/paper/fig3/fig3.dat" index 2 using 1:2:3:4 with yerrorlines title "bid (original BID)"
+plot "results/paper/fig3/fig3.dat" index 0 using 1:2:3:4 with yerrorlines title "selfgad", "results/paper/fig3/fig3.dat" index 1 using 1:2:3:4 with yerrorlines title "coherence", "results/paper/fig3/fig3.dat" index 2 using 1:2:3:4 with yerrorlines title "bid (original BID)", "results/paper/fig3/fig3.dat" index 3 using 1:2:3:4 with yerrorlines title "bid (the reference code's)"
 unset multiplot
