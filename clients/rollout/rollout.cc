@@ -485,6 +485,7 @@ std::vector<EpisodeOutcome> EpisodeDriver::Run(const std::vector<std::string>& c
 
   std::vector<EpisodeOutcome> results;
   std::set<std::pair<std::string, int64_t>> taken;  // (client, episode) of every END taken
+  std::map<int64_t, int> late_attempts;              // lockstep: runs of a seed that were late
   auto last_progress = Clock::now();
   while (results.size() < seeds.size()) {
     HandleSurviving(transport_, std::chrono::milliseconds(20), "sgad-rollout", &handler_errors_);
@@ -502,6 +503,22 @@ std::vector<EpisodeOutcome> EpisodeDriver::Run(const std::vector<std::string>& c
           if (!p.started) continue;
           taken.insert({r.client_id, r.episode_id});
           Acknowledge(r.client_id, r.episode_id);
+          if (redo_late_ > 0 && r.late_chunks > 0) {
+            const int attempt = ++late_attempts[r.seed];
+            if (attempt >= redo_late_) {
+              throw RolloutError(fmt::format(
+                  "seed {} on '{}': {} runs each waited out the simulator's chunk timeout (a "
+                  "lockstep episode that does would not reproduce); is the policy service "
+                  "stalled, or is the simulators' chunk_timeout_s shorter than one decision?",
+                  r.seed, r.client_id, attempt));
+            }
+            spdlog::warn("seed {} on '{}': {} waits ran out the chunk timeout, so the episode "
+                         "would not reproduce; running it again (run {} of at most {})",
+                         r.seed, r.client_id, r.late_chunks, attempt + 1, redo_late_);
+            last_progress = Clock::now();
+            start_next(p);  // the same seed
+            continue;
+          }
           results.push_back(r);
           last_progress = Clock::now();
           if (progress) progress(r, static_cast<int>(results.size()), static_cast<int>(seeds.size()));
@@ -726,6 +743,7 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
 
   Transport transport(config.lcm);
   EpisodeDriver driver(transport, config.channels);
+  if (config.clock == "lockstep") driver.set_redo_late(3);
   std::vector<int64_t> seeds;
   for (int j = 0; j < config.episodes; ++j) seeds.push_back(config.seed + j);
   const auto ms = [](double s) { return std::chrono::milliseconds(static_cast<int64_t>(s * 1000)); };

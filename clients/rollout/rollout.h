@@ -267,6 +267,11 @@ class EpisodeDriver {
                                  std::chrono::milliseconds episode_timeout,
                                  std::chrono::milliseconds resend_period, const Check& check,
                                  const Progress& progress);
+  /// Lockstep sweeps: an END that reports late chunks (a simulator's wait ran out its
+  /// chunk timeout, so the episode would not reproduce) is acknowledged but not taken, and
+  /// its seed runs again, up to `attempts` runs in all; then Run throws RolloutError.
+  /// 0 (the default, for realtime clocks, where late chunks are measured): take it.
+  void set_redo_late(int attempts) { redo_late_ = attempts; }
   /// Sends SHUTDOWN to `clients`.
   void Shutdown(const std::vector<std::string>& clients);
   /// "name n=N beta=B" of the last chunk each client received, by client.
@@ -283,6 +288,7 @@ class EpisodeDriver {
   Channels channels_;
   std::vector<SubscriptionId> subs_;
   int64_t command_seq_ = 0;
+  int redo_late_ = 0;
   bool policy_seen_ = false;
   std::map<std::string, bool> configured_;
   std::map<std::string, std::string> served_;

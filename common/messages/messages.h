@@ -115,7 +115,9 @@ struct EpisodeOutcome {
   int steps = 0;           ///< control steps executed
   double score = 0.0;      ///< task score (PushT: max reward), unitless
   bool success = false;    ///< task success reached
-  int late_chunks = 0;     ///< realtime: chunks that arrived after their first action was due
+  /// realtime: chunks that arrived after their first action was due; lockstep: waits that
+  /// ran out chunk_timeout_s (the episode then does not reproduce)
+  int late_chunks = 0;
   int held_steps = 0;      ///< steps that executed the hold action for lack of a chunk
   int chunks_accepted = 0; ///< chunks accepted (answers for this client and episode)
   int chunks_refused = 0;  ///< chunks refused (another client or episode, shape, values, too short)

@@ -387,6 +387,10 @@ bool SimNode::AwaitAnswer() {
       next_resend += resend;
     }
   }
+  // Lockstep: a wait that ran out chunk_timeout_s (not a refused answer, not a shutdown)
+  // holds a step that an unstalled run would have acted on, so the episode would not
+  // reproduce; it counts as a late chunk, which sgad-rollout does not take.
+  if (!answered() && !refused() && !Interrupted()) ++late_chunks_;
   return answered();
 }
 

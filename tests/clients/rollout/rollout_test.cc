@@ -288,6 +288,66 @@ TEST_CASE("the driver acknowledges every END it takes, and a repeat of one, but 
 }
 
 
+TEST_CASE("a lockstep driver runs a late episode's seed again, and gives up after its attempts",
+          "[rollout]") {
+  LcmConfig lcm;
+  lcm.url = "memq://";
+  Transport transport(lcm);
+  const Channels channels;
+  std::set<int64_t> resets;  // command seqs of the RESETs answered
+  int late_runs = 1;         // how many first runs of the seed report late chunks
+  int runs = 0;
+  auto event = [&](EpisodeEventKind kind, int64_t episode, int late) {
+    EpisodeEvent e;
+    e.utime = NowUtime();
+    e.seq = 2 * episode + (kind == EpisodeEventKind::kEnd ? 1 : 0);
+    e.kind = kind;
+    e.outcome.client_id = "sim0";
+    e.outcome.task = "push_t";
+    e.outcome.episode_id = episode;
+    e.outcome.seed = 5;
+    e.outcome.steps = 3;
+    e.outcome.score = late > 0 ? 0.5 : 0.75;
+    e.outcome.late_chunks = late;
+    PublishMessage(transport, channels.episode, e);
+  };
+  SubscribeMessages<SimCommand>(transport, channels.sim_command, [&](const SimCommand& c, const MessageInfo&) {
+    if (c.kind != SimCommandKind::kReset || !resets.insert(c.seq).second) return;
+    CHECK(c.seed == 5);
+    const int episode = runs++;
+    event(EpisodeEventKind::kStart, episode, 0);
+    event(EpisodeEventKind::kEnd, episode, episode < late_runs ? 2 : 0);
+  });
+  SECTION("a late run is run again, and the punctual run is taken") {
+    EpisodeDriver driver(transport, channels);
+    driver.set_redo_late(3);
+    const std::vector<EpisodeOutcome> out =
+        driver.Run({"sim0"}, {5}, {}, std::chrono::seconds(5), std::chrono::milliseconds(30), {}, {});
+    REQUIRE(out.size() == 1);
+    CHECK(out[0].late_chunks == 0);
+    CHECK(out[0].score == 0.75);
+    CHECK(out[0].episode_id == 1);
+    CHECK(runs == 2);
+  }
+  SECTION("every run late: an error after the attempts, naming the seed and the timeout") {
+    late_runs = 100;
+    EpisodeDriver driver(transport, channels);
+    driver.set_redo_late(3);
+    CHECK_THROWS_WITH(
+        driver.Run({"sim0"}, {5}, {}, std::chrono::seconds(5), std::chrono::milliseconds(30), {}, {}),
+        Catch::Contains("seed 5") && Catch::Contains("chunk timeout"));
+    CHECK(runs == 3);
+  }
+  SECTION("without it (realtime clocks) a late episode is taken as it is") {
+    EpisodeDriver driver(transport, channels);
+    const std::vector<EpisodeOutcome> out =
+        driver.Run({"sim0"}, {5}, {}, std::chrono::seconds(5), std::chrono::milliseconds(30), {}, {});
+    REQUIRE(out.size() == 1);
+    CHECK(out[0].late_chunks == 2);
+    CHECK(runs == 1);
+  }
+}
+
 TEST_CASE("a configuration hash keeps its value when later settings sit at their defaults",
           "[rollout]") {
   RolloutConfig config = PushTWithoutFiles();

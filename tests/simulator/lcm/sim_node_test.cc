@@ -142,6 +142,8 @@ TEST_CASE("a missing chunk holds the safe action and the episode goes on", "[sim
   const EpisodeOutcome o = node.Run().at(0);
   CHECK(o.steps == 12);
   CHECK(o.held_steps > 0);
+  // Lockstep: each unanswered wait ran out the chunk timeout, which makes the episode late.
+  CHECK(o.late_chunks == o.held_steps);
   transport.Handle(std::chrono::milliseconds(10));
   bool saw_held = false;
   for (const observation_t& m : responder.observations) saw_held = saw_held || m.held;
@@ -312,6 +314,7 @@ TEST_CASE("lockstep refuses a chunk with fewer usable actions than h, and holds 
   CHECK(o.held_steps == 6);  // never 3 of the 4 actions: every step holds and asks again
   CHECK(requests == 6);
   CHECK(o.chunks_refused == 6);
+  CHECK(o.late_chunks == 0);  // a refused answer is no wait run out
   CHECK(o.chunks_accepted == 0);
   transport.Handle(std::chrono::milliseconds(10));
   REQUIRE(ends.size() == 1);
