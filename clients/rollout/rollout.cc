@@ -491,8 +491,10 @@ std::vector<EpisodeOutcome> EpisodeDriver::Run(const std::vector<std::string>& c
     HandleSurviving(transport_, std::chrono::milliseconds(20), "sgad-rollout", &handler_errors_);
     for (const EpisodeEvent& e : events_) {
       const EpisodeOutcome& r = e.outcome;
-      if (e.kind == EpisodeEventKind::kEnd && taken.count({r.client_id, r.episode_id})) {
-        Acknowledge(r.client_id, r.episode_id);  // a re-sent END: our acknowledgement was lost
+      if (taken.count({r.client_id, r.episode_id})) {
+        // A re-sent END (our acknowledgement was lost), or a late START of an episode
+        // already ended, e.g. one not taken whose seed is running again: not this run's.
+        if (e.kind == EpisodeEventKind::kEnd) Acknowledge(r.client_id, r.episode_id);
         continue;
       }
       for (Pending& p : pending) {

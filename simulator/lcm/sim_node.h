@@ -114,6 +114,8 @@ class SimNode {
   /// Lockstep: handles messages until the chunk answering the last observation that
   /// wanted one arrives (true), its answer is refused, chunk_timeout_s passes, or the
   /// episode is interrupted (false), re-sending the observation every resend_period_s.
+  /// A wait that runs out chunk_timeout_s counts as a late chunk (the episode would not
+  /// reproduce).
   bool AwaitAnswer();
   void RunLockstep(EpisodeOutcome* o);
   /// Steps the task with `chunk`'s action for the current step t (its index start_index

@@ -13,6 +13,8 @@
 #include <set>
 #include <sstream>
 
+#include <algorithm>
+
 #include <catch2/catch.hpp>
 
 namespace sgad {
@@ -311,23 +313,35 @@ TEST_CASE("a lockstep driver runs a late episode's seed again, and gives up afte
     e.outcome.late_chunks = late;
     PublishMessage(transport, channels.episode, e);
   };
+  std::vector<int64_t> acked;  // episode ids acknowledged
   SubscribeMessages<SimCommand>(transport, channels.sim_command, [&](const SimCommand& c, const MessageInfo&) {
     if (c.kind != SimCommandKind::kReset || !resets.insert(c.seq).second) return;
     CHECK(c.seed == 5);
     const int episode = runs++;
     event(EpisodeEventKind::kStart, episode, 0);
+    if (episode > 0) {  // the earlier run's START and END again, late: neither is this run's
+      event(EpisodeEventKind::kStart, episode - 1, 0);
+      event(EpisodeEventKind::kEnd, episode - 1, episode - 1 < late_runs ? 2 : 0);
+    }
     event(EpisodeEventKind::kEnd, episode, episode < late_runs ? 2 : 0);
+  });
+  SubscribeMessages<EpisodeAck>(transport, channels.episode_ack, [&](const EpisodeAck& a, const MessageInfo&) {
+    acked.push_back(a.episode_id);
   });
   SECTION("a late run is run again, and the punctual run is taken") {
     EpisodeDriver driver(transport, channels);
     driver.set_redo_late(3);
     const std::vector<EpisodeOutcome> out =
         driver.Run({"sim0"}, {5}, {}, std::chrono::seconds(5), std::chrono::milliseconds(30), {}, {});
+    transport.Handle(std::chrono::milliseconds(20));
     REQUIRE(out.size() == 1);
     CHECK(out[0].late_chunks == 0);
     CHECK(out[0].score == 0.75);
     CHECK(out[0].episode_id == 1);
     CHECK(runs == 2);
+    // The late run's END is acknowledged both times it came, the run taken once.
+    CHECK(std::count(acked.begin(), acked.end(), 0) == 2);
+    CHECK(std::count(acked.begin(), acked.end(), 1) == 1);
   }
   SECTION("every run late: an error after the attempts, naming the seed and the timeout") {
     late_runs = 100;
