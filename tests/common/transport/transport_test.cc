@@ -163,8 +163,6 @@ TEST_CASE("publish lanes send from several threads at once, and every message ar
   config.publish_lanes = 3;
   Transport sender(config);
   REQUIRE(sender.publish_lanes() == 3);
-  Transport receiver(LcmConfig{});
-  CHECK(receiver.publish_lanes() == 1);
   constexpr int kThreads = 3;
   // Assertions stay on this thread (Catch is not thread-safe): the threads count refusals.
   const auto blast = [&](int each, int64_t first_seq) {
@@ -190,10 +188,13 @@ TEST_CASE("publish lanes send from several threads at once, and every message ar
   REQUIRE(sends.size() == 3);
   CHECK(sends[1] > 0);
   CHECK(sends[2] > 0);
-  // What the lanes send arrives: a burst the receive buffer holds, from three threads.
+  // What the lanes send arrives: a burst the receive buffer holds, from three threads. The
+  // receiver opens only now, so none of the contention phase fills its socket's buffer.
+  Transport receiver(LcmConfig{});
+  CHECK(receiver.publish_lanes() == 1);
   std::set<int64_t> got;
   receiver.Subscribe<sgad::ping_t>("SGAD_LANES", [&](const sgad::ping_t& m, const MessageInfo&) {
-    if (m.seq < 100000) got.insert(m.seq);  // not a late one of the contention phase
+    got.insert(m.seq);
   },
                                    SubscribeOptions{4096, false});
   const std::vector<int64_t> before = sender.lane_sends();
