@@ -134,6 +134,7 @@ std::string LcmBenchRow::ToJson(const std::string& url) const {
                        {"whole_rounds", RoundTo(whole_rounds, 3)},
                        {"load1", RoundTo(load1, 2)},
                        {"publish_lanes", publish_lanes},
+                       {"chunk_url", chunk_url.empty() ? url : chunk_url},
                        {"url", url}});
 }
 
@@ -160,6 +161,8 @@ std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options) {
   for (int n : options.clients) {
     SGAD_THROW_UNLESS(n >= 1, fmt::format("lcm bench: client count {} < 1", n));
   }
+  SGAD_THROW_UNLESS(options.chunk_url.empty() || options.chunk_url.rfind("udpm://", 0) == 0,
+                    fmt::format("lcm bench: --chunk-url '{}' is not a udpm:// URL", options.chunk_url));
   SGAD_THROW_UNLESS(options.url.rfind("memq://", 0) != 0,
                     "lcm bench: memq:// delivers only within one LCM instance; the service and the "
                     "clients use one each, so measure over udpm://");
@@ -185,6 +188,7 @@ std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Poli
   node_config.lcm.url = options.url;
   node_config.lcm.queue_capacity = 4096;
   node_config.lcm.publish_lanes = lanes;
+  node_config.lcm.publish_url = options.chunk_url;
   node_config.server.service_id = "sgad-bench";
   node_config.server.max_batch = options.max_batch;
   Transport service_transport(node_config.lcm);
@@ -197,7 +201,8 @@ std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Poli
   std::vector<LcmBenchRow> rows;
   try {
     LcmConfig client_lcm;
-    client_lcm.url = options.url;
+    client_lcm.url = options.chunk_url.empty() ? options.url : options.chunk_url;
+    if (!options.chunk_url.empty()) client_lcm.publish_url = options.url;
     client_lcm.queue_capacity = 4096;
     Transport transport(client_lcm);
     std::map<std::string, BenchClient*> by_id;
@@ -280,6 +285,7 @@ std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Poli
       const double wall = std::chrono::duration<double>(Clock::now() - timed_start).count();
       rows.push_back(Summarize(n, samples, wall));
       rows.back().publish_lanes = service_transport.publish_lanes();
+      rows.back().chunk_url = options.chunk_url;
     }
   } catch (...) {
     stop = true;
@@ -358,10 +364,11 @@ void PrintLcmBench(const SyscallCost& cost, const std::vector<LcmBenchRow>& rows
     } else {
       out << fmt::format("{:>3} clients: obs->chunk median {:>8.1f} us, p99 {:>8.1f} us; compute {:>8.1f} us; "
                          "overhead median {:>7.1f} us, p99 {:>7.1f} us; {:>7.1f} chunks/s; "
-                         "{:.1f} decisions per batch ({}..{}, {:.0f}% whole rounds); {} publish lane(s)\n",
+                         "{:.1f} decisions per batch ({}..{}, {:.0f}% whole rounds); {} publish lane(s){}\n",
                          r.clients, r.median_us, r.p99_us, r.compute_median_us, r.overhead_median_us,
                          r.overhead_p99_us, r.chunks_per_s, r.batch_mean, r.batch_min, r.batch_max,
-                         100 * r.whole_rounds, r.publish_lanes);
+                         100 * r.whole_rounds, r.publish_lanes,
+                         r.chunk_url.empty() ? "" : "; chunks on " + r.chunk_url);
     }
   }
 }

@@ -29,6 +29,9 @@ struct LcmBenchOptions {
   int max_batch = 64;   ///< the service's server.max_batch
   /// The service's lcm.publish_lanes, each measured in turn (every client count).
   std::vector<int> publish_lanes = {1};
+  /// Where the service sends and the clients listen, when not `url` (udpm://, another
+  /// group or port): the service's lcm.publish_url. Empty: one URL for both directions.
+  std::string chunk_url;
   /// A chunk not received this long after its observation was published counts as lost,
   /// and the benchmark fails, milliseconds.
   int chunk_timeout_ms = 2000;
@@ -54,6 +57,7 @@ struct LcmBenchRow {
   double whole_rounds = 0;   ///< share of timed chunks whose batch held every client
   double load1 = 0;          ///< the 1-minute load average when the count finished
   int publish_lanes = 1;     ///< the service's LCM send lanes (lcm.publish_lanes)
+  std::string chunk_url;     ///< the service's lcm.publish_url (empty: the url)
   /// One JSON line: bench "lcm", every field above and the url.
   std::string ToJson(const std::string& url) const;
 };

@@ -110,6 +110,9 @@ int main(int argc, char** argv) {
                   "the service's lcm.publish_lanes, each measured in turn")
       ->check(CLI::Range(1, 16))
       ->capture_default_str();
+  lcm->add_option("--chunk-url", lcm_options.chunk_url,
+                  "the service sends chunks here and the clients listen here (lcm.publish_url; "
+                  "udpm://, another group or port); empty: --url both ways");
   lcm->add_option("--max-batch", lcm_options.max_batch, "the service's server.max_batch")
       ->check(CLI::Range(1, 4096))
       ->capture_default_str();

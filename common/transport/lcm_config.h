@@ -32,6 +32,13 @@ struct LcmConfig {
   /// lane); lanes after the first only send and never receive. Other providers use one
   /// (memq:// delivers only within its own connection).
   int publish_lanes = 1;
+  /// udpm:// only: where messages are sent, when not `url`. Empty (the default): sent on
+  /// `url`. Set to another group or port: the publish lanes send there and `url` only
+  /// receives, so a process hears only the traffic addressed to its side. A service with
+  /// url A and publish_url B serves clients with url B and publish_url A; each socket
+  /// then receives half the datagrams it would on one URL (a logger or a spy listens on
+  /// each URL it should hear).
+  std::string publish_url;
 
   /// Lists the fields for config loading (common/config/config.h).
   template <typename Archive>
@@ -42,6 +49,7 @@ struct LcmConfig {
     a.Field("max_clock_skew_s", max_clock_skew_s, InRange(0.001, 86400.0));
     a.Field("max_auth_sessions", max_auth_sessions, InRange(1, 1 << 20));
     a.Field("publish_lanes", publish_lanes, InRange(1, 16));
+    a.Field("publish_url", publish_url);
   }
 };
 

@@ -91,17 +91,26 @@ class LcmSession {
     fd_ = lcm_.getFileno();
     if (fd_ < 0) throw TransportError(fmt::format("LCM at '{}' has no file descriptor", url_));
     // Send-only connections: never subscribed, so LCM opens no receive socket for them.
-    const int lanes = url_.rfind("udpm://", 0) == 0 ? config.publish_lanes : 1;
+    const bool udpm = url_.rfind("udpm://", 0) == 0;
+    const bool split = !config.publish_url.empty() && config.publish_url != url_;
+    if (split && (!udpm || config.publish_url.rfind("udpm://", 0) != 0)) {
+      throw TransportError(fmt::format(
+          "lcm.publish_url '{}' needs lcm.url and lcm.publish_url both udpm:// (lcm.url is '{}')",
+          config.publish_url, url_));
+    }
+    const int lanes = udpm ? config.publish_lanes : 1;
+    const std::string& send_url = split ? config.publish_url : url_;
     lane_mutex_ = std::make_unique<std::mutex[]>(static_cast<size_t>(lanes));
     lane_sends_ = std::make_unique<std::atomic<int64_t>[]>(static_cast<size_t>(lanes));
-    lanes_.push_back(&lcm_);
-    for (int i = 1; i < lanes; ++i) {
-      extra_lanes_.push_back(std::make_unique<lcm::LCM>(url_));
+    if (!split) lanes_.push_back(&lcm_);
+    for (int i = static_cast<int>(lanes_.size()); i < lanes; ++i) {
+      extra_lanes_.push_back(std::make_unique<lcm::LCM>(send_url));
       if (!extra_lanes_.back()->good()) {
-        throw TransportError(fmt::format("cannot open publish lane {} of LCM at '{}'", i, url_));
+        throw TransportError(fmt::format("cannot open publish lane {} of LCM at '{}'", i, send_url));
       }
       lanes_.push_back(extra_lanes_.back().get());
     }
+    publish_url_ = send_url;
   }
 
   ~LcmSession() {
@@ -118,6 +127,7 @@ class LcmSession {
   }
 
   const std::string& url() const { return url_; }
+  const std::string& publish_url() const { return publish_url_; }
   bool authenticated() const { return key_ != nullptr; }
 
   AuthCounts auth_rejections() const {
@@ -306,7 +316,8 @@ class LcmSession {
   int queue_capacity_;
   lcm::LCM lcm_;
   int fd_ = -1;
-  std::vector<lcm::LCM*> lanes_;                      // lcm_, then the send-only lanes
+  std::string publish_url_;                           // where the lanes send
+  std::vector<lcm::LCM*> lanes_;                      // lcm_ (unless split), then the send-only lanes
   std::vector<std::unique_ptr<lcm::LCM>> extra_lanes_;  // owned send-only connections
   std::unique_ptr<std::mutex[]> lane_mutex_;           // one per lane, held while sending
   std::unique_ptr<std::atomic<int64_t>[]> lane_sends_;  // sends per lane
@@ -331,6 +342,8 @@ Transport::Transport(const LcmConfig& config) {
 Transport::~Transport() = default;
 
 const std::string& Transport::url() const { return session_->url(); }
+
+const std::string& Transport::publish_url() const { return session_->publish_url(); }
 
 bool Transport::PublishRaw(const std::string& channel, const void* data, size_t size) {
   return session_->Publish(channel, data, size);

@@ -119,6 +119,8 @@ class Transport {
 
   /// The URL in use, after resolution.
   const std::string& url() const;
+  /// The URL messages are sent on: LcmConfig::publish_url when set, else url().
+  const std::string& publish_url() const;
 
   /// Encodes and publishes `msg`. Returns false (and counts a publish error) if LCM
   /// refused it; delivery is best effort either way. Throws std::invalid_argument, naming
@@ -206,7 +208,8 @@ class Transport {
   int64_t publish_errors() const;
   /// LCM connections that send (LcmConfig::publish_lanes for udpm://, else 1).
   int publish_lanes() const;
-  /// Messages sent on each lane since start (lane 0 is the receiving connection).
+  /// Messages sent on each lane since start (lane 0 is the receiving connection unless
+  /// LcmConfig::publish_url is set).
   /// Thread-safe.
   std::vector<int64_t> lane_sends() const;
   /// True if messages are authenticated (a key file is configured).

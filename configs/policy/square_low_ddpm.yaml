@@ -1,43 +1,48 @@
-# Square (NutAssemblySquare with the floating gripper) diffusion policy, dataset variance
-# level low (paper Table 1): the PushT recipe (residual-MLP denoiser; DDPM, 100 steps,
-# squaredcos_cap_v2, epsilon prediction) on the Square observation (19: eef pos, eef quat,
-# finger qpos, object = nut pos, nut quat, gripper-to-nut). The models in models/ are
-# this config on 300 scripted demonstrations at variance low
-# (scripts/train_models.sh --task square_low); the weak model is the run stopped at
-# step 1000.
-# Measured (validation loss; static Square, random sampler, h=8, 50 episodes,
-# configs/rollout/square_low_static.yaml), with num_steps 8000: step 1000 (weak) success
-# 0.00 [0.00, 0.07]; step 6000 0.02 [0.00, 0.10]; step 8000 val 0.033, success 0.02
-# [0.00, 0.10]. BELOW THE BAR (0.70), so no Square model is committed: the policy reaches
-# the nut but closes its fingers 1-2 cm off the grasped bar (too high, and sideways),
-# misses, and keeps re-grasping; its gripper command is fractional where the expert's
-# is 0 or 1. That run was underfitted (80 passes over the 25675 windows, against about
-# 270 for Lift and PushT). num_steps 30000: val 0.018, success 0.22 [0.13, 0.35] (still
-# below). This file's 80000 steps (2026-12-15): val 0.0137 at step 40000 and 0.0114 at
-# 80000; success 0.44 [0.31, 0.58] at the step-40000 checkpoint and 0.42 [0.29, 0.56] at
-# the end (sudo scripts/measure_models.sh --task square_low --models <train_models.sh
-# --out dir>; 1 of the 50 episodes ended when the policy's actions made the physics
-# diverge). STILL BELOW THE BAR: past 40000 steps the loss falls and success does not.
-# BlockPush and Kitchen show the same (their configs' comments: the residual MLP averages
-# the expert's modes); a wider denoiser or the temporal U-Net is the next thing to try.
-# The temporal U-Net (square_low_unet_ddpm.yaml, 2026-12-22) reached 0.56 [0.42, 0.69] in
-# 20000 steps: see its comment.
+# Square, dataset variance low (as square_low_ddpm.yaml), with the conditional 1-D temporal
+# U-Net denoiser (network type unet1d) at a width two cores can train: down_dims
+# [32, 64, 128], kernel 5, 8 groups (about 1.2M parameters; Diffusion Policy's
+# robomimic runs use [256, 512, 1024]). Everything else is square_low_ddpm.yaml's recipe:
+# the same 300 demonstrations (sgad-demos --task square --variance low --episodes 300
+# --seed 1), DDPM, 100 steps, squaredcos_cap_v2, epsilon prediction, lr 5e-4 (untuned).
+#   sgad-train --config configs/policy/square_low_unet_ddpm.yaml --dataset <demos> --out <ckpt>
+# Measured (static Square, random sampler, h = 8, 50 episodes,
+# configs/rollout/square_low_static.yaml via
+# sudo scripts/measure_models.sh --task square_low --models <dir with the checkpoint as
+# square_low_strong.h5>), 2026-12-22:
+#   step 10000: success 0.28 [0.17, 0.42] (the residual MLP: 0.02 at 8000 steps, 0.22 at
+#   30000, 0.42 at 80000);
+#   step 20000 (this file's end): success 0.56 [0.42, 0.69], 0 diverged. BELOW THE BAR (0.70),
+#   but above every residual-MLP run, at a quarter of the MLP's best run's steps.
+# Then a new run with --set train.num_steps=40000 (the learning-rate schedule spans
+# num_steps), measured the same way, 2026-12-22: step 20000 success 0.56 [0.42, 0.69],
+# step 30000 0.52 [0.39, 0.65], step 40000 0.66 [0.52, 0.78], 0 diverged. Still below the
+# bar, and the 50-episode intervals overlap from step 20000 on: more steps of this width
+# add little.
+# Then this file (20000 steps) on other demonstrations, measured the same way, 2026-12-22:
+#   600 demonstrations (sgad-demos --task square --variance low --episodes 600 --seed 1):
+#   step 10000 success 0.42 [0.29, 0.56], step 20000 0.58 [0.44, 0.71];
+#   300 attempted with executed-action noise (--action-noise 0.05; 295 kept, 142 steps on
+#   average against 94): step 10000 0.42 [0.29, 0.56], step 20000 0.46 [0.33, 0.60].
+# Neither twice the demonstrations nor DART-style noise moves it past 0.56 to 0.66 beyond
+# the intervals. Next: a wider U-Net ([64, 128, 256], about 4x the cost).
+# Training runs at 2 to 10 steps/s on this 2-core machine (10 alone, about 2.5 beside a
+# sweep and a build): 20000 steps take 35 minutes to 2 hours.
 policy:
   obs_horizon: 2
   horizon: 16
   action_horizon: 8
   obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_qpos, object]
-  network: {type: residual_mlp, hidden_dim: 256, num_blocks: 3, time_embed_dim: 64}
+  network: {type: unet1d, time_embed_dim: 64, down_dims: [32, 64, 128], kernel_size: 5, n_groups: 8}
   scheduler:
     type: ddpm
     diffusion: {num_train_steps: 100, beta_schedule: squaredcos_cap_v2, clip_sample: true, ddim_steps: 10, ddim_eta: 0.0}
 train:
-  num_steps: 80000
+  num_steps: 20000
   batch_size: 256
   warmup_steps: 500
   seed: 0
   val_ratio: 0.02
   val_every: 1000
-  checkpoint_every: 2000
+  checkpoint_every: 1000
   optimizer: {lr: 5.0e-4, beta1: 0.95, beta2: 0.999, eps: 1.0e-8, weight_decay: 1.0e-6}
   ema: {power: 0.75, inv_gamma: 1.0, min_decay: 0.0, max_decay: 0.9999}

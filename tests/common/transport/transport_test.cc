@@ -210,6 +210,78 @@ TEST_CASE("publish lanes send from several threads at once, and every message ar
   CHECK(sender.publish_errors() == 0);
 }
 
+// Hidden like the tests above (two multicast ports); run by the netns integration test.
+TEST_CASE("with publish_url, each side hears only the other's traffic", "[.udpm]") {
+  const char* env = std::getenv("LCM_DEFAULT_URL");
+  REQUIRE(env != nullptr);
+  const std::string url_a = env;
+  REQUIRE(url_a.rfind("udpm://", 0) == 0);
+  // The same group on the next port.
+  const size_t query = url_a.find('?');
+  const size_t colon = url_a.rfind(':', query);
+  REQUIRE(colon != std::string::npos);
+  const int port = std::stoi(url_a.substr(colon + 1, query - colon - 1));
+  const std::string url_b = url_a.substr(0, colon + 1) + std::to_string(port + 1) +
+                            (query == std::string::npos ? "" : url_a.substr(query));
+  LcmConfig service_config, client_config;
+  service_config.url = url_a;
+  service_config.publish_url = url_b;
+  client_config.url = url_b;
+  client_config.publish_url = url_a;
+  Transport service(service_config), client(client_config);
+  CHECK(service.url() == url_a);
+  CHECK(service.publish_url() == url_b);
+  CHECK(client.publish_url() == url_a);
+  CHECK(service.publish_lanes() == 1);
+  // Each side subscribes to both channels; it must get only the other side's.
+  std::vector<int64_t> service_got, client_got;
+  for (const char* channel : {"SGAD_UP", "SGAD_DOWN"}) {
+    service.Subscribe<sgad::ping_t>(channel, [&](const sgad::ping_t& m, const MessageInfo&) {
+      service_got.push_back(m.seq);
+    });
+    client.Subscribe<sgad::ping_t>(channel, [&](const sgad::ping_t& m, const MessageInfo&) {
+      client_got.push_back(m.seq);
+    });
+  }
+  constexpr int kEach = 20;
+  for (int i = 0; i < kEach; ++i) {
+    REQUIRE(client.Publish("SGAD_UP", MakePing(i)));
+    REQUIRE(service.Publish("SGAD_DOWN", MakePing(1000 + i)));
+  }
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while ((service_got.size() < kEach || client_got.size() < kEach) &&
+         std::chrono::steady_clock::now() < until) {
+    service.Handle(std::chrono::milliseconds(5));
+    client.Handle(std::chrono::milliseconds(5));
+  }
+  // A little longer: anything looped back to its own sender would arrive by now.
+  for (int i = 0; i < 10; ++i) {
+    service.Handle(std::chrono::milliseconds(5));
+    client.Handle(std::chrono::milliseconds(5));
+  }
+  REQUIRE(service_got.size() == kEach);
+  REQUIRE(client_got.size() == kEach);
+  for (int i = 0; i < kEach; ++i) {
+    CHECK(service_got[static_cast<size_t>(i)] == i);
+    CHECK(client_got[static_cast<size_t>(i)] == 1000 + i);
+  }
+  CHECK(service.lane_sends() == std::vector<int64_t>{kEach});
+}
+
+TEST_CASE("publish_url needs udpm on both URLs", "[transport]") {
+  LcmConfig config = Memq();
+  config.publish_url = "udpm://239.255.76.67:7668?ttl=0";
+  CHECK_THROWS_WITH(Transport(config), Catch::Contains("lcm.publish_url") && Catch::Contains("memq://"));
+  config.publish_url = "memq://";  // the same URL as url: one URL both ways
+  Transport same(config);
+  CHECK(same.publish_url() == "memq://");
+  int got = 0;
+  same.Subscribe<sgad::ping_t>("SGAD_TEST", [&](const sgad::ping_t&, const MessageInfo&) { ++got; });
+  same.Publish("SGAD_TEST", MakePing(0));
+  same.Handle(std::chrono::milliseconds(20));
+  CHECK(got == 1);
+}
+
 TEST_CASE("publish lanes apply to udpm only and are validated", "[transport]") {
   LcmConfig config = Memq();
   config.publish_lanes = 4;
