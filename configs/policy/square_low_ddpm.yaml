@@ -1,18 +1,25 @@
-# Square, dataset variance low (as square_low_ddpm.yaml), with the conditional 1-D temporal
-# U-Net denoiser (network type unet1d) at a width two cores can train: down_dims
-# [32, 64, 128], kernel 5, 8 groups (about 1.2M parameters; Diffusion Policy's
-# robomimic runs use [256, 512, 1024]). Everything else is square_low_ddpm.yaml's recipe:
-# the same 300 demonstrations (sgad-demos --task square --variance low --episodes 300
-# --seed 1), DDPM, 100 steps, squaredcos_cap_v2, epsilon prediction, lr 5e-4 (untuned).
-#   sgad-train --config configs/policy/square_low_unet_ddpm.yaml --dataset <demos> --out <ckpt>
+# Square (NutAssemblySquare with the floating gripper) diffusion policy, dataset variance
+# level low (paper Table 1), with the conditional 1-D temporal U-Net denoiser (network
+# type unet1d) at a width two cores can train: down_dims [32, 64, 128], kernel 5, 8 groups
+# (about 1.2M parameters; Diffusion Policy's robomimic runs use [256, 512, 1024]); DDPM,
+# 100 steps, squaredcos_cap_v2, epsilon prediction, lr 5e-4 (untuned), on the Square
+# observation (19: eef pos, eef quat, finger qpos, object = nut pos, nut quat,
+# gripper-to-nut). The models in models/ are this config on 300 scripted demonstrations
+# at variance low (scripts/train_models.sh --task square_low: sgad-demos --task square
+# --variance low --episodes 300 --seed 1); the weak model is the run stopped at step 1000.
+# square_medium_ddpm.yaml and square_high_ddpm.yaml are this recipe on their levels' data,
+# so the levels compare (Fig. 5).
 # Measured (static Square, random sampler, h = 8, 50 episodes,
 # configs/rollout/square_low_static.yaml via
 # sudo scripts/measure_models.sh --task square_low --models <dir with the checkpoint as
 # square_low_strong.h5>), 2026-12-22:
-#   step 10000: success 0.28 [0.17, 0.42] (the residual MLP: 0.02 at 8000 steps, 0.22 at
-#   30000, 0.42 at 80000);
-#   step 20000 (this file's end): success 0.56 [0.42, 0.69], 0 diverged. BELOW THE BAR (0.70),
-#   but above every residual-MLP run, at a quarter of the MLP's best run's steps.
+#   step 10000: success 0.28 [0.17, 0.42];
+#   step 20000 (this file's end): success 0.56 [0.42, 0.69], 0 diverged. BELOW THE BAR
+#   (0.70), but above every residual-MLP run (below), at a quarter of its best run's steps.
+# Earlier, the residual MLP of the PushT recipe (hidden 256, 3 blocks) on the same
+# demonstrations: 8000 steps 0.02 [0.00, 0.10] (the fingers close 1-2 cm off the bar);
+# 30000 steps 0.22 [0.13, 0.35]; 80000 steps 0.42 [0.29, 0.56] (0.44 at 40000: past it
+# the loss falls and success does not).
 # Then a new run with --set train.num_steps=40000 (the learning-rate schedule spans
 # num_steps), measured the same way, 2026-12-22: step 20000 success 0.56 [0.42, 0.69],
 # step 30000 0.52 [0.39, 0.65], step 40000 0.66 [0.52, 0.78], 0 diverged. Still below the

@@ -25,6 +25,12 @@ constexpr double kFreeAccel = 1.0;          // no acceleration limit
 constexpr double kCarryTurn = 0.06;         // rad per control step with the nut
 constexpr double kFreeTurn = 0.5;           // rad per control step, empty gripper
 constexpr double kReleaseGap = 0.005;       // nut bottom above the peg top at release (m)
+// How close the nut must be to its place point (m) and square to the peg (rad) before it
+// is lowered, and (position) before it is released: well inside the 12.5 mm between the
+// peg and the hole's side, and loose enough for a learned policy to tell from the
+// observation when the expert would lower.
+constexpr double kPlaceTolerance = 0.005;
+constexpr double kPlaceYawTolerance = 0.05;
 constexpr double kSlipTolerance = 0.012;    // grasp point drift that counts as a slip (m)
 constexpr double kRetreatHeight = 0.13;     // grip point above the peg top after release (m)
 constexpr int kRetreatCheckSteps = 12;      // control steps before checking the nut landed
@@ -218,13 +224,14 @@ Eigen::VectorXd SquareExpert::Act() {
       }
       double nut_z = nut.z() + (peg_top + carry_clearance_ - NutBottom());
       if (phase_ == Phase::kCarry) {
-        if (via_reached_ && (nut.head<2>() - place).norm() < 0.002 && std::abs(yaw_error) < 0.02) {
+        if (via_reached_ && (nut.head<2>() - place).norm() < kPlaceTolerance &&
+            std::abs(yaw_error) < kPlaceYawTolerance) {
           enter(Phase::kLower);
         }
       } else {
         const double drop = NutBottom() - (peg_top + kReleaseGap);
         nut_z = nut.z() - drop;
-        if (std::abs(drop) < 0.0015 && (nut.head<2>() - place).norm() < 0.003) enter(Phase::kRelease);
+        if (std::abs(drop) < 0.0015 && (nut.head<2>() - place).norm() < kPlaceTolerance) enter(Phase::kRelease);
       }
       const Eigen::Vector3d target = Eigen::Vector3d(nut_target.x(), nut_target.y(), nut_z) + offset_after;
       const double step = phase_ == Phase::kLower ? kLowerStep : kCarryStep;
