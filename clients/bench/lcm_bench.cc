@@ -161,8 +161,15 @@ std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options) {
   for (int n : options.clients) {
     SGAD_THROW_UNLESS(n >= 1, fmt::format("lcm bench: client count {} < 1", n));
   }
-  SGAD_THROW_UNLESS(options.chunk_url.empty() || options.chunk_url.rfind("udpm://", 0) == 0,
-                    fmt::format("lcm bench: --chunk-url '{}' is not a udpm:// URL", options.chunk_url));
+  if (!options.chunk_url.empty()) {
+    SGAD_THROW_UNLESS(options.chunk_url.rfind("udpm://", 0) == 0 && UdpmPort(options.chunk_url) >= 0,
+                      fmt::format("lcm bench: --chunk-url '{}' is not a udpm://group:port URL", options.chunk_url));
+    const std::string url = ResolveLcmUrl(options.url);
+    SGAD_THROW_UNLESS(url.rfind("udpm://", 0) == 0 && UdpmPort(url) != UdpmPort(options.chunk_url),
+                      fmt::format("lcm bench: --chunk-url '{}' needs a udpm:// --url on another port (--url is "
+                                  "'{}'; LCM 1.3 hears every group on its port)",
+                                  options.chunk_url, url));
+  }
   SGAD_THROW_UNLESS(options.url.rfind("memq://", 0) != 0,
                     "lcm bench: memq:// delivers only within one LCM instance; the service and the "
                     "clients use one each, so measure over udpm://");
@@ -202,7 +209,7 @@ std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Poli
   try {
     LcmConfig client_lcm;
     client_lcm.url = options.chunk_url.empty() ? options.url : options.chunk_url;
-    if (!options.chunk_url.empty()) client_lcm.publish_url = options.url;
+    if (!options.chunk_url.empty()) client_lcm.publish_url = service_transport.url();
     client_lcm.queue_capacity = 4096;
     Transport transport(client_lcm);
     std::map<std::string, BenchClient*> by_id;
@@ -273,7 +280,9 @@ std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Poli
             throw std::runtime_error(fmt::format(
                 "lcm bench: {} of {} chunks lost or later than {} ms with {} clients (round {}, first: {}) "
                 "at {}; no result is reported",
-                lost, n, options.chunk_timeout_ms, n, round, first, options.url));
+                lost, n, options.chunk_timeout_ms, n, round, first,
+                options.chunk_url.empty() ? service_transport.url()
+                                          : service_transport.url() + " (chunks on " + options.chunk_url + ")"));
           }
           transport.Handle(std::min(std::chrono::duration_cast<std::chrono::milliseconds>(left) +
                                         std::chrono::milliseconds(1),

@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   lcm->add_option("--chunk-url", lcm_options.chunk_url,
                   "the service sends chunks here and the clients listen here (lcm.publish_url; "
-                  "udpm://, another group or port); empty: --url both ways");
+                  "udpm:// on another port); empty: --url both ways");
   lcm->add_option("--max-batch", lcm_options.max_batch, "the service's server.max_batch")
       ->check(CLI::Range(1, 4096))
       ->capture_default_str();

@@ -43,6 +43,18 @@ int main(int argc, char** argv) {
                  urls.size(), std::set<std::string>(urls.begin(), urls.end()).size());
     return 2;
   }
+  for (size_t i = 0; i < urls.size(); ++i) {
+    for (size_t j = i + 1; j < urls.size(); ++j) {
+      const int port = sgad::UdpmPort(urls[i]);
+      if (port >= 0 && port == sgad::UdpmPort(urls[j])) {
+        std::fprintf(stderr,
+                     "sgad-relay: --url %s and --url %s share port %d; LCM 1.3 hears every group on its "
+                     "port, so each side needs its own port\n",
+                     urls[i].c_str(), urls[j].c_str(), port);
+        return 2;
+      }
+    }
+  }
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   try {

@@ -590,10 +590,12 @@ struct RunProcesses {
   }
 };
 
-/// Whether two LCM URLs name the same transport, group and port (the options after '?',
-/// such as ttl, do not make another group).
+/// Whether two LCM URLs would hear each other's traffic: the same transport, group and
+/// port (the options after '?', such as ttl, do not make another group), or two udpm
+/// URLs on one port (LCM 1.3 hears every group on its port).
 bool SameGroup(const std::string& a, const std::string& b) {
-  return a.substr(0, a.find('?')) == b.substr(0, b.find('?'));
+  if (a.substr(0, a.find('?')) == b.substr(0, b.find('?'))) return true;
+  return UdpmPort(a) >= 0 && UdpmPort(a) == UdpmPort(b);
 }
 
 std::vector<std::string> SimOverrides(const RolloutConfig& config, const RunSpec& spec,
@@ -627,6 +629,11 @@ std::vector<PlannedRun> PlanRuns(const RolloutConfig& config) {
       throw ConfigError(std::string("rollout.drift_target: ") + e.what());
     }
   }
+  if (!config.lcm.publish_url.empty() && config.lcm.publish_url != config.lcm.url) {
+    throw ConfigError("rollout.lcm.publish_url: the runner, the policy and the simulators it starts "
+                      "share one URL (lcm.url); leave publish_url empty (use sim_url with "
+                      "network_delay_ms to split the policy's side from the simulators')");
+  }
   if (config.network_delay_ms > 0) {
     if (!config.spawn) {
       throw ConfigError("rollout.network_delay_ms: needs spawn (the runner starts the relay with the "
@@ -637,8 +644,8 @@ std::vector<PlannedRun> PlanRuns(const RolloutConfig& config) {
                         "network_delay_ms (got '" + config.sim_url + "')");
     }
     if (!config.lcm.url.empty() && SameGroup(config.sim_url, config.lcm.url)) {
-      throw ConfigError("rollout.sim_url: must be another group or port than lcm.url (" +
-                        config.lcm.url + "), or no message would cross the relay");
+      throw ConfigError("rollout.sim_url: must use another port than lcm.url (" + config.lcm.url +
+                        "; LCM 1.3 hears every group on its port), or no message would cross the relay");
     }
   } else if (!config.sim_url.empty()) {
     throw ConfigError("rollout.sim_url: only used with network_delay_ms > 0");
@@ -795,8 +802,8 @@ std::vector<RunSummary> RunRollout(const RolloutConfig& config, const RolloutPro
         // First, so a bad URL stops the run before any other process starts, and the
         // simulators' first messages find the relay listening.
         if (SameGroup(config.sim_url, transport.url())) {
-          throw ConfigError("rollout.sim_url: " + config.sim_url + " is the runner's own LCM group (" +
-                            transport.url() + ")");
+          throw ConfigError("rollout.sim_url: " + config.sim_url + " shares the runner's LCM port (" +
+                            transport.url() + "; LCM 1.3 hears every group on its port)");
         }
         procs.relay = std::make_unique<ChildProcess>(
             std::vector<std::string>{bin + "/sgad-relay", "--url", transport.url(), "--url", config.sim_url,

@@ -68,8 +68,8 @@ struct RolloutConfig : NodeLink {  // lcm (also given to the processes it starts
   /// `sim_url`, and an sgad-relay started with the run forwards every message between
   /// the two URLs this much later (user space; a round trip costs twice it).
   double network_delay_ms = 0.0;
-  /// spawn, with network_delay_ms: the simulators' LCM URL, a udpm group or port other
-  /// than lcm.url's.
+  /// spawn, with network_delay_ms: the simulators' LCM URL, udpm on a port other than
+  /// lcm.url's (LCM 1.3 hears every group on its port).
   std::string sim_url;
   double ready_timeout_s = 60.0;     ///< wait this long for the processes to come up, s
   double episode_timeout_s = 600.0;  ///< fail if no episode ends for this long, s

@@ -29,15 +29,18 @@ struct LcmConfig {
   int max_auth_sessions = 256;
   /// udpm:// only: LCM connections that send. LCM serializes the sends of one connection,
   /// so with N lanes up to N threads publish at once (Transport::Publish picks a free
-  /// lane); lanes after the first only send and never receive. Other providers use one
+  /// lane); lanes after the first only send and never receive (with publish_url set, every
+  /// lane only sends, on publish_url). Other providers use one
   /// (memq:// delivers only within its own connection).
   int publish_lanes = 1;
-  /// udpm:// only: where messages are sent, when not `url`. Empty (the default): sent on
-  /// `url`. Set to another group or port: the publish lanes send there and `url` only
-  /// receives, so a process hears only the traffic addressed to its side. A service with
-  /// url A and publish_url B serves clients with url B and publish_url A; each socket
-  /// then receives half the datagrams it would on one URL (a logger or a spy listens on
-  /// each URL it should hear).
+  /// udpm:// only: where messages are sent, when not `url`. Empty (the default) or equal
+  /// to `url`: sent on `url`. Set to a URL on another port (LCM 1.3 receives a port's
+  /// datagrams of every group, so another group on the same port is refused): the
+  /// publish lanes send there and `url` only receives, so a process hears only the
+  /// traffic addressed to it. A service with url A and publish_url B serves clients with
+  /// url B and publish_url A; each socket then receives half the datagrams it would on
+  /// one URL. Tools that hear and answer both sides need one URL (sgad-rollout refuses
+  /// it; an sgad-logger, an sgad-spy hear only the URL they listen on).
   std::string publish_url;
 
   /// Lists the fields for config loading (common/config/config.h).

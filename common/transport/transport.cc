@@ -37,6 +37,40 @@ std::string ResolveLcmUrl(const std::string& configured, std::string* source) {
   return kLcmBuiltinDefaultUrl;
 }
 
+int UdpmPort(const std::string& url) {
+  if (url.rfind("udpm://", 0) != 0) return -1;
+  const size_t query = url.find('?');
+  const std::string address = url.substr(7, query == std::string::npos ? std::string::npos : query - 7);
+  const size_t colon = address.rfind(':');
+  if (colon == std::string::npos || colon + 1 == address.size()) return -1;
+  const std::string digits = address.substr(colon + 1);
+  if (digits.size() > 5 || !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+    return -1;
+  }
+  return std::stoi(digits);
+}
+
+void CheckPublishUrl(const std::string& url, const std::string& url_source, const std::string& publish_url) {
+  if (publish_url.empty() || publish_url == url) return;
+  const std::string where = url_source == "config" ? "lcm.url" : url_source;
+  if (url.rfind("udpm://", 0) != 0 || publish_url.rfind("udpm://", 0) != 0) {
+    throw TransportError(fmt::format(
+        "lcm.publish_url '{}' needs udpm:// here and in the URL it differs from ('{}', from {})",
+        publish_url, url, where));
+  }
+  const int port = UdpmPort(url), publish_port = UdpmPort(publish_url);
+  if (publish_port < 0) {
+    throw TransportError(fmt::format("lcm.publish_url '{}' names no port (udpm://group:port)", publish_url));
+  }
+  if (port < 0 || port == publish_port) {
+    throw TransportError(fmt::format(
+        "lcm.publish_url '{}' must use another port than the URL it differs from ('{}', from {}): "
+        "LCM 1.3 binds its receive socket to the port on every address, so another group on the "
+        "same port still hears both",
+        publish_url, url, where));
+  }
+}
+
 int64_t NowUtime() {
   return std::chrono::duration_cast<std::chrono::microseconds>(
              std::chrono::system_clock::now().time_since_epoch())
@@ -93,11 +127,7 @@ class LcmSession {
     // Send-only connections: never subscribed, so LCM opens no receive socket for them.
     const bool udpm = url_.rfind("udpm://", 0) == 0;
     const bool split = !config.publish_url.empty() && config.publish_url != url_;
-    if (split && (!udpm || config.publish_url.rfind("udpm://", 0) != 0)) {
-      throw TransportError(fmt::format(
-          "lcm.publish_url '{}' needs lcm.url and lcm.publish_url both udpm:// (lcm.url is '{}')",
-          config.publish_url, url_));
-    }
+    // Transport's constructor checked a split (CheckPublishUrl): both udpm, other ports.
     const int lanes = udpm ? config.publish_lanes : 1;
     const std::string& send_url = split ? config.publish_url : url_;
     lane_mutex_ = std::make_unique<std::mutex[]>(static_cast<size_t>(lanes));
@@ -106,7 +136,8 @@ class LcmSession {
     for (int i = static_cast<int>(lanes_.size()); i < lanes; ++i) {
       extra_lanes_.push_back(std::make_unique<lcm::LCM>(send_url));
       if (!extra_lanes_.back()->good()) {
-        throw TransportError(fmt::format("cannot open publish lane {} of LCM at '{}'", i, send_url));
+        throw TransportError(fmt::format("cannot open publish lane {} of LCM at '{}'{}", i, send_url,
+                                         split ? " (lcm.publish_url)" : ""));
       }
       lanes_.push_back(extra_lanes_.back().get());
     }
@@ -336,7 +367,10 @@ class LcmSession {
 
 Transport::Transport(const LcmConfig& config) {
   ValidateConfig(config);
-  session_ = std::make_unique<internal::LcmSession>(ResolveLcmUrl(config.url), config);
+  std::string source;
+  const std::string url = ResolveLcmUrl(config.url, &source);
+  CheckPublishUrl(url, source, config.publish_url);
+  session_ = std::make_unique<internal::LcmSession>(url, config);
 }
 
 Transport::~Transport() = default;

@@ -29,6 +29,17 @@ inline constexpr const char* kLcmBuiltinDefaultUrl = "udpm://239.255.76.67:7667?
 /// "LCM_DEFAULT_URL" or "LCM default". Thread-safe.
 std::string ResolveLcmUrl(const std::string& configured, std::string* source = nullptr);
 
+/// The port of a udpm:// URL ("udpm://group:port?options"), or -1 for another provider
+/// or a URL without one. LCM 1.3 binds a udpm receive socket to its port on every
+/// address, so two udpm URLs are apart only if their ports differ. Thread-safe.
+int UdpmPort(const std::string& url);
+
+/// Checks LcmConfig::publish_url against the resolved `url` (whose origin ResolveLcmUrl
+/// put in `url_source`): empty or equal to `url` is no split; otherwise both must be
+/// udpm:// with ports that differ. Throws TransportError naming lcm.publish_url.
+/// Thread-safe.
+void CheckPublishUrl(const std::string& url, const std::string& url_source, const std::string& publish_url);
+
 /// Transport failure: LCM could not be opened, or polling failed.
 class TransportError : public std::runtime_error {
  public:
@@ -209,7 +220,7 @@ class Transport {
   /// LCM connections that send (LcmConfig::publish_lanes for udpm://, else 1).
   int publish_lanes() const;
   /// Messages sent on each lane since start (lane 0 is the receiving connection unless
-  /// LcmConfig::publish_url is set).
+  /// LcmConfig::publish_url is set to a URL other than url()).
   /// Thread-safe.
   std::vector<int64_t> lane_sends() const;
   /// True if messages are authenticated (a key file is configured).

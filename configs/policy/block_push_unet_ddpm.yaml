@@ -1,5 +1,5 @@
 # BlockPush with the conditional 1-D temporal U-Net denoiser (network type unet1d), the
-# width square_low_unet_ddpm.yaml uses ([32, 64, 128], kernel 5, 8 groups): the residual
+# width square_low_ddpm.yaml uses ([32, 64, 128], kernel 5, 8 groups): the residual
 # MLP of block_push_ddpm.yaml blurs the expert's four modes (which block first x which
 # target), so the pusher meets a block off its centre line. On 1000 scripted
 # demonstrations (sgad-demos --task block_push --episodes 1000 --seed 1) with the four

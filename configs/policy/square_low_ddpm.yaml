@@ -9,6 +9,9 @@
 # --variance low --episodes 300 --seed 1); the weak model is the run stopped at step 1000.
 # square_medium_ddpm.yaml and square_high_ddpm.yaml are this recipe on their levels' data,
 # so the levels compare (Fig. 5).
+# Every measurement below until "With the place gate widened" used demonstrations of the
+# expert before its place gate was widened (it lowered the nut within 2 mm and 0.02 rad of
+# its place point; simulator/tasks/square/square_expert.cc), so they cannot be regenerated.
 # Measured (static Square, random sampler, h = 8, 50 episodes,
 # configs/rollout/square_low_static.yaml via
 # sudo scripts/measure_models.sh --task square_low --models <dir with the checkpoint as

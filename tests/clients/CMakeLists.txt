@@ -82,3 +82,15 @@ add_test(NAME "bench: lcm fails on a lost chunk instead of printing a result"
                  --test-drop-every 7 --chunk-timeout-ms 300)
 set_tests_properties("bench: lcm fails on a lost chunk instead of printing a result" PROPERTIES LABELS netns
   FAIL_REGULAR_EXPRESSION "\"bench\":\"lcm\"")
+# With --chunk-url the service sends on another port, and every chunk still arrives.
+add_test(NAME "bench: lcm with the chunks on another port"
+         COMMAND ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --clients 8 --decisions 4
+                 --chunk-url udpm://239.255.76.67:7668?ttl=0)
+set_tests_properties("bench: lcm with the chunks on another port" PROPERTIES LABELS netns
+  PASS_REGULAR_EXPRESSION "\"clients\":8,.*\"chunk_url\":\"udpm://239.255.76.67:7668\\?ttl=0\",\"url\":\"udpm://239.255.76.67:7667\\?ttl=0\"")
+# The same port is refused before anything opens, naming both URLs.
+add_test(NAME "bench: lcm refuses chunks on the URL's own port"
+         COMMAND ${_expect} "needs a udpm:// --url on another port"
+                 ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --clients 1 --decisions 1
+                 --chunk-url udpm://239.255.76.99:7667?ttl=0)
+set_tests_properties("bench: lcm refuses chunks on the URL's own port" PROPERTIES LABELS netns)

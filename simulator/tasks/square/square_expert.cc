@@ -26,9 +26,11 @@ constexpr double kCarryTurn = 0.06;         // rad per control step with the nut
 constexpr double kFreeTurn = 0.5;           // rad per control step, empty gripper
 constexpr double kReleaseGap = 0.005;       // nut bottom above the peg top at release (m)
 // How close the nut must be to its place point (m) and square to the peg (rad) before it
-// is lowered, and (position) before it is released: well inside the 12.5 mm between the
-// peg and the hole's side, and loose enough for a learned policy to tell from the
-// observation when the expert would lower.
+// is lowered, and (position) before it is released: loose enough for a learned policy to
+// tell from the observation when the expert lowers (2 mm and 0.02 rad before). The place
+// point is itself up to the level's peg_lateral (8 to 9 mm per axis) off the peg axis,
+// against 12.5 mm between the peg and the hole's side, so a corner case can miss; the
+// nut is then grasped again (no demonstration of 300 at any level, seed 1, released twice).
 constexpr double kPlaceTolerance = 0.005;
 constexpr double kPlaceYawTolerance = 0.05;
 constexpr double kSlipTolerance = 0.012;    // grasp point drift that counts as a slip (m)

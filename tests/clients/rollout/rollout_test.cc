@@ -404,11 +404,19 @@ TEST_CASE("an added network delay needs spawn and a udpm sim_url of its own", "[
   config.sim_url = "memq://";
   CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("rollout.sim_url: a udpm:// URL"));
   config.sim_url = config.lcm.url;
-  CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("must be another group or port than lcm.url"));
+  CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("must use another port than lcm.url"));
   config.sim_url = "udpm://239.255.76.67:7667";  // the same group; only the options differ
-  CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("must be another group or port than lcm.url"));
+  CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("must use another port than lcm.url"));
+  config.sim_url = "udpm://239.255.76.68:7667?ttl=0";  // another group on the same port hears both
+  CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("must use another port than lcm.url"));
   config.sim_url = "udpm://239.255.76.68:7668?ttl=0";
   CHECK(PlanRuns(config).size() == 1);
+  // One URL for everything the runner starts: publish_url would part it from them.
+  config.lcm.publish_url = "udpm://239.255.76.67:7669?ttl=0";
+  CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("rollout.lcm.publish_url"));
+  config.lcm.publish_url = config.lcm.url;  // the same URL: no split
+  CHECK(PlanRuns(config).size() == 1);
+  config.lcm.publish_url.clear();
   config.network_delay_ms = 0;
   CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("rollout.sim_url: only used with network_delay_ms"));
   config.sim_url.clear();

@@ -220,7 +220,8 @@ TEST_CASE("with publish_url, each side hears only the other's traffic", "[.udpm]
   const size_t query = url_a.find('?');
   const size_t colon = url_a.rfind(':', query);
   REQUIRE(colon != std::string::npos);
-  const int port = std::stoi(url_a.substr(colon + 1, query - colon - 1));
+  const int port = UdpmPort(url_a);
+  REQUIRE(port > 0);
   const std::string url_b = url_a.substr(0, colon + 1) + std::to_string(port + 1) +
                             (query == std::string::npos ? "" : url_a.substr(query));
   LcmConfig service_config, client_config;
@@ -268,11 +269,27 @@ TEST_CASE("with publish_url, each side hears only the other's traffic", "[.udpm]
   CHECK(service.lane_sends() == std::vector<int64_t>{kEach});
 }
 
-TEST_CASE("publish_url needs udpm on both URLs", "[transport]") {
+TEST_CASE("publish_url needs udpm on both URLs and another port", "[transport]") {
   LcmConfig config = Memq();
   config.publish_url = "udpm://239.255.76.67:7668?ttl=0";
   CHECK_THROWS_WITH(Transport(config), Catch::Contains("lcm.publish_url") && Catch::Contains("memq://"));
-  config.publish_url = "memq://";  // the same URL as url: one URL both ways
+  // Checked before any connection opens: the same port in another group would still hear
+  // both sides under LCM 1.3, and a URL without a port names none.
+  CHECK_THROWS_WITH(CheckPublishUrl("udpm://239.255.76.67:7667?ttl=0", "config", "udpm://239.255.76.99:7667?ttl=1"),
+                    Catch::Contains("lcm.publish_url") && Catch::Contains("another port") &&
+                        Catch::Contains("from lcm.url"));
+  CHECK_THROWS_WITH(CheckPublishUrl("udpm://239.255.76.67:7667", "LCM_DEFAULT_URL", "udpm://239.255.76.67"),
+                    Catch::Contains("names no port"));
+  CHECK_THROWS_WITH(CheckPublishUrl("udpm://239.255.76.67:7667", "LCM_DEFAULT_URL", "udpm://239.255.76.67:7667?ttl=1"),
+                    Catch::Contains("from LCM_DEFAULT_URL"));
+  CHECK_NOTHROW(CheckPublishUrl("udpm://239.255.76.67:7667", "config", "udpm://239.255.76.67:7668"));
+  CHECK_NOTHROW(CheckPublishUrl("udpm://239.255.76.67:7667", "config", ""));
+  CHECK(UdpmPort("udpm://239.255.76.67:7667?ttl=0") == 7667);
+  CHECK(UdpmPort("udpm://239.255.76.67") == -1);
+  CHECK(UdpmPort("udpm://239.255.76.67:76x7") == -1);
+  CHECK(UdpmPort("memq://") == -1);
+  // Equal to the URL (given, or resolved from LCM_DEFAULT_URL): one URL both ways.
+  config.publish_url = "memq://";
   Transport same(config);
   CHECK(same.publish_url() == "memq://");
   int got = 0;
@@ -280,6 +297,11 @@ TEST_CASE("publish_url needs udpm on both URLs", "[transport]") {
   same.Publish("SGAD_TEST", MakePing(0));
   same.Handle(std::chrono::milliseconds(20));
   CHECK(got == 1);
+  ScopedEnv env("LCM_DEFAULT_URL", "memq://");
+  config.url.clear();
+  Transport resolved(config);
+  CHECK(resolved.url() == "memq://");
+  CHECK(resolved.publish_url() == "memq://");
 }
 
 TEST_CASE("publish lanes apply to udpm only and are validated", "[transport]") {
