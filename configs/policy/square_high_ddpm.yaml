@@ -4,7 +4,13 @@
 # models/ are this config on 300 scripted demonstrations at variance high
 # (scripts/train_models.sh --task square_high: sgad-demos --task square --variance high
 # --episodes 300 --seed 1); the weak model is the run stopped at step 1000.
-# Measured: see below (filled in when measured).
+# Measured (static Square, random sampler, h = 8, 50 episodes,
+# configs/rollout/square_high_static.yaml via sudo scripts/measure_models.sh --task
+# square_high), 2026-12-22, on demonstrations of the expert with the widened place gate (300
+# of 300 succeeded): strong (step 20000) score 0.540 +- 0.143, success 0.54 [0.40, 0.67]; weak (step
+# 1000) success 0.00 [0.00, 0.07]; 1 episode of each model ended when the physics diverged.
+# No bar for this level (the models issue asks for it measured and reported); low is
+# 0.48 [0.35, 0.61] with the same recipe.
 policy:
   obs_horizon: 2
   horizon: 16

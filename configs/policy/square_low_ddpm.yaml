@@ -34,7 +34,22 @@
 #   300 attempted with executed-action noise (--action-noise 0.05; 295 kept, 142 steps on
 #   average against 94): step 10000 0.42 [0.29, 0.56], step 20000 0.46 [0.33, 0.60].
 # Neither twice the demonstrations nor DART-style noise moves it past 0.56 to 0.66 beyond
-# the intervals. Next: a wider U-Net ([64, 128, 256], about 4x the cost).
+# the intervals.
+# Recorded failures of the 40000-step run (17 of 50; --set record=true): 2 never lift the
+# nut, 8 drop it off the peg, 7 still hold it at carry height when the episode ends; 8 of
+# the 15 had carried it within 5 mm of the peg's axis without lowering it. The expert
+# lowered only within 2 mm and 0.02 rad of its seeded, unobserved place point, so its
+# place gate was widened to 5 mm and 0.05 rad (square_expert.cc), on the guess that the
+# policy could not tell when it would lower.
+# With the place gate widened (the models in models/: this file on the new
+# demonstrations, 300 of 300 succeeded, 93.6 steps on average), measured the same way,
+# 2026-12-22: step 10000 success 0.38 [0.26, 0.52]; step 20000 (this file's end; strong)
+# score 0.480 +- 0.143, success 0.48 [0.35, 0.61], 0 diverged; step 1000 (weak) 0.00
+# [0.00, 0.07]. STILL BELOW THE BAR, and no better than before beyond the intervals: its
+# failures are 8 never lifting the nut, 12 dropping it, 6 holding it in the air, so the
+# gate was not what limits it. selfgad (G 250) at h = 8 on the same seeds: 0.50 [0.37,
+# 0.63], so switching modes between chunks is not what limits it either. Next: the wider
+# U-Net ([64, 128, 256], about 4x the cost), or more training seeds to see the spread.
 # Training runs at 2 to 10 steps/s on this 2-core machine (10 alone, about 2.5 beside a
 # sweep and a build): 20000 steps take 35 minutes to 2 hours.
 policy:
