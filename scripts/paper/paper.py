@@ -340,7 +340,11 @@ def plot(fig, spec, fig_dir, rows):
     value = p.get("y", "score")
     dat = os.path.join(fig_dir, fig + ".dat")
     categorical = xkey in ("x",) and any(isinstance(r["x"], str) for r in rows)
+    # Categories in the spec's group order (low, medium, high), then any other.
     cats = []
+    for g in spec["groups"]:
+        if isinstance(g.get("x"), str) and g["x"] not in cats and any(r["x"] == g["x"] for r in rows):
+            cats.append(g["x"])
     flat = {}  # per panel: (series, y) drawn as horizontal lines
     drawn = set()  # (panel, series) with points
     with open(dat, "w") as f:

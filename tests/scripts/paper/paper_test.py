@@ -78,5 +78,21 @@ class AdaptiveClaimTest(unittest.TestCase):
         self.assertIn("pending", paper.adaptive_claim(rows, self.CLAIM))
 
 
+class PlotTest(unittest.TestCase):
+    def test_categories_follow_the_spec_not_the_alphabet(self):
+        import tempfile
+        spec = {"title": "t", "plot": {"x": "x", "xlabel": "x", "ylabel": "y"},
+                "groups": [{"name": g, "x": g, "samplers": [{"name": "random"}]}
+                           for g in ("low", "medium", "high")]}
+        # Rows arrive in the run directories' (alphabetical) order.
+        rows = [{"x": g, "series": "random", "scores": {1: 0.5}, "successes": {1: True}}
+                for g in ("high", "low", "medium")]
+        with tempfile.TemporaryDirectory() as d:
+            paper.plot("figx", spec, d, rows)
+            with open(os.path.join(d, "figx.gp")) as f:
+                gp = f.read()
+        self.assertIn('set xtics ("low" 0, "medium" 1, "high" 2)', gp)
+
+
 if __name__ == "__main__":
     unittest.main()
