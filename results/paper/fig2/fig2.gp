@@ -6,7 +6,7 @@ set ylabel "score (PushT: max coverage)"
 set key bottom right
 set grid
 set yrange [0:1]
-set xtics ("kitchen" 0, "lift" 1, "pusht" 2)
-set xrange [-0.5:2.5]
+set xtics ("pusht" 0, "lift" 1, "square" 2, "kitchen" 3)
+set xrange [-0.5:3.5]
 plot "results/paper/fig2/fig2.dat" index 0 using 1:2:3:4 with yerrorlines title "random", "results/paper/fig2/fig2.dat" index 1 using 1:2:3:4 with yerrorlines title "selfgad"
 unset multiplot
