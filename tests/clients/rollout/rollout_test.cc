@@ -238,6 +238,25 @@ TEST_CASE("the configuration hash changes with the sampler, the overrides and th
 #include "common/messages/translate.h"
 
 namespace sgad {
+namespace {
+
+/// An episode event of the scripted simulator "sim0" (PushT, seed 5, 3 steps).
+EpisodeEvent SimEvent(EpisodeEventKind kind, int64_t seq, int64_t episode, double score, int late_chunks) {
+  EpisodeEvent e;
+  e.utime = NowUtime();
+  e.seq = seq;
+  e.kind = kind;
+  e.outcome.client_id = "sim0";
+  e.outcome.task = "push_t";
+  e.outcome.episode_id = episode;
+  e.outcome.seed = 5;
+  e.outcome.steps = 3;
+  e.outcome.score = score;
+  e.outcome.late_chunks = late_chunks;
+  return e;
+}
+
+}  // namespace
 
 TEST_CASE("the driver acknowledges every END it takes, and a repeat of one, but no END before START",
           "[rollout]") {
@@ -248,17 +267,7 @@ TEST_CASE("the driver acknowledges every END it takes, and a repeat of one, but 
   std::set<int64_t> seen;
   std::vector<EpisodeAck> acks;
   auto event = [&](EpisodeEventKind kind, int64_t seq) {
-    EpisodeEvent e;
-    e.utime = NowUtime();
-    e.seq = seq;
-    e.kind = kind;
-    e.outcome.client_id = "sim0";
-    e.outcome.task = "push_t";
-    e.outcome.episode_id = 0;
-    e.outcome.seed = 5;
-    e.outcome.steps = 3;
-    e.outcome.score = 0.25;
-    PublishMessage(transport, channels.episode, e);
+    PublishMessage(transport, channels.episode, SimEvent(kind, seq, 0, 0.25, 0));
   };
   SubscribeMessages<SimCommand>(transport, channels.sim_command, [&](const SimCommand& c, const MessageInfo&) {
     if (c.kind != SimCommandKind::kReset) return;
@@ -300,18 +309,8 @@ TEST_CASE("a lockstep driver runs a late episode's seed again, and gives up afte
   int late_runs = 1;         // how many first runs of the seed report late chunks
   int runs = 0;
   auto event = [&](EpisodeEventKind kind, int64_t episode, int late) {
-    EpisodeEvent e;
-    e.utime = NowUtime();
-    e.seq = 2 * episode + (kind == EpisodeEventKind::kEnd ? 1 : 0);
-    e.kind = kind;
-    e.outcome.client_id = "sim0";
-    e.outcome.task = "push_t";
-    e.outcome.episode_id = episode;
-    e.outcome.seed = 5;
-    e.outcome.steps = 3;
-    e.outcome.score = late > 0 ? 0.5 : 0.75;
-    e.outcome.late_chunks = late;
-    PublishMessage(transport, channels.episode, e);
+    const int64_t seq = 2 * episode + (kind == EpisodeEventKind::kEnd ? 1 : 0);
+    PublishMessage(transport, channels.episode, SimEvent(kind, seq, episode, late > 0 ? 0.5 : 0.75, late));
   };
   std::vector<int64_t> acked;  // episode ids acknowledged
   SubscribeMessages<SimCommand>(transport, channels.sim_command, [&](const SimCommand& c, const MessageInfo&) {
