@@ -175,10 +175,84 @@ GripperTask::GripperTask(const std::string& model_file, const char* model_xml,
   if (base_inertia > 0.0) gripper_.SetBaseInertia(*model_, *data_, base_inertia);
 }
 
-Eigen::VectorXd GripperTask::HoldAction() const {
+Eigen::Matrix<double, 6, 1> Rotation6d(const Eigen::Quaterniond& q) {
+  const Eigen::Matrix3d r = q.normalized().toRotationMatrix();
+  Eigen::Matrix<double, 6, 1> out;
+  out << r.col(0), r.col(1);
+  return out;
+}
+
+bool RotationFrom6d(const Eigen::Matrix<double, 6, 1>& r6, Eigen::Quaterniond* q) {
+  const Eigen::Vector3d a = r6.head<3>(), b = r6.tail<3>();
+  if (!(a.norm() >= 1e-6) || !(b.norm() >= 1e-6)) return false;
+  const Eigen::Vector3d x = a.normalized();
+  const Eigen::Vector3d y_raw = b - x.dot(b) * x;
+  if (!(y_raw.norm() >= 1e-6 * b.norm())) return false;
+  const Eigen::Vector3d y = y_raw.normalized();
+  Eigen::Matrix3d r;
+  r << x, y, x.cross(y);
+  *q = Eigen::Quaterniond(r).normalized();
+  return true;
+}
+
+Eigen::VectorXd GripperTask::ActionLow() const {
+  if (Control() == "delta") return Eigen::VectorXd::Constant(7, -1.0);
+  Eigen::VectorXd low = Eigen::VectorXd::Constant(10, -1.0);
+  low.head<3>() = grip_low_;
+  return low;
+}
+
+Eigen::VectorXd GripperTask::ActionHigh() const {
+  if (Control() == "delta") return Eigen::VectorXd::Constant(7, 1.0);
+  Eigen::VectorXd high = Eigen::VectorXd::Constant(10, 1.0);
+  high.head<3>() = grip_high_;
+  return high;
+}
+
+Eigen::VectorXd GripperTask::HoldAction() const { return CommandFromDelta(DeltaHoldAction()); }
+
+Eigen::VectorXd GripperTask::DeltaHoldAction() const {
   Eigen::VectorXd a = Eigen::VectorXd::Zero(7);
   a[6] = gripper_.Command(*data_);
   return a;
+}
+
+Eigen::VectorXd GripperTask::CommandFromDelta(const Eigen::VectorXd& delta) const {
+  if (delta.size() != 7) throw std::invalid_argument("gripper task: a delta action has 7 entries");
+  if (Control() == "delta") return delta;
+  const Eigen::Vector3d p0 = GripPosition();
+  const Eigen::Quaterniond q0 = GripOrientation();
+  const Eigen::Vector3d p1 =
+      (p0 + kGripperMaxDeltaPos * delta.head<3>()).cwiseMax(grip_low_).cwiseMin(grip_high_);
+  const Eigen::Vector3d rot = kGripperMaxDeltaRot * delta.segment<3>(3);
+  const double angle = rot.norm();
+  const Eigen::Quaterniond q1 =
+      angle > 0.0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, rot / angle)) * q0 : q0;
+  Eigen::VectorXd a(10);
+  a << p1, Rotation6d(q1), delta[6];
+  return a;
+}
+
+Eigen::VectorXd GripperTask::DeltaFromPosition(const Eigen::VectorXd& action) const {
+  if (action.size() != 10) throw std::invalid_argument("gripper task: a position action has 10 entries");
+  const Eigen::Vector3d p0 = GripPosition();
+  const Eigen::Quaterniond q0 = GripOrientation();
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(7);
+  const Eigen::Vector3d goal = action.head<3>().cwiseMax(grip_low_).cwiseMin(grip_high_);
+  d.head<3>() = ((goal - p0) / kGripperMaxDeltaPos).cwiseMax(-1.0).cwiseMin(1.0);
+  Eigen::Quaterniond q1;
+  if (RotationFrom6d(action.segment<6>(3), &q1)) {
+    Eigen::AngleAxisd turn(q1 * q0.conjugate());
+    double angle = turn.angle();
+    Eigen::Vector3d axis = turn.axis();
+    if (angle > M_PI) {  // the short way round
+      angle = 2.0 * M_PI - angle;
+      axis = -axis;
+    }
+    d.segment<3>(3) = (axis * angle / kGripperMaxDeltaRot).cwiseMax(-1.0).cwiseMin(1.0);
+  }
+  d[6] = action[9];
+  return d;
 }
 
 std::vector<ObsKey> GripperTask::GripperObservationKeys() {
@@ -193,8 +267,8 @@ Eigen::Matrix<double, 9, 1> GripperTask::GripperObservation() const {
 }
 
 void GripperTask::DoControlStep(const Eigen::VectorXd& action) {
-  gripper_.ControlStep(*model_, *data_, action, grip_low_, grip_high_, Substeps(),
-                       [this] { PhysicsStep(); });
+  gripper_.ControlStep(*model_, *data_, Control() == "delta" ? action : DeltaFromPosition(action),
+                       grip_low_, grip_high_, Substeps(), [this] { PhysicsStep(); });
   mj_forward(model_.get(), data_.get());
 }
 

@@ -96,17 +96,43 @@ Eigen::Quaterniond YawQuaternion(double yaw);
 /// Thread-safe.
 void ReflectInto(double lo, double hi, double& v, double& sign);
 
+/// The 6-D rotation representation of `q`: the first two columns of its rotation
+/// matrix (the gripper's x and y axes in the world frame), continuous over all
+/// orientations, unlike an axis-angle vector near a half turn. Thread-safe.
+Eigen::Matrix<double, 6, 1> Rotation6d(const Eigen::Quaterniond& q);
+/// The rotation whose first two columns are closest to `r6` (Gram-Schmidt); false when
+/// `r6` has a column of norm below 1e-6 or the two are parallel. Thread-safe.
+bool RotationFrom6d(const Eigen::Matrix<double, 6, 1>& r6, Eigen::Quaterniond* q);
+
 /// A task whose robot is the floating gripper: loads the task's MJCF model together
-/// with the gripper's fragments, and implements what such tasks share: the 7-D
-/// OSC_POSE-like action in [-1, 1] (see FloatingGripper::ControlStep), the hold action,
-/// the gripper's observation keys, the control step inside the grip-point workspace and
-/// a sparse default reward. Not thread-safe (one instance per thread).
+/// with the gripper's fragments, and implements what such tasks share: the actions, the
+/// hold action, the gripper's observation keys, the control step inside the grip-point
+/// workspace and a sparse default reward. Two controls (TaskConfig::control):
+/// - "delta" (the default): the 7-D OSC_POSE-like action in [-1, 1] of
+///   FloatingGripper::ControlStep;
+/// - "position": 10-D, the grip point's goal (3, m, clipped to the workspace), the goal
+///   orientation as Rotation6d() (6) and the gripper command (1, -1 open, +1 close). Each
+///   step moves towards the goal by at most what a delta action can (kGripperMaxDeltaPos
+///   per axis, kGripperMaxDeltaRot per rotation-vector component), so both controls
+///   drive the same motions; an orientation that RotationFrom6d() rejects keeps the
+///   current one.
+/// Not thread-safe (one instance per thread).
 class GripperTask : public Task {
  public:
-  Eigen::VectorXd ActionLow() const override { return Eigen::VectorXd::Constant(7, -1.0); }
-  Eigen::VectorXd ActionHigh() const override { return Eigen::VectorXd::Constant(7, 1.0); }
+  std::vector<std::string> ControlModes() const override { return {"delta", "position"}; }
+  Eigen::VectorXd ActionLow() const override;
+  Eigen::VectorXd ActionHigh() const override;
   /// No motion; keeps the gripper's current finger command.
   Eigen::VectorXd HoldAction() const override;
+  /// HoldAction() as a 7-D delta action.
+  Eigen::VectorXd DeltaHoldAction() const;
+  /// The action, in this task's control, that does what the 7-D delta action `delta`
+  /// does from the current state (itself under "delta"). Experts plan deltas and command
+  /// through this.
+  Eigen::VectorXd CommandFromDelta(const Eigen::VectorXd& delta) const;
+  /// The 7-D delta action that a position-control `action` (10-D) executes from the
+  /// current state.
+  Eigen::VectorXd DeltaFromPosition(const Eigen::VectorXd& action) const;
   /// Sparse: 1 on success, else 0.
   double Reward() const override { return Success() ? 1.0 : 0.0; }
 

@@ -37,6 +37,13 @@ void Task::CheckConfig() const {
     throw std::invalid_argument("task '" + Name() + "': unknown drift target '" + t +
                                 "'; valid targets: " + valid);
   }
+  const std::vector<std::string> modes = ControlModes();
+  if (!config_.control.empty() && std::find(modes.begin(), modes.end(), config_.control) == modes.end()) {
+    std::string valid;
+    for (const std::string& m : modes) valid += (valid.empty() ? "" : ", ") + m;
+    throw std::invalid_argument("task '" + Name() + "': control '" + config_.control +
+                                "' is not accepted; valid controls: " + valid);
+  }
   const double ratio = PhysicsHz() / ControlHz();
   if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0) {
     throw std::logic_error("task '" + Name() + "': physics rate " + std::to_string(PhysicsHz()) +
@@ -157,6 +164,7 @@ std::string Task::EnvArgsJson() const {
   Json kwargs = {{"control_hz", ControlHz()},
                  {"physics_hz", PhysicsHz()},
                  {"horizon", Horizon()},
+                 {"control", Control()},
                  {"drift",
                   {{"target", config_.drift.target},
                    {"velocity_x", config_.drift.velocity_x},

@@ -61,6 +61,11 @@ class Task {
   double PhysicsHz() const { return 1.0 / model_->opt.timestep; }
   /// Physics steps per control step.
   int Substeps() const;
+  /// The action forms this task accepts as TaskConfig::control ("delta", "position");
+  /// the first is its default.
+  virtual std::vector<std::string> ControlModes() const { return {"position"}; }
+  /// The action form in use: TaskConfig::control, or the first of ControlModes().
+  std::string Control() const { return config_.control.empty() ? ControlModes().front() : config_.control; }
   /// Control steps per episode (the configured horizon, or DefaultHorizon()).
   int Horizon() const { return config_.horizon > 0 ? config_.horizon : DefaultHorizon(); }
 
@@ -145,7 +150,7 @@ class Task {
   /// here).
   Task(MjModelPtr model, TaskConfig config, TaskTraits traits);
   /// Validates the config against this task; throws std::invalid_argument listing the
-  /// valid drift targets. Call from the most-derived constructor.
+  /// valid drift targets or control modes. Call from the most-derived constructor.
   void CheckConfig() const;
 
   /// Default horizon in control steps (may depend on whether drift is active); the

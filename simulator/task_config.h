@@ -53,12 +53,17 @@ struct ActionNoiseConfig {
 struct TaskConfig {
   DriftConfig drift;  ///< constant-velocity drift of a named target
   int horizon = 0;    ///< control steps per episode; 0 uses the task's default
+  /// What an action commands: "delta" (a displacement of the robot per step) or
+  /// "position" (where the robot goes); "" takes the task's default, the first of
+  /// Task::ControlModes(). A model serves only the control it was trained on.
+  std::string control;
 
   /// Lists the fields for config loading.
   template <typename Archive>
   void Visit(Archive& a) {
     a.Field("drift", drift);
     a.Field("horizon", horizon, InRange(0, 1000000));
+    a.Field("control", control);  // checked against the task's ControlModes()
   }
 };
 

@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   sgad::Tool tool("sgad-demos", "Generate scripted-expert demonstrations as a robomimic HDF5 dataset.", 1);
   CLI::App& app = tool.app();
   const sgad::ConfigOptions& config_options = tool.options();
-  std::string task, variance, out, drift_target, task_config;
+  std::string task, variance, out, drift_target, task_config, control;
   int episodes = 0;
   int64_t seed = 0;
   double drift = 0.0, action_noise = 0.0;
@@ -50,6 +50,9 @@ int main(int argc, char** argv) {
   app.add_option("--drift", drift, "drift speed v: the target moves (v, v) per control step");
   app.add_option("--drift-target", drift_target,
                  "drift target (default: the task's first, e.g. goal for push_t)");
+  app.add_option("--control", control,
+                 "what an action commands: delta or position (default: the task's first; "
+                 "push_t and block_push take position only, the gripper tasks both)");
   app.add_option("--task-config", task_config, "task YAML (configs/tasks/*.yaml: drift, horizon)")
       ->check(CLI::ExistingFile);
   app.add_option("--action-noise", action_noise,
@@ -82,6 +85,7 @@ int main(int argc, char** argv) {
       config.task_config.drift.velocity_y = drift;
     }
     if (!drift_target.empty()) config.task_config.drift.target = drift_target;
+    if (!control.empty()) config.task_config.control = control;
     if (config_options.print) {
       std::cout << sgad::ConfigToYaml(config);
       return 0;

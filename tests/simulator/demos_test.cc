@@ -103,12 +103,12 @@ TEST_CASE("Demos of an expert with a variance knob record its level", "[demos][r
 }
 
 TEST_CASE("Action noise perturbs what runs, not what is recorded", "[demos][robomimic]") {
-  // BlockPush moves its effector target by the clipped action each step, so the
-  // executed action is next_obs - obs of effector_target_translation.
+  // BlockPush's action is the effector target's position, and the expert never asks for
+  // more than one step's move, so the executed action is next_obs's
+  // effector_target_translation.
   auto executed_minus_recorded = [](const RobomimicEpisode& e) {
-    const RowMatrix& target = e.obs.at("effector_target_translation");
     const RowMatrix& next = e.next_obs.at("effector_target_translation");
-    return (next - target - e.actions).cwiseAbs().maxCoeff();
+    return (next - e.actions).cwiseAbs().maxCoeff();
   };
   auto read_all = [](const std::string& path) {
     RobomimicReader reader(path);
@@ -130,18 +130,21 @@ TEST_CASE("Action noise perturbs what runs, not what is recorded", "[demos][robo
   for (const RobomimicEpisode& e : clean) CHECK(executed_minus_recorded(e) < 1e-12);
 
   config.action_noise.type = "gaussian";
-  config.action_noise.sigma = 0.3;
+  config.action_noise.sigma = 0.03;
   const DemosSummary summary = GenerateDemos(config);
   REQUIRE(summary.succeeded >= 1);
   const std::vector<RobomimicEpisode> noisy = read_all(path);
   {
     const RobomimicReader reader(path);
     CHECK(reader.DataAttribute("action_noise") == "gaussian");
-    CHECK(reader.TypedDataAttribute("action_noise_sigma") == AttributeValue(0.3));
+    CHECK(reader.TypedDataAttribute("action_noise_sigma") == AttributeValue(0.03));
   }
   for (const RobomimicEpisode& e : noisy) {
-    CHECK(executed_minus_recorded(e) > 1e-3);  // 0.3 half-ranges is 9 mm of noise a step
-    CHECK(e.actions.cwiseAbs().maxCoeff() <= kBlockPushMaxStep);
+    CHECK(executed_minus_recorded(e) > 1e-3);  // 0.03 half-ranges is 9 mm of noise a step
+    for (Eigen::Index t = 0; t < e.actions.rows(); ++t) {  // the expert's own points
+      CHECK((e.actions.row(t) - e.obs.at("effector_target_translation").row(t)).cwiseAbs().maxCoeff() <=
+            kBlockPushMaxStep + 1e-12);
+    }
   }
   CHECK(noisy.front().obs.at("block_translation") != clean.front().obs.at("block_translation"));
   // Seeded: the same config gives the same file contents.

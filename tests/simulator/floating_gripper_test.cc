@@ -1,6 +1,7 @@
 #include "simulator/floating_gripper.h"
 
 #include <cmath>
+#include <random>
 #include <stdexcept>
 
 #include <catch2/catch.hpp>
@@ -74,6 +75,37 @@ TEST_CASE_METHOD(MujocoWarningFixture, "FloatingGripper gravity compensation, ba
   CHECK(model->body_inertia[3 * base + 1] == 2.0);
   CHECK_THROWS_AS(gripper.SetBaseInertia(*model, *data, 0.0), std::invalid_argument);
   CheckData(*data);
+}
+
+TEST_CASE("The 6-D rotation representation round-trips every orientation", "[floating_gripper]") {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> normal;
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Quaterniond q = Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng)).normalized();
+    const Eigen::Matrix<double, 6, 1> r6 = Rotation6d(q);
+    CHECK(r6.head<3>().norm() == Approx(1.0));
+    CHECK(std::abs(r6.head<3>().dot(r6.tail<3>())) < 1e-12);
+    Eigen::Quaterniond back;
+    REQUIRE(RotationFrom6d(r6, &back));
+    CHECK(back.angularDistance(q) < 1e-9);
+    // Scaled and skewed columns give the nearest rotation (Gram-Schmidt).
+    Eigen::Matrix<double, 6, 1> skewed = r6;
+    skewed.head<3>() *= 3.0;
+    skewed.tail<3>() = 0.5 * r6.tail<3>() + 0.2 * r6.head<3>();
+    REQUIRE(RotationFrom6d(skewed, &back));
+    CHECK(back.angularDistance(q) < 1e-9);
+  }
+  // The fingers-down orientation, a half turn (where a rotation vector flips), is fine.
+  const Eigen::Quaterniond down(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+  Eigen::Quaterniond back;
+  REQUIRE(RotationFrom6d(Rotation6d(down), &back));
+  CHECK(back.angularDistance(down) < 1e-12);
+  Eigen::Matrix<double, 6, 1> bad = Eigen::Matrix<double, 6, 1>::Zero();
+  CHECK_FALSE(RotationFrom6d(bad, &back));  // no columns
+  bad << 1, 0, 0, 2, 0, 0;
+  CHECK_FALSE(RotationFrom6d(bad, &back));  // parallel columns
+  bad << 1, 0, 0, std::nan(""), 0, 0;
+  CHECK_FALSE(RotationFrom6d(bad, &back));
 }
 
 TEST_CASE_METHOD(MujocoWarningFixture, "FloatingGripper needs the gripper model", "[floating_gripper]") {

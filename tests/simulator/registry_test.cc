@@ -60,6 +60,32 @@ TEST_CASE("Every task rejects an unknown drift target, listing the valid ones", 
   }
 }
 
+TEST_CASE("Every task accepts each of its controls and refuses others, listing its own", "[registry]") {
+  for (const std::string& name : TaskNames()) {
+    INFO(name);
+    const std::vector<std::string> modes = MakeTask(name)->ControlModes();
+    REQUIRE_FALSE(modes.empty());
+    CHECK(MakeTask(name)->Control() == modes.front());
+    for (const std::string& mode : modes) {
+      TaskConfig config;
+      config.control = mode;
+      const std::unique_ptr<Task> task = MakeTask(name, config);
+      CHECK(task->Control() == mode);
+      CHECK(task->EnvArgsJson().find("\"control\":\"" + mode + "\"") != std::string::npos);
+      CHECK(task->HoldAction().size() == task->ActionLow().size());
+    }
+    TaskConfig config;
+    config.control = "velocity";
+    try {
+      MakeTask(name, config);
+      FAIL("expected std::invalid_argument for " << name);
+    } catch (const std::invalid_argument& e) {
+      CHECK_THAT(e.what(), Catch::Contains("control 'velocity'"));
+      for (const std::string& mode : modes) CHECK_THAT(e.what(), Catch::Contains(mode));
+    }
+  }
+}
+
 // The smoke test: every registered task, without and with each drift target, stepped with
 // uniformly random in-bounds actions, keeps finite observations and no MuJoCo warnings.
 TEST_CASE_METHOD(MujocoWarningFixture, "Smoke: every task steps with random actions", "[registry][smoke]") {
@@ -70,8 +96,13 @@ TEST_CASE_METHOD(MujocoWarningFixture, "Smoke: every task steps with random acti
       c.drift = DriftConfig{target, 1.5, -1.0};
       configs.push_back(c);
     }
+    for (const std::string& mode : MakeTask(name)->ControlModes()) {
+      TaskConfig c;
+      c.control = mode;
+      configs.push_back(c);
+    }
     for (const TaskConfig& config : configs) {
-      INFO("task " << name << ", drift target " << config.drift.target);
+      INFO("task " << name << ", drift target " << config.drift.target << ", control " << config.control);
       std::unique_ptr<Task> task = MakeTask(name, config);
       CHECK(task->Name() == name);
       CHECK(task->ControlHz() > 0.0);

@@ -52,8 +52,8 @@ Eigen::VectorXd BlockPush::Observation() const {
   return obs;
 }
 
-Eigen::VectorXd BlockPush::ActionLow() const { return Eigen::Vector2d::Constant(-kBlockPushMaxStep); }
-Eigen::VectorXd BlockPush::ActionHigh() const { return Eigen::Vector2d::Constant(kBlockPushMaxStep); }
+Eigen::VectorXd BlockPush::ActionLow() const { return kLow; }
+Eigen::VectorXd BlockPush::ActionHigh() const { return kHigh; }
 
 int BlockPush::BlocksInTargets() const {
   // The best one-to-one assignment of blocks to targets.
@@ -112,7 +112,10 @@ void BlockPush::DoReset(std::mt19937_64& rng) {
 
 void BlockPush::DoControlStep(const Eigen::VectorXd& action) {
   const Eigen::Vector2d start = EffectorPosition();
-  effector_target_ = (effector_target_ + action.head<2>()).cwiseMax(kLow).cwiseMin(kHigh);
+  const Eigen::Vector2d move = (action.head<2>() - effector_target_)
+                                   .cwiseMax(-kBlockPushMaxStep)
+                                   .cwiseMin(kBlockPushMaxStep);
+  effector_target_ = (effector_target_ + move).cwiseMax(kLow).cwiseMin(kHigh);
   const int n = Substeps();
   const double dt = model_->opt.timestep;
   for (int s = 1; s <= n; ++s) {

@@ -17,16 +17,18 @@ namespace sgad {
 inline constexpr double kBlockPushControlHz = 10.0;     ///< control rate
 inline constexpr int kBlockPushHorizon = 350;           ///< control steps per episode
 inline constexpr double kBlockPushTolerance = 0.05;     ///< a block is in a target within this distance
-inline constexpr double kBlockPushMaxStep = 0.03;       ///< largest effector-target move per step (m)
+inline constexpr double kBlockPushMaxStep = 0.03;       ///< largest effector-target move per step and axis (m)
 inline constexpr double kBlockPushBlockHalfSize = 0.02; ///< blocks are 4 cm squares
 inline constexpr double kBlockPushPusherRadius = 0.0125;  ///< pusher disk radius
 /// Effector-target workspace [x0, x1] x [y0, y1].
 inline constexpr double kBlockPushWorkspaceX0 = 0.05, kBlockPushWorkspaceX1 = 0.65;
 inline constexpr double kBlockPushWorkspaceY0 = -0.35, kBlockPushWorkspaceY1 = 0.35;
 
-/// The BlockPush task. Action (2): delta of the effector target (m), clipped to
-/// +-0.03 m and the workspace; the kinematic pusher reaches its target within the
-/// control step. Observation (16), IBC's keys: block_translation (2),
+/// The BlockPush task. Action (2): the effector target's position (m; position control,
+/// as Diffusion Policy's and BID's `blockpush_lowdim_seed_abs` runs use it), clipped to
+/// the workspace; per control step the target moves towards it by at most 0.03 m on
+/// each axis, and the kinematic pusher reaches its target within the step. Observation
+/// (16), IBC's keys: block_translation (2),
 /// block_orientation (1), block2_translation (2), block2_orientation (1),
 /// effector_translation (2), effector_target_translation (2), target_translation (2),
 /// target_orientation (1), target2_translation (2), target2_orientation (1). Reward:
@@ -41,8 +43,8 @@ class BlockPush : public Task {
   Eigen::VectorXd Observation() const override;
   Eigen::VectorXd ActionLow() const override;
   Eigen::VectorXd ActionHigh() const override;
-  /// Zero delta: the effector target stays put.
-  Eigen::VectorXd HoldAction() const override { return Eigen::Vector2d::Zero(); }
+  /// The effector target itself: it stays put.
+  Eigen::VectorXd HoldAction() const override { return effector_target_; }
   double Reward() const override { return 0.5 * BlocksInTargets(); }
   bool Success() const override { return BlocksInTargets() == 2; }
 

@@ -34,11 +34,8 @@ BlockPushExpert::BlockPushExpert(const BlockPush& task, const ExpertConfig& conf
 void BlockPushExpert::Reset(uint64_t seed) {
   rng_.seed(seed);
   const bool block_first = std::bernoulli_distribution(config_.mode_balance)(rng_);
-  const bool crossed = std::bernoulli_distribution(0.5)(rng_);
   order_[0] = block_first ? 0 : 1;
   order_[1] = 1 - order_[0];
-  target_of_[0] = crossed ? 1 : 0;
-  target_of_[1] = 1 - target_of_[0];
   mode_ = block_first ? "block_first" : "block2_first";
   current_ = 0;
   phase_ = Phase::kApproach;
@@ -68,10 +65,16 @@ Eigen::Vector2d BlockPushExpert::StepTowards(const Eigen::Vector2d& goal, bool a
 }
 
 Eigen::VectorXd BlockPushExpert::Act() {
-  if (current_ >= 2) return task_.HoldAction();
+  // The task takes positions: every step below is planned as a move of the effector
+  // target and commanded as the point it leads to.
+  return task_.EffectorTarget() + Move();
+}
+
+Eigen::Vector2d BlockPushExpert::Move() {
+  if (current_ >= 2) return Eigen::Vector2d::Zero();
   const int b = order_[current_];
   const Eigen::Vector2d block = task_.BlockPose(b).head<2>();
-  const Eigen::Vector2d target = task_.TargetPosition(target_of_[b]);
+  const Eigen::Vector2d target = task_.TargetPosition(b);
   const Eigen::Vector2d to_target = target - block;
   const Eigen::Vector2d dir = to_target.norm() > 1e-9 ? Eigen::Vector2d(to_target.normalized())
                                                       : Eigen::Vector2d(1.0, 0.0);
@@ -89,7 +92,7 @@ Eigen::VectorXd BlockPushExpert::Act() {
       if (to_target.norm() < kDone) {
         phase_ = Phase::kBackOff;
         back_off_steps_ = 2;
-        return task_.HoldAction();
+        return Eigen::Vector2d::Zero();
       }
       const Eigen::Vector2d pre = block - dir * kStandOff;
       if ((effector - pre).norm() < 0.004) {
@@ -103,7 +106,7 @@ Eigen::VectorXd BlockPushExpert::Act() {
       if (to_target.norm() < kDone) {
         phase_ = Phase::kBackOff;
         back_off_steps_ = 2;
-        return task_.HoldAction();
+        return Eigen::Vector2d::Zero();
       }
       // Stay on the line through the block's centre towards the target.
       const Eigen::Vector2d behind = block - dir * kContact;
@@ -116,7 +119,7 @@ Eigen::VectorXd BlockPushExpert::Act() {
       return StepTowards(behind + dir * advance, false);
     }
   }
-  return task_.HoldAction();
+  return Eigen::Vector2d::Zero();
 }
 
 }  // namespace sgad

@@ -159,7 +159,9 @@ Eigen::VectorXd KitchenExpert::MoveTo(const Eigen::Vector3d& target, double yaw,
   return GripperAction(delta, turn.axis() * std::min(turn.angle(), kMaxTurn), grip);
 }
 
-Eigen::VectorXd KitchenExpert::Act() {
+Eigen::VectorXd KitchenExpert::Act() { return task_.CommandFromDelta(DeltaAct()); }
+
+Eigen::VectorXd KitchenExpert::DeltaAct() {
   // Each pass either returns this step's action or, when the phase's goal is already met,
   // moves on to the next phase and plans again.
   for (int pass = 0; pass < 16; ++pass) {
@@ -254,7 +256,7 @@ Eigen::VectorXd KitchenExpert::Act() {
     }
     if (!reached) return action;
   }
-  return task_.HoldAction();
+  return task_.DeltaHoldAction();
 }
 
 }  // namespace sgad

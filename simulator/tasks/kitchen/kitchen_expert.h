@@ -42,11 +42,14 @@ class KitchenExpert : public TaskExpert<Kitchen> {
   KitchenExpert(const Kitchen& task, const ExpertConfig& config);
 
   void Reset(uint64_t seed) override;
+  /// The next action, in the task's control (TaskConfig::control).
   Eigen::VectorXd Act() override;
   /// This episode's sub-tasks, in order.
   const std::vector<KitchenSubtask>& Plan() const { return plan_; }
 
  private:
+  /// The next action as a 7-D delta (planned in deltas whatever the control).
+  Eigen::VectorXd DeltaAct();
   enum class Phase { kRise, kTravel, kClimb, kEnter, kDescend, kClose, kWork, kOpen, kLift, kBack, kDone };
 
   /// Starts plan_[next_] (or finishes).

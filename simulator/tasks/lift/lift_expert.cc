@@ -56,7 +56,9 @@ Eigen::VectorXd LiftExpert::MoveTo(const Eigen::Vector3d& target, double yaw, do
   return GripperAction(delta, turn.axis() * turn.angle(), grip);
 }
 
-Eigen::VectorXd LiftExpert::Act() {
+Eigen::VectorXd LiftExpert::Act() { return task_.CommandFromDelta(DeltaAct()); }
+
+Eigen::VectorXd LiftExpert::DeltaAct() {
   const Eigen::Vector3d cube = task_.CubePosition();
   const Eigen::Vector3d grip = task_.GripPosition();
   const double current_yaw = Yaw(task_.GripOrientation());
@@ -88,7 +90,7 @@ Eigen::VectorXd LiftExpert::Act() {
     case Phase::kLift:
       return MoveTo(Eigen::Vector3d(grip.x(), grip.y(), lift_height_), grasp_yaw_, 1.0, 0.02);
   }
-  return task_.HoldAction();
+  return task_.DeltaHoldAction();
 }
 
 }  // namespace sgad

@@ -24,10 +24,13 @@ class LiftExpert : public TaskExpert<Lift> {
   LiftExpert(const Lift& task, const ExpertConfig& config);
 
   void Reset(uint64_t seed) override;
+  /// The next action, in the task's control (TaskConfig::control).
   Eigen::VectorXd Act() override;
   bool UsesVariance() const override { return true; }
 
  private:
+  /// The next action as a 7-D delta (planned in deltas whatever the control).
+  Eigen::VectorXd DeltaAct();
   enum class Phase { kAbove, kDescend, kClose, kLift };
 
   /// Action moving the grip point towards `target` (at most `max_step` m) and the

@@ -150,7 +150,9 @@ Eigen::VectorXd SquareExpert::MoveTo(const Eigen::Vector3d& target, double yaw, 
   return GripperAction(last_step_, turn.axis() * std::min(turn.angle(), max_turn), grip);
 }
 
-Eigen::VectorXd SquareExpert::Act() {
+Eigen::VectorXd SquareExpert::Act() { return task_.CommandFromDelta(DeltaAct()); }
+
+Eigen::VectorXd SquareExpert::DeltaAct() {
   const Eigen::Vector2d peg = task_.DriftTargetPosition("peg");
   peg_velocity_ = peg - last_peg_;
   last_peg_ = peg;
@@ -252,7 +254,7 @@ Eigen::VectorXd SquareExpert::Act() {
       return MoveTo(target, grip_yaw, kHalfOpen, kApproachStep, kFreeAccel, 0.0);
     }
   }
-  return task_.HoldAction();
+  return task_.DeltaHoldAction();
 }
 
 }  // namespace sgad

@@ -50,10 +50,13 @@ class SquareExpert : public TaskExpert<Square> {
   SquareExpert(const Square& task, const ExpertConfig& config);
 
   void Reset(uint64_t seed) override;
+  /// The next action, in the task's control (TaskConfig::control).
   Eigen::VectorXd Act() override;
   bool UsesVariance() const override { return true; }
 
  private:
+  /// The next action as a 7-D delta (planned in deltas whatever the control).
+  Eigen::VectorXd DeltaAct();
   enum class Phase { kApproach, kDescend, kClose, kLift, kCarry, kLower, kRelease, kRetreat };
 
   /// The grasp point on the chosen bar (world, m) and the gripper yaw grasping it (rad,

@@ -60,14 +60,18 @@ TEST_CASE_METHOD(MujocoWarningFixture, "BlockPush pusher is kinematic and pushes
   task.Reset(0);
   task.Place(Eigen::Vector3d(0.3, -0.1, 0.0), Eigen::Vector3d(0.3, 0.2, 0.0), Eigen::Vector2d(0.2, -0.1),
              kTarget, kTarget2);
-  task.Step(Eigen::Vector2d(0.02, 0.0));
+  // Position control: the action is where the effector target goes.
+  task.Step(Eigen::Vector2d(0.22, -0.1));
   CHECK((task.EffectorPosition() - Eigen::Vector2d(0.22, -0.1)).norm() < 1e-12);
-  task.Step(Eigen::Vector2d(0.5, -0.5));  // clipped to +-0.03
+  CHECK((task.EffectorTarget() - Eigen::Vector2d(0.22, -0.1)).norm() < 1e-12);
+  task.Step(Eigen::Vector2d(0.6, -0.3));  // at most 0.03 per axis and step
+  CHECK((task.EffectorPosition() - Eigen::Vector2d(0.25, -0.13)).norm() < 1e-12);
+  task.Step(task.HoldAction());  // stays put
   CHECK((task.EffectorPosition() - Eigen::Vector2d(0.25, -0.13)).norm() < 1e-12);
   // Push the block straight along +x through its centre: it moves along x only.
   task.Place(Eigen::Vector3d(0.3, -0.1, 0.0), Eigen::Vector3d(0.3, 0.2, 0.0), Eigen::Vector2d(0.26, -0.1),
              kTarget, kTarget2);
-  for (int i = 0; i < 5; ++i) task.Step(Eigen::Vector2d(0.02, 0.0));
+  for (int i = 0; i < 5; ++i) task.Step(task.EffectorTarget() + Eigen::Vector2d(0.02, 0.0));
   const Eigen::Vector3d block = task.BlockPose(0);
   CHECK(block.x() > 0.35);
   CHECK(block.y() == Approx(-0.1).margin(1e-6));
@@ -76,6 +80,21 @@ TEST_CASE_METHOD(MujocoWarningFixture, "BlockPush pusher is kinematic and pushes
   // Pusher and block stay in contact, not interpenetrating much.
   CHECK(block.x() - task.EffectorPosition().x() ==
         Approx(kBlockPushBlockHalfSize + kBlockPushPusherRadius).margin(0.003));
+}
+
+TEST_CASE_METHOD(MujocoWarningFixture, "BlockPush actions are positions inside the workspace",
+                 "[block_push]") {
+  BlockPush task;
+  task.Reset(0);
+  CHECK(task.ActionLow() == Eigen::Vector2d(kBlockPushWorkspaceX0, kBlockPushWorkspaceY0));
+  CHECK(task.ActionHigh() == Eigen::Vector2d(kBlockPushWorkspaceX1, kBlockPushWorkspaceY1));
+  task.Place(Eigen::Vector3d(0.3, -0.1, 0.0), Eigen::Vector3d(0.3, 0.2, 0.0),
+             Eigen::Vector2d(0.06, -0.34), kTarget, kTarget2);
+  // A point outside the workspace is clipped to it; the target never leaves it.
+  task.Step(Eigen::Vector2d(-1.0, -1.0));
+  CHECK((task.EffectorTarget() - Eigen::Vector2d(kBlockPushWorkspaceX0, kBlockPushWorkspaceY0)).norm() <
+        1e-12);
+  CHECK(task.HoldAction() == task.EffectorTarget());
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include "simulator/tasks/lift/lift.h"
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 #include <catch2/catch.hpp>
 
@@ -86,6 +88,56 @@ TEST_CASE_METHOD(MujocoWarningFixture, "Lift actions move the kinematic gripper 
   a[2] = -1.0;
   for (int i = 0; i < 10; ++i) task.Step(a);
   CHECK(task.GripPosition().z() == Approx(kLiftMinGripHeight));
+}
+
+TEST_CASE_METHOD(MujocoWarningFixture, "Lift under position control moves as its delta actions do",
+                 "[lift]") {
+  TaskConfig config;
+  config.control = "position";
+  Lift position(config);
+  Lift delta;
+  CHECK(delta.Control() == "delta");
+  CHECK(position.Control() == "position");
+  REQUIRE(position.ActionLow().size() == 10);
+  CHECK(position.ActionLow().tail<7>() == Eigen::VectorXd::Constant(7, -1.0));
+  CHECK(position.ActionHigh().tail<7>() == Eigen::VectorXd::Constant(7, 1.0));
+  CHECK((position.ActionHigh().head<3>() - position.ActionLow().head<3>()).minCoeff() > 0.0);
+  position.Reset(4);
+  delta.Reset(4);
+  // Every delta action, commanded as the pose it leads to, lands where the delta lands.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int t = 0; t < 30; ++t) {
+    Eigen::VectorXd a(7);
+    for (int k = 0; k < 7; ++k) a[k] = u(rng);
+    const Eigen::VectorXd command = position.CommandFromDelta(a);
+    REQUIRE(command.size() == 10);
+    CHECK((position.DeltaFromPosition(command) - a).cwiseAbs().maxCoeff() < 1e-9);
+    position.Step(command);
+    delta.Step(a);
+    CHECK((position.GripPosition() - delta.GripPosition()).norm() < 1e-9);
+    CHECK(position.GripOrientation().angularDistance(delta.GripOrientation()) < 1e-9);
+  }
+  // A goal far away is reached at the delta's speed limit, and the hold action holds.
+  const Eigen::Vector3d p0 = position.GripPosition();
+  Eigen::VectorXd far = position.HoldAction();
+  far[0] += 1.0;
+  position.Step(far);
+  CHECK(position.GripPosition().x() == Approx(std::min(p0.x() + kGripperMaxDeltaPos, position.ActionHigh()[0])));
+  const Eigen::Vector3d p1 = position.GripPosition();
+  const Eigen::Quaterniond q1 = position.GripOrientation();
+  position.Step(position.HoldAction());
+  CHECK((position.GripPosition() - p1).norm() < 1e-9);
+  CHECK(position.GripOrientation().angularDistance(q1) < 1e-9);
+  // A degenerate orientation keeps the current one.
+  Eigen::VectorXd degenerate = position.HoldAction();
+  degenerate.segment<6>(3).setZero();
+  position.Step(degenerate);
+  CHECK(position.GripOrientation().angularDistance(q1) < 1e-9);
+  CHECK_THROWS_WITH(position.DeltaFromPosition(Eigen::VectorXd::Zero(7)), Catch::Contains("10 entries"));
+  TaskConfig bad;
+  bad.control = "velocity";
+  CHECK_THROWS_WITH(Lift(bad), Catch::Contains("control 'velocity'") && Catch::Contains("valid controls: delta, position"));
 }
 
 TEST_CASE_METHOD(MujocoWarningFixture, "Lift is deterministic per seed and restores states", "[lift]") {

@@ -64,6 +64,33 @@ TEST_CASE_METHOD(MujocoWarningFixture, "Square expert puts the nut on the peg wi
   CheckData(task.data());
 }
 
+TEST_CASE_METHOD(MujocoWarningFixture, "Square expert under position control commands the same motion",
+                 "[square][expert]") {
+  TaskConfig config;
+  config.control = "position";
+  Square position(config);
+  Square delta;
+  SquareExpert by_position(position, ExpertConfig{});
+  SquareExpert by_delta(delta, ExpertConfig{});
+  position.Reset(301);
+  delta.Reset(301);
+  by_position.Reset(301);
+  by_delta.Reset(301);
+  int steps = 0;
+  while (!delta.Done()) {
+    const Eigen::VectorXd a = by_position.Act();
+    REQUIRE(a.size() == 10);
+    position.Step(a);
+    delta.Step(by_delta.Act());
+    ++steps;
+    // Rounding apart, the two runs are one.
+    REQUIRE((position.GripPosition() - delta.GripPosition()).norm() < 1e-6);
+  }
+  CHECK(delta.Success());
+  CHECK(position.Success());
+  CHECK(position.StepCount() == steps);
+}
+
 TEST_CASE_METHOD(MujocoWarningFixture, "Square expert episodes repeat exactly per seed", "[square][expert]") {
   Square task;
   SquareExpert expert(task, ExpertConfig{});
