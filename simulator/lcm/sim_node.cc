@@ -112,7 +112,11 @@ void SimNode::AcceptChunk(const ActionChunk& m, int64_t arrival_utime) {
   if (m.episode_id != episode_id_) return RefuseChunk("for another episode");
   if (m.obs_seq > last_obs_seq_) return RefuseChunk("answers an observation not sent yet");
   if (m.action_dim != a) {
-    return RefuseChunk(fmt::format("action_dim {}, the task's actions have {}", m.action_dim, a));
+    // A policy trained on another control (or task) answers every step this way: each
+    // step holds at once rather than waiting out the lockstep timeout.
+    if (config_.clock == "lockstep" && m.obs_seq == last_obs_seq_) refused_answer_seq_ = m.obs_seq;
+    return RefuseChunk(fmt::format("action_dim {}, the task's actions have {} (control {})", m.action_dim,
+                                   a, task_->Control()));
   }
   Chunk c;
   c.obs_seq = m.obs_seq;

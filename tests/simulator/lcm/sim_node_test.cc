@@ -282,10 +282,14 @@ TEST_CASE("chunks for other clients, old episodes or wrong shapes are refused", 
     ++requests;
     transport.Publish("SGAD_ACT_sim0", ChunkFor(m, {1.0, 2.0, 3.0}, 0));
   });
+  config.chunk_timeout_s = 30.0;  // a refused answer must not wait for this
   SimNode node(config, transport, "yaml\n");
+  const auto t0 = std::chrono::steady_clock::now();
   const EpisodeOutcome o = node.Run().at(0);
+  CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10));
   CHECK(o.held_steps == 8);
   CHECK(o.chunks_refused == requests);
+  CHECK(o.late_chunks == 0);  // each step held at once (a model of another control)
 }
 
 }  // namespace sgad
