@@ -56,6 +56,10 @@ std::string EnvArgsFromSimConfig(const std::string& task, const std::string& sim
       const int horizon = Scalar<int>(h, "task_config.horizon");
       if (horizon > 0) kwargs["horizon"] = horizon;
     }
+    if (const YAML::Node control = tc["control"]) {
+      const std::string c = Scalar<std::string>(control, "task_config.control");
+      if (!c.empty()) kwargs["control"] = c;
+    }
     if (const YAML::Node drift = tc["drift"]; drift && drift.IsMap()) {
       kwargs["drift"] = Fields(drift, "task_config.drift", "target", {"velocity_x", "velocity_y"});
     }

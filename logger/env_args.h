@@ -10,10 +10,11 @@
 namespace sgad {
 
 /// robomimic `env_args` JSON for task `task` as simulator config `sim_yaml` ran it:
-/// {"env_name": task, "type": 2, "env_kwargs": {"horizon", "drift": {"target",
+/// {"env_name": task, "type": 2, "env_kwargs": {"horizon", "control", "drift": {"target",
 /// "velocity_x", "velocity_y"}, "action_noise": {"type", "sigma", "correlation"}}}, with
-/// the keys the YAML has under task_config and action_noise (a horizon of 0 means the
-/// task's default and is then left out). Throws std::invalid_argument naming what is
+/// the keys the YAML has under task_config and action_noise (a horizon of 0 and an empty
+/// control mean the task's default and are then left out; sgad-sim publishes both
+/// resolved). Throws std::invalid_argument naming what is
 /// wrong if `sim_yaml` is not YAML or its values have the wrong types. Thread-safe.
 std::string EnvArgsFromSimConfig(const std::string& task, const std::string& sim_yaml);
 

@@ -23,7 +23,7 @@ struct DemosConfig {
   int64_t seed = 1;               ///< base seed; episode i derives its seeds from (seed, i)
   std::string out;                ///< output HDF5 path; empty: roll out but write nothing
   double valid_fraction = 0.1;    ///< share of kept demos listed in mask/valid
-  TaskConfig task_config;         ///< drift and horizon
+  TaskConfig task_config;         ///< drift, horizon and control
   ExpertConfig expert;            ///< variance level and mode balance
   /// Noise injected into the executed actions (DART-style; sigma a fraction of each
   /// action dimension's half-range, as the simulator's inference-time noise): the task

@@ -242,14 +242,9 @@ Eigen::VectorXd GripperTask::DeltaFromPosition(const Eigen::VectorXd& action) co
   d.head<3>() = ((goal - p0) / kGripperMaxDeltaPos).cwiseMax(-1.0).cwiseMin(1.0);
   Eigen::Quaterniond q1;
   if (RotationFrom6d(action.segment<6>(3), &q1)) {
-    Eigen::AngleAxisd turn(q1 * q0.conjugate());
-    double angle = turn.angle();
-    Eigen::Vector3d axis = turn.axis();
-    if (angle > M_PI) {  // the short way round
-      angle = 2.0 * M_PI - angle;
-      axis = -axis;
-    }
-    d.segment<3>(3) = (axis * angle / kGripperMaxDeltaRot).cwiseMax(-1.0).cwiseMin(1.0);
+    // Eigen takes the short way round: the angle is in [0, pi].
+    const Eigen::AngleAxisd turn(q1 * q0.conjugate());
+    d.segment<3>(3) = (turn.axis() * turn.angle() / kGripperMaxDeltaRot).cwiseMax(-1.0).cwiseMin(1.0);
   }
   d[6] = action[9];
   return d;

@@ -100,8 +100,10 @@ void ReflectInto(double lo, double hi, double& v, double& sign);
 /// matrix (the gripper's x and y axes in the world frame), continuous over all
 /// orientations, unlike an axis-angle vector near a half turn. Thread-safe.
 Eigen::Matrix<double, 6, 1> Rotation6d(const Eigen::Quaterniond& q);
-/// The rotation whose first two columns are closest to `r6` (Gram-Schmidt); false when
-/// `r6` has a column of norm below 1e-6 or the two are parallel. Thread-safe.
+/// The rotation made from `r6` by Gram-Schmidt: its x axis along `r6`'s first column, its
+/// y axis in the plane of both (the first column's direction is kept exactly); false when
+/// either column has a norm below 1e-6 (or is not finite) or the two are parallel.
+/// Thread-safe.
 bool RotationFrom6d(const Eigen::Matrix<double, 6, 1>& r6, Eigen::Quaterniond* q);
 
 /// A task whose robot is the floating gripper: loads the task's MJCF model together
@@ -119,7 +121,6 @@ bool RotationFrom6d(const Eigen::Matrix<double, 6, 1>& r6, Eigen::Quaterniond* q
 /// Not thread-safe (one instance per thread).
 class GripperTask : public Task {
  public:
-  std::vector<std::string> ControlModes() const override { return {"delta", "position"}; }
   Eigen::VectorXd ActionLow() const override;
   Eigen::VectorXd ActionHigh() const override;
   /// No motion; keeps the gripper's current finger command.
@@ -128,10 +129,10 @@ class GripperTask : public Task {
   Eigen::VectorXd DeltaHoldAction() const;
   /// The action, in this task's control, that does what the 7-D delta action `delta`
   /// does from the current state (itself under "delta"). Experts plan deltas and command
-  /// through this.
+  /// through this. Throws std::invalid_argument if `delta` has not 7 entries.
   Eigen::VectorXd CommandFromDelta(const Eigen::VectorXd& delta) const;
   /// The 7-D delta action that a position-control `action` (10-D) executes from the
-  /// current state.
+  /// current state. Throws std::invalid_argument if `action` has not 10 entries.
   Eigen::VectorXd DeltaFromPosition(const Eigen::VectorXd& action) const;
   /// Sparse: 1 on success, else 0.
   double Reward() const override { return Success() ? 1.0 : 0.0; }

@@ -28,6 +28,8 @@ void Task::ApplyDrift(const std::string& target, double, double) {
 
 std::vector<std::string> Task::DriftTargets() const { return FindTaskInfo(Name()).drift_targets; }
 
+std::vector<std::string> Task::ControlModes() const { return FindTaskInfo(Name()).controls; }
+
 void Task::CheckConfig() const {
   const std::vector<std::string> targets = DriftTargets();
   const std::string& t = config_.drift.target;
@@ -37,13 +39,7 @@ void Task::CheckConfig() const {
     throw std::invalid_argument("task '" + Name() + "': unknown drift target '" + t +
                                 "'; valid targets: " + valid);
   }
-  const std::vector<std::string> modes = ControlModes();
-  if (!config_.control.empty() && std::find(modes.begin(), modes.end(), config_.control) == modes.end()) {
-    std::string valid;
-    for (const std::string& m : modes) valid += (valid.empty() ? "" : ", ") + m;
-    throw std::invalid_argument("task '" + Name() + "': control '" + config_.control +
-                                "' is not accepted; valid controls: " + valid);
-  }
+  ResolveControl(FindTaskInfo(Name()), config_.control);  // throws naming the valid ones
   const double ratio = PhysicsHz() / ControlHz();
   if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0) {
     throw std::logic_error("task '" + Name() + "': physics rate " + std::to_string(PhysicsHz()) +

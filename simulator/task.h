@@ -62,8 +62,8 @@ class Task {
   /// Physics steps per control step.
   int Substeps() const;
   /// The action forms this task accepts as TaskConfig::control ("delta", "position");
-  /// the first is its default.
-  virtual std::vector<std::string> ControlModes() const { return {"position"}; }
+  /// the first is its default. They are the task catalog's (simulator/task_catalog.h).
+  std::vector<std::string> ControlModes() const;
   /// The action form in use: TaskConfig::control, or the first of ControlModes().
   std::string Control() const { return config_.control.empty() ? ControlModes().front() : config_.control; }
   /// Control steps per episode (the configured horizon, or DefaultHorizon()).

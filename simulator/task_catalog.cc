@@ -11,11 +11,11 @@ namespace sgad {
 const std::vector<TaskInfo>& TaskCatalog() {
   static const std::vector<TaskInfo> catalog = [] {
     std::vector<TaskInfo> c = {
-        {"block_push", {}},
-        {"kitchen", {"kettle_goal"}},
-        {"lift", {}},
-        {"push_t", {"goal", "block"}},
-        {"square", {"peg"}},
+        {"block_push", {}, {"position"}},
+        {"kitchen", {"kettle_goal"}, {"delta", "position"}},
+        {"lift", {}, {"delta", "position"}},
+        {"push_t", {"goal", "block"}, {"position"}},
+        {"square", {"peg"}, {"delta", "position"}},
     };
     std::sort(c.begin(), c.end(), [](const TaskInfo& a, const TaskInfo& b) { return a.name < b.name; });
     return c;
@@ -45,6 +45,16 @@ std::string ResolveDriftTarget(const TaskInfo& info, const std::string& target) 
   SGAD_THROW_UNLESS(std::find(valid.begin(), valid.end(), resolved) != valid.end(),
                     fmt::format("'{}' is not a drift target of {}; valid: {}", resolved, info.name,
                                 fmt::join(valid, ", ")));
+  return resolved;
+}
+
+std::string ResolveControl(const TaskInfo& info, const std::string& control) {
+  const std::vector<std::string>& valid = info.controls;
+  SGAD_DEMAND(!valid.empty());
+  const std::string resolved = control.empty() ? valid.front() : control;
+  SGAD_THROW_UNLESS(std::find(valid.begin(), valid.end(), resolved) != valid.end(),
+                    fmt::format("task '{}': control '{}' is not accepted; valid controls: {}", info.name,
+                                resolved, fmt::join(valid, ", ")));
   return resolved;
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 
 // The one list of simulated tasks, with what programs that do not simulate need to know
-// of each (its drift targets). No MuJoCo here: a rollout runner checks task names and
+// of each (its drift targets and controls). No MuJoCo here: a rollout runner checks task names and
 // drift targets against it, and the registry (simulator/registry.h) builds exactly these
 // tasks.
 
@@ -15,6 +15,8 @@ struct TaskInfo {
   std::string name;  ///< registry name, e.g. "push_t"
   /// Names accepted as DriftConfig::target (besides "none"); the first is the default.
   std::vector<std::string> drift_targets;
+  /// Values accepted as TaskConfig::control ("delta", "position"); the first is the default.
+  std::vector<std::string> controls;
 };
 
 /// Every task, sorted by name. Thread-safe.
@@ -31,5 +33,10 @@ const TaskInfo& FindTaskInfo(const std::string& name);
 /// the task's default target if `target` is empty. Throws std::invalid_argument listing
 /// the valid targets otherwise (also when the task has none). Thread-safe.
 std::string ResolveDriftTarget(const TaskInfo& info, const std::string& target);
+
+/// The control a config names for task `info`: `control` itself if the task takes it, the
+/// task's default if `control` is empty. Throws std::invalid_argument "task '<name>':
+/// control '<c>' is not accepted; valid controls: ..." otherwise. Thread-safe.
+std::string ResolveControl(const TaskInfo& info, const std::string& control);
 
 }  // namespace sgad

@@ -34,7 +34,9 @@ struct DriftConfig {
 /// and step. "correlated": BID-style temporally correlated noise, a stationary AR(1)
 /// process n_t = rho n_{t-1} + sqrt(1 - rho^2) sigma e_t, so every step still has
 /// standard deviation sigma but consecutive steps share a fraction rho of it.
-/// sigma is a fraction of each dimension's half action range.
+/// sigma is a fraction of each dimension's half action range, so its meaning follows the
+/// task's control: a position action's range is the workspace (BlockPush: 0.3 m in x),
+/// a delta action's one step's reach (the gripper's: 0.05 m).
 struct ActionNoiseConfig {
   std::string type = "none";  ///< "none", "gaussian" or "correlated"
   double sigma = 0.0;         ///< standard deviation, fraction of the half action range

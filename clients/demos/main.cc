@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
   app.add_option("--control", control,
                  "what an action commands: delta or position (default: the task's first; "
                  "push_t and block_push take position only, the gripper tasks both)");
-  app.add_option("--task-config", task_config, "task YAML (configs/tasks/*.yaml: drift, horizon)")
+  app.add_option("--task-config", task_config, "task YAML (configs/tasks/*.yaml: drift, horizon, control)")
       ->check(CLI::ExistingFile);
   app.add_option("--action-noise", action_noise,
                  "noise on the executed actions, std as a fraction of each action's half-range "

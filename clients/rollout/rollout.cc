@@ -31,6 +31,10 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
+/// The simulator override that every run sends first: the task's default control, unless
+/// the config's sim_overrides name another.
+constexpr char kDefaultControl[] = "task_config.control=";
+
 /// "1.5" -> "1p5", "-1" -> "m1": a number as a file-name part.
 std::string FileNumber(double v) {
   std::string s = fmt::format("{:g}", v);
@@ -165,7 +169,11 @@ std::string HashedSamplerYaml(const SamplerConfig& sampler) {
 std::string ConfigHash(const RolloutConfig& config, const RunSpec& spec,
                        const std::vector<std::string>& sim_overrides) {
   std::string text = "task=" + config.task + "\nsampler=" + HashedSamplerYaml(spec.sampler) + "\n";
-  for (const std::string& o : sim_overrides) text += "sim:" + o + "\n";
+  for (const std::string& o : sim_overrides) {
+    // The reset to the task's default control changes nothing a run does, so runs keep the
+    // hashes they had before it was sent; a control named in sim_overrides counts.
+    if (o != kDefaultControl) text += "sim:" + o + "\n";
+  }
   // Absent at 0, so runs without an added delay keep the hashes they always had.
   if (config.network_delay_ms > 0) text += fmt::format("network_delay_ms={}\n", config.network_delay_ms);
   for (const std::string* p : {&config.checkpoint, &config.weak_checkpoint, &config.policy_config}) {
@@ -505,6 +513,14 @@ std::vector<EpisodeOutcome> EpisodeDriver::Run(const std::vector<std::string>& c
           if (!p.started) continue;
           taken.insert({r.client_id, r.episode_id});
           Acknowledge(r.client_id, r.episode_id);
+          if (r.chunks_accepted == 0 && r.chunks_refused > 0) {
+            throw RolloutError(fmt::format(
+                "seed {} on '{}': the simulator refused all {} chunks of the episode and took "
+                "none (its log says why); a model trained on another task or control (a "
+                "position-trained gripper model needs sim_overrides: "
+                "[task_config.control=position]) answers this way",
+                r.seed, r.client_id, r.chunks_refused));
+          }
           if (redo_late_ > 0 && r.late_chunks > 0) {
             const int attempt = ++late_attempts[r.seed];
             if (attempt >= redo_late_) {
@@ -602,6 +618,7 @@ std::vector<std::string> SimOverrides(const RolloutConfig& config, const RunSpec
                                       const std::string& drift_target) {
   std::vector<std::string> o = {
       "task=" + config.task,
+      kDefaultControl,  // a long-running simulator forgets an earlier run's control
       "clock=" + config.clock,
       fmt::format("action_horizon={}", spec.action_horizon),
       "task_config.drift.target=" + (spec.drift == 0.0 ? std::string("none") : drift_target),
@@ -627,6 +644,15 @@ std::vector<PlannedRun> PlanRuns(const RolloutConfig& config) {
       drift_target = ResolveDriftTarget(task, config.drift_target);
     } catch (const std::invalid_argument& e) {
       throw ConfigError(std::string("rollout.drift_target: ") + e.what());
+    }
+  }
+  for (const std::string& o : config.sim_overrides) {
+    const std::string key = "task_config.control=";
+    if (o.rfind(key, 0) != 0) continue;
+    try {
+      ResolveControl(task, o.substr(key.size()));
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(std::string("rollout.sim_overrides: ") + e.what());
     }
   }
   if (!config.lcm.publish_url.empty() && config.lcm.publish_url != config.lcm.url) {

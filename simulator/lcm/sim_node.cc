@@ -302,14 +302,23 @@ void SimNode::AwaitEndAcks(EpisodeEvent& end) {
 
 void SimNode::PublishConfig() {
   // The published config is the effective one: a horizon of 0 (the task's default) is
-  // replaced by the horizon it resolves to, so a recorder knows how long episodes run.
+  // replaced by the horizon it resolves to, so a recorder knows how long episodes run, and
+  // an empty control by the task's default, so it knows what the actions command.
   std::string yaml = config_yaml_;
   try {
     YAML::Node root = YAML::Load(config_yaml_);
-    if (root.IsMap() && root["task_config"].IsMap() && root["task_config"]["horizon"] &&
-        root["task_config"]["horizon"].as<int>() == 0) {
-      root["task_config"]["horizon"] = task_->Horizon();
-      yaml = internal::EmitYaml(root);
+    if (root.IsMap() && root["task_config"].IsMap()) {
+      YAML::Node tc = root["task_config"];
+      bool changed = false;
+      if (tc["horizon"] && tc["horizon"].as<int>() == 0) {
+        tc["horizon"] = task_->Horizon();
+        changed = true;
+      }
+      if (!tc["control"] || tc["control"].as<std::string>() != task_->Control()) {
+        tc["control"] = task_->Control();
+        changed = true;
+      }
+      if (changed) yaml = internal::EmitYaml(root);
     }
   } catch (const YAML::Exception&) {
     // Not ours to judge: publish the text as given.
@@ -381,7 +390,8 @@ bool SimNode::AwaitAnswer() {
       std::chrono::duration<double>(config_.resend_period_s));
   auto next_resend = Clock::now() + resend;
   auto answered = [&] { return latest_ && latest_->obs_seq == last_obs_seq_; };
-  // An answer that was refused (too short for h) ends the wait: this step holds.
+  // An answer that was refused (too short for h, non-finite, or of another action size)
+  // ends the wait: this step holds.
   auto refused = [&] { return refused_answer_seq_ == last_obs_seq_; };
   while (!answered() && !refused() && Clock::now() < deadline && !Interrupted()) {
     HandleSurviving(transport_, std::min(Until(std::min(deadline, next_resend)), std::chrono::milliseconds(50)),

@@ -17,7 +17,7 @@ namespace sgad {
 struct SimNodeConfig : NodeLink {  // lcm, channels
   std::string client_id = "sim0";   ///< this client's id (channel suffix)
   std::string task = "push_t";      ///< registry name of the task
-  TaskConfig task_config;           ///< drift and horizon of the task
+  TaskConfig task_config;           ///< drift, horizon and control of the task
   ActionNoiseConfig action_noise;   ///< inference-time action noise
   std::string clock = "lockstep";   ///< "lockstep" or "realtime"
   int action_horizon = 8;           ///< h: actions executed per chunk

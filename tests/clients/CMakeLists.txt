@@ -62,6 +62,16 @@ add_test(NAME "rollout: an unknown drift target lists the task's ones"
 add_test(NAME "rollout: a task without drift targets runs static sweeps"
          COMMAND ${_expect} "no checkpoint file /nonexistent/strong.h5"
                  ${PROJECT_BINARY_DIR}/bin/sgad-rollout --checkpoint /nonexistent/strong.h5 --task lift)
+add_test(NAME "demos: a control the task does not take lists the ones it does"
+         COMMAND ${_expect} "task 'push_t': control 'delta' is not accepted; valid controls: position"
+                 ${PROJECT_BINARY_DIR}/bin/sgad-demos --task push_t --control delta --episodes 1)
+add_test(NAME "rollout: a control the task does not take is named before anything starts"
+         COMMAND ${_expect} "rollout.sim_overrides: task 'lift': control 'velocity' is not accepted; valid controls: delta, position"
+                 ${PROJECT_BINARY_DIR}/bin/sgad-rollout --checkpoint /nonexistent/strong.h5 --task lift
+                 --set "sim_overrides=[task_config.control=velocity]")
+set_tests_properties("demos: a control the task does not take lists the ones it does"
+                     "rollout: a control the task does not take is named before anything starts"
+                     PROPERTIES LABELS unit)
 set_tests_properties("rollout: an unknown sampler is named with the valid ones"
                      "rollout: an unknown drift target lists the task's ones"
                      "rollout: a task without drift targets runs static sweeps"

@@ -160,7 +160,7 @@ std::string SimConfigYaml(int horizon) {
   return "client_id: sim0\ntask: push_t\ntask_config:\n  drift:\n    target: block\n"
          "    velocity_x: 1.5\n    velocity_y: -0.5\n  horizon: " +
          std::to_string(horizon) +
-         "\naction_noise:\n  type: gaussian\n  sigma: 0.1\n  correlation: 0.9\n"
+         "\n  control: position\naction_noise:\n  type: gaussian\n  sigma: 0.1\n  correlation: 0.9\n"
          "clock: lockstep\naction_horizon: 1\n";
 }
 
@@ -216,6 +216,7 @@ TEST_CASE("the logger's file is typed, masked and true to the run for robomimic'
   CHECK(env_args.at("env_kwargs").at("drift").at("velocity_x") == 1.5);
   CHECK(env_args.at("env_kwargs").at("drift").at("velocity_y") == -0.5);
   CHECK(env_args.at("env_kwargs").at("action_noise").at("type") == "gaussian");
+  CHECK(env_args.at("env_kwargs").at("control") == "position");
   const RobomimicEpisode first = reader.ReadEpisode("demo_0");
   CHECK(first.attributes.count("env_args") == 0);  // the file's env_args describe it
   CHECK(first.attributes.at("success") == AttributeValue(false));

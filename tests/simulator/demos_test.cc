@@ -102,6 +102,25 @@ TEST_CASE("Demos of an expert with a variance knob record its level", "[demos][r
   std::remove(path.c_str());
 }
 
+TEST_CASE("Demos under position control record 10-D goals and the control", "[demos][robomimic]") {
+  DemosConfig config = TestDemosConfig("lift", 2, 3);
+  config.out = std::string(SGAD_BINARY_DIR) + "/demos_test_lift_position.h5";
+  config.task_config.control = "position";
+  const DemosSummary summary = GenerateDemos(config);
+  REQUIRE(summary.succeeded == 2);
+  RobomimicReader reader(config.out);
+  CHECK(ParseJsonLine(reader.EnvArgs(), "env_args").at("env_kwargs").at("control") == "position");
+  for (const std::string& name : reader.DemoNames()) {
+    const RobomimicEpisode e = reader.ReadEpisode(name);
+    REQUIRE(e.actions.cols() == 10);
+    // Each recorded goal is the grip point the next observation shows.
+    const RowMatrix& next = e.next_obs.at("robot0_eef_pos");
+    CHECK((next - e.actions.leftCols(3)).cwiseAbs().maxCoeff() < 1e-9);
+  }
+  config.task_config.control = "velocity";
+  CHECK_THROWS_WITH(GenerateDemos(config), Catch::Contains("valid controls: delta, position"));
+}
+
 TEST_CASE("Action noise perturbs what runs, not what is recorded", "[demos][robomimic]") {
   // BlockPush's action is the effector target's position, and the expert never asks for
   // more than one step's move, so the executed action is next_obs's

@@ -88,7 +88,7 @@ TEST_CASE("The 6-D rotation representation round-trips every orientation", "[flo
     Eigen::Quaterniond back;
     REQUIRE(RotationFrom6d(r6, &back));
     CHECK(back.angularDistance(q) < 1e-9);
-    // Scaled and skewed columns give the nearest rotation (Gram-Schmidt).
+    // Scaled columns, and a second one skewed within their plane, give the same rotation.
     Eigen::Matrix<double, 6, 1> skewed = r6;
     skewed.head<3>() *= 3.0;
     skewed.tail<3>() = 0.5 * r6.tail<3>() + 0.2 * r6.head<3>();

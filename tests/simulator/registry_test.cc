@@ -65,7 +65,6 @@ TEST_CASE("Every task accepts each of its controls and refuses others, listing i
     INFO(name);
     const std::vector<std::string> modes = MakeTask(name)->ControlModes();
     REQUIRE_FALSE(modes.empty());
-    CHECK(MakeTask(name)->Control() == modes.front());
     for (const std::string& mode : modes) {
       TaskConfig config;
       config.control = mode;

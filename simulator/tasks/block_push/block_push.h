@@ -25,9 +25,10 @@ inline constexpr double kBlockPushWorkspaceX0 = 0.05, kBlockPushWorkspaceX1 = 0.
 inline constexpr double kBlockPushWorkspaceY0 = -0.35, kBlockPushWorkspaceY1 = 0.35;
 
 /// The BlockPush task. Action (2): the effector target's position (m; position control,
-/// as Diffusion Policy's and BID's `blockpush_lowdim_seed_abs` runs use it), clipped to
-/// the workspace; per control step the target moves towards it by at most 0.03 m on
-/// each axis, and the kinematic pusher reaches its target within the step. Observation
+/// like Diffusion Policy's and BID's `blockpush_lowdim_seed_abs` runs), clipped to the
+/// workspace; per control step the target moves towards it by at most 0.03 m on each
+/// axis (our limit, the delta actions' range, so a far goal is not reached in one jump),
+/// and the kinematic pusher reaches its target within the step. Observation
 /// (16), IBC's keys: block_translation (2),
 /// block_orientation (1), block2_translation (2), block2_orientation (1),
 /// effector_translation (2), effector_target_translation (2), target_translation (2),

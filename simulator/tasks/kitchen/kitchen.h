@@ -84,7 +84,7 @@ KitchenSubtask KitchenSubtaskFromName(const std::string& name);
 /// the original; physics 200 Hz, 16 steps per control step (the original runs 500 Hz, 40
 /// steps; a 5 ms step keeps these box contacts stable at over 2,000 control steps/s).
 ///
-/// Action (7, in [-1, 1]): the Lift action, i.e. grip-point delta position (x 0.05 m),
+/// Action under the default delta control (7, in [-1, 1]; GripperTask for "position"): the Lift action, i.e. grip-point delta position (x 0.05 m),
 /// world-frame axis-angle delta (x 0.5 rad), gripper (-1 open, +1 close); the floating
 /// gripper is kinematic. Observation (22, or 25 with kettle goal drift):
 /// "robot0_eef_pos" (3), "robot0_eef_quat" (4, x y z w), "robot0_gripper_qpos" (2),

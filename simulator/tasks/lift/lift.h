@@ -22,7 +22,8 @@ inline constexpr double kLiftControlHz = 20.0;        ///< control rate
 inline constexpr int kLiftHorizon = 400;              ///< control steps per episode
 inline constexpr double kLiftMinGripHeight = 0.818;   ///< lowest grip point (fingertips clear the table)
 
-/// The Lift task. Action (7, in [-1, 1]): grip-point delta position (x 0.05 m), delta
+/// The Lift task. Action under the default delta control (7, in [-1, 1]; GripperTask for
+/// "position"): grip-point delta position (x 0.05 m), delta
 /// rotation as a world-frame axis-angle vector (x 0.5 rad), gripper (-1 open, +1 close),
 /// like robosuite's OSC_POSE controller; the floating gripper is kinematic (the cube
 /// cannot push it) and reaches each target exactly. Observation (19): "robot0_eef_pos" (3), "robot0_eef_quat" (4,

@@ -43,7 +43,8 @@ inline constexpr double kSquarePegDriftHighY = 0.25;    ///< see kSquarePegDrift
 
 /// The Square task. The nut (body origin at the ring centre) starts flat on the table at
 /// x in [-0.115, -0.11], y in [0.11, 0.225] with a uniform random yaw; the peg stands at
-/// (0.23, 0.10). Action (7, in [-1, 1]): the Lift action, i.e. grip-point delta position
+/// (0.23, 0.10). Action under the default delta control (7, in [-1, 1]; GripperTask for
+/// "position"): the Lift action, i.e. grip-point delta position
 /// (x 0.05 m), world-frame axis-angle delta (x 0.5 rad), gripper (-1 open, +1 close);
 /// the floating gripper is kinematic and reaches each target exactly, and holds the nut
 /// only by contact friction. Observation (19, or 22 with peg drift): "robot0_eef_pos"

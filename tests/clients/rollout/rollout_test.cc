@@ -227,6 +227,11 @@ TEST_CASE("the configuration hash changes with the sampler, the overrides and th
   CHECK(ConfigHash(c, a, {"action_horizon=2"}) != base);
   { std::ofstream(ckpt) << "weights v2"; }
   CHECK(ConfigHash(c, a, {"action_horizon=1"}) != base);
+  // The default control every run sends keeps the hashes runs had without it; a control
+  // the config names counts.
+  CHECK(ConfigHash(c, a, {"task_config.control=", "action_horizon=1"}) == ConfigHash(c, a, {"action_horizon=1"}));
+  CHECK(ConfigHash(c, a, {"task_config.control=position", "action_horizon=1"}) !=
+        ConfigHash(c, a, {"action_horizon=1"}));
   std::remove(ckpt.c_str());
   CHECK_THROWS_WITH(ConfigHash(c, a, {}), Catch::Contains(ckpt));
 }
@@ -359,6 +364,45 @@ TEST_CASE("a lockstep driver runs a late episode's seed again, and gives up afte
     CHECK(out[0].late_chunks == 2);
     CHECK(runs == 1);
   }
+}
+
+TEST_CASE("an episode whose every chunk the simulator refused stops the sweep, naming the control",
+          "[rollout]") {
+  LcmConfig lcm;
+  lcm.url = "memq://";
+  Transport transport(lcm);
+  const Channels channels;
+  std::set<int64_t> resets;
+  SubscribeMessages<SimCommand>(transport, channels.sim_command, [&](const SimCommand& c, const MessageInfo&) {
+    if (c.kind != SimCommandKind::kReset || !resets.insert(c.seq).second) return;
+    PublishMessage(transport, channels.episode, SimEvent(EpisodeEventKind::kStart, 0, 0, 0.0, 0));
+    EpisodeEvent end = SimEvent(EpisodeEventKind::kEnd, 1, 0, 0.0, 0);
+    end.outcome.chunks_refused = 3;  // e.g. a 10-D position model against 7-D delta actions
+    end.outcome.held_steps = 3;
+    PublishMessage(transport, channels.episode, end);
+  });
+  EpisodeDriver driver(transport, channels);
+  CHECK_THROWS_WITH(
+      driver.Run({"sim0"}, {5}, {}, std::chrono::seconds(5), std::chrono::milliseconds(30), {}, {}),
+      Catch::Contains("seed 5") && Catch::Contains("refused all 3 chunks") &&
+          Catch::Contains("task_config.control=position"));
+}
+
+TEST_CASE("a control in sim_overrides is checked against the task's before anything starts", "[rollout]") {
+  RolloutConfig config = PushTWithoutFiles();
+  config.sim_overrides = {"task_config.control=delta"};
+  CHECK_THROWS_WITH(PlanRuns(config), Catch::Contains("rollout.sim_overrides") &&
+                                          Catch::Contains("control 'delta' is not accepted") &&
+                                          Catch::Contains("valid controls: position"));
+  config.sim_overrides = {"task_config.control=position"};
+  const std::vector<PlannedRun> runs = PlanRuns(config);
+  REQUIRE(runs.size() == 1);
+  // Every run first resets the control to the task's default; the config's comes after it.
+  const std::vector<std::string>& o = runs[0].sim_overrides;
+  const auto reset = std::find(o.begin(), o.end(), "task_config.control=");
+  const auto named = std::find(o.begin(), o.end(), "task_config.control=position");
+  CHECK(reset != o.end());
+  CHECK(named > reset);
 }
 
 TEST_CASE("a configuration hash keeps its value when later settings sit at their defaults",

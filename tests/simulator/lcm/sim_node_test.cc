@@ -203,7 +203,8 @@ TEST_CASE("commands reset with a seed and overrides, and shut down", "[sim_node]
   CHECK(out[1].steps == 4);  // the override stays in effect
 }
 
-TEST_CASE("the published config is the effective one: a default horizon is resolved", "[sim_node]") {
+TEST_CASE("the published config is the effective one: a default horizon and control are resolved",
+          "[sim_node]") {
   std::vector<std::string> published;
   SimNodeConfig config = Config(0);  // 0: the task's default
   config.episodes = 1;
@@ -218,6 +219,7 @@ TEST_CASE("the published config is the effective one: a default horizon is resol
   REQUIRE(published.size() == 1);
   const SimNodeConfig effective = ParseConfig<SimNodeConfig>(published[0]);
   CHECK(effective.task_config.horizon == 400);  // PushT under drift
+  CHECK(effective.task_config.control == "position");  // PushT's only control
   CHECK(effective.task_config.drift.target == "block");
   CHECK(effective.action_horizon == config.action_horizon);
   // A given horizon is published as it is, and a text that is not a config passes.

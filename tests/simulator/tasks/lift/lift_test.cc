@@ -117,6 +117,22 @@ TEST_CASE_METHOD(MujocoWarningFixture, "Lift under position control moves as its
     delta.Step(a);
     CHECK((position.GripPosition() - delta.GripPosition()).norm() < 1e-9);
     CHECK(position.GripOrientation().angularDistance(delta.GripOrientation()) < 1e-9);
+    // The commanded goal is the pose reached (each is within one step's reach).
+    CHECK((position.GripPosition() - command.head<3>()).norm() < 1e-9);
+    CHECK((Rotation6d(position.GripOrientation()) - command.segment<6>(3)).norm() < 1e-9);
+  }
+  // A hand-made goal: 0.3 rad more yaw about the world z axis, 1 cm higher.
+  {
+    const Eigen::Vector3d p = position.GripPosition();
+    const Eigen::Quaterniond q = position.GripOrientation();
+    const Eigen::Quaterniond turned = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ())) * q;
+    Eigen::VectorXd goal(10);
+    goal << p + Eigen::Vector3d(0.0, 0.0, 0.01), Rotation6d(turned), -1.0;
+    position.Step(goal);
+    CHECK((position.GripPosition() - (p + Eigen::Vector3d(0.0, 0.0, 0.01))).norm() < 1e-9);
+    CHECK(position.GripOrientation().angularDistance(turned) < 1e-9);
+    const Eigen::Vector3d x0 = q * Eigen::Vector3d::UnitX(), x1 = position.GripOrientation() * Eigen::Vector3d::UnitX();
+    CHECK(std::remainder(std::atan2(x1.y(), x1.x()) - std::atan2(x0.y(), x0.x()), 2.0 * M_PI) == Approx(0.3));
   }
   // A goal far away is reached at the delta's speed limit, and the hold action holds.
   const Eigen::Vector3d p0 = position.GripPosition();
