@@ -13,7 +13,7 @@
 #
 # Usage: scripts/train_models.sh [--task MODEL]... [--build DIR] [--out DIR] [BUILD_DIR [OUT_DIR]]
 #   MODEL: pusht, lift, square_low, square_medium, square_high, square (all three),
-#          block_push, kitchen, pusht_flow, lift_flow, all (the default). Work files: BUILD_DIR/train_models/.
+#          square_low_position, block_push, kitchen, pusht_flow, lift_flow, all (the default). Work files: BUILD_DIR/train_models/.
 # Times on 2 cores shared with other builds (8 to 18 training steps/s): PushT about
 # 20 minutes unloaded, Lift 8, BlockPush 13 (8000 steps), Kitchen (the U-Net, 20000
 # steps at about 10 steps/s) 35, each Square level (the same U-Net, 20000 steps at 5.5
@@ -23,18 +23,19 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 
 # model | sgad-demos task | variance ("-": none) | demos | demo seed | weak step ("-": no
-# weak model). A model named <base>_flow is configs/policy/<base>_flow.yaml trained on
+# weak model) | control (sgad-demos --control; "-": the task's default). A model named <base>_flow is configs/policy/<base>_flow.yaml trained on
 # <base>'s demonstrations and written as models/<base>_flow.h5 (the flow-matching heads).
 recipes="
-pusht         push_t     -       500 1 2000
-lift          lift       low     500 1 1000
-pusht_flow    push_t     -       500 1 -
-lift_flow     lift       low     500 1 -
-square_low    square     low     300 1 1000
-square_medium square     medium  300 1 1000
-square_high   square     high    300 1 1000
-block_push    block_push -       300 1 1000
-kitchen       kitchen    low     300 1 1000
+pusht               push_t     -       500  1 2000 -
+lift                lift       low     500  1 1000 -
+pusht_flow          push_t     -       500  1 -    -
+lift_flow           lift       low     500  1 -    -
+square_low          square     low     300  1 1000 -
+square_medium       square     medium  300  1 1000 -
+square_high         square     high    300  1 1000 -
+square_low_position square     low     300  1 1000 position
+block_push          block_push -       1000 1 1000 -
+kitchen             kitchen    low     300  1 1000 -
 "
 all_models=$(awk 'NF {print $1}' <<<"$recipes")
 
@@ -79,7 +80,7 @@ done
 # Generates the demonstrations of a recipe into $work/<model>_demos.hdf5 unless that file
 # exists (it appears only when complete). The PushT file keeps its historical name.
 make_demos() {
-  local model=$1 task=$2 variance=$3 episodes=$4 seed=$5
+  local model=$1 task=$2 variance=$3 episodes=$4 seed=$5 control=$6
   local file="$work/${model}_demos.hdf5"
   [[ -f "$file" ]] && return 0
   local args=(--task "$task" --episodes "$episodes" --seed "$seed" --out "$file.partial" --quiet)
@@ -87,6 +88,10 @@ make_demos() {
   if [[ "$variance" != "-" ]]; then
     args+=(--variance "$variance")
     what="$task, variance $variance"
+  fi
+  if [[ "$control" != "-" ]]; then
+    args+=(--control "$control")
+    what="$what, $control control"
   fi
   echo "== $model demonstrations: $what, $episodes episodes, seed $seed =="
   rm -f "$file.partial"
@@ -98,7 +103,7 @@ make_demos() {
 # to train.num_steps. Each stage resumes from its own latest checkpoint if there is one
 # (a finished stage then only rewrites its inference-only file, with the same bits).
 train_model() {
-  local model=$1 task=$2 variance=$3 episodes=$4 seed=$5 weak_steps=$6
+  local model=$1 task=$2 variance=$3 episodes=$4 seed=$5 weak_steps=$6 control=$7
   local config="$root/configs/policy/${model}_ddpm.yaml" data_model=$model
   if [[ "$model" == *_flow ]]; then
     config="$root/configs/policy/${model}.yaml"
@@ -111,6 +116,7 @@ train_model() {
   # dataset and the checkpoints, a changed effective config (comments aside) or weak step
   # only the checkpoints.
   local demos_recipe="$task $variance $episodes $seed"
+  [[ "$control" != "-" ]] && demos_recipe+=" $control"
   local train_recipe
   train_recipe="$demos_recipe $weak_steps $("$bin/sgad-train" --config "$config" --print-config | sha256sum | cut -c1-16)"
   if [[ "$(cat "$work/${data_model}_demos.recipe" 2>/dev/null)" != "$demos_recipe" ]]; then
@@ -121,7 +127,7 @@ train_model() {
     rm -f "$weak_ckpt" "$strong_ckpt" "$weak_ckpt.tmp" "$strong_ckpt.tmp"
     echo "$train_recipe" >"$work/${model}_train.recipe"
   fi
-  make_demos "$data_model" "$task" "$variance" "$episodes" "$seed"
+  make_demos "$data_model" "$task" "$variance" "$episodes" "$seed" "$control"
 
   if [[ "$weak_steps" == "-" ]]; then
     echo "== $model: one run to the configured end =="
@@ -148,6 +154,6 @@ train_model() {
 }
 
 for model in "${todo[@]}"; do
-  read -r _ task variance episodes seed weak_steps < <(awk -v m="$model" '$1 == m' <<<"$recipes")
-  train_model "$model" "$task" "$variance" "$episodes" "$seed" "$weak_steps"
+  read -r _ task variance episodes seed weak_steps control < <(awk -v m="$model" '$1 == m' <<<"$recipes")
+  train_model "$model" "$task" "$variance" "$episodes" "$seed" "$weak_steps" "$control"
 done
