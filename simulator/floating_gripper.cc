@@ -93,12 +93,7 @@ void FloatingGripper::ControlStep(const mjModel& model, mjData& data, const Eige
   if (action.size() != 7) throw std::invalid_argument("floating gripper: action must have 7 entries");
   const Eigen::Vector3d p0 = Position(data);
   const Eigen::Quaterniond q0 = Orientation(data);
-  const Eigen::Vector3d p1 =
-      (p0 + kGripperMaxDeltaPos * action.head<3>()).cwiseMax(low).cwiseMin(high);
-  const Eigen::Vector3d rot = kGripperMaxDeltaRot * action.segment<3>(3);
-  const double angle = rot.norm();
-  const Eigen::Quaterniond q1 =
-      angle > 0.0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, rot / angle)) * q0 : q0;
+  const auto [p1, q1] = DeltaGoal(p0, q0, action, low, high);
   const double finger = 0.5 * kGripperFingerOpen * (1.0 - action[6]);
   for (int i = 0; i < 2; ++i) data.ctrl[finger_ctrl_[i]] = finger;
   const double dt = model.opt.timestep;
@@ -123,6 +118,17 @@ void FloatingGripper::ControlStep(const mjModel& model, mjData& data, const Eige
     }
   }
   for (int i = 0; i < 6; ++i) v[i] = 0.0;
+}
+
+std::pair<Eigen::Vector3d, Eigen::Quaterniond> DeltaGoal(const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0,
+                                                         const Eigen::VectorXd& action, const Eigen::Vector3d& low,
+                                                         const Eigen::Vector3d& high) {
+  const Eigen::Vector3d p1 = (p0 + kGripperMaxDeltaPos * action.head<3>()).cwiseMax(low).cwiseMin(high);
+  const Eigen::Vector3d rot = kGripperMaxDeltaRot * action.segment<3>(3);
+  const double angle = rot.norm();
+  const Eigen::Quaterniond q1 =
+      angle > 0.0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, rot / angle)) * q0 : q0;
+  return {p1, q1};
 }
 
 Eigen::VectorXd GripperAction(const Eigen::Vector3d& delta, const Eigen::Vector3d& rotation,
@@ -220,14 +226,7 @@ Eigen::VectorXd GripperTask::DeltaHoldAction() const {
 Eigen::VectorXd GripperTask::CommandFromDelta(const Eigen::VectorXd& delta) const {
   if (delta.size() != 7) throw std::invalid_argument("gripper task: a delta action has 7 entries");
   if (Control() == "delta") return delta;
-  const Eigen::Vector3d p0 = GripPosition();
-  const Eigen::Quaterniond q0 = GripOrientation();
-  const Eigen::Vector3d p1 =
-      (p0 + kGripperMaxDeltaPos * delta.head<3>()).cwiseMax(grip_low_).cwiseMin(grip_high_);
-  const Eigen::Vector3d rot = kGripperMaxDeltaRot * delta.segment<3>(3);
-  const double angle = rot.norm();
-  const Eigen::Quaterniond q1 =
-      angle > 0.0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, rot / angle)) * q0 : q0;
+  const auto [p1, q1] = DeltaGoal(GripPosition(), GripOrientation(), delta, grip_low_, grip_high_);
   Eigen::VectorXd a(10);
   a << p1, Rotation6d(q1), delta[6];
   return a;

@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -95,6 +96,13 @@ Eigen::Quaterniond YawQuaternion(double yaw);
 /// at every bounce (any number of them, for displacements wider than the interval).
 /// Thread-safe.
 void ReflectInto(double lo, double hi, double& v, double& sign);
+
+/// The grip-point position and orientation that the 7-D delta action `action` (see
+/// FloatingGripper::ControlStep) leads to from `p0`, `q0`: the position clamped to
+/// [`low`, `high`], the rotation applied in the world frame. Thread-safe.
+std::pair<Eigen::Vector3d, Eigen::Quaterniond> DeltaGoal(const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0,
+                                                         const Eigen::VectorXd& action, const Eigen::Vector3d& low,
+                                                         const Eigen::Vector3d& high);
 
 /// The 6-D rotation representation of `q`: the first two columns of its rotation
 /// matrix (the gripper's x and y axes in the world frame), continuous over all
