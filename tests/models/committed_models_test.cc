@@ -30,10 +30,12 @@ std::filesystem::path SourcePath(const std::string& relative) {
 /// A committed model: the pair models/<name>_{strong,weak}.h5 trained by
 /// configs/policy/<name>_ddpm.yaml, or a flow-matching head models/<name>.h5 (<name> =
 /// <base>_flow, one file, no weak model) trained by configs/policy/<name>.yaml; either is
-/// measured on `task` by configs/rollout/<base>_static.yaml (<base> = <name> for a pair).
+/// measured on `task` by configs/rollout/<base>_static.yaml (<base> = <name> for a pair),
+/// under the control its sim_overrides name (task_config.control=...; none: the default).
 struct CommittedModel {
   std::string name;
   std::string task;
+  std::string control;                ///< TaskConfig::control the rollout config sets
   std::string config;                 ///< the training config, relative to the source tree
   std::vector<std::string> variants;  ///< file suffixes: "_strong", "_weak", or "" (flow head)
 };
@@ -59,8 +61,16 @@ std::vector<CommittedModel> CommittedModels() {
     const std::filesystem::path rollout = SourcePath("configs/rollout/" + base + "_static.yaml");
     INFO(rollout.string());
     REQUIRE(std::filesystem::exists(rollout));
-    models.push_back({name, YAML::LoadFile(rollout.string())["task"].as<std::string>(), config,
-                      std::move(variants)});
+    const YAML::Node yaml = YAML::LoadFile(rollout.string());
+    std::string control;
+    const std::string key = "task_config.control=";
+    if (yaml["sim_overrides"]) {
+      for (const YAML::Node& o : yaml["sim_overrides"]) {
+        const std::string text = o.as<std::string>();
+        if (text.rfind(key, 0) == 0) control = text.substr(key.size());
+      }
+    }
+    models.push_back({name, yaml["task"].as<std::string>(), control, config, std::move(variants)});
   };
   for (const std::string& name : pairs) {
     add(name, name, "configs/policy/" + name + "_ddpm.yaml", {"_strong", "_weak"});
@@ -109,7 +119,9 @@ TEST_CASE("Committed models fit their task's observation and action", "[models]"
   for (const CommittedModel& m : CommittedModels()) {
     INFO(m.config);
     const TrainingRunConfig trained = LoadConfig<TrainingRunConfig>(SourcePath(m.config).string());
-    std::unique_ptr<Task> task = MakeTask(m.task);
+    TaskConfig task_config;
+    task_config.control = m.control;
+    std::unique_ptr<Task> task = MakeTask(m.task, task_config);
     std::map<std::string, int> task_keys;
     for (const ObsKey& key : task->ObservationKeys()) task_keys[key.name] = key.size;
 
