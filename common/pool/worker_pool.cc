@@ -122,7 +122,7 @@ bool WorkerPool::TryRun(int n, const std::function<void(int)>& fn) {
   return true;
 }
 
-int WorkerPool::RunClaimed(uint32_t job) {
+int WorkerPool::RunClaimed(uint32_t job, bool by_worker) {
   int ran = 0;
   uint64_t claim = claim_.load(std::memory_order_acquire);
   while (JobOf(claim) == job && NextOf(claim) < SharesOf(claim)) {
@@ -138,6 +138,8 @@ int WorkerPool::RunClaimed(uint32_t job) {
       if (!error_) error_ = error;
     }
     ++ran;
+    // Counted before the share is marked done, so the caller's Run() sees it on return.
+    if (by_worker) worker_shares_.fetch_add(1, std::memory_order_relaxed);
     if (done_shares_.fetch_add(1, std::memory_order_acq_rel) + 1 == shares) {
       // The last share: wake the caller if it sleeps (taking mu_ orders this after its
       // check of done_shares_, or before it).
@@ -171,7 +173,7 @@ void WorkerPool::RunLocked(int n, const std::function<void(int)>& fn) {
   // before that check or the notification after its wait began.
   { std::lock_guard<std::mutex> lock(mu_); }
   start_.notify_all();
-  RunClaimed(job);
+  RunClaimed(job, /*by_worker=*/false);
   const auto done = [this, n] { return done_shares_.load(std::memory_order_acquire) == n; };
   if (!SpinUntil(spin_, done)) {
     std::unique_lock<std::mutex> lock(mu_);
@@ -201,8 +203,7 @@ void WorkerPool::Work() {
     }
     if (stop_.load(std::memory_order_acquire)) return;
     seen = JobOf(claim_.load(std::memory_order_acquire));
-    const int ran = RunClaimed(seen);
-    if (ran > 0) worker_shares_.fetch_add(ran, std::memory_order_relaxed);
+    RunClaimed(seen, /*by_worker=*/true);
   }
 }
 

@@ -76,7 +76,8 @@ class WorkerPool {
  private:
   void RunLocked(int n, const std::function<void(int)>& fn);
   /// Claims and runs shares of job `job` until none is left; returns how many it ran.
-  int RunClaimed(uint32_t job);
+  /// `by_worker`: count them in worker_shares_ (each before it is marked done).
+  int RunClaimed(uint32_t job, bool by_worker);
   void Work();
 
   const std::chrono::microseconds spin_;
