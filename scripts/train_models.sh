@@ -15,9 +15,9 @@
 #   MODEL: pusht, lift, square_low, square_medium, square_high, square (all three),
 #          square_low_position, block_push, kitchen, pusht_flow, lift_flow, all (the default). Work files: BUILD_DIR/train_models/.
 # Times on 2 cores shared with other builds (8 to 18 training steps/s): PushT about
-# 20 minutes unloaded, Lift 8, BlockPush 13 (8000 steps), Kitchen (the U-Net, 20000
-# steps at about 10 steps/s) 35, each Square level (the same U-Net, 20000 steps at 5.5
-# to 11 steps/s) 30 to 60. PushT, Lift and Kitchen meet their quality bars so far (see each config's
+# 20 minutes unloaded, Lift 8, Kitchen and BlockPush (the U-Net, 20000 steps at about
+# 10 steps/s) 35 each, each Square model (the same U-Net, 20000 steps at 5.5 to 11
+# steps/s) 30 to 60. PushT, Lift and Kitchen meet their quality bars so far (see each config's
 # Measured comment); the others are written to OUT_DIR all the same.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)

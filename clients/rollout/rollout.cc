@@ -516,7 +516,8 @@ std::vector<EpisodeOutcome> EpisodeDriver::Run(const std::vector<std::string>& c
           if (r.chunks_accepted == 0 && r.chunks_refused > 0) {
             throw RolloutError(fmt::format(
                 "seed {} on '{}': the simulator refused all {} chunks of the episode and took "
-                "none (its log says why); a model trained on another task or control (a "
+                "none (its log says why: another action size, non-finite actions, or chunks "
+                "too short for h); a model trained on another task or control (a "
                 "position-trained gripper model needs sim_overrides: "
                 "[task_config.control=position]) answers this way",
                 r.seed, r.client_id, r.chunks_refused));

@@ -84,6 +84,7 @@
 #   orientation keys dropped (random yaws the expert never uses; the best MLP run used the
 #   same), DDPM, 100 steps, squaredcos_cap_v2, epsilon prediction, lr 5e-4 (untuned).
 #     sgad-train --config configs/policy/block_push_unet_ddpm.yaml --dataset <demos> --out <ckpt>
+#     (that file is this one now)
 #   Measured (static BlockPush, random sampler, h = 8, 50 episodes,
 #   configs/rollout/block_push_static.yaml via sudo scripts/measure_models.sh --task block_push
 #   --models <dir with the checkpoint as block_push_strong.h5> --only strong), 2026-12-22:

@@ -380,7 +380,10 @@ def plot(fig, spec, fig_dir, rows):
                     drawn.add((panel, s))
                 f.write("\n\n")
     gp = os.path.join(fig_dir, fig + ".gp")
-    png = os.path.join(fig_dir, fig + ".png")
+    # The script names its files relative to the repository and gnuplot runs there, so a
+    # committed .gp names no machine's directories.
+    png = os.path.relpath(os.path.join(fig_dir, fig + ".png"), REPO)
+    dat_rel = os.path.relpath(dat, REPO)
     n = len(panels)
     with open(gp, "w") as f:
         height = int(p.get("height", 420))
@@ -404,14 +407,14 @@ def plot(fig, spec, fig_dir, rows):
                 idx = i * len(series) + j
                 if (panel, s) not in drawn:
                     continue
-                plots.append('"%s" index %d using 1:2:3:4 with yerrorlines title "%s"' % (dat, idx, s))
+                plots.append('"%s" index %d using 1:2:3:4 with yerrorlines title "%s"' % (dat_rel, idx, s))
             for s_name, y in flat.get(panel, []):
                 style = "linewidth 2 dashtype 3" if s_name in p.get("flat_series", []) else "dashtype 2"
                 plots.append('%f with lines %s title "%s"' % (y, style, s_name))
             f.write("plot " + ", ".join(plots) + "\n")
         f.write("unset multiplot\n")
     try:
-        subprocess.run(["gnuplot", gp], check=True, stderr=subprocess.PIPE)
+        subprocess.run(["gnuplot", os.path.abspath(gp)], check=True, stderr=subprocess.PIPE, cwd=REPO)
     except (OSError, subprocess.CalledProcessError) as e:
         print("paper.py: gnuplot failed for %s (%s); the data is in %s" % (fig, e, dat), file=sys.stderr)
 

@@ -401,7 +401,8 @@ TEST_CASE("a control in sim_overrides is checked against the task's before anyth
   const std::vector<std::string>& o = runs[0].sim_overrides;
   const auto reset = std::find(o.begin(), o.end(), "task_config.control=");
   const auto named = std::find(o.begin(), o.end(), "task_config.control=position");
-  CHECK(reset != o.end());
+  REQUIRE(reset != o.end());
+  REQUIRE(named != o.end());
   CHECK(named > reset);
 }
 
