@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <random>
+#include <set>
 #include <stdexcept>
 
 #include <catch2/catch.hpp>
@@ -65,10 +66,13 @@ TEST_CASE("Every task accepts each of its controls and refuses others, listing i
     INFO(name);
     const std::vector<std::string> modes = MakeTask(name)->ControlModes();
     REQUIRE_FALSE(modes.empty());
+    std::set<Eigen::Index> sizes;  // each control its own action shape: a task that
+                                   // listed a control it ignores would fail here
     for (const std::string& mode : modes) {
       TaskConfig config;
       config.control = mode;
       const std::unique_ptr<Task> task = MakeTask(name, config);
+      CHECK(sizes.insert(task->ActionSize()).second);
       CHECK(task->Control() == mode);
       CHECK(task->EnvArgsJson().find("\"control\":\"" + mode + "\"") != std::string::npos);
       CHECK(task->HoldAction().size() == task->ActionLow().size());
