@@ -15,6 +15,7 @@ Task::Task(MjModelPtr model, TaskConfig config, TaskTraits traits)
     : model_(std::move(model)), config_(std::move(config)), traits_(std::move(traits)) {
   if (!model_) throw std::invalid_argument("Task: null model");
   ValidateConfig(config_);
+  control_ = ResolveControl(FindTaskInfo(Name()), config_.control);  // throws naming the valid ones
   data_ = MakeData(*model_);
 }
 
@@ -39,7 +40,6 @@ void Task::CheckConfig() const {
     throw std::invalid_argument("task '" + Name() + "': unknown drift target '" + t +
                                 "'; valid targets: " + valid);
   }
-  ResolveControl(FindTaskInfo(Name()), config_.control);  // throws naming the valid ones
   const double ratio = PhysicsHz() / ControlHz();
   if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0) {
     throw std::logic_error("task '" + Name() + "': physics rate " + std::to_string(PhysicsHz()) +

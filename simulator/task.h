@@ -64,8 +64,9 @@ class Task {
   /// The action forms this task accepts as TaskConfig::control ("delta", "position");
   /// the first is its default. They are the task catalog's (simulator/task_catalog.h).
   std::vector<std::string> ControlModes() const;
-  /// The action form in use: TaskConfig::control, or the first of ControlModes().
-  std::string Control() const { return config_.control.empty() ? ControlModes().front() : config_.control; }
+  /// The action form in use: TaskConfig::control, or the first of ControlModes(); resolved
+  /// once at construction (the control step reads it every step).
+  const std::string& Control() const { return control_; }
   /// Control steps per episode (the configured horizon, or DefaultHorizon()).
   int Horizon() const { return config_.horizon > 0 ? config_.horizon : DefaultHorizon(); }
 
@@ -145,12 +146,15 @@ class Task {
 
  protected:
   /// Takes ownership of the compiled model; `traits` name the task and set its rates.
+  /// Resolves the control against the task catalog (throws std::invalid_argument listing
+  /// the valid ones).
   /// Validates the drift target against DriftTargets() only in CheckConfig(), which
   /// subclasses call at the end of their constructor (virtual calls are not available
   /// here).
   Task(MjModelPtr model, TaskConfig config, TaskTraits traits);
   /// Validates the config against this task; throws std::invalid_argument listing the
-  /// valid drift targets or control modes. Call from the most-derived constructor.
+  /// valid drift targets. Call from the most-derived constructor. (An unknown control is
+  /// refused by this constructor, listing the valid ones.)
   void CheckConfig() const;
 
   /// Default horizon in control steps (may depend on whether drift is active); the
@@ -184,6 +188,7 @@ class Task {
 
  private:
   TaskTraits traits_;
+  std::string control_;  // Control(), resolved from the catalog
   int step_ = 0;
   bool reset_ = false;
   bool done_ = false;
