@@ -51,6 +51,7 @@ struct BenchClient {
 /// What one timed request measured, microseconds (batch: decisions).
 struct Sample {
   double end_to_end_us = 0, compute_us = 0, queue_us = 0;
+  double to_service_send_wait_us = 0, to_client_us = 0;  // see LcmBenchRow
   int batch = 0;
 };
 
@@ -82,7 +83,7 @@ double LoadAverage() {
 /// The row of `n` clients from the timed requests and their wall time, seconds.
 LcmBenchRow Summarize(int n, const std::vector<Sample>& samples, double wall_s) {
   SGAD_DEMAND(!samples.empty() && wall_s > 0);
-  std::vector<double> e2e, compute, overhead, queue;
+  std::vector<double> e2e, compute, overhead, queue, to_service_send_wait, to_client;
   double batch_sum = 0;
   int whole = 0;
   LcmBenchRow row;
@@ -94,6 +95,8 @@ LcmBenchRow Summarize(int n, const std::vector<Sample>& samples, double wall_s) 
     compute.push_back(s.compute_us);
     overhead.push_back(s.end_to_end_us - s.compute_us);
     queue.push_back(s.queue_us);
+    to_service_send_wait.push_back(s.to_service_send_wait_us);
+    to_client.push_back(s.to_client_us);
     batch_sum += s.batch;
     row.batch_min = std::min(row.batch_min, s.batch);
     row.batch_max = std::max(row.batch_max, s.batch);
@@ -105,6 +108,8 @@ LcmBenchRow Summarize(int n, const std::vector<Sample>& samples, double wall_s) 
   row.overhead_median_us = Quantile(overhead, 0.5);
   row.overhead_p99_us = Quantile(overhead, 0.99);
   row.queue_median_us = Quantile(queue, 0.5);
+  row.to_service_send_wait_median_us = Quantile(to_service_send_wait, 0.5);
+  row.to_client_median_us = Quantile(to_client, 0.5);
   row.chunks_per_s = static_cast<double>(samples.size()) / wall_s;
   row.batch_mean = batch_sum / static_cast<double>(samples.size());
   row.whole_rounds = static_cast<double>(whole) / static_cast<double>(samples.size());
@@ -113,7 +118,8 @@ LcmBenchRow Summarize(int n, const std::vector<Sample>& samples, double wall_s) 
 }
 
 /// One publish-lane setting: a service with `lanes` send lanes, every client count.
-std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Policy& policy, int lanes);
+std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Policy& policy, int lanes,
+                                      const std::string& receive);
 
 }  // namespace
 
@@ -127,6 +133,8 @@ std::string LcmBenchRow::ToJson(const std::string& url) const {
                        {"overhead_median_us", RoundTo(overhead_median_us, 1)},
                        {"overhead_p99_us", RoundTo(overhead_p99_us, 1)},
                        {"queue_median_us", RoundTo(queue_median_us, 1)},
+                       {"to_service_send_wait_median_us", RoundTo(to_service_send_wait_median_us, 1)},
+                       {"to_client_median_us", RoundTo(to_client_median_us, 1)},
                        {"chunks_per_s", RoundTo(chunks_per_s, 1)},
                        {"batch_mean", RoundTo(batch_mean, 2)},
                        {"batch_min", batch_min},
@@ -134,6 +142,7 @@ std::string LcmBenchRow::ToJson(const std::string& url) const {
                        {"whole_rounds", RoundTo(whole_rounds, 3)},
                        {"load1", RoundTo(load1, 2)},
                        {"publish_lanes", publish_lanes},
+                       {"receive", receive},
                        {"chunk_url", chunk_url.empty() ? url : chunk_url},
                        {"url", url}});
 }
@@ -181,18 +190,27 @@ std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options) {
     SGAD_THROW_UNLESS(lanes >= 1 && lanes <= 16,
                       fmt::format("lcm bench: publish lanes {} is not in 1..16", lanes));
   }
+  SGAD_THROW_UNLESS(!options.receive.empty(), "lcm bench: no receive mode to measure");
+  for (const std::string& receive : options.receive) {
+    SGAD_THROW_UNLESS(receive == "lcm" || receive == "direct",
+                      fmt::format("lcm bench: receive mode '{}' is not one of lcm, direct", receive));
+  }
   std::vector<LcmBenchRow> rows;
-  for (int lanes : options.publish_lanes) {
-    for (LcmBenchRow& row : RunWithLanes(options, policy, lanes)) rows.push_back(std::move(row));
+  for (const std::string& receive : options.receive) {
+    for (int lanes : options.publish_lanes) {
+      for (LcmBenchRow& row : RunWithLanes(options, policy, lanes, receive)) rows.push_back(std::move(row));
+    }
   }
   return rows;
 }
 
 namespace {
 
-std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Policy& policy, int lanes) {
+std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Policy& policy, int lanes,
+                                      const std::string& receive) {
   PolicyNodeConfig node_config;
   node_config.lcm.url = options.url;
+  node_config.lcm.receive = receive;
   node_config.lcm.queue_capacity = 4096;
   node_config.lcm.publish_lanes = lanes;
   node_config.lcm.publish_url = options.chunk_url;
@@ -211,6 +229,7 @@ std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Poli
     client_lcm.url = options.chunk_url.empty() ? options.url : options.chunk_url;
     if (!options.chunk_url.empty()) client_lcm.publish_url = service_transport.url();
     client_lcm.queue_capacity = 4096;
+    client_lcm.receive = receive;
     Transport transport(client_lcm);
     std::map<std::string, BenchClient*> by_id;
     std::vector<Sample> samples;
@@ -228,15 +247,21 @@ std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Poli
           BenchClient& c = *it->second;
           if (!c.waiting || m.obs_seq != c.seq) return;  // a repeat of an earlier answer
           const auto now = Clock::now();
+          const int64_t now_utime = NowUtime();
           if (m.compute_us <= 0 || m.batch_size < 1) {
             bad_chunk = fmt::format("the chunk for '{}' reports compute_us {} and batch_size {}; "
                                     "the service must report its compute time",
                                     m.client_id, m.compute_us, m.batch_size);
           }
           if (timing) {
-            samples.push_back(Sample{std::chrono::duration<double, std::micro>(now - c.sent).count(),
-                                     static_cast<double>(m.compute_us), static_cast<double>(m.queue_us),
-                                     m.batch_size});
+            Sample s;
+            s.end_to_end_us = std::chrono::duration<double, std::micro>(now - c.sent).count();
+            s.compute_us = static_cast<double>(m.compute_us);
+            s.queue_us = static_cast<double>(m.queue_us);
+            s.to_client_us = static_cast<double>(now_utime - m.utime);  // one host, one clock
+            s.to_service_send_wait_us = s.end_to_end_us - s.to_client_us - s.queue_us - s.compute_us;
+            s.batch = m.batch_size;
+            samples.push_back(s);
           }
           c.waiting = false;
           ++c.decisions;
@@ -294,6 +319,7 @@ std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Poli
       const double wall = std::chrono::duration<double>(Clock::now() - timed_start).count();
       rows.push_back(Summarize(n, samples, wall));
       rows.back().publish_lanes = service_transport.publish_lanes();
+      rows.back().receive = receive;
       rows.back().chunk_url = options.chunk_url;
     }
   } catch (...) {
@@ -373,10 +399,11 @@ void PrintLcmBench(const SyscallCost& cost, const std::vector<LcmBenchRow>& rows
     } else {
       out << fmt::format("{:>3} clients: obs->chunk median {:>8.1f} us, p99 {:>8.1f} us; compute {:>8.1f} us; "
                          "overhead median {:>7.1f} us, p99 {:>7.1f} us; {:>7.1f} chunks/s; "
-                         "{:.1f} decisions per batch ({}..{}, {:.0f}% whole rounds); {} publish lane(s){}\n",
+                         "{:.1f} decisions per batch ({}..{}, {:.0f}% whole rounds); {} publish lane(s); "
+                         "receive {}{}\n",
                          r.clients, r.median_us, r.p99_us, r.compute_median_us, r.overhead_median_us,
                          r.overhead_p99_us, r.chunks_per_s, r.batch_mean, r.batch_min, r.batch_max,
-                         100 * r.whole_rounds, r.publish_lanes,
+                         100 * r.whole_rounds, r.publish_lanes, r.receive,
                          r.chunk_url.empty() ? "" : "; chunks on " + r.chunk_url);
     }
   }

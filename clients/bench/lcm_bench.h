@@ -29,6 +29,9 @@ struct LcmBenchOptions {
   int max_batch = 64;   ///< the service's server.max_batch
   /// The service's lcm.publish_lanes, each measured in turn (every client count).
   std::vector<int> publish_lanes = {1};
+  /// The lcm.receive of the service and the clients ("lcm", "direct"), each measured in
+  /// turn (every lane setting and client count).
+  std::vector<std::string> receive = {"lcm", "direct"};
   /// Where the service sends and the clients listen, when not `url` (udpm://, another
   /// group or port): the service's lcm.publish_url. Empty: one URL for both directions.
   std::string chunk_url;
@@ -50,6 +53,13 @@ struct LcmBenchRow {
   double overhead_median_us = 0;  ///< per request: end-to-end minus its batch's compute
   double overhead_p99_us = 0;     ///< 99th percentile of the same
   double queue_median_us = 0;     ///< receipt at the service -> its batch's start
+  /// The rest of the overhead, per request (medians): a chunk published -> received
+  /// (one host, one clock; the chunk's utime is its publish time); and what is left,
+  /// observation published -> received by the service plus the wait from its batch's
+  /// compute end to its chunk's publish (the chunks built and sent before it): the chunk
+  /// reports neither moment, so the two are not told apart.
+  double to_service_send_wait_median_us = 0;
+  double to_client_median_us = 0;
   double chunks_per_s = 0;   ///< chunks received per second, all clients together
   double batch_mean = 0;     ///< mean decisions per batch, as the chunks report them
   int batch_min = 0;         ///< smallest batch a timed chunk came from
@@ -57,6 +67,7 @@ struct LcmBenchRow {
   double whole_rounds = 0;   ///< share of timed chunks whose batch held every client
   double load1 = 0;          ///< the 1-minute load average when the count finished
   int publish_lanes = 1;     ///< the service's LCM send lanes (lcm.publish_lanes)
+  std::string receive = "lcm";  ///< lcm.receive of both sides
   std::string chunk_url;     ///< the service's lcm.publish_url (empty: the url)
   /// One JSON line: bench "lcm", every field above and the url.
   std::string ToJson(const std::string& url) const;

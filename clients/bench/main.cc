@@ -110,6 +110,11 @@ int main(int argc, char** argv) {
                   "the service's lcm.publish_lanes, each measured in turn")
       ->check(CLI::Range(1, 16))
       ->capture_default_str();
+  lcm->add_option("--receive", lcm_options.receive,
+                  "lcm.receive of the service and the clients (lcm: LCM's receive thread; direct: "
+                  "the handling thread reads the socket), each measured in turn")
+      ->check(CLI::IsMember({"lcm", "direct"}))
+      ->capture_default_str();
   lcm->add_option("--chunk-url", lcm_options.chunk_url,
                   "the service sends chunks here and the clients listen here (lcm.publish_url; "
                   "udpm:// on another port); empty: --url both ways");

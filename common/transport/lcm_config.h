@@ -42,6 +42,13 @@ struct LcmConfig {
   /// one URL. Tools that hear and answer both sides need one URL (sgad-rollout refuses
   /// it; an sgad-logger, an sgad-spy hear only the URL they listen on).
   std::string publish_url;
+  /// How messages are received: "lcm" (the default: LCM's own receive thread, which hands
+  /// each message to the handling thread through a queue of queue_capacity per
+  /// subscription and a pipe) or "direct" (udpm:// only: the handling thread reads the
+  /// socket itself, every datagram waiting in one system call, and dispatches as it reads;
+  /// the kernel's socket buffer, `recv_buf_size` in the URL, is then the only queue).
+  /// Same wire format and the same checks either way.
+  std::string receive = "lcm";
 
   /// Lists the fields for config loading (common/config/config.h).
   template <typename Archive>
@@ -53,6 +60,7 @@ struct LcmConfig {
     a.Field("max_auth_sessions", max_auth_sessions, InRange(1, 1 << 20));
     a.Field("publish_lanes", publish_lanes, InRange(1, 16));
     a.Field("publish_url", publish_url);
+    a.Field("receive", receive, OneOf({"lcm", "direct"}));
   }
 };
 

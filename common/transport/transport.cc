@@ -1,5 +1,7 @@
 #include "common/transport/transport.h"
 
+#include "common/transport/udpm_receiver.h"
+
 #include <poll.h>
 #include <regex.h>
 
@@ -13,6 +15,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <unordered_map>
 
 #include <fmt/format.h>
 #include <lcm/lcm-cpp.hpp>
@@ -95,6 +98,14 @@ void DecodeErrorLog::Reject(const WireProblem& problem) {
   throw DecodeError(problem.message);
 }
 
+/// Frees a compiled channel pattern.
+struct RegexFree {
+  void operator()(regex_t* r) const {
+    regfree(r);
+    delete r;
+  }
+};
+
 /// The LCM instance and the subscriptions of one Transport.
 class LcmSession {
  public:
@@ -102,7 +113,8 @@ class LcmSession {
     SubscriptionId id = 0;
     std::string channel;
     RawHandler handler;
-    lcm::Subscription* subscription = nullptr;  // non-owning; owned by lcm_
+    lcm::Subscription* subscription = nullptr;  // non-owning; owned by lcm_ (receive "lcm")
+    std::unique_ptr<regex_t, RegexFree> pattern;  // receive "direct", regex subscriptions
     SubscriptionStats stats;
     LcmSession* session = nullptr;  // non-owning back pointer
     std::unique_ptr<AuthVerifier> verifier;  // with a key only
@@ -122,10 +134,25 @@ class LcmSession {
           "'ip route add 224.0.0.0/4 dev lo' on a single host",
           url_));
     }
-    fd_ = lcm_.getFileno();
+    const bool udpm = url_.rfind("udpm://", 0) == 0;
+    if (config.receive == "direct") {
+      if (!udpm) {
+        throw TransportError(fmt::format("lcm.receive 'direct' reads a udpm:// socket; '{}' is not udpm "
+                                         "(use lcm.receive 'lcm')",
+                                         url_));
+      }
+      // LCM's own receive socket and thread are never opened: lcm_ only sends.
+      try {
+        direct_ = std::make_unique<UdpmReceiver>(url_);
+      } catch (const std::exception& e) {
+        throw TransportError(e.what());
+      }
+      fd_ = direct_->fd();
+    } else {
+      fd_ = lcm_.getFileno();
+    }
     if (fd_ < 0) throw TransportError(fmt::format("LCM at '{}' has no file descriptor", url_));
     // Send-only connections: never subscribed, so LCM opens no receive socket for them.
-    const bool udpm = url_.rfind("udpm://", 0) == 0;
     const bool split = !config.publish_url.empty() && config.publish_url != url_;
     // Transport's constructor checked a split (CheckPublishUrl): both udpm, other ports.
     const int lanes = udpm ? config.publish_lanes : 1;
@@ -147,7 +174,7 @@ class LcmSession {
   ~LcmSession() {
     for (auto& [id, entry] : entries_) {
       removed_auth_ += entry->stats.auth;
-      lcm_.unsubscribe(entry->subscription);
+      if (entry->subscription) lcm_.unsubscribe(entry->subscription);
     }
     const AuthCounts& a = removed_auth_;
     if (a.total() > 0) {
@@ -218,12 +245,25 @@ class LcmSession {
     entry->handler = std::move(handler);
     entry->session = this;
     if (key_) entry->verifier = std::make_unique<AuthVerifier>(*key_, max_clock_skew_us_, max_auth_sessions_);
-    entry->subscription = lcm_.subscribeFunction(channel, &LcmSession::Dispatch, entry.get());
-    if (entry->subscription == nullptr) {
-      throw TransportError(fmt::format("LCM refused a subscription to '{}'", channel));
+    if (direct_) {
+      // Matched here as LCM matches: the whole channel name against the pattern.
+      if (options.regex) {
+        auto* pattern = new regex_t;
+        if (regcomp(pattern, ("^" + channel + "$").c_str(), REG_EXTENDED | REG_NOSUB) != 0) {
+          delete pattern;
+          throw std::invalid_argument(fmt::format("channel pattern '{}' is not a regular expression", channel));
+        }
+        entry->pattern.reset(pattern);
+      }
+      match_cache_.clear();
+    } else {
+      entry->subscription = lcm_.subscribeFunction(channel, &LcmSession::Dispatch, entry.get());
+      if (entry->subscription == nullptr) {
+        throw TransportError(fmt::format("LCM refused a subscription to '{}'", channel));
+      }
+      const int capacity = options.queue_capacity > 0 ? options.queue_capacity : queue_capacity_;
+      entry->subscription->setQueueCapacity(capacity);
     }
-    const int capacity = options.queue_capacity > 0 ? options.queue_capacity : queue_capacity_;
-    entry->subscription->setQueueCapacity(capacity);
     const SubscriptionId id = entry->id;
     entries_.emplace(id, std::move(entry));
     return id;
@@ -233,8 +273,9 @@ class LcmSession {
     auto it = entries_.find(id);
     if (it == entries_.end()) return;
     removed_auth_ += it->second->stats.auth;
-    lcm_.unsubscribe(it->second->subscription);
+    if (it->second->subscription) lcm_.unsubscribe(it->second->subscription);
     entries_.erase(it);
+    match_cache_.clear();
   }
 
   int Handle(std::chrono::milliseconds timeout, int max_messages) {
@@ -251,8 +292,14 @@ class LcmSession {
       if (pfd.revents & (POLLERR | POLLNVAL)) {
         throw TransportError(fmt::format("LCM fd {} reports an error", fd_));
       }
-      if (lcm_.handle() != 0) throw TransportError("lcm handle() failed on " + url_);
-      ++handled;
+      if (direct_) {
+        const int read = ReceiveDirect(max_messages - handled);
+        if (read == 0) break;
+        handled += read;
+      } else {
+        if (lcm_.handle() != 0) throw TransportError("lcm handle() failed on " + url_);
+        ++handled;
+      }
       if (pending_) {
         std::exception_ptr e = std::move(pending_);
         pending_ = nullptr;
@@ -284,11 +331,44 @@ class LcmSession {
   // Called by LCM from C frames: nothing may escape.
   static void Dispatch(const lcm::ReceiveBuffer* rbuf, const std::string& channel,
                        Entry* entry) {
+    DispatchBytes(entry, channel, static_cast<const uint8_t*>(rbuf->data), rbuf->data_size, rbuf->recv_utime);
+  }
+
+  /// The subscriptions whose channel or pattern matches `channel` (cached per channel
+  /// name, the cache bounded: hostile senders can name any number of channels).
+  const std::vector<Entry*>& Matches(const char* channel) {
+    auto it = match_cache_.find(channel);
+    if (it != match_cache_.end()) return it->second;
+    constexpr size_t kMaxCachedChannels = 4096;
+    if (match_cache_.size() >= kMaxCachedChannels) match_cache_.clear();
+    std::vector<Entry*> matches;
+    for (auto& [id, entry] : entries_) {
+      const bool match = entry->pattern ? regexec(entry->pattern.get(), channel, 0, nullptr, 0) == 0
+                                        : entry->channel == channel;
+      if (match) matches.push_back(entry.get());
+    }
+    return match_cache_.emplace(channel, std::move(matches)).first->second;
+  }
+
+  /// Reads what waits on the direct socket (at most `max_datagrams`) and dispatches every
+  /// complete message to its subscriptions, in the order they were made. Returns the
+  /// datagrams read.
+  int ReceiveDirect(int max_datagrams) {
+    return direct_->Receive(
+        max_datagrams, [this](const char* channel) { return !Matches(channel).empty(); },
+        [this](const UdpmMessage& m) {
+          const std::string channel(m.channel);
+          // Copied: a handler may subscribe or unsubscribe, which clears the cache.
+          const std::vector<Entry*> matches = Matches(m.channel);
+          for (Entry* entry : matches) DispatchBytes(entry, channel, m.data, m.size, m.recv_utime);
+        });
+  }
+
+  static void DispatchBytes(Entry* entry, const std::string& channel, const uint8_t* data, size_t size,
+                            int64_t recv_utime) {
     LcmSession* self = entry->session;
-    const auto* data = static_cast<const uint8_t*>(rbuf->data);
-    size_t size = rbuf->data_size;
     if (entry->verifier) {
-      const AuthReject r = entry->verifier->Open(channel, data, size, rbuf->recv_utime, &size);
+      const AuthReject r = entry->verifier->Open(channel, data, size, recv_utime, &size);
       if (r != AuthReject::kNone) {
         CountRejection(*entry, channel, r);
         return;
@@ -296,7 +376,7 @@ class LcmSession {
     }
     ++entry->stats.received;
     try {
-      const MessageInfo info{channel, rbuf->recv_utime, size};
+      const MessageInfo info{channel, recv_utime, size};
       entry->handler(data, size, info);
     } catch (const DecodeError& e) {
       ++entry->stats.decode_errors;
@@ -346,6 +426,8 @@ class LcmSession {
   std::string url_;
   int queue_capacity_;
   lcm::LCM lcm_;
+  std::unique_ptr<UdpmReceiver> direct_;  // receive "direct" only
+  std::unordered_map<std::string, std::vector<Entry*>> match_cache_;  // direct: channel -> subscriptions
   int fd_ = -1;
   std::string publish_url_;                           // where the lanes send
   std::vector<lcm::LCM*> lanes_;                      // lcm_ (unless split), then the send-only lanes

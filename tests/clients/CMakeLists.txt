@@ -92,6 +92,18 @@ add_test(NAME "bench: lcm fails on a lost chunk instead of printing a result"
                  --test-drop-every 7 --chunk-timeout-ms 300)
 set_tests_properties("bench: lcm fails on a lost chunk instead of printing a result" PROPERTIES LABELS netns
   FAIL_REGULAR_EXPRESSION "\"bench\":\"lcm\"")
+# Both receive modes are measured by default, LCM's receive thread first; a chunk lost
+# with direct receive fails the command as well.
+add_test(NAME "bench: lcm measures both receive modes"
+         COMMAND ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --clients 8 --decisions 4)
+set_tests_properties("bench: lcm measures both receive modes" PROPERTIES LABELS netns
+  PASS_REGULAR_EXPRESSION "\"clients\":8,.*\"receive\":\"lcm\".*\n.*\"clients\":8,.*\"to_client_median_us\".*\"receive\":\"direct\"")
+add_test(NAME "bench: lcm with direct receive fails on a lost chunk"
+         COMMAND ${_expect} "chunks lost or later than 300 ms with 8 clients"
+                 ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --clients 8 --decisions 4 --receive direct
+                 --test-drop-every 7 --chunk-timeout-ms 300)
+set_tests_properties("bench: lcm with direct receive fails on a lost chunk" PROPERTIES LABELS netns
+  FAIL_REGULAR_EXPRESSION "\"bench\":\"lcm\"")
 # With --chunk-url the service sends on another port, and every chunk still arrives.
 add_test(NAME "bench: lcm with the chunks on another port"
          COMMAND ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --clients 8 --decisions 4

@@ -3,3 +3,4 @@ sgad_add_catch_test(link_probe_test SOURCES link_probe_test.cc LIBS sgad_transpo
 sgad_add_catch_test(event_log_test SOURCES event_log_test.cc LIBS sgad_transport lcm::lcm)
 sgad_add_catch_test(wire_check_test SOURCES wire_check_test.cc LIBS sgad_transport sgad_lcmtypes)
 sgad_add_catch_test(auth_test SOURCES auth_test.cc LIBS sgad_transport sgad_lcmtypes lcm::lcm)
+sgad_add_catch_test(udpm_receiver_test SOURCES udpm_receiver_test.cc LIBS sgad_transport)

@@ -269,6 +269,78 @@ TEST_CASE("with publish_url, each side hears only the other's traffic", "[.udpm]
   CHECK(service.lane_sends() == std::vector<int64_t>{kEach});
 }
 
+// Hidden (real sockets); run by the netns integration test.
+TEST_CASE("direct receive hears LCM's senders, fragmented messages and patterns, in order", "[.udpm]") {
+  const char* url = std::getenv("LCM_DEFAULT_URL");
+  REQUIRE(url != nullptr);
+  LcmConfig direct_config;
+  direct_config.receive = "direct";
+  Transport lcm_side(LcmConfig{}), direct(direct_config);
+  std::vector<std::pair<int, int64_t>> got;  // (subscription, seq)
+  std::vector<size_t> sizes;
+  direct.Subscribe<sgad::ping_t>("SGAD_DIRECT_T", [&](const sgad::ping_t& m, const MessageInfo& info) {
+    got.emplace_back(0, m.seq);
+    sizes.push_back(m.payload.size());
+    CHECK(info.channel == "SGAD_DIRECT_T");
+    CHECK(info.recv_utime > 0);
+  });
+  SubscribeOptions regex;
+  regex.regex = true;
+  const SubscriptionId pattern = direct.Subscribe<sgad::ping_t>(
+      "SGAD_DIR.*", [&](const sgad::ping_t& m, const MessageInfo&) { got.emplace_back(1, m.seq); }, regex);
+  int lcm_got = 0;
+  lcm_side.Subscribe<sgad::ping_t>("SGAD_DIRECT_BACK", [&](const sgad::ping_t&, const MessageInfo&) { ++lcm_got; });
+  // Small messages, and large ones LCM sends in fragments (over 1435 bytes).
+  constexpr int kEach = 30;
+  for (int i = 0; i < kEach; ++i) {
+    sgad::ping_t p = MakePing(i);
+    if (i % 3 == 2) {
+      p.payload_size = 20000 + i;
+      p.payload.assign(static_cast<size_t>(p.payload_size), static_cast<uint8_t>(i));
+    }
+    REQUIRE(lcm_side.Publish("SGAD_NOT_SUBSCRIBED", p));
+    REQUIRE(lcm_side.Publish("SGAD_DIRECT_T", p));
+    // The kernel's socket buffer is the only queue: read as they come (a large message is
+    // 14 datagrams).
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (got.size() < static_cast<size_t>(2 * (i + 1)) && std::chrono::steady_clock::now() < until) {
+      direct.Handle(std::chrono::milliseconds(5), 64);
+    }
+  }
+  REQUIRE(direct.Publish("SGAD_DIRECT_BACK", MakePing(0)));
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (lcm_got < 1 && std::chrono::steady_clock::now() < until) {
+    lcm_side.Handle(std::chrono::milliseconds(5));
+  }
+  REQUIRE(got.size() == 2 * kEach);
+  CHECK(lcm_got == 1);
+  for (int i = 0; i < kEach; ++i) {
+    // Each message goes to both subscriptions, in the order they were made.
+    CHECK(got[static_cast<size_t>(2 * i)] == std::make_pair(0, int64_t{i}));
+    CHECK(got[static_cast<size_t>(2 * i + 1)] == std::make_pair(1, int64_t{i}));
+    CHECK(sizes[static_cast<size_t>(i)] == (i % 3 == 2 ? static_cast<size_t>(20000 + i) : 3u));
+  }
+  // After unsubscribing, only the plain subscription hears.
+  direct.Unsubscribe(pattern);
+  got.clear();
+  REQUIRE(lcm_side.Publish("SGAD_DIRECT_T", MakePing(99)));
+  const auto until2 = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (got.empty() && std::chrono::steady_clock::now() < until2) direct.Handle(std::chrono::milliseconds(5));
+  for (int i = 0; i < 5; ++i) direct.Handle(std::chrono::milliseconds(5));
+  REQUIRE(got.size() == 1);
+  CHECK(got[0] == std::make_pair(0, int64_t{99}));
+  CHECK(direct.stats(1).decode_errors == 0);
+}
+
+TEST_CASE("direct receive reads udpm only, and the mode is validated", "[transport]") {
+  LcmConfig config = Memq();
+  config.receive = "direct";
+  CHECK_THROWS_WITH(Transport(config), Catch::Contains("lcm.receive 'direct' reads a udpm:// socket") &&
+                                           Catch::Contains("memq://"));
+  config.receive = "thread";
+  CHECK_THROWS_WITH(ValidateConfig(config), Catch::Contains("receive") && Catch::Contains("direct"));
+}
+
 TEST_CASE("publish_url needs udpm on both URLs and another port", "[transport]") {
   LcmConfig config = Memq();
   config.publish_url = "udpm://239.255.76.67:7668?ttl=0";
