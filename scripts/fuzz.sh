@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-30}"
 shift || true
-all_targets=(fuzz_messages fuzz_config fuzz_checkpoint fuzz_dataset fuzz_submit)
+all_targets=(fuzz_messages fuzz_config fuzz_checkpoint fuzz_dataset fuzz_submit fuzz_udpm)
 if ! [[ "$seconds" =~ ^[0-9]+$ ]] || [ "$seconds" -lt 1 ]; then
   echo "fuzz.sh: seconds per target must be a whole number >= 1, got '$seconds'" >&2
   echo "usage: scripts/fuzz.sh [seconds per target, default 30] [target...] (targets: ${all_targets[*]})" >&2

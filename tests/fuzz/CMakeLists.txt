@@ -1,5 +1,6 @@
 # libFuzzer targets (SGAD_FUZZ=ON, clang): validation+decode of every message type, the
-# config loader, the checkpoint and dataset readers, and the policy server's Submit path.
+# config loader, the checkpoint and dataset readers, the policy server's Submit path, and the
+# direct udpm receiver's datagram parser.
 # Built with -fsanitize=fuzzer,address,undefined; scripts/fuzz.sh runs each for a bounded
 # time on its seed corpus (tests/fuzz/corpus/<target>/).
 set(SGAD_FUZZ_TARGETS)
@@ -18,4 +19,5 @@ sgad_add_fuzz_target(fuzz_config LIBS sgad_config sgad_model sgad_server yaml-cp
 sgad_add_fuzz_target(fuzz_checkpoint LIBS sgad_model)
 sgad_add_fuzz_target(fuzz_dataset LIBS sgad_robomimic sgad_training)
 sgad_add_fuzz_target(fuzz_submit LIBS sgad_server sgad_training sgad_model)
+sgad_add_fuzz_target(fuzz_udpm LIBS sgad_transport sgad_check)
 add_custom_target(sgad_fuzz_targets DEPENDS ${SGAD_FUZZ_TARGETS})
