@@ -21,7 +21,9 @@ struct LcmBenchOptions {
   /// a namespace made by the caller).
   bool isolate = true;
   std::vector<int> clients = {1, 8, 64};  ///< client counts measured
-  int decisions = 40;   ///< timed decisions per client and count (rounds of all clients)
+  /// Timed decisions per client and count (rounds of all clients). One slow round holds
+  /// every client's sample, so a p99 that is not one round's needs well over 100 rounds.
+  int decisions = 200;
   int warmup = 3;       ///< untimed rounds first
   std::string checkpoint;  ///< policy checkpoint; empty: an untrained PushT-sized policy
   std::string scheduler = "ddim";  ///< sample with this scheduler (empty: the policy's own)

@@ -45,9 +45,10 @@ struct LcmConfig {
   /// How messages are received: "lcm" (the default: LCM's own receive thread, which hands
   /// each message to the handling thread through a queue of queue_capacity per
   /// subscription and a pipe) or "direct" (udpm:// only: the handling thread reads the
-  /// socket itself, every datagram waiting in one system call, and dispatches as it reads;
-  /// the kernel's socket buffer, `recv_buf_size` in the URL, is then the only queue).
-  /// Same wire format and the same checks either way.
+  /// socket itself, up to 64 waiting datagrams per system call, and dispatches as it
+  /// reads; the kernel's socket buffer, `recv_buf_size` in the URL, is then the only
+  /// queue, and datagrams that arrive while it is full are lost). Same wire format, the
+  /// same checks either way; direct refuses URL options LCM would warn about and ignore.
   std::string receive = "lcm";
 
   /// Lists the fields for config loading (common/config/config.h).

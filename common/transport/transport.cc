@@ -274,16 +274,36 @@ class LcmSession {
     if (it == entries_.end()) return;
     removed_auth_ += it->second->stats.auth;
     if (it->second->subscription) lcm_.unsubscribe(it->second->subscription);
+    // During a direct dispatch the entry may be the one running: freed after it.
+    if (dispatching_) unsubscribed_.push_back(std::move(it->second));
     entries_.erase(it);
     match_cache_.clear();
   }
 
   int Handle(std::chrono::milliseconds timeout, int max_messages) {
+    if (handling_) {
+      // LCM would abort; direct receive's buffers hold the batch being dispatched.
+      throw std::logic_error("Transport::Handle called from inside a message handler on " + url_);
+    }
+    struct Guard {
+      bool& flag;
+      explicit Guard(bool& f) : flag(f) { flag = true; }
+      ~Guard() { flag = false; }
+    } guard(handling_);
     pollfd pfd{fd_, POLLIN, 0};
-    int timeout_ms = static_cast<int>(std::max<int64_t>(0, timeout.count()));
+    const int64_t timeout_ms = std::max<int64_t>(0, timeout.count());
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
     int handled = 0;
     while (handled < max_messages) {
-      const int ready = ::poll(&pfd, 1, handled == 0 ? timeout_ms : 0);
+      // Until something is dispatched, wait out the rest of the timeout (direct receive
+      // also reads datagrams that dispatch nothing: other channels, fragments).
+      int wait_ms = 0;
+      if (handled == 0) {
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+            deadline - std::chrono::steady_clock::now());
+        wait_ms = static_cast<int>(std::max<int64_t>(0, left.count()));
+      }
+      const int ready = ::poll(&pfd, 1, wait_ms);
       if (ready < 0) {
         if (errno == EINTR) return handled;
         throw TransportError(fmt::format("poll on LCM fd failed: {}", std::strerror(errno)));
@@ -293,9 +313,7 @@ class LcmSession {
         throw TransportError(fmt::format("LCM fd {} reports an error", fd_));
       }
       if (direct_) {
-        const int read = ReceiveDirect(max_messages - handled);
-        if (read == 0) break;
-        handled += read;
+        handled += ReceiveDirect(max_messages - handled);
       } else {
         if (lcm_.handle() != 0) throw TransportError("lcm handle() failed on " + url_);
         ++handled;
@@ -350,18 +368,39 @@ class LcmSession {
     return match_cache_.emplace(channel, std::move(matches)).first->second;
   }
 
-  /// Reads what waits on the direct socket (at most `max_datagrams`) and dispatches every
-  /// complete message to its subscriptions, in the order they were made. Returns the
-  /// datagrams read.
+  /// Reads what waits on the direct socket (at most `max_datagrams`, so at most as many
+  /// messages) and dispatches every complete message to its subscriptions, in the order
+  /// they were made. Returns the messages dispatched. A handler that throws does not stop
+  /// the others of the same read (they are already off the socket); Handle then throws
+  /// the first failure.
   int ReceiveDirect(int max_datagrams) {
-    return direct_->Receive(
-        max_datagrams, [this](const char* channel) { return !Matches(channel).empty(); },
-        [this](const UdpmMessage& m) {
-          const std::string channel(m.channel);
-          // Copied: a handler may subscribe or unsubscribe, which clears the cache.
-          const std::vector<Entry*> matches = Matches(m.channel);
-          for (Entry* entry : matches) DispatchBytes(entry, channel, m.data, m.size, m.recv_utime);
-        });
+    int delivered = 0;
+    dispatching_ = true;
+    try {
+      direct_->Receive(
+          max_datagrams, [this](const char* channel) { return !Matches(channel).empty(); },
+          [this, &delivered](const UdpmMessage& m) {
+            const std::string channel(m.channel);
+            std::vector<SubscriptionId> ids;
+            for (const Entry* entry : Matches(m.channel)) ids.push_back(entry->id);
+            bool any = false;
+            for (SubscriptionId id : ids) {
+              // Looked up again: a handler may have unsubscribed a later one.
+              auto it = entries_.find(id);
+              if (it == entries_.end()) continue;
+              DispatchBytes(it->second.get(), channel, m.data, m.size, m.recv_utime);
+              any = true;
+            }
+            if (any) ++delivered;
+          });
+    } catch (...) {
+      dispatching_ = false;
+      unsubscribed_.clear();
+      throw;
+    }
+    dispatching_ = false;
+    unsubscribed_.clear();  // entries removed by handlers, kept alive until now
+    return delivered;
   }
 
   static void DispatchBytes(Entry* entry, const std::string& channel, const uint8_t* data, size_t size,
@@ -428,6 +467,9 @@ class LcmSession {
   lcm::LCM lcm_;
   std::unique_ptr<UdpmReceiver> direct_;  // receive "direct" only
   std::unordered_map<std::string, std::vector<Entry*>> match_cache_;  // direct: channel -> subscriptions
+  bool dispatching_ = false;                        // inside ReceiveDirect
+  bool handling_ = false;                           // inside Handle (re-entry is refused)
+  std::vector<std::unique_ptr<Entry>> unsubscribed_;  // removed while dispatching
   int fd_ = -1;
   std::string publish_url_;                           // where the lanes send
   std::vector<lcm::LCM*> lanes_;                      // lcm_ (unless split), then the send-only lanes

@@ -210,7 +210,9 @@ class Transport {
   /// Waits up to `timeout` for messages, then dispatches every message already waiting
   /// (at most `max_messages`). Returns the number dispatched (0 on timeout). If a handler
   /// threw, the remaining messages stay queued and HandlerError is thrown with the
-  /// channel and the reason. Interrupted waits (EINTR) return 0.
+  /// channel and the reason (with lcm.receive "direct", the other messages read in the same
+  /// system call are dispatched first: they are already off the socket). Interrupted waits
+  /// (EINTR) return 0. Not from inside a handler (std::logic_error).
   int Handle(std::chrono::milliseconds timeout, int max_messages = 1000);
 
   /// Counters of one subscription. Throws std::out_of_range for an unknown id.

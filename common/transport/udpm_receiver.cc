@@ -5,6 +5,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -25,8 +26,8 @@ uint32_t Be32(const uint8_t* p) {
 }
 uint16_t Be16(const uint8_t* p) { return static_cast<uint16_t>((p[0] << 8) | p[1]); }
 
-/// The length of the NUL-terminated channel at `p` within `n` bytes, or -1 if it is not
-/// terminated there or longer than LCM allows.
+/// The length of the NUL-terminated channel at `p` within `n` bytes (0 for an empty name,
+/// which LCM accepts too), or -1 if it is not terminated there or longer than LCM allows.
 long ChannelLength(const uint8_t* p, size_t n) {
   const size_t limit = std::min(n, kUdpmMaxChannel + 1);
   const void* nul = std::memchr(p, 0, limit);
@@ -116,7 +117,7 @@ void UdpmReassembler::Add(const sockaddr_in& from, const uint8_t* datagram, size
   const uint8_t* body = datagram + kShortHeader;
   const size_t body_size = size - kShortHeader;
   const long channel_len = ChannelLength(body, body_size);
-  if (channel_len <= 0) {
+  if (channel_len < 0) {
     ++drops_.malformed;
     return;
   }
@@ -161,7 +162,7 @@ void UdpmReassembler::AddFragment(const sockaddr_in& from, const uint8_t* datagr
   }
   if (number == 0) {
     const long channel_len = ChannelLength(piece, piece_size);
-    if (channel_len <= 0) {
+    if (channel_len < 0) {
       ++drops_.malformed;
       return;
     }
@@ -181,7 +182,7 @@ void UdpmReassembler::AddFragment(const sockaddr_in& from, const uint8_t* datagr
       p.size = msg_size;
       p.fragments = count;
       p.channel.assign(channel, static_cast<size_t>(channel_len));
-      p.data.assign(msg_size, 0);
+      p.data.reset(new uint8_t[std::max<uint32_t>(msg_size, 1)]);  // not zeroed: see Partial
       p.have.assign(count, false);
       partial_bytes_ += msg_size;
       partial_.push_front(std::move(p));
@@ -196,18 +197,30 @@ void UdpmReassembler::AddFragment(const sockaddr_in& from, const uint8_t* datagr
   if (it == partial_.end()) return;  // a later fragment of a message not started (or unwanted)
   if (it->have[number] || uint64_t{offset} + piece_size > it->size) {
     ++drops_.malformed;
-    ++drops_.incomplete;
     Drop(it);
     return;
   }
-  if (piece_size > 0) std::memcpy(it->data.data() + offset, piece, piece_size);
+  if (piece_size > 0) std::memcpy(it->data.get() + offset, piece, piece_size);
   it->have[number] = true;
+  it->filled += piece_size;
+  it->pieces.emplace_back(offset, static_cast<uint32_t>(piece_size));
   if (++it->received < it->fragments) return;
-  // Complete: hand it over, then forget it (even if the handler throws).
+  // Every fragment is in: the pieces must tile [0, size) exactly, or some byte was never
+  // written (a hole) while another was written twice.
   Partial done = std::move(*it);
   partial_bytes_ -= done.size;
   partial_.erase(it);
-  deliver(UdpmMessage{done.channel.c_str(), done.data.data(), done.data.size(), recv_utime});
+  std::sort(done.pieces.begin(), done.pieces.end());
+  uint64_t end = 0;
+  for (const auto& [start, length] : done.pieces) {
+    if (start != end) break;
+    end += length;
+  }
+  if (end != done.size || done.filled != done.size) {
+    ++drops_.malformed;
+    return;
+  }
+  deliver(UdpmMessage{done.channel.c_str(), done.data.get(), done.size, recv_utime});
 }
 
 void UdpmReassembler::Drop(std::list<Partial>::iterator it) {
@@ -255,6 +268,14 @@ UdpmReceiver::~UdpmReceiver() {
 }
 
 int UdpmReceiver::Receive(int max_datagrams, const UdpmWanted& wanted, const UdpmDeliver& deliver) {
+  if (receiving_) {
+    throw std::logic_error(fmt::format("udpm receive on '{}': called from inside a message handler", url_));
+  }
+  struct Guard {
+    bool& flag;
+    explicit Guard(bool& f) : flag(f) { flag = true; }
+    ~Guard() { flag = false; }
+  } guard(receiving_);
   const int n_max = std::max(1, std::min(max_datagrams, kBatch));
   mmsghdr headers[kBatch];
   iovec vectors[kBatch];

@@ -19,7 +19,9 @@
 #include <cstdint>
 #include <functional>
 #include <list>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace sgad {
@@ -42,8 +44,9 @@ struct UdpmAddress {
   int recv_buf_size = 0;  ///< SO_RCVBUF to ask for, bytes; 0: the kernel's default
 };
 
-/// Parses a udpm:// URL as LCM 1.3 reads it. Throws std::invalid_argument naming the URL
-/// and what is wrong (not udpm, a bad group or port, a bad option value).
+/// Parses a udpm:// URL with LCM 1.3's syntax and defaults. Stricter than LCM, which warns
+/// and carries on: throws std::invalid_argument naming the URL and what is wrong (not udpm,
+/// not a multicast group, a bad port, a bad ttl or recv_buf_size, an unknown option).
 UdpmAddress ParseUdpmUrl(const std::string& url);
 
 /// One complete message: its channel and payload (borrowed for the call), and when its
@@ -62,15 +65,19 @@ using UdpmWanted = std::function<bool(const char* channel)>;
 
 /// What a reassembler dropped, by reason. Plain counters.
 struct UdpmDropCounts {
-  int64_t malformed = 0;   ///< too short, bad magic, unterminated or long channel, bad sizes
+  int64_t malformed = 0;   ///< too short, bad magic, unterminated or long channel, bad sizes,
+                           ///< a repeated, out-of-range or overlapping fragment (its message is dropped)
   int64_t too_large = 0;   ///< a fragmented message larger than kUdpmMaxMessageBytes
-  int64_t incomplete = 0;  ///< a partial message abandoned (a newer one from its sender, or evicted)
+  int64_t incomplete = 0;  ///< a partial message abandoned (a newer one from its sender, or
+                           ///< evicted to keep within the bounds)
   int64_t total() const { return malformed + too_large + incomplete; }
 };
 
 /// Turns LCM udpm datagrams into messages. Fragments are put together per sender
-/// (address and port) and message sequence number, each fragment offset at most once.
-/// Not thread-safe (one per receiving socket).
+/// (address and port) and message sequence number, each fragment number at most once; a
+/// message is delivered only when its fragments tile it exactly (no gap, no overlap), so no
+/// byte of it is left unwritten. Memory is not zeroed: a claimed size costs nothing until
+/// fragments arrive to fill it. Not thread-safe (one per receiving socket).
 class UdpmReassembler {
  public:
   /// Parses one datagram from `from` read at `recv_utime`; calls `deliver` if it completes
@@ -92,9 +99,11 @@ class UdpmReassembler {
     uint32_t size = 0;
     uint16_t fragments = 0;
     uint16_t received = 0;
+    uint64_t filled = 0;  // bytes written so far
     std::string channel;
-    std::vector<uint8_t> data;
-    std::vector<bool> have;  // per fragment number
+    std::unique_ptr<uint8_t[]> data;                     // `size` bytes, written by fragments
+    std::vector<bool> have;                              // per fragment number
+    std::vector<std::pair<uint32_t, uint32_t>> pieces;   // (offset, length) written
   };
   void AddFragment(const sockaddr_in& from, const uint8_t* datagram, size_t size,
                    int64_t recv_utime, const UdpmWanted& wanted, const UdpmDeliver& deliver);
@@ -110,8 +119,9 @@ class UdpmReassembler {
 class UdpmReceiver {
  public:
   /// Opens a UDP socket bound to the URL's port (shared with every other LCM process on
-  /// the host, as LCM does) and joins its group. Throws std::runtime_error naming the URL
-  /// and the call that failed (e.g. no multicast route).
+  /// the host, as LCM does) and joins its group. Throws std::invalid_argument for a bad URL
+  /// (ParseUdpmUrl), std::runtime_error naming the URL and the call that failed (e.g. no
+  /// multicast route).
   explicit UdpmReceiver(const std::string& url);
   ~UdpmReceiver();
   UdpmReceiver(const UdpmReceiver&) = delete;
@@ -121,7 +131,8 @@ class UdpmReceiver {
   int fd() const { return fd_; }
   /// Reads the datagrams waiting now, without blocking, at most `max_datagrams` (1..64),
   /// in one recvmmsg, and passes each complete message to `deliver`. Returns the datagrams
-  /// read (0 if none waited). Throws std::runtime_error if the socket fails.
+  /// read (0 if none waited). Throws std::runtime_error if the socket fails, and
+  /// std::logic_error if called from inside `deliver` (the batch's buffers are in use).
   int Receive(int max_datagrams, const UdpmWanted& wanted, const UdpmDeliver& deliver);
   /// What the reassembler dropped.
   const UdpmDropCounts& drops() const { return reassembler_.drops(); }
@@ -133,6 +144,7 @@ class UdpmReceiver {
   std::string url_;
   std::vector<uint8_t> buffers_;  // kBatch datagrams of kDatagramBytes
   UdpmReassembler reassembler_;
+  bool receiving_ = false;  // inside Receive (re-entry is refused)
 };
 
 }  // namespace sgad

@@ -12,6 +12,9 @@ foreach(_exe ${_executables})
 endforeach()
 
 set(_expect ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.sh)
+# expect_output.sh REGEX CMD...: CMD must succeed and print a match (a PASS_REGULAR_EXPRESSION
+# alone would ignore the exit code).
+set(_expect_output ${CMAKE_CURRENT_SOURCE_DIR}/expect_output.sh)
 add_test(NAME "config: unknown key in a file names its path"
          COMMAND ${_expect} "key 'lcm.urll': unknown key"
                  ${PROJECT_BINARY_DIR}/bin/sgad-ping --config ${CMAKE_CURRENT_SOURCE_DIR}/unknown_key.yaml --print-config)
@@ -82,9 +85,9 @@ set_tests_properties("rollout: an unknown sampler is named with the valid ones"
 # The transport benchmark makes its own private network namespace (root, as in CI).
 # Its first line is the machine's system-call cost, measured in the same run.
 add_test(NAME "bench: lcm prints one line per client count"
-         COMMAND ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --decisions 4)
-set_tests_properties("bench: lcm prints one line per client count" PROPERTIES LABELS netns
-  PASS_REGULAR_EXPRESSION "\"bench\":\"syscall\",\"null_syscall_us\":[0-9.]+,\"udp_send_recv_us\":[0-9.]+}\n.*\"clients\":1,.*\"overhead_p99_us\".*\n.*\"clients\":8,.*\n.*\"clients\":64,")
+         COMMAND ${_expect_output} "\"bench\":\"syscall\",\"null_syscall_us\":[0-9.]+,\"udp_send_recv_us\":[0-9.]+}\n.*\"clients\":1,.*\"overhead_p99_us\".*\n.*\"clients\":8,.*\n.*\"clients\":64,"
+                 ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --decisions 4)
+set_tests_properties("bench: lcm prints one line per client count" PROPERTIES LABELS netns)
 # A lost chunk (every 7th dropped by the clients' test hook) fails the command, naming it.
 add_test(NAME "bench: lcm fails on a lost chunk instead of printing a result"
          COMMAND ${_expect} "chunks lost or later than 300 ms with 8 clients"
@@ -95,9 +98,9 @@ set_tests_properties("bench: lcm fails on a lost chunk instead of printing a res
 # Both receive modes are measured by default, LCM's receive thread first; a chunk lost
 # with direct receive fails the command as well.
 add_test(NAME "bench: lcm measures both receive modes"
-         COMMAND ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --clients 8 --decisions 4)
-set_tests_properties("bench: lcm measures both receive modes" PROPERTIES LABELS netns
-  PASS_REGULAR_EXPRESSION "\"clients\":8,.*\"receive\":\"lcm\".*\n.*\"clients\":8,.*\"to_client_median_us\".*\"receive\":\"direct\"")
+         COMMAND ${_expect_output} "\"clients\":8,.*\"receive\":\"lcm\".*\n.*\"clients\":8,.*\"to_client_median_us\".*\"receive\":\"direct\""
+                 ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --clients 8 --decisions 4)
+set_tests_properties("bench: lcm measures both receive modes" PROPERTIES LABELS netns)
 add_test(NAME "bench: lcm with direct receive fails on a lost chunk"
          COMMAND ${_expect} "chunks lost or later than 300 ms with 8 clients"
                  ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --clients 8 --decisions 4 --receive direct
@@ -106,10 +109,10 @@ set_tests_properties("bench: lcm with direct receive fails on a lost chunk" PROP
   FAIL_REGULAR_EXPRESSION "\"bench\":\"lcm\"")
 # With --chunk-url the service sends on another port, and every chunk still arrives.
 add_test(NAME "bench: lcm with the chunks on another port"
-         COMMAND ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --clients 8 --decisions 4
+         COMMAND ${_expect_output} "\"clients\":8,.*\"chunk_url\":\"udpm://239.255.76.67:7668\\?ttl=0\",\"url\":\"udpm://239.255.76.67:7667\\?ttl=0\""
+                 ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --clients 8 --decisions 4
                  --chunk-url udpm://239.255.76.67:7668?ttl=0)
-set_tests_properties("bench: lcm with the chunks on another port" PROPERTIES LABELS netns
-  PASS_REGULAR_EXPRESSION "\"clients\":8,.*\"chunk_url\":\"udpm://239.255.76.67:7668\\?ttl=0\",\"url\":\"udpm://239.255.76.67:7667\\?ttl=0\"")
+set_tests_properties("bench: lcm with the chunks on another port" PROPERTIES LABELS netns)
 # The same port is refused before anything opens, naming both URLs.
 add_test(NAME "bench: lcm refuses chunks on the URL's own port"
          COMMAND ${_expect} "needs a udpm:// --url on another port"

@@ -290,18 +290,17 @@ TEST_CASE("direct receive hears LCM's senders, fragmented messages and patterns,
       "SGAD_DIR.*", [&](const sgad::ping_t& m, const MessageInfo&) { got.emplace_back(1, m.seq); }, regex);
   int lcm_got = 0;
   lcm_side.Subscribe<sgad::ping_t>("SGAD_DIRECT_BACK", [&](const sgad::ping_t&, const MessageInfo&) { ++lcm_got; });
-  // Small messages, and large ones LCM sends in fragments (over 1435 bytes).
+  // Small messages, and large ones LCM sends in fragments (over 65499 bytes on Linux).
   constexpr int kEach = 30;
   for (int i = 0; i < kEach; ++i) {
     sgad::ping_t p = MakePing(i);
     if (i % 3 == 2) {
-      p.payload_size = 20000 + i;
+      p.payload_size = 65536 - i;  // ping_t's cap
       p.payload.assign(static_cast<size_t>(p.payload_size), static_cast<uint8_t>(i));
     }
     REQUIRE(lcm_side.Publish("SGAD_NOT_SUBSCRIBED", p));
     REQUIRE(lcm_side.Publish("SGAD_DIRECT_T", p));
-    // The kernel's socket buffer is the only queue: read as they come (a large message is
-    // 14 datagrams).
+    // The kernel's socket buffer is the only queue: read as they come.
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
     while (got.size() < static_cast<size_t>(2 * (i + 1)) && std::chrono::steady_clock::now() < until) {
       direct.Handle(std::chrono::milliseconds(5), 64);
@@ -318,7 +317,7 @@ TEST_CASE("direct receive hears LCM's senders, fragmented messages and patterns,
     // Each message goes to both subscriptions, in the order they were made.
     CHECK(got[static_cast<size_t>(2 * i)] == std::make_pair(0, int64_t{i}));
     CHECK(got[static_cast<size_t>(2 * i + 1)] == std::make_pair(1, int64_t{i}));
-    CHECK(sizes[static_cast<size_t>(i)] == (i % 3 == 2 ? static_cast<size_t>(20000 + i) : 3u));
+    CHECK(sizes[static_cast<size_t>(i)] == (i % 3 == 2 ? static_cast<size_t>(65536 - i) : 3u));
   }
   // After unsubscribing, only the plain subscription hears.
   direct.Unsubscribe(pattern);
@@ -330,6 +329,23 @@ TEST_CASE("direct receive hears LCM's senders, fragmented messages and patterns,
   REQUIRE(got.size() == 1);
   CHECK(got[0] == std::make_pair(0, int64_t{99}));
   CHECK(direct.stats(1).decode_errors == 0);
+  // A handler that calls Handle again is refused (its read's buffers are in use), and
+  // surfaces as a handler error; handling goes on.
+  direct.Subscribe<sgad::ping_t>("SGAD_DIRECT_NEST", [&](const sgad::ping_t&, const MessageInfo&) {
+    direct.Handle(std::chrono::milliseconds(0));
+  });
+  REQUIRE(lcm_side.Publish("SGAD_DIRECT_NEST", MakePing(1)));
+  bool refused = false;
+  const auto until3 = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (!refused && std::chrono::steady_clock::now() < until3) {
+    try {
+      direct.Handle(std::chrono::milliseconds(5));
+    } catch (const HandlerError& e) {
+      CHECK_THAT(e.what(), Catch::Contains("called from inside a message handler"));
+      refused = true;
+    }
+  }
+  CHECK(refused);
 }
 
 TEST_CASE("direct receive reads udpm only, and the mode is validated", "[transport]") {

@@ -116,15 +116,16 @@ TEST_CASE("malformed datagrams are counted and never delivered", "[udpm]") {
   d = Short("CH", "");
   d.pop_back();                                      // channel without its NUL
   bad.push_back(d);
-  bad.push_back(Short("", "data"));                  // empty channel
   bad.push_back(Short(std::string(64, 'c'), "x"));   // channel longer than LCM's 63
   for (const auto& b : bad) r.Add(From(1), b.data(), b.size(), 0, sink.wanted, sink.deliver);
   CHECK(sink.got.empty());
   CHECK(r.drops().malformed == static_cast<int64_t>(bad.size()));
-  // 63 characters is the longest accepted.
+  // 63 characters is the longest accepted; an empty name is accepted (as LCM does).
   const auto longest = Short(std::string(63, 'c'), "x");
   r.Add(From(1), longest.data(), longest.size(), 0, sink.wanted, sink.deliver);
-  CHECK(sink.got.size() == 1);
+  const auto unnamed = Short("", "data");
+  r.Add(From(1), unnamed.data(), unnamed.size(), 0, sink.wanted, sink.deliver);
+  CHECK(sink.got.size() == 2);
 }
 
 TEST_CASE("fragments are put together in any order, per sender", "[udpm]") {
@@ -203,7 +204,23 @@ TEST_CASE("a newer message from a sender abandons its incomplete one", "[udpm]")
   }
   REQUIRE(sink.got.size() == 1);
   CHECK(sink.got[0].second == Bytes(300, 5));
-  CHECK(r.drops().incomplete >= 1);
+  CHECK(r.drops().incomplete == 1);
+  CHECK(r.drops().malformed == 0);
+}
+
+TEST_CASE("fragments that overlap and leave a hole are not delivered", "[udpm]") {
+  UdpmReassembler r;
+  Sink sink;
+  auto f = Fragments("CH", Bytes(500, 6), 4);  // pieces at 0 (97 bytes), 97, 197, 297, 397, 497
+  REQUIRE(f.size() == 6);
+  // Fragment 2 claims offset 150 instead of 197: bytes 150..196 twice, 250..296 never.
+  f[2][14] = 0;
+  f[2][15] = 150;
+  for (const auto& d : f) r.Add(From(1), d.data(), d.size(), 0, sink.wanted, sink.deliver);
+  CHECK(sink.got.empty());
+  CHECK(r.drops().malformed == 1);
+  CHECK(r.partial_messages() == 0);
+  CHECK(r.partial_bytes() == 0);
 }
 
 TEST_CASE("what fragments hold is bounded in messages and bytes", "[udpm]") {
