@@ -53,6 +53,8 @@ struct Sample {
   double end_to_end_us = 0, compute_us = 0, queue_us = 0;
   double to_service_send_wait_us = 0, to_client_us = 0;  // see LcmBenchRow
   int batch = 0;
+  int round = 0;   // timed round, from 0
+  int client = 0;  // client index
 };
 
 observation_t BenchObservation(const BenchClient& c, int step) {
@@ -115,6 +117,29 @@ LcmBenchRow Summarize(int n, const std::vector<Sample>& samples, double wall_s) 
   row.whole_rounds = static_cast<double>(whole) / static_cast<double>(samples.size());
   row.load1 = LoadAverage();
   return row;
+}
+
+/// Appends one JSON line per timed request to `path` (see LcmBenchOptions::samples_path).
+void WriteSamples(const std::string& path, int n, const std::string& receive, int lanes,
+                  const std::string& chunk_url, const std::vector<Sample>& samples) {
+  std::ofstream out(path, std::ios::app);
+  SGAD_THROW_UNLESS(out.good(), fmt::format("lcm bench: cannot open --samples file '{}'", path));
+  for (const Sample& s : samples) {
+    out << JsonLine(Json{{"clients", n},
+                         {"receive", receive},
+                         {"publish_lanes", lanes},
+                         {"chunk_url", chunk_url},
+                         {"round", s.round},
+                         {"client", s.client},
+                         {"end_to_end_us", RoundTo(s.end_to_end_us, 1)},
+                         {"compute_us", s.compute_us},
+                         {"queue_us", s.queue_us},
+                         {"to_service_send_wait_us", RoundTo(s.to_service_send_wait_us, 1)},
+                         {"to_client_us", s.to_client_us},
+                         {"batch", s.batch}})
+        << "\n";
+  }
+  SGAD_THROW_UNLESS(out.good(), fmt::format("lcm bench: writing --samples file '{}' failed", path));
 }
 
 /// One publish-lane setting: a service with `lanes` send lanes, every client count.
@@ -261,6 +286,8 @@ std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Poli
             s.to_client_us = static_cast<double>(now_utime - m.utime);  // one host, one clock
             s.to_service_send_wait_us = s.end_to_end_us - s.to_client_us - s.queue_us - s.compute_us;
             s.batch = m.batch_size;
+            s.round = c.decisions - options.warmup;
+            s.client = static_cast<int>(c.index);
             samples.push_back(s);
           }
           c.waiting = false;
@@ -317,6 +344,7 @@ std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Poli
       }
       timing = false;
       const double wall = std::chrono::duration<double>(Clock::now() - timed_start).count();
+      if (!options.samples_path.empty()) WriteSamples(options.samples_path, n, receive, lanes, options.chunk_url, samples);
       rows.push_back(Summarize(n, samples, wall));
       rows.back().publish_lanes = service_transport.publish_lanes();
       rows.back().receive = receive;

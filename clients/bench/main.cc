@@ -115,6 +115,8 @@ int main(int argc, char** argv) {
                   "the handling thread reads the socket), each measured in turn")
       ->check(CLI::IsMember({"lcm", "direct"}))
       ->capture_default_str();
+  lcm->add_option("--samples", lcm_options.samples_path,
+                  "append every timed request to this file, one JSON line each (to look at the tail)");
   lcm->add_option("--chunk-url", lcm_options.chunk_url,
                   "the service sends chunks here and the clients listen here (lcm.publish_url; "
                   "udpm:// on another port); empty: --url both ways");
