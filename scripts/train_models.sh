@@ -17,8 +17,9 @@
 # Times on 2 cores shared with other builds (8 to 18 training steps/s): PushT about
 # 20 minutes unloaded, Lift 8, Kitchen and BlockPush (the U-Net, 20000 steps at about
 # 10 steps/s) 35 each, each Square model (the same U-Net, 20000 steps at 5.5 to 11
-# steps/s) 30 to 60. PushT, Lift and Kitchen meet their quality bars so far (see each config's
-# Measured comment); the others are written to OUT_DIR all the same.
+# steps/s) 30 to 60, square_low_position (40000 steps at 12 to 22 steps/s) about 55.
+# PushT, Lift, Kitchen and square_low_position meet their quality bars so far (see each
+# config's Measured comment); the others are written to OUT_DIR all the same.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 
