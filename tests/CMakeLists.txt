@@ -74,10 +74,12 @@ endfunction()
 function(sgad_add_link_check target forbidden_regex)
   set(_closure)
   sgad_link_closure(${target} _closure)
+  # Space-separated: a ';' in the property would split the regex into a broken list.
+  string(REPLACE ";" " " _closure_text "${_closure}")
   add_test(NAME "links: ${target} links no ${forbidden_regex}"
-           COMMAND ${CMAKE_COMMAND} -E echo "${target} links: ${_closure}")
+           COMMAND ${CMAKE_COMMAND} -E echo "${target} links: ${_closure_text}")
   set_tests_properties("links: ${target} links no ${forbidden_regex}" PROPERTIES LABELS unit
-                       FAIL_REGULAR_EXPRESSION "[: ;](${forbidden_regex})(;|$)")
+                       FAIL_REGULAR_EXPRESSION "[: ](${forbidden_regex})( |$)")
 endfunction()
 
 sgad_add_link_check(sgad-logger "sgad_simulator|sgad_sim_lcm|mujoco::mujoco|sgad_model|sgad_policy_lcm")

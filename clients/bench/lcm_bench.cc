@@ -119,7 +119,8 @@ LcmBenchRow Summarize(int n, const std::vector<Sample>& samples, double wall_s) 
   return row;
 }
 
-/// Appends one JSON line per timed request to `path` (see LcmBenchOptions::samples_path).
+/// Appends one JSON line per timed request to `path` (emptied when the command starts; see
+/// LcmBenchOptions::samples_path).
 void WriteSamples(const std::string& path, int n, const std::string& receive, int lanes,
                   const std::string& chunk_url, const std::vector<Sample>& samples) {
   std::ofstream out(path, std::ios::app);
@@ -219,6 +220,11 @@ std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options) {
   for (const std::string& receive : options.receive) {
     SGAD_THROW_UNLESS(receive == "lcm" || receive == "direct",
                       fmt::format("lcm bench: receive mode '{}' is not one of lcm, direct", receive));
+  }
+  if (!options.samples_path.empty()) {
+    // One run per file: emptied (and checked writable) before anything is measured.
+    std::ofstream out(options.samples_path, std::ios::trunc);
+    SGAD_THROW_UNLESS(out.good(), fmt::format("lcm bench: cannot write --samples file '{}'", options.samples_path));
   }
   std::vector<LcmBenchRow> rows;
   for (const std::string& receive : options.receive) {

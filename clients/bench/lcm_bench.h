@@ -43,7 +43,8 @@ struct LcmBenchOptions {
   /// Test hook: the clients ignore every k-th chunk they receive, as if it were lost
   /// (0: none), so the failure path can be tested without a lossy network.
   int drop_every = 0;
-  /// If set, every timed request is appended to this file as a JSON line (client count,
+  /// If set, this file is emptied when the command starts and every timed request is
+  /// written to it as a JSON line (client count,
   /// receive mode, lanes, chunk URL, round, client, end_to_end_us, compute_us, queue_us,
   /// to_service_send_wait_us, to_client_us, batch), to look at the tail.
   std::string samples_path;

@@ -274,8 +274,8 @@ class LcmSession {
     if (it == entries_.end()) return;
     removed_auth_ += it->second->stats.auth;
     if (it->second->subscription) lcm_.unsubscribe(it->second->subscription);
-    // During a direct dispatch the entry may be the one running: freed after it.
-    if (dispatching_) unsubscribed_.push_back(std::move(it->second));
+    // From inside a handler the entry may be the one running: freed when Handle ends.
+    if (handling_) unsubscribed_.push_back(std::move(it->second));
     entries_.erase(it);
     match_cache_.clear();
   }
@@ -285,11 +285,15 @@ class LcmSession {
       // LCM would abort; direct receive's buffers hold the batch being dispatched.
       throw std::logic_error("Transport::Handle called from inside a message handler on " + url_);
     }
+    // Subscriptions removed by handlers are freed when the call ends (see Unsubscribe).
     struct Guard {
-      bool& flag;
-      explicit Guard(bool& f) : flag(f) { flag = true; }
-      ~Guard() { flag = false; }
-    } guard(handling_);
+      LcmSession& session;
+      explicit Guard(LcmSession& s) : session(s) { session.handling_ = true; }
+      ~Guard() {
+        session.handling_ = false;
+        session.unsubscribed_.clear();
+      }
+    } guard(*this);
     pollfd pfd{fd_, POLLIN, 0};
     const int64_t timeout_ms = std::max<int64_t>(0, timeout.count());
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
@@ -313,7 +317,11 @@ class LcmSession {
         throw TransportError(fmt::format("LCM fd {} reports an error", fd_));
       }
       if (direct_) {
-        handled += ReceiveDirect(max_messages - handled);
+        const int delivered = ReceiveDirect(max_messages - handled);
+        handled += delivered;
+        // Datagrams that dispatch nothing (other channels, fragments) end the call once
+        // something was dispatched, or once the timeout is over: never a busy loop.
+        if (delivered == 0 && (handled > 0 || std::chrono::steady_clock::now() >= deadline)) break;
       } else {
         if (lcm_.handle() != 0) throw TransportError("lcm handle() failed on " + url_);
         ++handled;
@@ -375,9 +383,7 @@ class LcmSession {
   /// the first failure.
   int ReceiveDirect(int max_datagrams) {
     int delivered = 0;
-    dispatching_ = true;
-    try {
-      direct_->Receive(
+    direct_->Receive(
           max_datagrams, [this](const char* channel) { return !Matches(channel).empty(); },
           [this, &delivered](const UdpmMessage& m) {
             const std::string channel(m.channel);
@@ -393,13 +399,6 @@ class LcmSession {
             }
             if (any) ++delivered;
           });
-    } catch (...) {
-      dispatching_ = false;
-      unsubscribed_.clear();
-      throw;
-    }
-    dispatching_ = false;
-    unsubscribed_.clear();  // entries removed by handlers, kept alive until now
     return delivered;
   }
 
@@ -467,9 +466,8 @@ class LcmSession {
   lcm::LCM lcm_;
   std::unique_ptr<UdpmReceiver> direct_;  // receive "direct" only
   std::unordered_map<std::string, std::vector<Entry*>> match_cache_;  // direct: channel -> subscriptions
-  bool dispatching_ = false;                        // inside ReceiveDirect
   bool handling_ = false;                           // inside Handle (re-entry is refused)
-  std::vector<std::unique_ptr<Entry>> unsubscribed_;  // removed while dispatching
+  std::vector<std::unique_ptr<Entry>> unsubscribed_;  // removed by handlers, freed after Handle
   int fd_ = -1;
   std::string publish_url_;                           // where the lanes send
   std::vector<lcm::LCM*> lanes_;                      // lcm_ (unless split), then the send-only lanes

@@ -204,7 +204,8 @@ class Transport {
   /// name with regex metacharacters when options.regex is false.
   SubscriptionId SubscribeRaw(const std::string& channel, RawHandler handler,
                               const SubscribeOptions& options = {});
-  /// Removes a subscription; its handler is not called again. Not from inside a handler.
+  /// Removes a subscription; its handler is not called again. Also from inside a handler
+  /// (its own or another's): the subscription is then freed when Handle returns.
   void Unsubscribe(SubscriptionId id);
 
   /// Waits up to `timeout` for messages, then dispatches every message already waiting

@@ -141,7 +141,8 @@ void UdpmReassembler::AddFragment(const sockaddr_in& from, const uint8_t* datagr
   const uint16_t count = Be16(datagram + 18);
   const uint8_t* piece = datagram + kLongHeader;
   size_t piece_size = size - kLongHeader;
-  if (count == 0 || number >= count) {
+  // LCM's fragments each carry at least one byte of the message.
+  if (count == 0 || number >= count || count > std::max<uint32_t>(msg_size, 1)) {
     ++drops_.malformed;
     return;
   }
@@ -170,8 +171,10 @@ void UdpmReassembler::AddFragment(const sockaddr_in& from, const uint8_t* datagr
       const char* channel = reinterpret_cast<const char*>(piece);
       if (!wanted(channel)) return;
       // Bound what is held: evict the oldest partial messages first.
+      // What it holds: the message, and the record of the fragments written.
+      const size_t cost = msg_size + size_t{count} * (sizeof(std::pair<uint32_t, uint32_t>) + 1);
       while (!partial_.empty() &&
-             (partial_.size() >= kUdpmMaxPartialMessages || partial_bytes_ + msg_size > kUdpmMaxPartialBytes)) {
+             (partial_.size() >= kUdpmMaxPartialMessages || partial_bytes_ + cost > kUdpmMaxPartialBytes)) {
         ++drops_.incomplete;
         Drop(std::prev(partial_.end()));
       }
@@ -184,7 +187,9 @@ void UdpmReassembler::AddFragment(const sockaddr_in& from, const uint8_t* datagr
       p.channel.assign(channel, static_cast<size_t>(channel_len));
       p.data.reset(new uint8_t[std::max<uint32_t>(msg_size, 1)]);  // not zeroed: see Partial
       p.have.assign(count, false);
-      partial_bytes_ += msg_size;
+      p.pieces.reserve(count);
+      p.cost = cost;
+      partial_bytes_ += cost;
       partial_.push_front(std::move(p));
       it = partial_.begin();
     } else if (it->have[0]) {
@@ -208,7 +213,7 @@ void UdpmReassembler::AddFragment(const sockaddr_in& from, const uint8_t* datagr
   // Every fragment is in: the pieces must tile [0, size) exactly, or some byte was never
   // written (a hole) while another was written twice.
   Partial done = std::move(*it);
-  partial_bytes_ -= done.size;
+  partial_bytes_ -= done.cost;
   partial_.erase(it);
   std::sort(done.pieces.begin(), done.pieces.end());
   uint64_t end = 0;
@@ -224,7 +229,7 @@ void UdpmReassembler::AddFragment(const sockaddr_in& from, const uint8_t* datagr
 }
 
 void UdpmReassembler::Drop(std::list<Partial>::iterator it) {
-  partial_bytes_ -= it->size;
+  partial_bytes_ -= it->cost;
   partial_.erase(it);
 }
 

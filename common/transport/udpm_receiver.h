@@ -31,7 +31,8 @@ namespace sgad {
 constexpr size_t kUdpmMaxMessageBytes = 4u << 20;
 /// Messages being put together from fragments at once (one per sender), at most.
 constexpr size_t kUdpmMaxPartialMessages = 64;
-/// Bytes of messages being put together at once, at most.
+/// Bytes held for messages being put together at once, at most (their sizes plus 9 bytes
+/// per fragment of bookkeeping).
 constexpr size_t kUdpmMaxPartialBytes = 16u << 20;
 /// The longest channel name LCM sends, characters.
 constexpr size_t kUdpmMaxChannel = 63;
@@ -88,7 +89,7 @@ class UdpmReassembler {
   const UdpmDropCounts& drops() const { return drops_; }
   /// Messages being put together now.
   size_t partial_messages() const { return partial_.size(); }
-  /// Bytes held for them.
+  /// Bytes held for them (sizes plus fragment bookkeeping).
   size_t partial_bytes() const { return partial_bytes_; }
 
  private:
@@ -100,6 +101,7 @@ class UdpmReassembler {
     uint16_t fragments = 0;
     uint16_t received = 0;
     uint64_t filled = 0;  // bytes written so far
+    size_t cost = 0;      // what it counts in partial_bytes(): size plus the fragment records
     std::string channel;
     std::unique_ptr<uint8_t[]> data;                     // `size` bytes, written by fragments
     std::vector<bool> have;                              // per fragment number

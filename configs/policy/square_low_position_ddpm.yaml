@@ -17,7 +17,8 @@
 #   step 20000: success 0.66 [0.52, 0.78], 1 diverged.
 # 40000 steps (this file, 2026-12-25; snapshots of the run measured with the same rollout
 # config and --checkpoint): step 10000 not measured, step 20000 0.62 [0.48, 0.74],
-# step 30000 0.74 [0.60, 0.84], step 40000 (this file's end; strong) 0.70 [0.56, 0.81]:
+# step 30000 0.74 [0.60, 0.84], step 40000 (this file's end; strong) 0.70 [0.56, 0.81]
+# (weak, the run at step 1000: 0.00 [0.00, 0.07], 3 of 50 diverged):
 # the bar (0.70) is met, at its edge. Against the delta recipe on the same expert
 # (square_low_ddpm.yaml: 0.48 [0.35, 0.61] at 20000) position control adds 0.18 at 20000
 # steps; the longer schedule adds 0.04 more.

@@ -14,14 +14,11 @@ from collections import defaultdict
 
 
 def quantile(values, q):
-    """The q-quantile by linear interpolation between order statistics (as sgad-bench)."""
+    """The q-quantile by nearest rank, as sgad-bench computes it (common/stats)."""
     v = sorted(values)
     if not v:
         raise ValueError("no values")
-    pos = q * (len(v) - 1)
-    lo = int(pos)
-    hi = min(lo + 1, len(v) - 1)
-    return v[lo] + (v[hi] - v[lo]) * (pos - lo)
+    return v[min(len(v) - 1, int(q * (len(v) - 1) + 0.5))]
 
 
 def main(argv):

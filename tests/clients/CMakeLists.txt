@@ -107,6 +107,17 @@ add_test(NAME "bench: lcm with direct receive fails on a lost chunk"
                  --test-drop-every 7 --chunk-timeout-ms 300)
 set_tests_properties("bench: lcm with direct receive fails on a lost chunk" PROPERTIES LABELS netns
   FAIL_REGULAR_EXPRESSION "\"bench\":\"lcm\"")
+# --samples writes one line per timed request (1 client, 3 rounds, both modes: 6), and an
+# unwritable file fails before anything is measured.
+add_test(NAME "bench: lcm --samples writes every timed request"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lcm_samples_test.sh ${PROJECT_BINARY_DIR}/bin/sgad-bench
+                 ${PROJECT_SOURCE_DIR}/scripts/bench/lcm_tail.py ${CMAKE_CURRENT_BINARY_DIR}/lcm_samples.jsonl)
+set_tests_properties("bench: lcm --samples writes every timed request" PROPERTIES LABELS netns)
+add_test(NAME "bench: lcm --samples to an unwritable file fails first"
+         COMMAND ${_expect} "cannot write --samples file"
+                 ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --clients 1 --decisions 1 --samples /nonexistent/dir/s.jsonl)
+set_tests_properties("bench: lcm --samples to an unwritable file fails first" PROPERTIES LABELS netns
+  FAIL_REGULAR_EXPRESSION "\"bench\":\"lcm\"")
 # With --chunk-url the service sends on another port, and every chunk still arrives.
 add_test(NAME "bench: lcm with the chunks on another port"
          COMMAND ${_expect_output} "\"clients\":8,.*\"chunk_url\":\"udpm://239.255.76.67:7668\\?ttl=0\",\"url\":\"udpm://239.255.76.67:7667\\?ttl=0\""

@@ -298,21 +298,25 @@ TEST_CASE("direct receive hears LCM's senders, fragmented messages and patterns,
       p.payload_size = 65536 - i;  // ping_t's cap
       p.payload.assign(static_cast<size_t>(p.payload_size), static_cast<uint8_t>(i));
     }
-    REQUIRE(lcm_side.Publish("SGAD_NOT_SUBSCRIBED", p));
+    REQUIRE(lcm_side.Publish("SGAD_NOT_SUBSCRIBED", MakePing(i)));  // small: see below
     REQUIRE(lcm_side.Publish("SGAD_DIRECT_T", p));
-    // The kernel's socket buffer is the only queue: read as they come.
+    // The kernel's socket buffer is the only queue (208 KB by default, and a large message
+    // is two 65 KB datagrams): read as they come.
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
     while (got.size() < static_cast<size_t>(2 * (i + 1)) && std::chrono::steady_clock::now() < until) {
       direct.Handle(std::chrono::milliseconds(5), 64);
     }
   }
-  REQUIRE(direct.Publish("SGAD_DIRECT_BACK", MakePing(0)));
+  // The LCM side's own socket also took the large messages above (its receive thread drops
+  // unsubscribed ones, but on a loaded machine its buffer may still be full for a moment):
+  // sent again until heard.
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   while (lcm_got < 1 && std::chrono::steady_clock::now() < until) {
-    lcm_side.Handle(std::chrono::milliseconds(5));
+    REQUIRE(direct.Publish("SGAD_DIRECT_BACK", MakePing(0)));
+    lcm_side.Handle(std::chrono::milliseconds(50));
   }
   REQUIRE(got.size() == 2 * kEach);
-  CHECK(lcm_got == 1);
+  CHECK(lcm_got >= 1);
   for (int i = 0; i < kEach; ++i) {
     // Each message goes to both subscriptions, in the order they were made.
     CHECK(got[static_cast<size_t>(2 * i)] == std::make_pair(0, int64_t{i}));
@@ -346,6 +350,25 @@ TEST_CASE("direct receive hears LCM's senders, fragmented messages and patterns,
     }
   }
   CHECK(refused);
+}
+
+TEST_CASE("a handler may unsubscribe itself and others, which are not called again", "[transport]") {
+  Transport t(Memq());
+  int first = 0, second = 0, third = 0;
+  SubscriptionId id1 = 0, id2 = 0;
+  id1 = t.Subscribe<sgad::ping_t>("SGAD_UNSUB", [&](const sgad::ping_t&, const MessageInfo&) {
+    ++first;
+    t.Unsubscribe(id1);  // itself
+    t.Unsubscribe(id2);  // a later one on the same channel
+  });
+  id2 = t.Subscribe<sgad::ping_t>("SGAD_UNSUB", [&](const sgad::ping_t&, const MessageInfo&) { ++second; });
+  t.Subscribe<sgad::ping_t>("SGAD_UNSUB", [&](const sgad::ping_t&, const MessageInfo&) { ++third; });
+  for (int i = 0; i < 3; ++i) REQUIRE(t.Publish("SGAD_UNSUB", MakePing(i)));
+  while (t.Handle(std::chrono::milliseconds(10)) > 0) {
+  }
+  CHECK(first == 1);
+  CHECK(second == 0);
+  CHECK(third == 3);
 }
 
 TEST_CASE("direct receive reads udpm only, and the mode is validated", "[transport]") {

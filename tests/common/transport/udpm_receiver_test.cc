@@ -255,7 +255,18 @@ TEST_CASE("what fragments hold is bounded in messages and bytes", "[udpm]") {
     big.Add(From(static_cast<uint16_t>(10 + s)), e.data(), e.size(), 0, sink.wanted, sink.deliver);
     CHECK(big.partial_bytes() <= kUdpmMaxPartialBytes);
   }
-  CHECK(big.partial_messages() == kUdpmMaxPartialBytes / kUdpmMaxMessageBytes);
+  // Four would fill the 16 MiB exactly, and their fragment records are counted too.
+  CHECK(big.partial_messages() == kUdpmMaxPartialBytes / kUdpmMaxMessageBytes - 1);
+  // More fragments than bytes is not LCM's (each carries a byte at least).
+  UdpmReassembler many;
+  std::vector<uint8_t> m = d;
+  m[8] = m[9] = m[10] = 0;
+  m[11] = 100;  // 100 bytes
+  m[18] = 0;
+  m[19] = 101;  // in 101 fragments
+  many.Add(From(1), m.data(), m.size(), 0, sink.wanted, sink.deliver);
+  CHECK(many.drops().malformed == 1);
+  CHECK(many.partial_messages() == 0);
   // An unwanted channel's fragments are not kept at all.
   UdpmReassembler none;
   const auto u = Fragments("UNWANTED", Bytes(500, 1), 3);
