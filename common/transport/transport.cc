@@ -118,6 +118,7 @@ class LcmSession {
     SubscriptionStats stats;
     LcmSession* session = nullptr;  // non-owning back pointer
     std::unique_ptr<AuthVerifier> verifier;  // with a key only
+    bool removed = false;  // unsubscribed from inside a handler; freed when Handle ends
   };
 
   LcmSession(std::string url, const LcmConfig& config)
@@ -273,11 +274,18 @@ class LcmSession {
     auto it = entries_.find(id);
     if (it == entries_.end()) return;
     removed_auth_ += it->second->stats.auth;
-    if (it->second->subscription) lcm_.unsubscribe(it->second->subscription);
-    // From inside a handler the entry may be the one running: freed when Handle ends.
-    if (handling_) unsubscribed_.push_back(std::move(it->second));
-    entries_.erase(it);
     match_cache_.clear();
+    if (handling_) {
+      // From inside a handler the entry may be the one running: it is marked (never called
+      // again) and LCM's subscription removed when Handle ends (LCM 1.3 leaks one removed
+      // during its own dispatch).
+      it->second->removed = true;
+      unsubscribed_.push_back(std::move(it->second));
+      entries_.erase(it);
+      return;
+    }
+    if (it->second->subscription) lcm_.unsubscribe(it->second->subscription);
+    entries_.erase(it);
   }
 
   int Handle(std::chrono::milliseconds timeout, int max_messages) {
@@ -291,6 +299,9 @@ class LcmSession {
       explicit Guard(LcmSession& s) : session(s) { session.handling_ = true; }
       ~Guard() {
         session.handling_ = false;
+        for (auto& entry : session.unsubscribed_) {
+          if (entry->subscription) session.lcm_.unsubscribe(entry->subscription);
+        }
         session.unsubscribed_.clear();
       }
     } guard(*this);
@@ -404,6 +415,7 @@ class LcmSession {
 
   static void DispatchBytes(Entry* entry, const std::string& channel, const uint8_t* data, size_t size,
                             int64_t recv_utime) {
+    if (entry->removed) return;  // unsubscribed by a handler earlier in this Handle
     LcmSession* self = entry->session;
     if (entry->verifier) {
       const AuthReject r = entry->verifier->Open(channel, data, size, recv_utime, &size);
