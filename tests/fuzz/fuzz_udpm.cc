@@ -19,7 +19,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   uint64_t checksum = 0;
   const sgad::UdpmDeliver deliver = [&](const sgad::UdpmMessage& m) {
     const size_t channel = std::strlen(m.channel);
-    SGAD_DEMAND(channel >= 1 && channel <= sgad::kUdpmMaxChannel);
+    SGAD_DEMAND(channel <= sgad::kUdpmMaxChannel);  // empty names are accepted, as LCM does
     SGAD_DEMAND(m.channel[0] != 'X');
     SGAD_DEMAND(m.size <= sgad::kUdpmMaxMessageBytes);
     for (size_t i = 0; i < m.size; ++i) checksum += m.data[i];  // every byte readable
