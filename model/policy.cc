@@ -172,6 +172,11 @@ Policy::Policy(const PolicyConfig& config, Normalizer obs_normalizer, Normalizer
       network_->shape().cond_dim() != shape.cond_dim()) {
     throw std::invalid_argument("Policy: network does not match the config's shape");
   }
+  if (config_.relative_actions() &&
+      (config_.action_reference_row < 0 || config_.action_reference_dim < 1)) {
+    throw std::invalid_argument("Policy: policy.action_reference '" + config_.action_reference +
+                                "' has no resolved rows (action_reference_row / _dim)");
+  }
   if (obs_normalizer_.dim() != config_.obs_dim || action_normalizer_.dim() != config_.action_dim) {
     throw std::invalid_argument("Policy: normalizers have " + std::to_string(obs_normalizer_.dim()) +
                                 " obs / " + std::to_string(action_normalizer_.dim()) +
@@ -212,7 +217,7 @@ void Policy::SetScheduler(const SchedulerConfig& config) {
 std::vector<Eigen::MatrixXd> Policy::Sample(const std::vector<Eigen::MatrixXd>& obs,
                                             const std::vector<uint64_t>& seeds,
                                             const SampleOptions& options, StepHook* hook) const {
-  return UnnormalizeChunks(SampleNormalized(NormalizeObs(obs), seeds, options, hook));
+  return UnnormalizeChunks(SampleNormalized(NormalizeObs(obs), seeds, options, hook), obs);
 }
 
 Matrix Policy::SampleNormalized(const Matrix& obs, const std::vector<uint64_t>& seeds,
@@ -297,12 +302,40 @@ Matrix Policy::NormalizeObs(const std::vector<Eigen::MatrixXd>& obs) const {
   return FlattenNormalized(obs, obs_normalizer_, config_.obs_horizon, "observation history");
 }
 
-Matrix Policy::NormalizeChunks(const std::vector<Eigen::MatrixXd>& chunks) const {
-  return FlattenNormalized(chunks, action_normalizer_, config_.horizon, "chunk");
+Eigen::VectorXd Policy::Reference(const std::vector<Eigen::MatrixXd>& obs, size_t count,
+                                  size_t b) const {
+  if (obs.size() != count) {
+    throw std::invalid_argument("Policy: " + std::to_string(count) + " chunks but " +
+                                std::to_string(obs.size()) + " observation histories");
+  }
+  const Eigen::MatrixXd& o = obs[b];
+  if (o.rows() != config_.obs_dim || o.cols() != config_.obs_horizon) {
+    throw std::invalid_argument("Policy: observation history " + std::to_string(b) + " is " +
+                                std::to_string(o.rows()) + " x " + std::to_string(o.cols()) +
+                                ", expected " + std::to_string(config_.obs_dim) + " x " +
+                                std::to_string(config_.obs_horizon));
+  }
+  if (!config_.relative_actions()) return Eigen::VectorXd();
+  return o.col(config_.obs_horizon - 1).segment(config_.action_reference_row, config_.action_reference_dim);
 }
 
-std::vector<Eigen::MatrixXd> Policy::UnnormalizeChunks(const Matrix& chunks) const {
-  return UnnormalizeChunkRows(ActionRows(chunks));
+Matrix Policy::NormalizeChunks(const std::vector<Eigen::MatrixXd>& chunks,
+                               const std::vector<Eigen::MatrixXd>& obs) const {
+  for (size_t b = 0; b < chunks.size(); ++b) (void)Reference(obs, chunks.size(), b);
+  if (!config_.relative_actions()) {
+    return FlattenNormalized(chunks, action_normalizer_, config_.horizon, "chunk");
+  }
+  std::vector<Eigen::MatrixXd> relative = chunks;
+  for (size_t b = 0; b < relative.size(); ++b) {
+    if (relative[b].rows() != config_.action_dim) continue;  // FlattenNormalized names it
+    relative[b].topRows(config_.action_reference_dim).colwise() -= Reference(obs, chunks.size(), b);
+  }
+  return FlattenNormalized(relative, action_normalizer_, config_.horizon, "chunk");
+}
+
+std::vector<Eigen::MatrixXd> Policy::UnnormalizeChunks(const Matrix& chunks,
+                                                       const std::vector<Eigen::MatrixXd>& obs) const {
+  return UnnormalizeChunkRows(ActionRows(chunks), obs);
 }
 
 Matrix Policy::ActionRows(const Matrix& traj) const {
@@ -323,13 +356,20 @@ Matrix Policy::ActionRows(const Matrix& traj) const {
   return out;
 }
 
-std::vector<Eigen::MatrixXd> Policy::UnnormalizeChunkRows(const Matrix& chunks) const {
+std::vector<Eigen::MatrixXd> Policy::UnnormalizeChunkRows(
+    const Matrix& chunks, const std::vector<Eigen::MatrixXd>& obs) const {
   const int a = config_.action_dim, h = config_.horizon;
+  const size_t n = static_cast<size_t>(chunks.cols());
+  for (size_t b = 0; b < n; ++b) (void)Reference(obs, n, b);
   std::vector<Eigen::MatrixXd> out;
-  out.reserve(static_cast<size_t>(chunks.cols()));
+  out.reserve(n);
   for (Eigen::Index b = 0; b < chunks.cols(); ++b) {
     const Eigen::MatrixXd flat = chunks.col(b).cast<double>();
     out.push_back(action_normalizer_.Unnormalize(Eigen::Map<const Eigen::MatrixXd>(flat.data(), a, h)));
+    if (config_.relative_actions()) {
+      out.back().topRows(config_.action_reference_dim).colwise() +=
+          Reference(obs, n, static_cast<size_t>(b));
+    }
   }
   return out;
 }

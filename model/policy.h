@@ -82,11 +82,17 @@ class Policy {
 
   /// Flattens and normalizes observation histories (O x To each) to (O*To x B).
   Matrix NormalizeObs(const std::vector<Eigen::MatrixXd>& obs) const;
-  /// Flattens and normalizes chunks (A x H each) to (A*H x B), e.g. a warm-start prior.
-  Matrix NormalizeChunks(const std::vector<Eigen::MatrixXd>& chunks) const;
-  /// Inverse of NormalizeChunks; also takes trajectories (D*H x B) from SampleNormalized
-  /// and returns their actions. Throws std::invalid_argument for other row counts.
-  std::vector<Eigen::MatrixXd> UnnormalizeChunks(const Matrix& chunks) const;
+  /// Flattens and normalizes chunks (A x H each, environment units) to (A*H x B), e.g. a
+  /// warm-start prior, as the network sees them when conditioned on obs[b] (O x To): for
+  /// a policy with relative actions, chunk b is first made relative to obs[b]'s reference.
+  /// obs and chunks have the same length. Throws std::invalid_argument on bad shapes.
+  Matrix NormalizeChunks(const std::vector<Eigen::MatrixXd>& chunks,
+                         const std::vector<Eigen::MatrixXd>& obs) const;
+  /// Inverse of NormalizeChunks (obs[b] is the history column b was sampled for); also
+  /// takes trajectories (D*H x B) from SampleNormalized and returns their actions. Throws
+  /// std::invalid_argument for other row counts or a wrong number of histories.
+  std::vector<Eigen::MatrixXd> UnnormalizeChunks(const Matrix& chunks,
+                                                 const std::vector<Eigen::MatrixXd>& obs) const;
   /// The normalized action rows (A*H x B) of trajectories (D*H x B); action chunks
   /// (A*H x B) are returned as they are.
   Matrix ActionRows(const Matrix& traj) const;
@@ -114,7 +120,11 @@ class Policy {
   std::unique_ptr<Scheduler> scheduler_;
   std::unique_ptr<internal::PolicyThreads> threads_;  // the column pool, started on demand
 
-  std::vector<Eigen::MatrixXd> UnnormalizeChunkRows(const Matrix& chunks) const;
+  std::vector<Eigen::MatrixXd> UnnormalizeChunkRows(const Matrix& chunks,
+                                                    const std::vector<Eigen::MatrixXd>& obs) const;
+  /// The action reference of history `obs` (action_reference_dim values; empty for
+  /// absolute actions); `b` names it in errors.
+  Eigen::VectorXd Reference(const std::vector<Eigen::MatrixXd>& obs, size_t count, size_t b) const;
   /// A hook-free SampleNormalized run as column shards on the pool, each shard's whole
   /// sampling loop on one thread, into *out; false (nothing computed) when the batch is
   /// not split or the pool is busy.

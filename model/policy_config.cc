@@ -2,7 +2,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "model/unet_denoiser.h"
 
@@ -31,6 +34,30 @@ void CheckPolicyConfig(const PolicyConfig& c) {
     Fail("policy.obs_as_global_cond",
          "false (inpainting) works with ddpm, ddim and flow, not edm (its network input is "
          "preconditioned)");
+  }
+  if (c.relative_actions()) {
+    if (c.predict_obs) {
+      Fail("policy.action_reference",
+           "relative actions need predict_obs: false (a predicted trajectory's observations "
+           "have no reference)");
+    }
+    if (std::find(c.obs_keys.begin(), c.obs_keys.end(), c.action_reference) == c.obs_keys.end()) {
+      Fail("policy.action_reference",
+           fmt::format("'{}' is not one of policy.obs_keys ({})", c.action_reference,
+                       fmt::join(c.obs_keys, ", ")));
+    }
+    if (c.action_dim > 0 && c.action_reference_dim > c.action_dim) {
+      Fail("policy.action_reference_dim",
+           fmt::format("{} exceeds action_dim {}", c.action_reference_dim, c.action_dim));
+    }
+    if (c.obs_dim > 0 && c.action_reference_row >= 0 &&
+        c.action_reference_row + c.action_reference_dim > c.obs_dim) {
+      Fail("policy.action_reference_row",
+           fmt::format("rows {}..{} exceed obs_dim {}", c.action_reference_row,
+                       c.action_reference_row + c.action_reference_dim - 1, c.obs_dim));
+    }
+  } else if (c.action_reference_row != -1 || c.action_reference_dim != 0) {
+    Fail("policy.action_reference_row", "is set but policy.action_reference is empty");
   }
   if (c.network.time_embed_dim % 2 != 0) {
     Fail("policy.network.time_embed_dim", "must be even");

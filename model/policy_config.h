@@ -124,6 +124,16 @@ struct PolicyConfig {
   /// the network is unconditioned and the To observed steps are imposed on the
   /// trajectory before every evaluation (inpainting); ddpm, ddim and flow only.
   bool obs_as_global_cond = true;
+  /// Actions relative to an observation: "" predicts absolute actions; an obs key (one of
+  /// obs_keys, at most action_dim wide) makes the network predict every action of a chunk
+  /// minus that key's value at the last observed step, subtracted from the action's
+  /// leading dims (e.g. goal positions as offsets from the current effector target).
+  /// Chunks are served in absolute units either way. Needs predict_obs: false.
+  std::string action_reference;
+  /// Where action_reference sits in one observation step: its first row and its width.
+  /// -1 / 0 = taken from the dataset's keys when training (a set value must agree).
+  int action_reference_row = -1;
+  int action_reference_dim = 0;       ///< see action_reference_row
   NetworkConfig network;              ///< the denoiser
   SchedulerConfig scheduler;          ///< training target and sampling loop
 
@@ -131,6 +141,8 @@ struct PolicyConfig {
   int step_dim() const { return action_dim + (predict_obs ? obs_dim : 0); }
   /// True when the observed steps are imposed by inpainting (!obs_as_global_cond).
   bool inpaints_obs() const { return !obs_as_global_cond; }
+  /// True when actions are predicted relative to an observation (action_reference).
+  bool relative_actions() const { return !action_reference.empty(); }
 
   template <typename Archive>
   void Visit(Archive& a) {
@@ -143,6 +155,9 @@ struct PolicyConfig {
     a.Field("obs_keys", obs_keys);
     a.Field("predict_obs", predict_obs);
     a.Field("obs_as_global_cond", obs_as_global_cond);
+    a.Field("action_reference", action_reference);
+    a.Field("action_reference_row", action_reference_row, InRange(-1, 65535));
+    a.Field("action_reference_dim", action_reference_dim, InRange(0, 1024));
     a.Field("network", network);
     a.Field("scheduler", scheduler);
   }

@@ -22,7 +22,10 @@ function(sgad_add_catch_test name)
   if(NOT _n EQUAL 1)
     message(FATAL_ERROR "sgad_add_catch_test(${name}): give exactly one label")
   endif()
-  catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES LABELS ${ARG_LABELS})
+  # --warn NoTests: a name ctest passes that matches no test case fails (a name with a
+  # `;` is split by CMake; it once made ten test cases pass without running).
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " EXTRA_ARGS --warn NoTests
+                       PROPERTIES LABELS ${ARG_LABELS})
 endfunction()
 
 # sgad_add_catch_tests(<prefix> TESTS <names...> LIBS <targets...>)

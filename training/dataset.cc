@@ -14,6 +14,13 @@ void EpisodeDataset::Validate() const {
   const Eigen::Index o = episodes[0].obs.rows(), a = episodes[0].actions.rows();
   if (o == 0) throw DatasetError(fmt::format("episode '{}' has 0 observation dims", episodes[0].name));
   if (a == 0) throw DatasetError(fmt::format("episode '{}' has 0 action dims", episodes[0].name));
+  if (!obs_key_dims.empty()) {
+    int64_t sum = 0;
+    for (int d : obs_key_dims) sum += d;
+    if (sum != o) {
+      throw DatasetError(fmt::format("obs key widths sum to {}, observations have {} rows", sum, o));
+    }
+  }
   for (const Episode& e : episodes) {
     if (e.obs.cols() == 0) throw DatasetError(fmt::format("episode '{}' has no steps", e.name));
     if (e.obs.cols() != e.actions.cols()) {
@@ -82,18 +89,71 @@ std::pair<std::vector<int>, std::vector<int>> SplitEpisodes(int n, double ratio,
   return {train, val};
 }
 
+namespace {
+
+void CheckReference(const EpisodeDataset& data, const ActionReference& ref) {
+  if (ref.dim == 0) return;
+  if (ref.dim < 0 || ref.row < 0 || ref.row + ref.dim > data.obs_dim() || ref.dim > data.action_dim()) {
+    throw std::invalid_argument(fmt::format(
+        "action reference rows {}..{} do not fit observations of {} rows and actions of {}", ref.row,
+        ref.row + ref.dim - 1, data.obs_dim(), data.action_dim()));
+  }
+}
+
+/// Window `start`'s action k relative to its last observed step (clamped like the data).
+Eigen::VectorXd RelativeAction(const Eigen::MatrixXd& actions, const Eigen::MatrixXd& obs,
+                               int start, int k, int obs_horizon, const ActionReference& ref) {
+  const int last = static_cast<int>(actions.cols()) - 1;
+  Eigen::VectorXd a = actions.col(std::clamp(start + k, 0, last));
+  a.head(ref.dim) -= obs.col(std::clamp(start + obs_horizon - 1, 0, last)).segment(ref.row, ref.dim);
+  return a;
+}
+
+}  // namespace
+
+Eigen::MatrixXd RelativeWindowActions(const EpisodeDataset& data, const std::vector<int>& ids,
+                                      int horizon, int obs_horizon, int pad_before,
+                                      int pad_after, const ActionReference& ref) {
+  CheckReference(data, ref);
+  int64_t n = 0;
+  for (int id : ids) {
+    const int length = static_cast<int>(data.episodes.at(static_cast<size_t>(id)).obs.cols());
+    n += std::max(0, length - horizon + pad_after + pad_before + 1);
+  }
+  Eigen::MatrixXd out(data.action_dim(), n * horizon);
+  Eigen::Index col = 0;
+  for (int id : ids) {
+    const Episode& e = data.episodes[static_cast<size_t>(id)];
+    const int length = static_cast<int>(e.obs.cols());
+    for (int start = -pad_before; start <= length - horizon + pad_after; ++start) {
+      for (int k = 0; k < horizon; ++k) {
+        out.col(col++) = RelativeAction(e.actions, e.obs, start, k, obs_horizon, ref);
+      }
+    }
+  }
+  return out;
+}
+
 SequenceWindows::SequenceWindows(const EpisodeDataset& data, const std::vector<int>& ids,
                                  int horizon, int obs_horizon, int pad_before, int pad_after,
-                                 const Normalizer& obs_norm, const Normalizer& action_norm)
-    : horizon_(horizon), obs_horizon_(obs_horizon) {
+                                 const Normalizer& obs_norm, const Normalizer& action_norm,
+                                 const ActionReference& ref)
+    : horizon_(horizon), obs_horizon_(obs_horizon), ref_(ref), action_norm_(action_norm) {
   if (horizon < 1 || obs_horizon < 1 || obs_horizon > horizon || pad_before < 0 || pad_after < 0) {
     throw std::invalid_argument("SequenceWindows: bad horizons or padding");
   }
+  CheckReference(data, ref);
   for (int id : ids) {
     const Episode& e = data.episodes.at(static_cast<size_t>(id));
     const int episode = static_cast<int>(obs_.size());
     obs_.push_back(obs_norm.Normalize(e.obs).cast<float>());
-    actions_.push_back(action_norm.Normalize(e.actions).cast<float>());
+    if (ref.dim > 0) {
+      raw_actions_.push_back(e.actions);
+      raw_refs_.push_back(e.obs);
+      actions_.emplace_back(e.actions.rows(), 0);  // only its row count is read
+    } else {
+      actions_.push_back(action_norm.Normalize(e.actions).cast<float>());
+    }
     const int length = static_cast<int>(e.obs.cols());
     for (int start = -pad_before; start <= length - horizon + pad_after; ++start) {
       windows_.push_back(Window{episode, start});
@@ -115,7 +175,15 @@ void SequenceWindows::Gather(const std::vector<int64_t>& indices, Matrix* obs,
     const int last = static_cast<int>(eo.cols()) - 1;
     for (int k = 0; k < horizon_; ++k) {
       const int t = std::clamp(w.start + k, 0, last);  // edge padding repeats the end steps
-      actions->col(j).segment(k * a, a) = ea.col(t);
+      if (ref_.dim > 0) {
+        const size_t e = static_cast<size_t>(w.episode);
+        actions->col(j).segment(k * a, a) =
+            action_norm_
+                .Normalize(RelativeAction(raw_actions_[e], raw_refs_[e], w.start, k, obs_horizon_, ref_))
+                .cast<float>();
+      } else {
+        actions->col(j).segment(k * a, a) = ea.col(t);
+      }
       if (k < obs_horizon_) obs->col(j).segment(k * o, o) = eo.col(t);
     }
   }

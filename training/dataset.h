@@ -34,6 +34,9 @@ struct Episode {
 /// A set of demonstrations with equal O and A.
 struct EpisodeDataset {
   std::vector<Episode> episodes;  ///< in file order
+  /// Width of each observation key, in the order the keys were concatenated (empty when
+  /// the data did not come from named keys).
+  std::vector<int> obs_key_dims;
 
   /// Checks the dataset is non-empty, every episode has >= 1 step, equal lengths of
   /// obs and actions, one O and one A, and finite values. Throws DatasetError.
@@ -55,14 +58,32 @@ struct EpisodeDataset {
 /// Both lists ascending. Thread-safe.
 std::pair<std::vector<int>, std::vector<int>> SplitEpisodes(int n, double ratio, uint64_t seed);
 
+/// Rows of an observation step that actions are relative to (PolicyConfig's
+/// action_reference): every action's first `dim` entries minus rows row..row+dim-1 of the
+/// window's last observed step. dim 0: absolute actions.
+struct ActionReference {
+  int row = 0;  ///< first observation row
+  int dim = 0;  ///< width; 0 = none
+};
+
+/// The actions of every window of episodes `ids` (windows as SequenceWindows makes
+/// them), made relative to `ref`: A x (windows * horizon), environment units. What an
+/// action normalizer for relative actions is fitted to. Throws std::invalid_argument on
+/// a reference outside the data's rows.
+Eigen::MatrixXd RelativeWindowActions(const EpisodeDataset& data, const std::vector<int>& ids,
+                                      int horizon, int obs_horizon, int pad_before,
+                                      int pad_after, const ActionReference& ref);
+
 /// Windows of a set of episodes, normalized once at construction. Immutable; thread-safe.
 class SequenceWindows {
  public:
   /// Windows of `horizon` steps over episodes `ids` of `data`, starting at
-  /// -pad_before .. T - horizon + pad_after. Data are normalized with the normalizers.
+  /// -pad_before .. T - horizon + pad_after. Data are normalized with the normalizers;
+  /// with a reference (ref.dim > 0) each window's actions are made relative to it before
+  /// `action_norm` (fitted to RelativeWindowActions) normalizes them.
   SequenceWindows(const EpisodeDataset& data, const std::vector<int>& ids, int horizon,
                   int obs_horizon, int pad_before, int pad_after, const Normalizer& obs_norm,
-                  const Normalizer& action_norm);
+                  const Normalizer& action_norm, const ActionReference& ref = {});
 
   /// Number of windows.
   int64_t size() const { return static_cast<int64_t>(windows_.size()); }
@@ -79,7 +100,12 @@ class SequenceWindows {
     int start;    // first step, may be negative (padding)
   };
   int horizon_, obs_horizon_;
-  std::vector<Matrix> obs_, actions_;  // normalized, per episode
+  std::vector<Matrix> obs_, actions_;  // normalized, per episode (actions: absolute only)
+  // Relative actions: per episode the raw actions and reference rows (environment
+  // units), made relative and normalized per window in Gather.
+  ActionReference ref_;
+  Normalizer action_norm_;
+  std::vector<Eigen::MatrixXd> raw_actions_, raw_refs_;
   std::vector<Window> windows_;
 };
 

@@ -37,6 +37,15 @@ EpisodeDataset ReadEpisodesFile(const std::string& path, const std::vector<std::
         }
         dim += it->second.cols();
       }
+      std::vector<int> widths;
+      for (const std::string& key : obs_keys) widths.push_back(static_cast<int>(ep.obs.at(key).cols()));
+      if (data.episodes.empty()) {
+        data.obs_key_dims = widths;
+      } else if (widths != data.obs_key_dims) {
+        throw DatasetError(fmt::format("dataset '{}': {} has obs key widths [{}], {} has [{}]", path,
+                                       demo, fmt::join(widths, ", "), data.episodes[0].name,
+                                       fmt::join(data.obs_key_dims, ", ")));
+      }
       e.obs.resize(dim, n);
       Eigen::Index row = 0;
       for (const std::string& key : obs_keys) {
@@ -68,6 +77,8 @@ EpisodeDataset ReadEpisodesFile(const std::string& path, const std::vector<std::
 /// The episodes as the bytes the isolated reader sends back.
 std::string EncodeEpisodes(const EpisodeDataset& data) {
   ByteWriter w;
+  w.U64(data.obs_key_dims.size());
+  for (int d : data.obs_key_dims) w.U64(static_cast<uint64_t>(d));
   w.U64(data.episodes.size());
   for (const Episode& e : data.episodes) {
     w.Str(e.name);
@@ -85,6 +96,10 @@ std::string EncodeEpisodes(const EpisodeDataset& data) {
 EpisodeDataset DecodeEpisodes(const std::string& bytes) {
   ByteReader r(bytes, "the isolated reader's answer");
   EpisodeDataset data;
+  const uint64_t keys = r.Count(bytes.size() / 8, "obs key count");
+  for (uint64_t i = 0; i < keys; ++i) {
+    data.obs_key_dims.push_back(static_cast<int>(r.Count(1u << 20, "obs key width")));
+  }
   const uint64_t n = r.Count(bytes.size() / 40, "episode count");
   data.episodes.reserve(static_cast<size_t>(n));
   for (uint64_t i = 0; i < n; ++i) {

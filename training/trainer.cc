@@ -23,6 +23,41 @@ void ResolveDim(int* configured, int from_data, const char* key) {
   *configured = from_data;
 }
 
+/// The rows of policy.action_reference in the dataset's observations, written into the
+/// config (a set value must agree); none for absolute actions.
+ActionReference ResolveReference(PolicyConfig* pc, const EpisodeDataset& data) {
+  if (!pc->relative_actions()) return {};
+  if (data.obs_key_dims.size() != pc->obs_keys.size()) {
+    throw ConfigError(fmt::format(
+        "<config>: key 'policy.action_reference': the dataset's observations are not split by "
+        "key ({} key widths for {} keys)", data.obs_key_dims.size(), pc->obs_keys.size()));
+  }
+  ActionReference ref;
+  for (size_t i = 0; i < pc->obs_keys.size(); ++i) {
+    if (pc->obs_keys[i] == pc->action_reference) {
+      ref.dim = data.obs_key_dims[i];
+      break;
+    }
+    ref.row += data.obs_key_dims[i];
+  }
+  if (ref.dim > pc->action_dim) {
+    throw ConfigError(fmt::format("<config>: key 'policy.action_reference': obs/{} is {} wide, "
+                                  "wider than the {} action dims", pc->action_reference, ref.dim,
+                                  pc->action_dim));
+  }
+  if ((pc->action_reference_row != -1 && pc->action_reference_row != ref.row) ||
+      (pc->action_reference_dim != 0 && pc->action_reference_dim != ref.dim)) {
+    throw ConfigError(fmt::format(
+        "<config>: key 'policy.action_reference_row': rows {} (width {}) but obs/{} is at row {} "
+        "(width {}) in the dataset", pc->action_reference_row, pc->action_reference_dim,
+        pc->action_reference, ref.row, ref.dim));
+  }
+  pc->action_reference_row = ref.row;
+  pc->action_reference_dim = ref.dim;
+  CheckPolicyConfig(*pc);
+  return ref;
+}
+
 }  // namespace
 
 Trainer::Trainer(const TrainingRunConfig& config, const EpisodeDataset& data) : config_(config) {
@@ -31,6 +66,7 @@ Trainer::Trainer(const TrainingRunConfig& config, const EpisodeDataset& data) : 
   ResolveDim(&pc.obs_dim, data.obs_dim(), "obs_dim");
   ResolveDim(&pc.action_dim, data.action_dim(), "action_dim");
   CheckPolicyConfig(pc);
+  const ActionReference ref = ResolveReference(&pc, data);
   ValidateConfig(config_.train);
   CheckFitsInMemory(pc, config_.train.batch_size, "train.batch_size");
 
@@ -38,17 +74,20 @@ Trainer::Trainer(const TrainingRunConfig& config, const EpisodeDataset& data) : 
   auto [train_ids, val_ids] = SplitEpisodes(static_cast<int>(data.episodes.size()), tc.val_ratio,
                                             static_cast<uint64_t>(tc.seed));
   obs_norm_ = Normalizer::Fit(data.StackObs(train_ids), tc.obs_min_range);
-  action_norm_ = Normalizer::Fit(data.StackActions(train_ids));
   const int pad_before = pc.obs_horizon - 1, pad_after = pc.action_horizon - 1;
+  action_norm_ = Normalizer::Fit(
+      ref.dim > 0 ? RelativeWindowActions(data, train_ids, pc.horizon, pc.obs_horizon, pad_before,
+                                          pad_after, ref)
+                  : data.StackActions(train_ids));
   train_ = std::make_unique<SequenceWindows>(data, train_ids, pc.horizon, pc.obs_horizon, pad_before,
-                                             pad_after, obs_norm_, action_norm_);
+                                             pad_after, obs_norm_, action_norm_, ref);
   if (train_->size() == 0) {
     throw DatasetError(fmt::format("no training windows: episodes are shorter than horizon {} "
                                    "minus padding", pc.horizon));
   }
   if (!val_ids.empty()) {
     val_ = std::make_unique<SequenceWindows>(data, val_ids, pc.horizon, pc.obs_horizon, pad_before,
-                                             pad_after, obs_norm_, action_norm_);
+                                             pad_after, obs_norm_, action_norm_, ref);
     if (val_->size() == 0) val_.reset();
   }
   learner_ = std::make_unique<Learner>(pc, tc);

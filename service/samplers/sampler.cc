@@ -144,7 +144,7 @@ std::vector<std::vector<Eigen::MatrixXd>> Sampler::Draw(
       if (guided && has_prior) {
         target.active = true;
         target.overlap = ChunkOverlap::Of(c.horizon, c.obs_horizon, r.state->executed);
-        target.prior = joint ? r.state->trajectory : policy.NormalizeChunks({r.state->prior}).col(0);
+        target.prior = joint ? r.state->trajectory : policy.NormalizeChunks({r.state->prior}, {r.obs}).col(0);
         target.beta_factor = r.state->beta_factor;
         target.delay = r.delay_steps;
       }
@@ -168,7 +168,7 @@ std::vector<std::vector<Eigen::MatrixXd>> Sampler::Draw(
           for (int i = 0; i < n; ++i) initial_normalized.col(col++) = shifted;
         }
       } else {
-        initial_normalized = policy.NormalizeChunks(initial);
+        initial_normalized = policy.NormalizeChunks(initial, obs);
       }
       options.initial = &initial_normalized;
     }
@@ -182,7 +182,7 @@ std::vector<std::vector<Eigen::MatrixXd>> Sampler::Draw(
         guided ? plugin_->Guidance(c.step_dim(), std::move(targets)) : nullptr;
     SGAD_DEMAND(!guided || hook != nullptr);
     const Matrix traj = policy.SampleNormalized(policy.NormalizeObs(obs), seeds, options, hook.get());
-    std::vector<Eigen::MatrixXd> chunks = policy.UnnormalizeChunks(traj);
+    std::vector<Eigen::MatrixXd> chunks = policy.UnnormalizeChunks(traj, obs);
     Eigen::Index col = 0;
     for (size_t b : group) {
       for (int i = 0; i < n; ++i, ++col) {

@@ -156,7 +156,7 @@ TEST_CASE("Batched forward equals per-sample forward (columns are independent)")
   CHECK_THROWS_AS(net.Forward(wrong, obs, level, &out, nullptr), std::invalid_argument);
 }
 
-TEST_CASE("Same seed gives the same initial weights; another seed does not") {
+TEST_CASE("Same seed gives the same initial weights, another seed does not") {
   ResidualMlpDenoiser<float> a(SmallNet(), kShape, 4), b(SmallNet(), kShape, 4), c(SmallNet(), kShape, 5);
   CHECK(a.params() == b.params());
   CHECK(a.params() != c.params());

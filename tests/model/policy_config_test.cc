@@ -63,6 +63,33 @@ TEST_CASE("Cross-field checks name the key") {
   CHECK_THROWS_WITH(CheckPolicyConfig(c), Catch::Contains("edm"));
 }
 
+TEST_CASE("Relative actions name an observation key of the policy and no trajectory") {
+  PolicyConfig c;
+  c.obs_keys = {"effector", "block"};
+  c.action_reference = "target";
+  CHECK_THROWS_WITH(CheckPolicyConfig(c), Catch::Contains("policy.action_reference") &&
+                                              Catch::Contains("'target' is not one of policy.obs_keys (effector, block)"));
+  c.action_reference = "effector";
+  CHECK_NOTHROW(CheckPolicyConfig(c));
+  CHECK(c.relative_actions());
+  c.action_dim = 2;
+  c.action_reference_dim = 3;
+  CHECK_THROWS_WITH(CheckPolicyConfig(c), Catch::Contains("action_reference_dim") &&
+                                              Catch::Contains("exceeds action_dim 2"));
+  c.action_reference_dim = 2;
+  c.obs_dim = 4;
+  c.action_reference_row = 3;
+  CHECK_THROWS_WITH(CheckPolicyConfig(c), Catch::Contains("rows 3..4 exceed obs_dim 4"));
+  c.action_reference_row = 2;
+  CHECK_NOTHROW(CheckPolicyConfig(c));
+  c.predict_obs = true;
+  CHECK_THROWS_WITH(CheckPolicyConfig(c), Catch::Contains("predict_obs: false"));
+  PolicyConfig absolute;
+  absolute.action_reference_row = 0;
+  CHECK_THROWS_WITH(CheckPolicyConfig(absolute), Catch::Contains("policy.action_reference is empty"));
+  CHECK(ParseConfig<TrainingRunConfig>("policy: {obs_keys: [a], action_reference: a}").policy.action_reference == "a");
+}
+
 TEST_CASE("A policy that predicts observations has wider steps and may drop its conditioning") {
   PolicyConfig c;
   c.obs_dim = 20;

@@ -137,13 +137,56 @@ TEST_CASE("Normalization round-trips chunks and bad shapes are rejected") {
   const Policy policy = MakePolicy();
   Eigen::MatrixXd chunk(2, 4);
   chunk << 0, 128, 256, 512, 100, 125, 150, 200;
-  const Matrix flat = policy.NormalizeChunks({chunk});
+  const Matrix flat = policy.NormalizeChunks({chunk}, Histories(1));
   CHECK(flat(0, 0) == Approx(-1));
   CHECK(flat(1, 0) == Approx(-1));
   CHECK(flat(6, 0) == Approx(1));  // a=0, k=3
-  CHECK((policy.UnnormalizeChunks(flat)[0] - chunk).cwiseAbs().maxCoeff() < 1e-3);
+  CHECK((policy.UnnormalizeChunks(flat, Histories(1))[0] - chunk).cwiseAbs().maxCoeff() < 1e-3);
+  CHECK_THROWS_AS(policy.NormalizeChunks({chunk}, {}), std::invalid_argument);
+  CHECK_THROWS_AS(policy.UnnormalizeChunks(flat, Histories(2)), std::invalid_argument);
   CHECK_THROWS_AS(policy.Sample(Histories(2), {1}), std::invalid_argument);
   CHECK_THROWS_AS(policy.Sample({Eigen::MatrixXd::Zero(3, 3)}, {1}), std::invalid_argument);
+}
+
+TEST_CASE("A policy with relative actions serves its network's chunks offset by the reference") {
+  // The same network and normalizers with absolute and with relative actions (the
+  // reference: observation rows 0..1 at the last observed step).
+  PolicyConfig c = testing::SmallPolicyConfig(testing::TinyPolicySpec("ddim"));
+  c.obs_keys = {"effector", "phase"};
+  Normalizer obs(Eigen::Vector3d(-1, 0, 5), Eigen::Vector3d(1, 10, 5));
+  Normalizer act(Eigen::Vector2d(-2, -3), Eigen::Vector2d(2, 3));
+  const Policy absolute(c, obs, act, MakeDenoiser<float>(c.network, ShapeOf(c), 3));
+  PolicyConfig rc = c;
+  rc.action_reference = "effector";
+  CHECK_THROWS_WITH(Policy(rc, obs, act, MakeDenoiser<float>(rc.network, ShapeOf(rc), 3)),
+                    Catch::Contains("no resolved rows"));
+  rc.action_reference_row = 0;
+  rc.action_reference_dim = 2;
+  const Policy relative(rc, obs, act, MakeDenoiser<float>(rc.network, ShapeOf(rc), 3));
+  auto hist = Histories(3);
+  hist[1](0, 1) = 0.7;  // the histories' references differ
+  hist[2](1, 1) = 3.5;
+  const std::vector<uint64_t> seeds = {4, 5, 6};
+  const auto a = absolute.Sample(hist, seeds), r = relative.Sample(hist, seeds);
+  for (size_t b = 0; b < hist.size(); ++b) {
+    const Eigen::Vector2d ref = hist[b].col(1).head<2>();
+    CHECK(((r[b].colwise() - ref) - a[b]).cwiseAbs().maxCoeff() < 1e-12);
+  }
+  // A prior in environment units is seen relative to its own history's reference.
+  Eigen::MatrixXd chunk(2, 4);
+  chunk << 0.5, 0.5, 1.0, 1.5, 4.0, 3.0, 2.0, 1.0;
+  Eigen::MatrixXd shifted = chunk;
+  shifted.colwise() -= hist[2].col(1).head<2>();
+  CHECK((relative.NormalizeChunks({chunk}, {hist[2]}) - absolute.NormalizeChunks({shifted}, {hist[2]}))
+            .cwiseAbs()
+            .maxCoeff() < 1e-6);
+  const Matrix flat = relative.NormalizeChunks({chunk, chunk}, {hist[0], hist[2]});
+  CHECK(flat.col(0) != flat.col(1));
+  const auto back = relative.UnnormalizeChunks(flat, {hist[0], hist[2]});
+  CHECK((back[0] - chunk).cwiseAbs().maxCoeff() < 1e-5);
+  CHECK((back[1] - chunk).cwiseAbs().maxCoeff() < 1e-5);
+  CHECK_THROWS_WITH(relative.NormalizeChunks({chunk}, {Eigen::MatrixXd::Zero(3, 3)}),
+                    Catch::Contains("observation history 0 is 3 x 3, expected 3 x 2"));
 }
 
 TEST_CASE("A DDPM-trained policy can sample with DDIM but not with flow matching") {
@@ -163,7 +206,7 @@ TEST_CASE("Warm start from a prior chunk given in environment units") {
   const Policy policy = MakePolicy("flow");
   Eigen::MatrixXd prior(2, 4);
   prior << 10, 20, 30, 40, 150, 150, 150, 150;
-  const Matrix init = policy.NormalizeChunks({prior});
+  const Matrix init = policy.NormalizeChunks({prior}, Histories(1));
   SampleOptions opts;
   opts.initial = &init;
   opts.first_step = policy.scheduler().num_steps() - 1;
@@ -250,7 +293,7 @@ TEST_CASE("A warm-started run split across two threads gives the bits of one thr
           prior << 10 + i, 20, 30, 40, 150, 150 - i, 150, 150;
           priors.push_back(prior);
         }
-        const Matrix init = policy.NormalizeChunks(priors);
+        const Matrix init = policy.NormalizeChunks(priors, Histories(static_cast<int>(batch)));
         SampleOptions opts;
         opts.initial = &init;
         opts.first_step = policy.scheduler().num_steps() / 2;

@@ -561,7 +561,7 @@ Checkpoint UnetCheckpoint() {
   return c;
 }
 
-TEST_CASE("A U-Net checkpoint round-trips to bitwise-equal outputs; a wrong config is named") {
+TEST_CASE("A U-Net checkpoint round-trips to bitwise-equal outputs, a wrong config is named") {
   const Checkpoint c = UnetCheckpoint();
   const fs::path path = TempPath("unet_roundtrip.h5");
   SaveCheckpoint(path.string(), c);

@@ -106,6 +106,41 @@ TEST_CASE("Bad datasets fail with a message naming the problem") {
   lengths.episodes.push_back(Ramp("demo_0", 4, 0));
   lengths.episodes[0].actions = Eigen::MatrixXd::Zero(1, 3);
   CHECK_THROWS_WITH(lengths.Validate(), Catch::Contains("4 observations but 3 actions"));
+  EpisodeDataset widths;
+  widths.episodes.push_back(Ramp("demo_0", 4, 0));
+  widths.obs_key_dims = {1, 2};
+  CHECK_THROWS_WITH(widths.Validate(), Catch::Contains("widths sum to 3, observations have 1 rows"));
+}
+
+TEST_CASE("Relative actions are each window's actions minus its last observed reference") {
+  EpisodeDataset data;
+  data.episodes.push_back(Ramp("demo_0", 5, 0));  // obs t, action 10 t
+  const Normalizer id(Eigen::VectorXd::Constant(1, -1), Eigen::VectorXd::Constant(1, 1));
+  const ActionReference ref{0, 1};
+  // H = 4, To = 2, pad 1 / 1: starts -1 .. 2; the reference is obs(clamp(start + 1)).
+  const Eigen::MatrixXd rel = RelativeWindowActions(data, {0}, 4, 2, 1, 1, ref);
+  REQUIRE(rel.cols() == 4 * 4);
+  Eigen::RowVectorXd expected(16);
+  expected << 0, 0, 10, 20,      // start -1: reference obs 0
+      -1, 9, 19, 29,             // start 0: reference obs 1
+      8, 18, 28, 38,             // start 1: reference obs 2
+      17, 27, 37, 37;            // start 2: reference obs 3, the last action repeated
+  CHECK(rel == expected);
+  SequenceWindows w(data, {0}, 4, 2, 1, 1, id, id, ref);
+  Matrix obs, actions;
+  w.Gather({1, 3}, &obs, &actions);
+  CHECK(actions.col(0) == Vector((Vector(4) << -1, 9, 19, 29).finished()));
+  CHECK(actions.col(1) == Vector((Vector(4) << 17, 27, 37, 37).finished()));
+  CHECK(obs.col(1) == Vector((Vector(2) << 2, 3).finished()));  // observations stay absolute
+  // The normalizer applies after the reference: [-1, 1] <- [-10, 30] halves and shifts.
+  const Normalizer wide(Eigen::VectorXd::Constant(1, -10), Eigen::VectorXd::Constant(1, 30));
+  SequenceWindows scaled(data, {0}, 4, 2, 1, 1, id, wide, ref);
+  scaled.Gather({1}, &obs, &actions);
+  CHECK(actions(0, 0) == Approx((-1.0 + 10) / 20 - 1));
+  CHECK_THROWS_WITH(SequenceWindows(data, {0}, 4, 2, 1, 1, id, id, ActionReference{1, 1}),
+                    Catch::Contains("do not fit observations of 1 rows"));
+  CHECK_THROWS_AS(RelativeWindowActions(data, {0}, 4, 2, 1, 1, ActionReference{0, 2}),
+                  std::invalid_argument);
 }
 
 }  // namespace

@@ -20,6 +20,10 @@ TEST_CASE("a recording comes back through the isolated reader exactly as read in
   const std::vector<std::string> demos = reader.DemoNames();
   REQUIRE(data.episodes.size() == demos.size());
   REQUIRE(!demos.empty());
+  // The keys' widths come back in the order asked for.
+  CHECK(data.obs_key_dims ==
+        std::vector<int>{static_cast<int>(reader.ReadEpisode(demos[0]).obs.at("agent_pos").cols()),
+                         static_cast<int>(reader.ReadEpisode(demos[0]).obs.at("keypoint").cols())});
   for (size_t i = 0; i < demos.size(); ++i) {
     const RobomimicEpisode ep = reader.ReadEpisode(demos[i]);
     const Episode& e = data.episodes[i];

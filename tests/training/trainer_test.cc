@@ -101,6 +101,37 @@ TEST_CASE("Training on a small robomimic dataset decreases the loss and the mode
   CheckSamplesNearDemos(policy, DemoHistory());
 }
 
+TEST_CASE("A policy with actions relative to an observation key trains and serves absolute chunks") {
+  const EpisodeDataset data = LoadRobomimicEpisodes(WriteDemos("relative.hdf5", 10, 40).string(), {"pos", "phase"});
+  TrainingRunConfig c = SmallRun();
+  c.policy.action_reference = "pos";
+  Trainer trainer(c, data);
+  CHECK(trainer.config().policy.action_reference_row == 0);
+  CHECK(trainer.config().policy.action_reference_dim == 2);
+  const double before = trainer.ValidationLoss();
+  const fs::path out = TempPath("relative_model.h5");
+  trainer.Run(out.string());
+  const double after = trainer.ValidationLoss();
+  INFO("val before " << before << ", after " << after);
+  CHECK(after < 0.5 * before);
+  const Policy policy = Policy::Load(out.string());
+  CHECK(policy.config().action_reference == "pos");
+  const Eigen::MatrixXd hist = DemoHistory();
+  const auto chunks = CheckSamplesNearDemos(policy, hist);
+  // The demonstrations move a few units a step: the first actions start near the position.
+  CHECK((chunks[0].col(1) - hist.col(1).head<2>()).norm() < 40);
+
+  // The reference must be a key of the dataset, at the rows a set value names.
+  c.policy.action_reference = "phase";  // 1 wide: the first action dim only
+  CHECK(Trainer(c, data).config().policy.action_reference_row == 2);
+  c.policy.action_reference_row = 1;
+  CHECK_THROWS_WITH(Trainer(c, data), Catch::Contains("obs/phase is at row 2"));
+  EpisodeDataset unnamed = data;
+  unnamed.obs_key_dims.clear();
+  c.policy.action_reference_row = -1;
+  CHECK_THROWS_WITH(Trainer(c, unnamed), Catch::Contains("not split by key"));
+}
+
 TEST_CASE("A policy that predicts observations trains by inpainting and samples them") {
   const EpisodeDataset data = LoadRobomimicEpisodes(WriteDemos("joint.hdf5", 10, 40).string(), {"pos", "phase"});
   TrainingRunConfig c = SmallRun();
@@ -139,7 +170,7 @@ TEST_CASE("A policy that predicts observations trains by inpainting and samples 
   REQUIRE(traj.rows() == 40);
   for (int k = 0; k < 2; ++k) CHECK(traj.block(k * 5 + 2, 0, 3, 1) == norm_obs.block(k * 3, 0, 3, 1));
   CHECK(policy.ActionRows(traj).rows() == 16);
-  CHECK((policy.UnnormalizeChunks(traj)[0] - chunks[0]).cwiseAbs().maxCoeff() == 0.0);
+  CHECK((policy.UnnormalizeChunks(traj, {hist})[0] - chunks[0]).cwiseAbs().maxCoeff() == 0.0);
 }
 
 TEST_CASE("A resumed run continues exactly as the uninterrupted one") {

@@ -179,7 +179,7 @@ TEST_CASE("messages too far from the receiver's clock are rejected at the bound"
   CHECK(fresh.sessions() == 0);
 }
 
-TEST_CASE("sessions are bounded; an evicted session's messages are not accepted again", "[auth]") {
+TEST_CASE("sessions are bounded, an evicted session's messages are not accepted again", "[auth]") {
   const int max_sessions = 4;
   AuthVerifier v(KeyOf(7), 2 * kSecond, max_sessions);
   std::vector<std::vector<uint8_t>> firsts;
@@ -215,7 +215,7 @@ TEST_CASE("the least recently heard session is the one evicted", "[auth]") {
   CHECK(Open(v, Sealed(b, "C", kNow + 5), "C", kNow + 5) == AuthReject::kNone);  // b, later: new
 }
 
-TEST_CASE("key files: hex and base64 load; bad modes and contents are refused by name", "[auth]") {
+TEST_CASE("key files: hex and base64 load, bad modes and contents are refused by name", "[auth]") {
   const std::string hex(64, 'a');
   const AuthKey k = LoadAuthKey(WriteFile("hex.key", hex + "\n", 0600));
   CHECK(k.bytes[0] == 0xaa);

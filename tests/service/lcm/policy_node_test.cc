@@ -275,7 +275,7 @@ TEST_CASE("a recorded stream replayed back-to-back with the replay config gets e
 
 namespace sgad {
 
-TEST_CASE("chunks carry their batch's size and compute time; the status reports batch sizes",
+TEST_CASE("chunks carry their batch's size and compute time, the status reports batch sizes",
           "[policy_node]") {
   Fixture f;
   for (int i = 0; i < 3; ++i) f.transport.Publish("SGAD_OBS_sim" + std::to_string(i), Obs("sim" + std::to_string(i), 0, 0));

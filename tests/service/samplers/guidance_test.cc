@@ -237,7 +237,7 @@ TEST_CASE("G = 4000 over 101 environments is a per-sample beta of about 19.8 at 
   CHECK(PerSampleScale(c, Eigen::VectorXd()) == 0.0);
 }
 
-TEST_CASE("the aligned overlap compares To-1..H-1-h with the prior shifted by h; the "
+TEST_CASE("the aligned overlap compares To-1..H-1-h with the prior shifted by h, the "
           "reference one 0..H-3 with a one-step lead, padded with the last action", "[samplers]") {
   GuidanceTarget t;
   t.active = true;

@@ -19,7 +19,7 @@ TEST_CASE("the overlap runs from the first executed index to H-1-h", "[samplers]
   CHECK_THROWS_AS(ChunkOverlap::Of(16, 2, -1), std::invalid_argument);
 }
 
-TEST_CASE("guidance weights decay from the first executed index; coherence weights sum to 1",
+TEST_CASE("guidance weights decay from the first executed index, coherence weights sum to 1",
           "[samplers]") {
   const ChunkOverlap o = ChunkOverlap::Of(8, 2, 4);  // indices 1..3
   const Eigen::VectorXd w = GuidanceWeights(o, 0.5);

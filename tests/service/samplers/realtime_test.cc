@@ -192,7 +192,7 @@ TEST_CASE("d = 0 is the non-delayed case: delay-aware selfgad equals selfgad bit
   }
 }
 
-TEST_CASE("rtc pulls the overlap toward the prior; beta 0 is random", "[samplers][rtc]") {
+TEST_CASE("rtc pulls the overlap toward the prior, beta 0 is random", "[samplers][rtc]") {
   const Policy p = testing::SmallUntrainedPolicy("flow", 3);
   ClientState state;
   state.Accept(Prior(), 2);

@@ -43,13 +43,14 @@ SamplerResult DecideOne(const Sampler& s, const ClientState* state, uint64_t see
 /// selfgad_proximal's loss (squared norm, decay 0.5, aligned overlap) of a chunk against a
 /// prior, normalized units.
 double NormalizedLoss(const Policy& p, const Eigen::MatrixXd& chunk, const ClientState& state) {
+  const std::vector<Eigen::MatrixXd> obs = {Obs(0)};  // absolute actions: any history
   SamplerConfig c = Config("selfgad_proximal");
   GuidanceTarget t;
   t.active = true;
   t.overlap = ChunkOverlap::Of(kH, kTo, state.executed);
-  t.prior = p.NormalizeChunks({state.prior}).col(0);
+  t.prior = p.NormalizeChunks({state.prior}, obs).col(0);
   SelfGuidance g(c.settings<SelfGadSettings>(), kA, {t});
-  return g.Loss(p.NormalizeChunks({chunk}).col(0), 0);
+  return g.Loss(p.NormalizeChunks({chunk}, obs).col(0), 0);
 }
 
 }  // namespace
@@ -356,10 +357,12 @@ TEST_CASE("a policy that predicts observations is guided on its whole trajectory
 }
 
 
-TEST_CASE("the consistency rule carries a beta factor from decision to decision; the fixed "
+TEST_CASE("the consistency rule carries a beta factor from decision to decision, the fixed "
           "rule keeps it at exactly 1", "[samplers]") {
   const Policy p = MakePolicy("ddim");
-  SamplerConfig fixed = Config("selfgad", 1, 1000.0);
+  // A base scale at which this untrained network's guidance is still stable at the
+  // factor's cap (16x): at 1000, 16x overshoots and lands farther from the prior.
+  SamplerConfig fixed = Config("selfgad", 1, 50.0);
   SamplerConfig adaptive = fixed;
   SelfGadSettings& a = adaptive.settings<SelfGadSettings>();
   a.beta_rule = "consistency";
@@ -389,7 +392,7 @@ TEST_CASE("the consistency rule carries a beta factor from decision to decision;
 }
 
 TEST_CASE("the motion rule carries its running median from decision to decision and forgets it at an "
-          "episode start; under the fixed rule nothing changes", "[samplers]") {
+          "episode start, under the fixed rule nothing changes", "[samplers]") {
   const Policy p = MakePolicy("ddim");
   SamplerConfig fixed = Config("selfgad", 1, 1000.0);
   SamplerConfig adaptive = fixed;
