@@ -177,6 +177,15 @@ Policy::Policy(const PolicyConfig& config, Normalizer obs_normalizer, Normalizer
     throw std::invalid_argument("Policy: policy.action_reference '" + config_.action_reference +
                                 "' has no resolved rows (action_reference_row / _dim)");
   }
+  if (config_.relative_actions() &&
+      (config_.action_reference_row + config_.action_reference_dim > config_.obs_dim ||
+       config_.action_reference_dim > config_.action_dim)) {
+    throw std::invalid_argument(
+        "Policy: action reference rows " + std::to_string(config_.action_reference_row) + ".." +
+        std::to_string(config_.action_reference_row + config_.action_reference_dim - 1) +
+        " do not fit " + std::to_string(config_.obs_dim) + " observation rows and " +
+        std::to_string(config_.action_dim) + " action dims");
+  }
   if (obs_normalizer_.dim() != config_.obs_dim || action_normalizer_.dim() != config_.action_dim) {
     throw std::invalid_argument("Policy: normalizers have " + std::to_string(obs_normalizer_.dim()) +
                                 " obs / " + std::to_string(action_normalizer_.dim()) +

@@ -56,8 +56,10 @@ void CheckPolicyConfig(const PolicyConfig& c) {
            fmt::format("rows {}..{} exceed obs_dim {}", c.action_reference_row,
                        c.action_reference_row + c.action_reference_dim - 1, c.obs_dim));
     }
-  } else if (c.action_reference_row != -1 || c.action_reference_dim != 0) {
+  } else if (c.action_reference_row != -1) {
     Fail("policy.action_reference_row", "is set but policy.action_reference is empty");
+  } else if (c.action_reference_dim != 0) {
+    Fail("policy.action_reference_dim", "is set but policy.action_reference is empty");
   }
   if (c.network.time_embed_dim % 2 != 0) {
     Fail("policy.network.time_embed_dim", "must be even");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -100,38 +101,41 @@ void CheckReference(const EpisodeDataset& data, const ActionReference& ref) {
   }
 }
 
-/// Window `start`'s action k relative to its last observed step (clamped like the data).
-Eigen::VectorXd RelativeAction(const Eigen::MatrixXd& actions, const Eigen::MatrixXd& obs,
+/// Window `start`'s action k relative to its last observed step (clamped like the data);
+/// `refs` holds the reference rows alone (ref.dim x T).
+Eigen::VectorXd RelativeAction(const Eigen::MatrixXd& actions, const Eigen::MatrixXd& refs,
                                int start, int k, int obs_horizon, const ActionReference& ref) {
   const int last = static_cast<int>(actions.cols()) - 1;
   Eigen::VectorXd a = actions.col(std::clamp(start + k, 0, last));
-  a.head(ref.dim) -= obs.col(std::clamp(start + obs_horizon - 1, 0, last)).segment(ref.row, ref.dim);
+  a.head(ref.dim) -= refs.col(std::clamp(start + obs_horizon - 1, 0, last));
   return a;
 }
 
 }  // namespace
 
-Eigen::MatrixXd RelativeWindowActions(const EpisodeDataset& data, const std::vector<int>& ids,
-                                      int horizon, int obs_horizon, int pad_before,
-                                      int pad_after, const ActionReference& ref) {
+Normalizer FitRelativeActions(const EpisodeDataset& data, const std::vector<int>& ids, int horizon,
+                              int obs_horizon, int pad_before, int pad_after,
+                              const ActionReference& ref) {
   CheckReference(data, ref);
-  int64_t n = 0;
+  const Eigen::Index a = data.action_dim();
+  Eigen::VectorXd lo = Eigen::VectorXd::Constant(a, std::numeric_limits<double>::infinity());
+  Eigen::VectorXd hi = -lo;
+  bool any = false;
   for (int id : ids) {
-    const int length = static_cast<int>(data.episodes.at(static_cast<size_t>(id)).obs.cols());
-    n += std::max(0, length - horizon + pad_after + pad_before + 1);
-  }
-  Eigen::MatrixXd out(data.action_dim(), n * horizon);
-  Eigen::Index col = 0;
-  for (int id : ids) {
-    const Episode& e = data.episodes[static_cast<size_t>(id)];
+    const Episode& e = data.episodes.at(static_cast<size_t>(id));
+    const Eigen::MatrixXd refs = e.obs.middleRows(ref.row, ref.dim);
     const int length = static_cast<int>(e.obs.cols());
     for (int start = -pad_before; start <= length - horizon + pad_after; ++start) {
       for (int k = 0; k < horizon; ++k) {
-        out.col(col++) = RelativeAction(e.actions, e.obs, start, k, obs_horizon, ref);
+        const Eigen::VectorXd r = RelativeAction(e.actions, refs, start, k, obs_horizon, ref);
+        lo = lo.cwiseMin(r);
+        hi = hi.cwiseMax(r);
+        any = true;
       }
     }
   }
-  return out;
+  if (!any) throw std::invalid_argument("FitRelativeActions: no windows");
+  return Normalizer(lo, hi);
 }
 
 SequenceWindows::SequenceWindows(const EpisodeDataset& data, const std::vector<int>& ids,
@@ -149,7 +153,7 @@ SequenceWindows::SequenceWindows(const EpisodeDataset& data, const std::vector<i
     obs_.push_back(obs_norm.Normalize(e.obs).cast<float>());
     if (ref.dim > 0) {
       raw_actions_.push_back(e.actions);
-      raw_refs_.push_back(e.obs);
+      raw_refs_.push_back(e.obs.middleRows(ref.row, ref.dim));
       actions_.emplace_back(e.actions.rows(), 0);  // only its row count is read
     } else {
       actions_.push_back(action_norm.Normalize(e.actions).cast<float>());

@@ -66,13 +66,13 @@ struct ActionReference {
   int dim = 0;  ///< width; 0 = none
 };
 
-/// The actions of every window of episodes `ids` (windows as SequenceWindows makes
-/// them), made relative to `ref`: A x (windows * horizon), environment units. What an
-/// action normalizer for relative actions is fitted to. Throws std::invalid_argument on
-/// a reference outside the data's rows.
-Eigen::MatrixXd RelativeWindowActions(const EpisodeDataset& data, const std::vector<int>& ids,
-                                      int horizon, int obs_horizon, int pad_before,
-                                      int pad_after, const ActionReference& ref);
+/// The action normalizer of relative actions: fitted (as Normalizer::Fit fits) to the
+/// actions of every window of episodes `ids` (windows as SequenceWindows makes them) made
+/// relative to `ref`, in one pass without storing them. Throws std::invalid_argument on a
+/// reference outside the data's rows or on no windows.
+Normalizer FitRelativeActions(const EpisodeDataset& data, const std::vector<int>& ids, int horizon,
+                              int obs_horizon, int pad_before, int pad_after,
+                              const ActionReference& ref);
 
 /// Windows of a set of episodes, normalized once at construction. Immutable; thread-safe.
 class SequenceWindows {
@@ -101,8 +101,8 @@ class SequenceWindows {
   };
   int horizon_, obs_horizon_;
   std::vector<Matrix> obs_, actions_;  // normalized, per episode (actions: absolute only)
-  // Relative actions: per episode the raw actions and reference rows (environment
-  // units), made relative and normalized per window in Gather.
+  // Relative actions: per episode the raw actions and the reference rows alone
+  // (environment units), made relative and normalized per window in Gather.
   ActionReference ref_;
   Normalizer action_norm_;
   std::vector<Eigen::MatrixXd> raw_actions_, raw_refs_;

@@ -40,6 +40,10 @@ ActionReference ResolveReference(PolicyConfig* pc, const EpisodeDataset& data) {
     }
     ref.row += data.obs_key_dims[i];
   }
+  if (ref.dim < 1) {
+    throw ConfigError(fmt::format("<config>: key 'policy.action_reference': obs/{} has no columns "
+                                  "in the dataset", pc->action_reference));
+  }
   if (ref.dim > pc->action_dim) {
     throw ConfigError(fmt::format("<config>: key 'policy.action_reference': obs/{} is {} wide, "
                                   "wider than the {} action dims", pc->action_reference, ref.dim,
@@ -48,9 +52,9 @@ ActionReference ResolveReference(PolicyConfig* pc, const EpisodeDataset& data) {
   if ((pc->action_reference_row != -1 && pc->action_reference_row != ref.row) ||
       (pc->action_reference_dim != 0 && pc->action_reference_dim != ref.dim)) {
     throw ConfigError(fmt::format(
-        "<config>: key 'policy.action_reference_row': rows {} (width {}) but obs/{} is at row {} "
-        "(width {}) in the dataset", pc->action_reference_row, pc->action_reference_dim,
-        pc->action_reference, ref.row, ref.dim));
+        "<config>: key 'policy.action_reference_row': the config sets row {} and width {} (-1 / 0: "
+        "unset) but obs/{} is at row {} with width {} in the dataset", pc->action_reference_row,
+        pc->action_reference_dim, pc->action_reference, ref.row, ref.dim));
   }
   pc->action_reference_row = ref.row;
   pc->action_reference_dim = ref.dim;
@@ -75,15 +79,19 @@ Trainer::Trainer(const TrainingRunConfig& config, const EpisodeDataset& data) : 
                                             static_cast<uint64_t>(tc.seed));
   obs_norm_ = Normalizer::Fit(data.StackObs(train_ids), tc.obs_min_range);
   const int pad_before = pc.obs_horizon - 1, pad_after = pc.action_horizon - 1;
-  action_norm_ = Normalizer::Fit(
-      ref.dim > 0 ? RelativeWindowActions(data, train_ids, pc.horizon, pc.obs_horizon, pad_before,
-                                          pad_after, ref)
-                  : data.StackActions(train_ids));
+  action_norm_ = Normalizer::Fit(data.StackActions(train_ids));
   train_ = std::make_unique<SequenceWindows>(data, train_ids, pc.horizon, pc.obs_horizon, pad_before,
                                              pad_after, obs_norm_, action_norm_, ref);
   if (train_->size() == 0) {
     throw DatasetError(fmt::format("no training windows: episodes are shorter than horizon {} "
                                    "minus padding", pc.horizon));
+  }
+  if (ref.dim > 0) {
+    // Relative actions: the normalizer is fitted to the windows' offsets instead.
+    action_norm_ = FitRelativeActions(data, train_ids, pc.horizon, pc.obs_horizon, pad_before,
+                                      pad_after, ref);
+    train_ = std::make_unique<SequenceWindows>(data, train_ids, pc.horizon, pc.obs_horizon,
+                                               pad_before, pad_after, obs_norm_, action_norm_, ref);
   }
   if (!val_ids.empty()) {
     val_ = std::make_unique<SequenceWindows>(data, val_ids, pc.horizon, pc.obs_horizon, pad_before,

@@ -135,6 +135,8 @@ TEST_CASE("Committed models fit their task's observation and action", "[models]"
       PolicyConfig expected = trained.policy;
       expected.obs_dim = ckpt.config.policy.obs_dim;
       expected.action_dim = ckpt.config.policy.action_dim;
+      expected.action_reference_row = ckpt.config.policy.action_reference_row;
+      expected.action_reference_dim = ckpt.config.policy.action_reference_dim;
       CHECK(ConfigToYaml(ckpt.config.policy) == ConfigToYaml(expected));
 
       // Observation: every key is one the task publishes, and the sizes add up.
@@ -166,8 +168,11 @@ TEST_CASE("Committed models fit their task's observation and action", "[models]"
         // bounds: allow float rounding of the [-1, 1] round trip. A flow head has no clip
         // (the task clamps each executed action to its bounds): allow 10% of the range,
         // which a diverging head exceeds.
+        // Relative actions are clipped to their offsets' range instead, so the chunk may
+        // leave the bounds by what that clip allows: 10% of the range, as a flow head.
         const bool flow_head = m.variants.front().empty();
-        const double slack = flow_head ? 0.1 * (high(a) - low(a)) : 1e-5 * (1.0 + high(a) - low(a));
+        const bool unclipped = flow_head || expected.relative_actions();
+        const double slack = unclipped ? 0.1 * (high(a) - low(a)) : 1e-5 * (1.0 + high(a) - low(a));
         CHECK(chunk.row(a).minCoeff() >= low(a) - slack);
         CHECK(chunk.row(a).maxCoeff() <= high(a) + slack);
       }

@@ -118,14 +118,11 @@ TEST_CASE("Relative actions are each window's actions minus its last observed re
   const Normalizer id(Eigen::VectorXd::Constant(1, -1), Eigen::VectorXd::Constant(1, 1));
   const ActionReference ref{0, 1};
   // H = 4, To = 2, pad 1 / 1: starts -1 .. 2; the reference is obs(clamp(start + 1)).
-  const Eigen::MatrixXd rel = RelativeWindowActions(data, {0}, 4, 2, 1, 1, ref);
-  REQUIRE(rel.cols() == 4 * 4);
-  Eigen::RowVectorXd expected(16);
-  expected << 0, 0, 10, 20,      // start -1: reference obs 0
-      -1, 9, 19, 29,             // start 0: reference obs 1
-      8, 18, 28, 38,             // start 1: reference obs 2
-      17, 27, 37, 37;            // start 2: reference obs 3, the last action repeated
-  CHECK(rel == expected);
+  // Offsets: start -1 (reference obs 0) 0, 0, 10, 20; start 0 (obs 1) -1, 9, 19, 29;
+  // start 1 (obs 2) 8, 18, 28, 38; start 2 (obs 3, the last action repeated) 17, 27, 37, 37.
+  const Normalizer fitted = FitRelativeActions(data, {0}, 4, 2, 1, 1, ref);
+  CHECK(fitted.min()(0) == -1);
+  CHECK(fitted.max()(0) == 38);
   SequenceWindows w(data, {0}, 4, 2, 1, 1, id, id, ref);
   Matrix obs, actions;
   w.Gather({1, 3}, &obs, &actions);
@@ -139,8 +136,9 @@ TEST_CASE("Relative actions are each window's actions minus its last observed re
   CHECK(actions(0, 0) == Approx((-1.0 + 10) / 20 - 1));
   CHECK_THROWS_WITH(SequenceWindows(data, {0}, 4, 2, 1, 1, id, id, ActionReference{1, 1}),
                     Catch::Contains("do not fit observations of 1 rows"));
-  CHECK_THROWS_AS(RelativeWindowActions(data, {0}, 4, 2, 1, 1, ActionReference{0, 2}),
+  CHECK_THROWS_AS(FitRelativeActions(data, {0}, 4, 2, 1, 1, ActionReference{0, 2}),
                   std::invalid_argument);
+  CHECK_THROWS_WITH(FitRelativeActions(data, {0}, 8, 2, 0, 0, ref), Catch::Contains("no windows"));
 }
 
 }  // namespace

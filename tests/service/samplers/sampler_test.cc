@@ -221,6 +221,37 @@ TEST_CASE("temporal ensembling blends the aligned prior into the overlap", "[sam
   for (int k = kH - h; k < kH; ++k) CHECK(e.chunk.col(k) == raw.chunk.col(k));
 }
 
+TEST_CASE("a policy with relative actions is guided and warm-started in world units", "[samplers]") {
+  // The same network and normalizers with absolute actions and with actions relative to
+  // observation rows 0..1: the relative policy's chunk minus the reference is the absolute
+  // policy's chunk when its prior is the relative one's minus the reference.
+  testing::SmallPolicySpec spec;
+  spec.obs_keys = {"effector", "phase"};
+  const PolicyConfig c = testing::SmallPolicyConfig(spec);
+  PolicyConfig rc = c;
+  rc.action_reference = "effector";
+  rc.action_reference_row = 0;
+  rc.action_reference_dim = 2;
+  const Normalizer obs(Eigen::VectorXd::Constant(kO, -1), Eigen::VectorXd::Constant(kO, 1));
+  const Normalizer act(Eigen::VectorXd::Constant(kA, -300), Eigen::VectorXd::Constant(kA, 300));
+  const Policy absolute(c, obs, act, MakeDenoiser<float>(c.network, ShapeOf(c), 3));
+  const Policy relative(rc, obs, act, MakeDenoiser<float>(rc.network, ShapeOf(rc), 3));
+  const Eigen::MatrixXd hist = Obs(0.6);
+  const Eigen::Vector2d ref = hist.col(kTo - 1).head<2>();
+  for (const std::string& name : {"selfgad", "warmstart", "random"}) {
+    INFO(name);
+    const SamplerConfig config = Config(name, 1, 40.0);
+    ClientState world, shifted;
+    world.Accept(Prior(), 4);
+    Eigen::MatrixXd moved = Prior();
+    moved.colwise() -= ref;
+    shifted.Accept(moved, 4);
+    const SamplerResult r = Sampler(config, relative).Decide({SamplerRequest{hist, &world, 21}}).at(0);
+    const SamplerResult a = Sampler(config, absolute).Decide({SamplerRequest{hist, &shifted, 21}}).at(0);
+    CHECK(((r.chunk.colwise() - ref) - a.chunk).cwiseAbs().maxCoeff() < 1e-9);
+  }
+}
+
 TEST_CASE("warm start begins from the shifted prior", "[samplers]") {
   const Policy p = MakePolicy("ddim");
   ClientState state;
