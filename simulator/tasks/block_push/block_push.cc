@@ -46,8 +46,14 @@ std::vector<ObsKey> BlockPush::ObservationKeys() const {
 }
 
 Eigen::VectorXd BlockPush::Observation() const {
+  // A block is a square: its orientation is observed modulo its quarter-turn symmetry,
+  // so two poses that look alike are observed alike.
+  const auto seen = [](Eigen::Vector3d pose) {
+    pose.z() = std::remainder(pose.z(), M_PI_2);
+    return pose;
+  };
   Eigen::VectorXd obs(16);
-  obs << BlockPose(0), BlockPose(1), EffectorPosition(), effector_target_, targets_[0],
+  obs << seen(BlockPose(0)), seen(BlockPose(1)), EffectorPosition(), effector_target_, targets_[0],
       target_yaw_[0], targets_[1], target_yaw_[1];
   return obs;
 }

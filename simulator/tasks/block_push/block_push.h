@@ -32,7 +32,8 @@ inline constexpr double kBlockPushWorkspaceY0 = -0.35, kBlockPushWorkspaceY1 = 0
 /// (16), IBC's keys: block_translation (2),
 /// block_orientation (1), block2_translation (2), block2_orientation (1),
 /// effector_translation (2), effector_target_translation (2), target_translation (2),
-/// target_orientation (1), target2_translation (2), target2_orientation (1). Reward:
+/// target_orientation (1), target2_translation (2), target2_orientation (1); a block's
+/// orientation is its yaw modulo its quarter-turn symmetry, in [-pi/4, pi/4] rad. Reward:
 /// 0.5 per block in a distinct target (so max reward >= 0.5 is p1, 1 is p2); success
 /// (p2): both blocks in distinct targets. No drift targets. Not thread-safe.
 class BlockPush : public Task {

@@ -2,6 +2,11 @@
      metres, top-down and gravity-free like PushT: a kinematic disk pusher and two 4 cm
      blocks that are quasi-static (the task zeroes their velocity every physics step, the
      effect of high table friction). Pusher-block and block-block contacts have friction.
+     Table friction also resists a block's turning: the hinge's armature brings its
+     rotational inertia to m r^2 with r = 0.0283 m, its half-diagonal (0.1 kg x 8.0e-4 m^2
+     = 8.0e-5 kg m^2, of which 2.67e-5 is the box's own), the ratio of turning to sliding
+     resistance of a block resting on its four corners. Without it a push 2 mm off the
+     centre line turned a block by 1.26 rad within 16 cm and slid it off the pusher.
      The target zones are visual only. -->
 <mujoco model="block_push">
   <compiler angle="radian"/>
@@ -25,13 +30,13 @@
     <body name="block" pos="0 0 0">
       <joint name="block_x" type="slide" axis="1 0 0"/>
       <joint name="block_y" type="slide" axis="0 1 0"/>
-      <joint name="block_theta" type="hinge" axis="0 0 1"/>
+      <joint name="block_theta" type="hinge" axis="0 0 1" armature="5.3e-5"/>
       <geom name="block" type="box" size="0.02 0.02 0.02" mass="0.1" rgba="0.9 0.2 0.2 1"/>
     </body>
     <body name="block2" pos="0 0 0">
       <joint name="block2_x" type="slide" axis="1 0 0"/>
       <joint name="block2_y" type="slide" axis="0 1 0"/>
-      <joint name="block2_theta" type="hinge" axis="0 0 1"/>
+      <joint name="block2_theta" type="hinge" axis="0 0 1" armature="5.3e-5"/>
       <geom name="block2" type="box" size="0.02 0.02 0.02" mass="0.1" rgba="0.2 0.2 0.9 1"/>
     </body>
     <body name="pusher" pos="0 0 0">

@@ -1,5 +1,7 @@
 #include "simulator/tasks/block_push/block_push.h"
 
+#include <cmath>
+
 #include <catch2/catch.hpp>
 
 #include "tests/simulator/mujoco_test_support.h"
@@ -16,11 +18,16 @@ TEST_CASE_METHOD(MujocoWarningFixture, "BlockPush interface", "[block_push]") {
   task.Reset(4);
   const auto obs = task.ObservationByKey();
   CHECK(obs.at("block_translation") == task.BlockPose(0).head<2>());
-  CHECK(obs.at("block2_orientation")[0] == task.BlockPose(1)[2]);
+  CHECK(obs.at("block2_orientation")[0] == std::remainder(task.BlockPose(1)[2], M_PI_2));
   CHECK(obs.at("effector_translation") == task.EffectorPosition());
   CHECK(obs.at("target2_translation") == task.TargetPosition(1));
   CHECK(task.BlocksInTargets() == 0);
   CHECK_THROWS_AS(task.BlockPose(2), std::out_of_range);
+  // A block's orientation is observed modulo its quarter-turn symmetry.
+  task.Place(Eigen::Vector3d(0.3, -0.1, 1.0), Eigen::Vector3d(0.3, 0.2, -2.0), kEffector, kTarget, kTarget2);
+  CHECK(task.BlockPose(0)[2] == Approx(1.0));
+  CHECK(task.ObservationByKey().at("block_orientation")[0] == Approx(1.0 - M_PI_2));
+  CHECK(task.ObservationByKey().at("block2_orientation")[0] == Approx(-2.0 + M_PI_2));
 }
 
 TEST_CASE_METHOD(MujocoWarningFixture, "BlockPush success test on hand-placed states", "[block_push]") {
@@ -80,6 +87,24 @@ TEST_CASE_METHOD(MujocoWarningFixture, "BlockPush pusher is kinematic and pushes
   // Pusher and block stay in contact, not interpenetrating much.
   CHECK(block.x() - task.EffectorPosition().x() ==
         Approx(kBlockPushBlockHalfSize + kBlockPushPusherRadius).margin(0.003));
+}
+
+TEST_CASE_METHOD(MujocoWarningFixture, "BlockPush blocks resist turning as if resting on their corners",
+                 "[block_push]") {
+  // A push 2 mm off the line through the block's centre, 8 steps of 2 cm: the block turns
+  // and slides, but it stays ahead of the pusher (without the turning resistance it spun
+  // by 1.26 rad and slid 29 mm sideways).
+  BlockPush task;
+  task.Reset(0);
+  const double contact = kBlockPushBlockHalfSize + kBlockPushPusherRadius;
+  task.Place(Eigen::Vector3d(0.3, -0.07, 0.0), Eigen::Vector3d(0.3, 0.2, 0.0),
+             Eigen::Vector2d(0.3 - contact - 0.001, -0.068), kTarget, kTarget2);
+  for (int i = 0; i < 8; ++i) task.Step(task.EffectorTarget() + Eigen::Vector2d(0.02, 0.0));
+  const Eigen::Vector3d block = task.BlockPose(0);
+  INFO("block moved " << (block.head<2>() - Eigen::Vector2d(0.3, -0.07)).transpose() << ", turned " << block.z());
+  CHECK(std::abs(block.z()) < 0.7);
+  CHECK(std::abs(block.y() + 0.07) < 0.02);
+  CHECK(block.x() - 0.3 > 0.13);
 }
 
 TEST_CASE_METHOD(MujocoWarningFixture, "BlockPush actions are positions inside the workspace",
