@@ -2,14 +2,14 @@
 # diffusion policy under position control (the action is the effector target's goal, as
 # Diffusion Policy's blockpush_lowdim_seed_abs runs use it): the residual FiLM MLP (hidden
 # 256, 3 blocks; DDPM, 100 steps, squaredcos_cap_v2, epsilon prediction, lr 5e-4) on IBC's
-# observation keys without the targets' orientations, 150000 steps. The models in models/
+# observation keys without the targets' orientations, 300000 steps. The models in models/
 # are this config on 1000 scripted demonstrations (scripts/train_models.sh --task
 # block_push: sgad-demos --task block_push --episodes 1000 --seed 1: 1000 of 1000, 37.9
 # steps on average); the weak model is the run stopped at step 1000.
 # Measured (static BlockPush, random sampler, h = 8, 50 episodes,
 # configs/rollout/block_push_static.yaml; sudo scripts/measure_models.sh --task block_push,
-# 2026-12-25): strong score 0.610 +- 0.112, p2 0.44 [0.31, 0.58]; weak 0.010 +- 0.020,
-# p2 0.00 [0.00, 0.07]. BELOW THE BAR (p2 0.70).
+# 2026-12-25): strong score 0.860 +- 0.086, p2 0.80 [0.67, 0.89]; weak 0.010 +- 0.020,
+# p2 0.00 [0.00, 0.07]. Meets the bar (p2 0.70).
 # The task this recipe was tuned on (2026-12-25): blocks resist turning as a square resting
 # on its corners (simulator/tasks/block_push/block_push.xml) and their orientations are
 # observed modulo a quarter turn. Before, a push 2 mm off a block's centre line turned it
@@ -25,15 +25,17 @@
 #     60000 0.470 +- 0.116, p2 0.30;
 #   - DART noise on the executed actions (--action-noise 0.02 / 0.03: 999 / 997 of 1000
 #     kept), 40000 steps: 0.360, p2 0.18 / 0.430 +- 0.115, p2 0.26: no better than clean;
-#   - this file (150000 steps): a snapshot near step 120000 gave 0.600 +- 0.115, p2 0.44;
-#     the end is the measurement above. Longer training is what has helped most.
+#   - 150000 steps (a run of that length; a snapshot near step 120000 gave 0.600, p2 0.44):
+#     0.610 +- 0.112, p2 0.44 [0.31, 0.58];
+#   - this file (300000 steps): snapshots near step 140000 0.690 +- 0.107, p2 0.54, near
+#     230000 0.900 +- 0.076, p2 0.86; the end is the measurement above. Longer training is
+#     what helped.
 #   - Relative actions on the task before (this MLP, no orientation keys, 20000 steps):
 #     0.090 +- 0.062, p2 0.02 (h = 1: 0.290, p2 0.14); absolute: about the same.
 #   - An expert that turns a block's face towards its target before pushing (as IBC's
 #     oriented oracle does), on the task before: 1000 of 1000 clean but 158 of 1000 at
 #     --action-noise 0.02 (the turn does not recover from noise); its MLP, 20000 steps:
 #     0.100 +- 0.064, p2 0.02. Not kept.
-# Next: longer runs still; a wider network.
 #
 # The recipes before 2026-12-25, on the task whose blocks turned freely:
 #   BlockPush (multimodal block pushing: two blocks into two targets, in either order)
@@ -155,7 +157,7 @@ policy:
     type: ddpm
     diffusion: {num_train_steps: 100, beta_schedule: squaredcos_cap_v2, clip_sample: true, ddim_steps: 10, ddim_eta: 0.0}
 train:
-  num_steps: 150000
+  num_steps: 300000
   batch_size: 256
   warmup_steps: 500
   seed: 0
