@@ -20,10 +20,15 @@ std::vector<std::string> Echo(const std::string& url, const std::string& id) {
   return {kPing, "--set", "lcm.url=" + std::string(url), "echo", "--id", id, "--duration", "60"};
 }
 
+// Probes at 100 Hz: every process of a LAN receives every probe and every echo, so at the
+// default 500 Hz each probe of the two-host test is sent 2000 echoes a second, and one
+// descheduled for about a tenth of a second (a loaded CI machine, the sanitizer build)
+// lost some to full receive buffers. At 100 Hz it tolerates five times longer.
 std::vector<std::string> Probe(const std::string& url, const std::string& id,
                                const std::string& responder, int count) {
-  return {kPing,  "--set",     "lcm.url=" + std::string(url), "probe", "--id", id,
-          "--responder", responder, "--count", std::to_string(count), "--json"};
+  return {kPing, "--set", "lcm.url=" + std::string(url), "probe", "--id", id,
+          "--responder", responder, "--count", std::to_string(count), "--rate", "100",
+          "--json"};
 }
 
 bool Contains(const std::string& haystack, const std::string& needle) {
