@@ -121,13 +121,14 @@ LcmBenchRow Summarize(int n, const std::vector<Sample>& samples, double wall_s) 
 
 /// Appends one JSON line per timed request to `path` (emptied when the command starts; see
 /// LcmBenchOptions::samples_path).
-void WriteSamples(const std::string& path, int n, const std::string& receive, int lanes,
-                  const std::string& chunk_url, const std::vector<Sample>& samples) {
+void WriteSamples(const std::string& path, int n, const std::string& receive, const std::string& send,
+                  int lanes, const std::string& chunk_url, const std::vector<Sample>& samples) {
   std::ofstream out(path, std::ios::app);
   SGAD_THROW_UNLESS(out.good(), fmt::format("lcm bench: cannot open --samples file '{}'", path));
   for (const Sample& s : samples) {
     out << JsonLine(Json{{"clients", n},
                          {"receive", receive},
+                         {"send", send},
                          {"publish_lanes", lanes},
                          {"chunk_url", chunk_url},
                          {"round", s.round},
@@ -145,7 +146,7 @@ void WriteSamples(const std::string& path, int n, const std::string& receive, in
 
 /// One publish-lane setting: a service with `lanes` send lanes, every client count.
 std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Policy& policy, int lanes,
-                                      const std::string& receive);
+                                      const std::string& receive, const std::string& send);
 
 }  // namespace
 
@@ -169,6 +170,7 @@ std::string LcmBenchRow::ToJson(const std::string& url) const {
                        {"load1", RoundTo(load1, 2)},
                        {"publish_lanes", publish_lanes},
                        {"receive", receive},
+                       {"send", send},
                        {"chunk_url", chunk_url.empty() ? url : chunk_url},
                        {"url", url}});
 }
@@ -221,6 +223,11 @@ std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options) {
     SGAD_THROW_UNLESS(receive == "lcm" || receive == "direct",
                       fmt::format("lcm bench: receive mode '{}' is not one of lcm, direct", receive));
   }
+  SGAD_THROW_UNLESS(!options.send.empty(), "lcm bench: no send mode to measure");
+  for (const std::string& send : options.send) {
+    SGAD_THROW_UNLESS(send == "lcm" || send == "direct",
+                      fmt::format("lcm bench: send mode '{}' is not one of lcm, direct", send));
+  }
   if (!options.samples_path.empty()) {
     // One run per file: emptied (and checked writable) before anything is measured.
     std::ofstream out(options.samples_path, std::ios::trunc);
@@ -228,8 +235,11 @@ std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options) {
   }
   std::vector<LcmBenchRow> rows;
   for (const std::string& receive : options.receive) {
-    for (int lanes : options.publish_lanes) {
-      for (LcmBenchRow& row : RunWithLanes(options, policy, lanes, receive)) rows.push_back(std::move(row));
+    for (const std::string& send : options.send) {
+      for (int lanes : options.publish_lanes) {
+        if (send == "direct" && lanes != 1) continue;  // direct sends on one socket
+        for (LcmBenchRow& row : RunWithLanes(options, policy, lanes, receive, send)) rows.push_back(std::move(row));
+      }
     }
   }
   return rows;
@@ -238,10 +248,11 @@ std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options) {
 namespace {
 
 std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Policy& policy, int lanes,
-                                      const std::string& receive) {
+                                      const std::string& receive, const std::string& send) {
   PolicyNodeConfig node_config;
   node_config.lcm.url = options.url;
   node_config.lcm.receive = receive;
+  node_config.lcm.send = send;
   node_config.lcm.queue_capacity = 4096;
   node_config.lcm.publish_lanes = lanes;
   node_config.lcm.publish_url = options.chunk_url;
@@ -261,6 +272,7 @@ std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Poli
     if (!options.chunk_url.empty()) client_lcm.publish_url = service_transport.url();
     client_lcm.queue_capacity = 4096;
     client_lcm.receive = receive;
+    client_lcm.send = send;
     Transport transport(client_lcm);
     std::map<std::string, BenchClient*> by_id;
     std::vector<Sample> samples;
@@ -310,7 +322,10 @@ std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Poli
         clients[static_cast<size_t>(i)].index = i;
         by_id[clients[static_cast<size_t>(i)].id] = &clients[static_cast<size_t>(i)];
       }
+      // Reserved whole: growing it inside the chunk handler copied every sample so far at
+      // rounds 32, 64 and 128, and those were the slowest rounds of a run.
       samples.clear();
+      samples.reserve(static_cast<size_t>(n) * static_cast<size_t>(options.decisions));
       Clock::time_point timed_start{};
       const auto timeout = std::chrono::milliseconds(options.chunk_timeout_ms);
       for (int round = 0; round < options.warmup + options.decisions; ++round) {
@@ -318,7 +333,11 @@ std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Poli
           timing = true;
           timed_start = Clock::now();
         }
-        // Every client asks at once, then each waits for its chunk.
+        // Every client asks at once, then each waits for its chunk. One publish per client,
+        // as from separate robots, in both send modes (sent from one thread, the first waits
+        // at the service for the last: the queue). (Batching the round's observations into
+        // one sendmmsg was tried: it split about one round in a hundred, the first
+        // observation served alone and the rest a millisecond or more later.)
         for (BenchClient& c : clients) {
           c.sent = Clock::now();
           c.waiting = true;
@@ -350,10 +369,11 @@ std::vector<LcmBenchRow> RunWithLanes(const LcmBenchOptions& options, const Poli
       }
       timing = false;
       const double wall = std::chrono::duration<double>(Clock::now() - timed_start).count();
-      if (!options.samples_path.empty()) WriteSamples(options.samples_path, n, receive, lanes, options.chunk_url, samples);
+      if (!options.samples_path.empty()) WriteSamples(options.samples_path, n, receive, send, lanes, options.chunk_url, samples);
       rows.push_back(Summarize(n, samples, wall));
       rows.back().publish_lanes = service_transport.publish_lanes();
       rows.back().receive = receive;
+      rows.back().send = send;
       rows.back().chunk_url = options.chunk_url;
     }
   } catch (...) {
@@ -434,10 +454,10 @@ void PrintLcmBench(const SyscallCost& cost, const std::vector<LcmBenchRow>& rows
       out << fmt::format("{:>3} clients: obs->chunk median {:>8.1f} us, p99 {:>8.1f} us; compute {:>8.1f} us; "
                          "overhead median {:>7.1f} us, p99 {:>7.1f} us; {:>7.1f} chunks/s; "
                          "{:.1f} decisions per batch ({}..{}, {:.0f}% whole rounds); {} publish lane(s); "
-                         "receive {}{}\n",
+                         "receive {}, send {}{}\n",
                          r.clients, r.median_us, r.p99_us, r.compute_median_us, r.overhead_median_us,
                          r.overhead_p99_us, r.chunks_per_s, r.batch_mean, r.batch_min, r.batch_max,
-                         100 * r.whole_rounds, r.publish_lanes, r.receive,
+                         100 * r.whole_rounds, r.publish_lanes, r.receive, r.send,
                          r.chunk_url.empty() ? "" : "; chunks on " + r.chunk_url);
     }
   }

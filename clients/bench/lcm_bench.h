@@ -34,6 +34,10 @@ struct LcmBenchOptions {
   /// The lcm.receive of the service and the clients ("lcm", "direct"), each measured in
   /// turn (every lane setting and client count).
   std::vector<std::string> receive = {"lcm", "direct"};
+  /// The lcm.send of the service and the clients ("lcm", "direct"), each measured in turn
+  /// with every receive mode; "direct" with one publish lane only (other lane settings
+  /// are measured with "lcm").
+  std::vector<std::string> send = {"lcm", "direct"};
   /// Where the service sends and the clients listen, when not `url` (udpm://, another
   /// group or port): the service's lcm.publish_url. Empty: one URL for both directions.
   std::string chunk_url;
@@ -45,7 +49,7 @@ struct LcmBenchOptions {
   int drop_every = 0;
   /// If set, this file is emptied when the command starts and every timed request is
   /// written to it as a JSON line (client count,
-  /// receive mode, lanes, chunk URL, round, client, end_to_end_us, compute_us, queue_us,
+  /// receive and send modes, lanes, chunk URL, round, client, end_to_end_us, compute_us, queue_us,
   /// to_service_send_wait_us, to_client_us, batch), to look at the tail.
   std::string samples_path;
 };
@@ -75,6 +79,7 @@ struct LcmBenchRow {
   double load1 = 0;          ///< the 1-minute load average when the count finished
   int publish_lanes = 1;     ///< the service's LCM send lanes (lcm.publish_lanes)
   std::string receive = "lcm";  ///< lcm.receive of both sides
+  std::string send = "lcm";     ///< lcm.send of both sides
   std::string chunk_url;     ///< the service's lcm.publish_url (empty: the url)
   /// One JSON line: bench "lcm", every field above and the url.
   std::string ToJson(const std::string& url) const;

@@ -115,6 +115,12 @@ int main(int argc, char** argv) {
                   "the handling thread reads the socket), each measured in turn")
       ->check(CLI::IsMember({"lcm", "direct"}))
       ->capture_default_str();
+  lcm->add_option("--send", lcm_options.send,
+                  "lcm.send of the service and the clients (lcm: LCM's sendmsg per message; direct: "
+                  "a batch's chunks in one sendmmsg; one publish lane only), each measured in turn "
+                  "with every receive mode")
+      ->check(CLI::IsMember({"lcm", "direct"}))
+      ->capture_default_str();
   lcm->add_option("--samples", lcm_options.samples_path,
                   "append every timed request to this file, one JSON line each (to look at the tail)");
   lcm->add_option("--chunk-url", lcm_options.chunk_url,

@@ -78,6 +78,13 @@ bool PublishMessage(Transport& transport, const std::string& channel, const Plai
   return transport.Publish(channel, ToMessage(message));
 }
 
+/// Translates and encodes `message` for Transport::PublishBatch; throws like
+/// PublishMessage.
+template <typename Plain>
+OutgoingMessage EncodeMessage(const std::string& channel, const Plain& message) {
+  return Transport::Encode(channel, ToMessage(message));
+}
+
 /// Called with the reason when a message decodes but is inconsistent.
 using InvalidMessageHandler = std::function<void(const std::string& reason, const MessageInfo&)>;
 

@@ -50,6 +50,12 @@ struct LcmConfig {
   /// queue, and datagrams that arrive while it is full are lost). Same wire format, the
   /// same checks either way; direct refuses URL options LCM would warn about and ignore.
   std::string receive = "lcm";
+  /// How messages are sent: "lcm" (the default: each through LCM's own locked sendmsg)
+  /// or "direct" (udpm:// only: from a socket of the transport's own, and a batch of
+  /// messages, such as a service's chunks after one batch of decisions, in one sendmmsg
+  /// per 64; needs publish_lanes 1). The same datagrams either way (LCM's short
+  /// messages; a message too large for one datagram still goes through LCM, fragmented).
+  std::string send = "lcm";
 
   /// Lists the fields for config loading (common/config/config.h).
   template <typename Archive>
@@ -62,6 +68,7 @@ struct LcmConfig {
     a.Field("publish_lanes", publish_lanes, InRange(1, 16));
     a.Field("publish_url", publish_url);
     a.Field("receive", receive, OneOf({"lcm", "direct"}));
+    a.Field("send", send, OneOf({"lcm", "direct"}));
   }
 };
 

@@ -1,6 +1,7 @@
 #include "common/transport/transport.h"
 
 #include "common/transport/udpm_receiver.h"
+#include "common/transport/udpm_sender.h"
 
 #include <poll.h>
 #include <regex.h>
@@ -170,6 +171,23 @@ class LcmSession {
       lanes_.push_back(extra_lanes_.back().get());
     }
     publish_url_ = send_url;
+    if (config.send == "direct") {
+      if (!udpm) {
+        throw TransportError(fmt::format("lcm.send 'direct' writes a udpm:// socket; '{}' is not udpm "
+                                         "(use lcm.send 'lcm')",
+                                         url_));
+      }
+      if (lanes != 1) {
+        throw TransportError(fmt::format("lcm.send 'direct' sends on one socket of its own, in batches; "
+                                         "lcm.publish_lanes must be 1 with it, not {}",
+                                         lanes));
+      }
+      try {
+        direct_send_ = std::make_unique<UdpmSender>(send_url);
+      } catch (const std::exception& e) {
+        throw TransportError(e.what());
+      }
+    }
   }
 
   ~LcmSession() {
@@ -202,6 +220,74 @@ class LcmSession {
       data = sealed.data();
       size = sealed.size();
     }
+    if (direct_send_ && UdpmSender::FitsOneDatagram(channel, size)) {
+      const UdpmOutgoing m{&channel, static_cast<const uint8_t*>(data), size};
+      return SendDirect(&m, 1) == 1;
+    }
+    return SendOnLane(channel, data, size);
+  }
+
+  int PublishBatch(const OutgoingMessage* messages, size_t n) {
+    if (!direct_send_) {
+      int sent = 0;
+      for (size_t i = 0; i < n; ++i) {
+        sent += Publish(messages[i].channel, messages[i].bytes.data(), messages[i].bytes.size()) ? 1 : 0;
+      }
+      return sent;
+    }
+    thread_local std::vector<std::vector<uint8_t>> sealed;
+    if (sealer_) {
+      if (sealed.size() < n) sealed.resize(n);
+      const int64_t now = NowUtime();
+      for (size_t i = 0; i < n; ++i) {
+        sealer_->Seal(messages[i].channel, messages[i].bytes.data(), messages[i].bytes.size(), now, sealed[i]);
+      }
+    }
+    // Runs of messages that fit one datagram go out in one system call each; a larger
+    // message goes through LCM (fragmented) in its place in the order.
+    thread_local std::vector<UdpmOutgoing> run;
+    run.clear();
+    int sent = 0;
+    const auto flush = [&] {
+      if (!run.empty()) sent += static_cast<int>(SendDirect(run.data(), run.size()));
+      run.clear();
+    };
+    for (size_t i = 0; i < n; ++i) {
+      const uint8_t* data = sealer_ ? sealed[i].data() : messages[i].bytes.data();
+      const size_t size = sealer_ ? sealed[i].size() : messages[i].bytes.size();
+      if (UdpmSender::FitsOneDatagram(messages[i].channel, size)) {
+        run.push_back({&messages[i].channel, data, size});
+      } else {
+        flush();
+        sent += SendOnLane(messages[i].channel, data, size) ? 1 : 0;
+      }
+    }
+    flush();
+    return sent;
+  }
+
+  bool sends_direct() const { return direct_send_ != nullptr; }
+
+ private:
+  /// Sends through direct_send_ (held under its mutex); counts refusals as publish errors,
+  /// logged once per reason.
+  size_t SendDirect(const UdpmOutgoing* messages, size_t n) {
+    std::lock_guard<std::mutex> lock(direct_send_mutex_);
+    const size_t sent = direct_send_->Send(messages, n);
+    lane_sends_[0] += static_cast<int64_t>(n);
+    if (sent < n) {
+      publish_errors_ += static_cast<int64_t>(n - sent);
+      if (direct_send_->last_error() != last_send_error_) {
+        last_send_error_ = direct_send_->last_error();
+        spdlog::warn("lcm send on '{}' refused {} of {} messages: {}", publish_url_, n - sent, n,
+                     last_send_error_);
+      }
+    }
+    return sent;
+  }
+
+  /// Sends through an LCM connection.
+  bool SendOnLane(const std::string& channel, const void* data, size_t size) {
     // The first free lane; if every lane is sending, wait for the first.
     for (size_t i = 0; i < lanes_.size(); ++i) {
       std::unique_lock<std::mutex> lock(lane_mutex_[i], std::try_to_lock);
@@ -210,6 +296,8 @@ class LcmSession {
     std::lock_guard<std::mutex> lock(lane_mutex_[0]);
     return Send(0, channel, data, size);
   }
+
+ public:
 
   std::vector<int64_t> lane_sends() const {
     std::vector<int64_t> out;
@@ -477,6 +565,9 @@ class LcmSession {
   int queue_capacity_;
   lcm::LCM lcm_;
   std::unique_ptr<UdpmReceiver> direct_;  // receive "direct" only
+  std::unique_ptr<UdpmSender> direct_send_;  // send "direct" only
+  std::mutex direct_send_mutex_;             // held while direct_send_ sends
+  std::string last_send_error_;              // the last reason logged (under direct_send_mutex_)
   std::unordered_map<std::string, std::vector<Entry*>> match_cache_;  // direct: channel -> subscriptions
   bool handling_ = false;                           // inside Handle (re-entry is refused)
   std::vector<std::unique_ptr<Entry>> unsubscribed_;  // removed by handlers, freed after Handle
@@ -516,6 +607,12 @@ const std::string& Transport::publish_url() const { return session_->publish_url
 bool Transport::PublishRaw(const std::string& channel, const void* data, size_t size) {
   return session_->Publish(channel, data, size);
 }
+
+int Transport::PublishBatch(const std::vector<OutgoingMessage>& messages) {
+  return session_->PublishBatch(messages.data(), messages.size());
+}
+
+bool Transport::sends_direct() const { return session_->sends_direct(); }
 
 SubscriptionId Transport::SubscribeRaw(const std::string& channel, RawHandler handler,
                                        const SubscribeOptions& options) {

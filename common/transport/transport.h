@@ -84,6 +84,12 @@ struct SubscribeOptions {
   bool regex = false;
 };
 
+/// One encoded message to publish: its channel and bytes (Transport::Encode). Plain data.
+struct OutgoingMessage {
+  std::string channel;
+  std::vector<uint8_t> bytes;
+};
+
 /// Identifies a subscription of one Transport.
 using SubscriptionId = int;
 
@@ -114,8 +120,8 @@ class DecodeErrorLog {
 
 /// One LCM connection with typed publish/subscribe.
 ///
-/// Thread-safety: Publish may be called from any thread, also while another thread is in
-/// Handle; with LcmConfig::publish_lanes > 1 (udpm://) that many publish at once.
+/// Thread-safety: Publish and PublishBatch may be called from any thread, also while
+/// another thread is in Handle; with LcmConfig::publish_lanes > 1 (udpm://) that many publish at once.
 /// Subscribe, Unsubscribe, Handle and stats are for one thread (the handling thread);
 /// handlers run on it, inside Handle.
 class Transport {
@@ -139,15 +145,29 @@ class Transport {
   /// says (see WireSizeProblem): nothing is encoded or sent then.
   template <typename Msg>
   bool Publish(const std::string& channel, const Msg& msg) {
+    const OutgoingMessage m = Encode(channel, msg);
+    return PublishRaw(m.channel, m.bytes.data(), m.bytes.size());
+  }
+
+  /// Encodes `msg` for `channel`, for PublishBatch; throws like Publish. Thread-safe.
+  template <typename Msg>
+  static OutgoingMessage Encode(const std::string& channel, const Msg& msg) {
     const std::string problem = WireSizeProblem(msg);
     SGAD_THROW_UNLESS(problem.empty(), "cannot publish on " + channel + ": " + problem);
     const int size = msg.getEncodedSize();
-    std::vector<uint8_t> buffer(static_cast<size_t>(size));
-    if (msg.encode(buffer.data(), 0, size) != size) {
+    OutgoingMessage m{channel, std::vector<uint8_t>(static_cast<size_t>(size))};
+    if (msg.encode(m.bytes.data(), 0, size) != size) {
       throw std::logic_error("lcm encode failed for channel " + channel);
     }
-    return PublishRaw(channel, buffer.data(), buffer.size());
+    return m;
   }
+
+  /// Publishes encoded messages in order, as PublishRaw would one by one; with
+  /// LcmConfig::send "direct", those that fit one datagram go out in one system call per
+  /// up to 64. Returns how many were sent (the others count as publish errors).
+  int PublishBatch(const std::vector<OutgoingMessage>& messages);
+  /// True with LcmConfig::send "direct".
+  bool sends_direct() const;
 
   /// Subscribes `handler` to messages of type Msg on `channel`. Bytes that are not exactly
   /// one Msg never reach the handler: they are checked against Msg's wire schema before

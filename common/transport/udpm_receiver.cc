@@ -87,7 +87,9 @@ UdpmAddress ParseUdpmUrl(const std::string& url) {
     const std::string key = option.substr(0, eq);
     const std::string value = eq == std::string::npos ? "" : option.substr(eq + 1);
     if (key == "ttl") {
-      if (ParseCount(value, 255) < 0) BadUrl(url, fmt::format("ttl '{}' is not in 0..255", value));
+      const long ttl = ParseCount(value, 255);
+      if (ttl < 0) BadUrl(url, fmt::format("ttl '{}' is not in 0..255", value));
+      out.ttl = static_cast<int>(ttl);
     } else if (key == "recv_buf_size") {
       const long v = ParseCount(value, 1L << 30);
       if (v < 0) BadUrl(url, fmt::format("recv_buf_size '{}' is not a byte count", value));

@@ -7,7 +7,7 @@
 // with one poll and one recvmmsg per burst of datagrams and dispatches them where they
 // are read. The wire format is LCM's (short messages "LC02", fragments "LC03"), so a
 // direct receiver hears any LCM sender, and LCM receivers hear whatever it is sent with.
-// Sending stays with LCM.
+// Sending: udpm_sender.h.
 //
 // Every datagram is hostile until it parses: lengths are checked before they are used,
 // a message may be at most kUdpmMaxMessageBytes, and the fragments being put together are
@@ -42,6 +42,7 @@ constexpr size_t kUdpmMaxChannel = 63;
 struct UdpmAddress {
   in_addr group{};       ///< multicast group (network byte order inside)
   uint16_t port = 7667;  ///< host byte order
+  int ttl = 0;            ///< multicast time to live (0: the datagrams never leave the host)
   int recv_buf_size = 0;  ///< SO_RCVBUF to ask for, bytes; 0: the kernel's default
 };
 

@@ -31,7 +31,7 @@ def main(argv):
         for n, line in enumerate(f, 1):
             try:
                 s = json.loads(line)
-                key = (s["clients"], s["receive"], s["publish_lanes"], s["chunk_url"])
+                key = (s["clients"], s["receive"], s["publish_lanes"], s["chunk_url"], s.get("send", "lcm"))
                 groups[key].append(s)
             except (ValueError, KeyError) as e:
                 sys.exit(f"lcm_tail.py: {args.samples}:{n}: not a sample line ({e})")
@@ -43,7 +43,7 @@ def main(argv):
         worst = sorted(rounds, key=lambda r: -max(overhead(s) for s in rounds[r]))
         rest = [overhead(s) for r in worst[1:] for s in rounds[r]]
         out = {
-            "clients": key[0], "receive": key[1], "publish_lanes": key[2], "chunk_url": key[3],
+            "clients": key[0], "receive": key[1], "send": key[4], "publish_lanes": key[2], "chunk_url": key[3],
             "requests": len(samples), "rounds": len(rounds),
             "overhead_median_us": round(quantile([overhead(s) for s in samples], 0.5), 1),
             "overhead_p99_us": round(quantile([overhead(s) for s in samples], 0.99), 1),

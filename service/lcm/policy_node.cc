@@ -66,7 +66,10 @@ void PolicyNode::Accept(const ObservationInput& in, const std::string& channel_c
   if (r == Rejection::kDuplicate) {
     // A retransmission (the sim did not get our answer): answer it again, unchanged.
     if (const ChunkOutput* answer = server_.LastAnswer(in.client_id, in.seq)) {
-      if (!Publish(*answer, chunk_seq_++)) server_.CountError();
+      if (!PublishMessage(transport_, config_.channels.action_prefix + answer->client_id,
+                          ChunkMessage(*answer, chunk_seq_++))) {
+        server_.CountError();
+      }
     }
   } else if (r == Rejection::kBadActionHorizon) {
     LogOnce(in.client_id, fmt::format("{}: {} is not in 1..{} (H - To + 1 of the policy)",
@@ -77,7 +80,7 @@ void PolicyNode::Accept(const ObservationInput& in, const std::string& channel_c
   }
 }
 
-bool PolicyNode::Publish(const ChunkOutput& o, int64_t seq) const {
+ActionChunk PolicyNode::ChunkMessage(const ChunkOutput& o, int64_t seq) const {
   ActionChunk m;
   m.utime = NowUtime();
   m.seq = seq;
@@ -111,17 +114,32 @@ bool PolicyNode::Publish(const ChunkOutput& o, int64_t seq) const {
   m.compute_us = o.compute_us;
   m.queue_us = o.queue_us;
   m.batch_size = o.batch_size;
-  return PublishMessage(transport_, config_.channels.action_prefix + o.client_id, m);
+  return m;
 }
 
 int PolicyNode::PublishBatch(const std::vector<ChunkOutput>& outputs) {
   const int n = static_cast<int>(outputs.size());
   const int64_t first_seq = chunk_seq_;
   chunk_seq_ += n;
+  const auto channel = [&](int i) {
+    return config_.channels.action_prefix + outputs[static_cast<size_t>(i)].client_id;
+  };
+  if (transport_.sends_direct()) {
+    std::vector<OutgoingMessage> messages;
+    messages.reserve(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      messages.push_back(
+          EncodeMessage(channel(i), ChunkMessage(outputs[static_cast<size_t>(i)], first_seq + i)));
+    }
+    const int published = transport_.PublishBatch(messages);
+    for (int i = published; i < n; ++i) server_.CountError();
+    return published;
+  }
   std::vector<char> sent(static_cast<size_t>(n), 0);
   const auto publish_run = [&](int begin, int end) {
     for (int i = begin; i < end; ++i) {
-      sent[static_cast<size_t>(i)] = Publish(outputs[static_cast<size_t>(i)], first_seq + i);
+      sent[static_cast<size_t>(i)] =
+          PublishMessage(transport_, channel(i), ChunkMessage(outputs[static_cast<size_t>(i)], first_seq + i));
     }
   };
   const int shares = publish_pool_ ? std::min(publish_pool_->size(), n) : 1;

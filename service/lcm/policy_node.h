@@ -56,11 +56,13 @@ class PolicyNode {
   void LogOnce(const std::string& client, const std::string& reason);
 
   void PublishConfig();
-  /// Publishes one chunk as message `seq`; false if LCM refused it (the caller counts it).
-  /// Reads only const state, so chunks of one batch are published from several threads.
-  bool Publish(const ChunkOutput& o, int64_t seq) const;
-  /// Publishes a batch's chunks, split in contiguous runs over the publish pool's threads
-  /// when lcm.publish_lanes > 1; counts refusals. Returns the number published.
+  /// The chunk message of `o` as message `seq`. Reads only const state (several threads
+  /// build the chunks of one batch).
+  ActionChunk ChunkMessage(const ChunkOutput& o, int64_t seq) const;
+  /// Publishes a batch's chunks: with lcm.send "direct", encoded and sent together
+  /// (Transport::PublishBatch); else one by one, split in contiguous runs over the publish
+  /// pool's threads when lcm.publish_lanes > 1. Counts refusals; returns the number
+  /// published.
   int PublishBatch(const std::vector<ChunkOutput>& outputs);
 
   PolicyNodeConfig config_;

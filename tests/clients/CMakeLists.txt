@@ -95,19 +95,25 @@ add_test(NAME "bench: lcm fails on a lost chunk instead of printing a result"
                  --test-drop-every 7 --chunk-timeout-ms 300)
 set_tests_properties("bench: lcm fails on a lost chunk instead of printing a result" PROPERTIES LABELS netns
   FAIL_REGULAR_EXPRESSION "\"bench\":\"lcm\"")
-# Both receive modes are measured by default, LCM's receive thread first; a chunk lost
-# with direct receive fails the command as well.
-add_test(NAME "bench: lcm measures both receive modes"
-         COMMAND ${_expect_output} "\"clients\":8,.*\"receive\":\"lcm\".*\n.*\"clients\":8,.*\"to_client_median_us\".*\"receive\":\"direct\""
+# Both receive modes and both send modes are measured by default, LCM's own first; a
+# chunk lost with direct receive or direct send fails the command as well.
+add_test(NAME "bench: lcm measures both receive modes and both send modes"
+         COMMAND ${_expect_output} "\"clients\":8,[^\n]*\"receive\":\"lcm\",\"send\":\"lcm\"[^\n]*\n[^\n]*\"clients\":8,[^\n]*\"receive\":\"lcm\",\"send\":\"direct\"[^\n]*\n[^\n]*\"clients\":8,[^\n]*\"to_client_median_us\"[^\n]*\"receive\":\"direct\",\"send\":\"lcm\"[^\n]*\n[^\n]*\"clients\":8,[^\n]*\"receive\":\"direct\",\"send\":\"direct\""
                  ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --clients 8 --decisions 4)
-set_tests_properties("bench: lcm measures both receive modes" PROPERTIES LABELS netns)
+set_tests_properties("bench: lcm measures both receive modes and both send modes" PROPERTIES LABELS netns)
+add_test(NAME "bench: lcm with direct send fails on a lost chunk"
+         COMMAND ${_expect} "chunks lost or later than 300 ms with 8 clients"
+                 ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --clients 8 --decisions 4 --send direct
+                 --test-drop-every 7 --chunk-timeout-ms 300)
+set_tests_properties("bench: lcm with direct send fails on a lost chunk" PROPERTIES LABELS netns
+  FAIL_REGULAR_EXPRESSION "\"bench\":\"lcm\"")
 add_test(NAME "bench: lcm with direct receive fails on a lost chunk"
          COMMAND ${_expect} "chunks lost or later than 300 ms with 8 clients"
                  ${PROJECT_BINARY_DIR}/bin/sgad-bench lcm --json --clients 8 --decisions 4 --receive direct
                  --test-drop-every 7 --chunk-timeout-ms 300)
 set_tests_properties("bench: lcm with direct receive fails on a lost chunk" PROPERTIES LABELS netns
   FAIL_REGULAR_EXPRESSION "\"bench\":\"lcm\"")
-# --samples writes one line per timed request (1 client, 3 rounds, both modes: 6), and an
+# --samples writes one line per timed request (1 client, 3 rounds, four pairs of modes: 12), and an
 # unwritable file fails before anything is measured.
 add_test(NAME "bench: lcm --samples writes every timed request"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lcm_samples_test.sh ${PROJECT_BINARY_DIR}/bin/sgad-bench

@@ -48,18 +48,21 @@ int CountLines(const std::string& text, const std::string& needle) {
 }  // namespace
 
 TEST_CASE("policy and simulator processes run lockstep episodes over udpm", "[netns]") {
-  // Both receive modes (lcm.receive): LCM's receive thread, and the handling thread reading
-  // the socket itself.
+  // Both receive modes (lcm.receive: LCM's receive thread, and the handling thread reading
+  // the socket itself), each with both send modes (lcm.send: LCM's sendmsg per message,
+  // and the service's chunks of a batch in one sendmmsg).
   const std::string receive = GENERATE(std::string("lcm"), std::string("direct"));
-  INFO("lcm.receive " << receive);
+  const std::string send = GENERATE(std::string("lcm"), std::string("direct"));
+  INFO("lcm.receive " << receive << ", lcm.send " << send);
   const std::string ckpt = WriteCheckpoint();
   NetLab lab;
   lab.AddHost("host");
   lab.Spawn("host", {kBinDir + "sgad-policy", "--checkpoint", ckpt, "--set", kUrl, "--set",
-                     "lcm.receive=" + receive});
+                     "lcm.receive=" + receive, "--set", "lcm.send=" + send});
   std::string out;
   const int rc = lab.Run("host", {kBinDir + "sgad-sim", "--set", kUrl, "--set", "lcm.receive=" + receive,
-                                  "--set", "episodes=3", "--set", "task_config.horizon=20", "--set", "seed=11"},
+                                  "--set", "lcm.send=" + send, "--set", "episodes=3", "--set",
+                                  "task_config.horizon=20", "--set", "seed=11"},
                          &out);
   std::remove(ckpt.c_str());
   INFO(out);

@@ -4,3 +4,4 @@ sgad_add_catch_test(event_log_test SOURCES event_log_test.cc LIBS sgad_transport
 sgad_add_catch_test(wire_check_test SOURCES wire_check_test.cc LIBS sgad_transport sgad_lcmtypes)
 sgad_add_catch_test(auth_test SOURCES auth_test.cc LIBS sgad_transport sgad_lcmtypes lcm::lcm)
 sgad_add_catch_test(udpm_receiver_test SOURCES udpm_receiver_test.cc LIBS sgad_transport)
+sgad_add_catch_test(udpm_sender_test SOURCES udpm_sender_test.cc LIBS sgad_transport)

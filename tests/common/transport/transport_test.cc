@@ -9,6 +9,7 @@
 #include <catch2/catch.hpp>
 
 #include "sgad/ping_t.hpp"
+#include "tests/support/temp_path.h"
 
 namespace sgad {
 namespace {
@@ -352,6 +353,96 @@ TEST_CASE("direct receive hears LCM's senders, fragmented messages and patterns,
   CHECK(refused);
 }
 
+// Hidden (multicast); run by the netns integration test.
+TEST_CASE("direct send: a batch reaches LCM's and direct receivers in order, large messages through LCM",
+          "[.udpm]") {
+  const char* url = std::getenv("LCM_DEFAULT_URL");
+  REQUIRE(url != nullptr);
+  LcmConfig send_config;
+  send_config.send = "direct";
+  Transport sender(send_config);
+  REQUIRE(sender.sends_direct());
+  LcmConfig direct_config;
+  direct_config.receive = "direct";
+  Transport lcm_side(LcmConfig{}), direct(direct_config);
+  std::vector<int64_t> by_lcm, by_direct;
+  lcm_side.Subscribe<sgad::ping_t>(
+      "SGAD_DSEND", [&](const sgad::ping_t& m, const MessageInfo&) { by_lcm.push_back(m.seq); },
+      SubscribeOptions{4096, false});
+  direct.Subscribe<sgad::ping_t>("SGAD_DSEND",
+                                 [&](const sgad::ping_t& m, const MessageInfo&) { by_direct.push_back(m.seq); });
+  const auto collect = [&](size_t want) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while ((by_lcm.size() < want || by_direct.size() < want) && std::chrono::steady_clock::now() < until) {
+      lcm_side.Handle(std::chrono::milliseconds(1));
+      direct.Handle(std::chrono::milliseconds(1), 64);
+    }
+  };
+  // 70 small messages: two system calls (64 and 6), read in the order sent. The direct
+  // receiver's socket buffer (the kernel's default) holds them all until it reads.
+  std::vector<OutgoingMessage> batch;
+  for (int i = 0; i < 70; ++i) batch.push_back(Transport::Encode("SGAD_DSEND", MakePing(i)));
+  REQUIRE(sender.PublishBatch(batch) == 70);
+  collect(70);
+  std::vector<int64_t> expected(70);
+  for (int i = 0; i < 70; ++i) expected[static_cast<size_t>(i)] = i;
+  CHECK(by_lcm == expected);
+  CHECK(by_direct == expected);
+  // One message larger than a datagram, between two small ones: it goes through LCM's
+  // fragments (another socket, so only the set is certain), the others directly.
+  by_lcm.clear();
+  by_direct.clear();
+  batch.clear();
+  batch.push_back(Transport::Encode("SGAD_DSEND", MakePing(100)));
+  sgad::ping_t large = MakePing(101);
+  large.payload_size = 65536;
+  large.payload.assign(65536, 7);
+  batch.push_back(Transport::Encode("SGAD_DSEND", large));
+  REQUIRE_FALSE(batch.back().bytes.size() < 65499);
+  batch.push_back(Transport::Encode("SGAD_DSEND", MakePing(102)));
+  REQUIRE(sender.PublishBatch(batch) == 3);
+  collect(3);
+  CHECK(std::set<int64_t>(by_lcm.begin(), by_lcm.end()) == std::set<int64_t>{100, 101, 102});
+  CHECK(std::set<int64_t>(by_direct.begin(), by_direct.end()) == std::set<int64_t>{100, 101, 102});
+  // A single Publish goes directly too; every send counts on the one lane.
+  REQUIRE(sender.Publish("SGAD_DSEND", MakePing(200)));
+  collect(4);
+  CHECK(by_direct.back() == 200);
+  CHECK(sender.lane_sends() == std::vector<int64_t>{74});
+  CHECK(sender.publish_errors() == 0);
+  CHECK(direct.stats(1).decode_errors == 0);
+  // Direct send sends on one socket: more publish lanes are refused, naming both settings.
+  send_config.publish_lanes = 2;
+  CHECK_THROWS_WITH(Transport(send_config), Catch::Contains("lcm.send 'direct'") &&
+                                                Catch::Contains("publish_lanes must be 1"));
+}
+
+TEST_CASE("direct send with a key: every message of a batch carries its own trailer", "[.udpm]") {
+  const std::string key_path = testing::TestTempPath("transport_test", "direct.key").string();
+  std::remove(key_path.c_str());
+  WriteAuthKeyFile(key_path, false);
+  LcmConfig send_config;
+  send_config.send = "direct";
+  send_config.key_file = key_path;
+  Transport sender(send_config);
+  LcmConfig receive_config;
+  receive_config.receive = "direct";
+  receive_config.key_file = key_path;
+  Transport receiver(receive_config);
+  std::vector<int64_t> got;
+  const SubscriptionId id = receiver.Subscribe<sgad::ping_t>(
+      "SGAD_DSEND_KEY", [&](const sgad::ping_t& m, const MessageInfo&) { got.push_back(m.seq); });
+  std::vector<OutgoingMessage> batch;
+  for (int i = 0; i < 10; ++i) batch.push_back(Transport::Encode("SGAD_DSEND_KEY", MakePing(i)));
+  REQUIRE(sender.PublishBatch(batch) == 10);
+  REQUIRE(sender.PublishBatch(batch) == 10);  // the same bytes again: sealed anew, not replays
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (got.size() < 20 && std::chrono::steady_clock::now() < until) receiver.Handle(std::chrono::milliseconds(5));
+  REQUIRE(got.size() == 20);
+  for (int i = 0; i < 20; ++i) CHECK(got[static_cast<size_t>(i)] == i % 10);
+  CHECK(receiver.stats(id).auth.total() == 0);
+}
+
 TEST_CASE("a handler may unsubscribe itself and others, which are not called again", "[transport]") {
   Transport t(Memq());
   int first = 0, second = 0, third = 0;
@@ -378,6 +469,32 @@ TEST_CASE("direct receive reads udpm only, and the mode is validated", "[transpo
                                            Catch::Contains("memq://"));
   config.receive = "thread";
   CHECK_THROWS_WITH(ValidateConfig(config), Catch::Contains("receive") && Catch::Contains("direct"));
+}
+
+TEST_CASE("direct send writes udpm only, and the mode is validated", "[transport]") {
+  LcmConfig config = Memq();
+  config.send = "direct";
+  CHECK_THROWS_WITH(Transport(config), Catch::Contains("lcm.send 'direct' writes a udpm:// socket") &&
+                                           Catch::Contains("memq://"));
+  config.send = "batch";
+  CHECK_THROWS_WITH(ValidateConfig(config), Catch::Contains("send") && Catch::Contains("direct"));
+}
+
+TEST_CASE("a batch over memq is published one by one, in order, with the errors counted", "[transport]") {
+  Transport t(Memq());
+  std::vector<int64_t> got;
+  t.Subscribe<sgad::ping_t>("SGAD_BATCH", [&](const sgad::ping_t& m, const MessageInfo&) { got.push_back(m.seq); });
+  CHECK_FALSE(t.sends_direct());
+  std::vector<OutgoingMessage> batch;
+  for (int i = 0; i < 5; ++i) batch.push_back(Transport::Encode("SGAD_BATCH", MakePing(i)));
+  CHECK(t.PublishBatch(batch) == 5);
+  CHECK(t.PublishBatch({}) == 0);
+  t.Handle(std::chrono::milliseconds(0));
+  CHECK(got == std::vector<int64_t>{0, 1, 2, 3, 4});
+  CHECK(t.publish_errors() == 0);
+  sgad::ping_t bad = MakePing(9);
+  bad.payload_size = 4;  // says 4, holds 3
+  CHECK_THROWS_WITH(Transport::Encode("SGAD_BATCH", bad), Catch::Contains("cannot publish on SGAD_BATCH"));
 }
 
 TEST_CASE("publish_url needs udpm on both URLs and another port", "[transport]") {

@@ -279,8 +279,10 @@ TEST_CASE("udpm URLs parse as LCM reads them, and bad ones are named", "[udpm]")
   CHECK(ntohl(a.group.s_addr) == 0xefff4c43u);
   CHECK(a.port == 7667);
   CHECK(a.recv_buf_size == 0);
+  CHECK(a.ttl == 0);
   const UdpmAddress b = ParseUdpmUrl("udpm://239.1.2.3:9000?ttl=1&recv_buf_size=2097152");
   CHECK(b.port == 9000);
+  CHECK(b.ttl == 1);
   CHECK(b.recv_buf_size == 2097152);
   CHECK(ParseUdpmUrl("udpm://").port == 7667);  // LCM's default group and port
   CHECK_THROWS_WITH(ParseUdpmUrl("memq://"), Catch::Contains("not a udpm:// URL"));
