@@ -7,7 +7,8 @@
 # half-width, success rate and its 95% Wilson interval); results also go to
 # BUILD_DIR/measure_models/<model>_<strong|weak>/.
 # Usage: sudo scripts/measure_models.sh [--task MODEL]... [--build DIR] [--only strong|weak] [--models DIR]
-#   MODEL as scripts/train_models.sh takes it (default: every model with a rollout config;
+#   MODEL as scripts/train_models.sh takes it (default: every model with a rollout config
+#   and a strong checkpoint; a config without one is listed as skipped;
 #   a flow head such as pusht_flow is <base>_flow.h5 on <base>'s config, strong only);
 #   --models: where the checkpoints are (default models/, e.g. train_models.sh --out DIR).
 set -euo pipefail
@@ -20,13 +21,20 @@ while (($#)); do
     --build) build="$2"; shift 2 ;;
     --only) variants=("$2"); shift 2 ;;
     --models) models="$2"; shift 2 ;;
-    -h|--help) sed -n '9,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '9,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "measure_models.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
 todo=()
 if ((${#selected[@]} == 0)); then
-  for f in "$root"/configs/rollout/*_static.yaml; do todo+=("$(basename "$f" _static.yaml)"); done
+  for f in "$root"/configs/rollout/*_static.yaml; do
+    m="$(basename "$f" _static.yaml)"
+    if [[ -f "$root/$models/${m}_strong.h5" || -f "$models/${m}_strong.h5" ]]; then
+      todo+=("$m")
+    else
+      echo "measure_models.sh: skipping $m: no $models/${m}_strong.h5 (not a committed model)" >&2
+    fi
+  done
 else
   for s in "${selected[@]}"; do
     case "$s" in

@@ -228,6 +228,12 @@ std::vector<LcmBenchRow> RunLcmBench(const LcmBenchOptions& options) {
     SGAD_THROW_UNLESS(send == "lcm" || send == "direct",
                       fmt::format("lcm bench: send mode '{}' is not one of lcm, direct", send));
   }
+  const bool one_lane = std::find(options.publish_lanes.begin(), options.publish_lanes.end(), 1) !=
+                        options.publish_lanes.end();
+  const bool lcm_send = std::find(options.send.begin(), options.send.end(), "lcm") != options.send.end();
+  SGAD_THROW_UNLESS(one_lane || lcm_send,
+                    "lcm bench: send 'direct' sends on one socket, so it is measured with publish lanes 1 "
+                    "only; add 1 to --publish-lanes or lcm to --send");
   if (!options.samples_path.empty()) {
     // One run per file: emptied (and checked writable) before anything is measured.
     std::ofstream out(options.samples_path, std::ios::trunc);

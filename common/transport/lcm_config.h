@@ -55,6 +55,7 @@ struct LcmConfig {
   /// messages, such as a service's chunks after one batch of decisions, in one sendmmsg
   /// per 64; needs publish_lanes 1). The same datagrams either way (LCM's short
   /// messages; a message too large for one datagram still goes through LCM, fragmented).
+  /// Like receive "direct", it refuses URL options LCM would warn about and ignore.
   std::string send = "lcm";
 
   /// Lists the fields for config loading (common/config/config.h).

@@ -162,9 +162,11 @@ class Transport {
     return m;
   }
 
-  /// Publishes encoded messages in order, as PublishRaw would one by one; with
-  /// LcmConfig::send "direct", those that fit one datagram go out in one system call per
-  /// up to 64. Returns how many were sent (the others count as publish errors).
+  /// Publishes encoded messages, as PublishRaw would one by one; with LcmConfig::send
+  /// "direct", those that fit one datagram go out in order in one system call per up to
+  /// 64, and a larger one through LCM's fragments from another socket (so receivers may
+  /// see it out of that order). Returns how many were sent (the others count as publish
+  /// errors).
   int PublishBatch(const std::vector<OutgoingMessage>& messages);
   /// True with LcmConfig::send "direct".
   bool sends_direct() const;

@@ -67,11 +67,12 @@ size_t UdpmSender::Send(const UdpmOutgoing* messages, size_t n) {
   uint8_t headers[kMaxBatch][8];
   iovec vectors[kMaxBatch][3];
   mmsghdr batch[kMaxBatch];
+  size_t done = 0;  // messages sent or refused
   size_t sent = 0;
-  while (sent < n) {
-    const size_t count = std::min(kMaxBatch, n - sent);
+  while (done < n) {
+    const size_t count = std::min(kMaxBatch, n - done);
     for (size_t j = 0; j < count; ++j) {
-      const UdpmOutgoing& m = messages[sent + j];
+      const UdpmOutgoing& m = messages[done + j];
       PutBe32(kMagicShort, headers[j]);
       PutBe32(seqno_ + static_cast<uint32_t>(j), headers[j] + 4);
       vectors[j][0] = {headers[j], sizeof(headers[j])};
@@ -86,13 +87,18 @@ size_t UdpmSender::Send(const UdpmOutgoing* messages, size_t n) {
     const int r = ::sendmmsg(fd_, batch, static_cast<unsigned>(count), 0);
     if (r < 0) {
       if (errno == EINTR) continue;
+      // The first message of the call was refused: it is lost (as one LCM sendmsg would
+      // be, its sequence number used), and the rest go on.
       last_error_ = std::strerror(errno);
-      return sent;
+      ++seqno_;
+      ++done;
+      continue;
     }
     // Fewer than `count` when the kernel stopped part way: the next call sends the rest
-    // or reports why.
+    // or refuses the one it stopped at.
     seqno_ += static_cast<uint32_t>(r);
     sent += static_cast<size_t>(r);
+    done += static_cast<size_t>(r);
   }
   return sent;
 }

@@ -48,8 +48,8 @@ class UdpmSender {
   /// Sends messages[0..n) in order, at most kMaxBatch per system call, waiting while the
   /// socket's send buffer is full (as LCM does). Each must FitsOneDatagram
   /// (std::invalid_argument otherwise, before anything is sent). Returns how many were
-  /// sent: fewer than n if the kernel refused one (the rest are not sent; `last_error()`
-  /// says why).
+  /// sent: a message the kernel refuses is skipped and the others still go
+  /// (`last_error()` says why).
   size_t Send(const UdpmOutgoing* messages, size_t n);
 
   /// The reason of the most recent refused send (strerror), empty if none.

@@ -124,12 +124,24 @@ int PolicyNode::PublishBatch(const std::vector<ChunkOutput>& outputs) {
   const auto channel = [&](int i) {
     return config_.channels.action_prefix + outputs[static_cast<size_t>(i)].client_id;
   };
+  // A chunk that cannot be encoded (an inconsistent message) is not sent and counts as an
+  // error; the batch's other chunks still go. Logged once per process.
+  const auto refused = [&](int i, const std::exception& e) {
+    if (!encode_error_logged_.exchange(true)) {
+      spdlog::warn("sgad-policy: the chunk for '{}' was not sent: {} (counted in errors; logged once)",
+                   outputs[static_cast<size_t>(i)].client_id, e.what());
+    }
+  };
   if (transport_.sends_direct()) {
     std::vector<OutgoingMessage> messages;
     messages.reserve(static_cast<size_t>(n));
     for (int i = 0; i < n; ++i) {
-      messages.push_back(
-          EncodeMessage(channel(i), ChunkMessage(outputs[static_cast<size_t>(i)], first_seq + i)));
+      try {
+        messages.push_back(
+            EncodeMessage(channel(i), ChunkMessage(outputs[static_cast<size_t>(i)], first_seq + i)));
+      } catch (const std::invalid_argument& e) {
+        refused(i, e);
+      }
     }
     const int published = transport_.PublishBatch(messages);
     for (int i = published; i < n; ++i) server_.CountError();
@@ -138,8 +150,12 @@ int PolicyNode::PublishBatch(const std::vector<ChunkOutput>& outputs) {
   std::vector<char> sent(static_cast<size_t>(n), 0);
   const auto publish_run = [&](int begin, int end) {
     for (int i = begin; i < end; ++i) {
-      sent[static_cast<size_t>(i)] =
-          PublishMessage(transport_, channel(i), ChunkMessage(outputs[static_cast<size_t>(i)], first_seq + i));
+      try {
+        sent[static_cast<size_t>(i)] = PublishMessage(
+            transport_, channel(i), ChunkMessage(outputs[static_cast<size_t>(i)], first_seq + i));
+      } catch (const std::invalid_argument& e) {
+        refused(i, e);
+      }
     }
   };
   const int shares = publish_pool_ ? std::min(publish_pool_->size(), n) : 1;

@@ -70,6 +70,7 @@ class PolicyNode {
   const Policy& strong_;  // non-owning
   PolicyServer server_;
   std::unique_ptr<WorkerPool> publish_pool_;  // lcm.publish_lanes - 1 workers; null for one
+  std::atomic<bool> encode_error_logged_{false};  // a chunk that could not be encoded was logged
   std::string config_yaml_;
   SubscriptionId subscription_;
   int64_t start_utime_;

@@ -1,13 +1,20 @@
 #include "common/transport/transport.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <cstdlib>
+#include <cstring>
 #include <set>
 #include <thread>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
+#include "common/transport/udpm_receiver.h"
 #include "sgad/ping_t.hpp"
 #include "tests/support/temp_path.h"
 
@@ -415,6 +422,58 @@ TEST_CASE("direct send: a batch reaches LCM's and direct receivers in order, lar
   send_config.publish_lanes = 2;
   CHECK_THROWS_WITH(Transport(send_config), Catch::Contains("lcm.send 'direct'") &&
                                                 Catch::Contains("publish_lanes must be 1"));
+}
+
+TEST_CASE("direct send writes LCM's short messages, numbered one after another", "[.udpm]") {
+  const char* url = std::getenv("LCM_DEFAULT_URL");
+  REQUIRE(url != nullptr);
+  const UdpmAddress address = ParseUdpmUrl(url);
+  // A plain socket in the group sees the datagrams as they are on the wire.
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  REQUIRE(fd >= 0);
+  const int one = 1;
+  REQUIRE(::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one)) == 0);
+  sockaddr_in bind_addr{};
+  bind_addr.sin_family = AF_INET;
+  bind_addr.sin_port = htons(address.port);
+  REQUIRE(::bind(fd, reinterpret_cast<const sockaddr*>(&bind_addr), sizeof(bind_addr)) == 0);
+  ip_mreq membership{};
+  membership.imr_multiaddr = address.group;
+  REQUIRE(::setsockopt(fd, IPPROTO_IP, IP_ADD_MEMBERSHIP, &membership, sizeof(membership)) == 0);
+  timeval timeout{2, 0};
+  REQUIRE(::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout)) == 0);
+
+  LcmConfig send_config;
+  send_config.send = "direct";
+  Transport sender(send_config);
+  std::vector<OutgoingMessage> batch;
+  for (int i = 0; i < 3; ++i) batch.push_back(Transport::Encode("SGAD_WIRE", MakePing(i)));
+  REQUIRE(sender.PublishBatch(batch) == 3);
+  REQUIRE(sender.Publish("SGAD_WIRE", MakePing(3)));
+  std::vector<uint32_t> seqnos;
+  std::vector<uint8_t> buf(65536);
+  const std::string channel = "SGAD_WIRE";
+  for (int i = 0; i < 4;) {
+    const ssize_t got = ::recv(fd, buf.data(), buf.size(), 0);
+    REQUIRE(got > 0);
+    // LCM's own self-test message (its receive side checks itself when it opens) is not ours.
+    if (static_cast<size_t>(got) < 8 + channel.size() + 1 ||
+        std::memcmp(buf.data() + 8, channel.c_str(), channel.size() + 1) != 0) {
+      continue;
+    }
+    const std::vector<uint8_t>& payload = batch[static_cast<size_t>(std::min(i, 2))].bytes;
+    REQUIRE(static_cast<size_t>(got) == 8 + channel.size() + 1 + payload.size());
+    CHECK(std::memcmp(buf.data(), "LC02", 4) == 0);
+    seqnos.push_back((uint32_t{buf[4]} << 24) | (uint32_t{buf[5]} << 16) | (uint32_t{buf[6]} << 8) | buf[7]);
+    CHECK(std::memcmp(buf.data() + 8, channel.c_str(), channel.size() + 1) == 0);  // with its NUL
+    sgad::ping_t m;
+    REQUIRE(m.decode(buf.data() + 8 + channel.size() + 1, 0, static_cast<int>(payload.size())) ==
+            static_cast<int>(payload.size()));
+    CHECK(m.seq == i);
+    ++i;
+  }
+  ::close(fd);
+  CHECK(seqnos == std::vector<uint32_t>{0, 1, 2, 3});
 }
 
 TEST_CASE("direct send with a key: every message of a batch carries its own trailer", "[.udpm]") {
