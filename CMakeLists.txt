@@ -28,6 +28,12 @@ option(SGAD_BUILD_TESTS "Build the test suite" ON)
 option(SGAD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan+UBSan)" OFF)
 
 add_compile_options(-Wall -Wextra)
+# Eigen's heap allocations on 64-byte boundaries (a cache line, one AVX-512 vector): built
+# without -m flags, Eigen aligns them to 16 bytes only, so the weights the SIMD kernels
+# stream sat at whatever offset the heap gave, and a batch of 16 took 1.10 ms or 1.16-1.44 ms
+# from one process to the next (`sgad-bench policy --batch 1 16`). Fixed-size objects keep
+# their 16-byte alignment (no struct layout changes). Arithmetic does not depend on it.
+add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=64 EIGEN_MAX_STATIC_ALIGN_BYTES=16)
 if(SGAD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
