@@ -268,37 +268,6 @@ class LcmSession {
 
   bool sends_direct() const { return direct_send_ != nullptr; }
 
- private:
-  /// Sends through direct_send_ (held under its mutex); counts refusals as publish errors,
-  /// logged once per reason.
-  size_t SendDirect(const UdpmOutgoing* messages, size_t n) {
-    std::lock_guard<std::mutex> lock(direct_send_mutex_);
-    const size_t sent = direct_send_->Send(messages, n);
-    lane_sends_[0] += static_cast<int64_t>(n);
-    if (sent < n) {
-      publish_errors_ += static_cast<int64_t>(n - sent);
-      if (direct_send_->last_error() != last_send_error_) {
-        last_send_error_ = direct_send_->last_error();
-        spdlog::warn("lcm send on '{}' refused {} of {} messages: {}", publish_url_, n - sent, n,
-                     last_send_error_);
-      }
-    }
-    return sent;
-  }
-
-  /// Sends through an LCM connection.
-  bool SendOnLane(const std::string& channel, const void* data, size_t size) {
-    // The first free lane; if every lane is sending, wait for the first.
-    for (size_t i = 0; i < lanes_.size(); ++i) {
-      std::unique_lock<std::mutex> lock(lane_mutex_[i], std::try_to_lock);
-      if (lock.owns_lock()) return Send(i, channel, data, size);
-    }
-    std::lock_guard<std::mutex> lock(lane_mutex_[0]);
-    return Send(0, channel, data, size);
-  }
-
- public:
-
   std::vector<int64_t> lane_sends() const {
     std::vector<int64_t> out;
     for (size_t i = 0; i < lanes_.size(); ++i) out.push_back(lane_sends_[i].load());
@@ -443,6 +412,34 @@ class LcmSession {
   int64_t publish_errors() const { return publish_errors_.load(); }
 
  private:
+  /// Sends through direct_send_ (held under its mutex); counts refusals as publish errors,
+  /// logged once per reason.
+  size_t SendDirect(const UdpmOutgoing* messages, size_t n) {
+    std::lock_guard<std::mutex> lock(direct_send_mutex_);
+    const size_t sent = direct_send_->Send(messages, n);
+    lane_sends_[0] += static_cast<int64_t>(n);
+    if (sent < n) {
+      publish_errors_ += static_cast<int64_t>(n - sent);
+      if (direct_send_->last_error() != last_send_error_) {
+        last_send_error_ = direct_send_->last_error();
+        spdlog::warn("lcm send on '{}' refused {} of {} messages: {}", publish_url_, n - sent, n,
+                     last_send_error_);
+      }
+    }
+    return sent;
+  }
+
+  /// Sends through an LCM connection.
+  bool SendOnLane(const std::string& channel, const void* data, size_t size) {
+    // The first free lane; if every lane is sending, wait for the first.
+    for (size_t i = 0; i < lanes_.size(); ++i) {
+      std::unique_lock<std::mutex> lock(lane_mutex_[i], std::try_to_lock);
+      if (lock.owns_lock()) return Send(i, channel, data, size);
+    }
+    std::lock_guard<std::mutex> lock(lane_mutex_[0]);
+    return Send(0, channel, data, size);
+  }
+
   /// Sends on lane `i`, whose mutex the caller holds.
   bool Send(size_t i, const std::string& channel, const void* data, size_t size) {
     ++lane_sends_[i];
